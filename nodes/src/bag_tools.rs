@@ -1,0 +1,170 @@
+//! Recording topics to, and playing them from, rosbag2 MCAP bags over DDS.
+
+use std::{
+    path::Path,
+    pin::pin,
+    sync::{Arc, Mutex},
+};
+
+use futures::StreamExt;
+use hsr_handover::bag::{cdr_decode, BagReader, BagWriter, QosProfileDesc};
+use hsr_handover_msgs::RosMessage;
+use serde::{de::DeserializeOwned, Serialize};
+
+use crate::{
+    dispatch_msg_type,
+    ros::{RosNode, SessionError},
+    topics::QosKind,
+};
+
+/// Errors of the bag tools.
+#[derive(Debug, thiserror::Error)]
+pub enum BagToolError {
+    #[error(transparent)]
+    Bag(#[from] hsr_handover::bag::BagError),
+    #[error(transparent)]
+    Session(#[from] SessionError),
+    #[error("topic {topic}: type {type_name} is not one the suite knows")]
+    UnknownType { topic: String, type_name: String },
+}
+
+/// Records topics into a bag while running; `finish` closes it.
+pub struct Recorder {
+    writer: Arc<Mutex<Option<BagWriter>>>,
+    tasks: Vec<tokio::task::JoinHandle<()>>,
+}
+
+fn now_ns() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(0)
+}
+
+fn record_topic<T>(node: &mut RosNode, topic: &str, kind: QosKind, writer: &Arc<Mutex<Option<BagWriter>>>) -> Result<tokio::task::JoinHandle<()>, BagToolError>
+where
+    T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
+{
+    let sub = node.subscription::<T>(topic, kind.profile())?;
+    let id = {
+        let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
+        match w.as_mut() {
+            Some(w) => w.add_topic::<T>(&node.resolve(topic), &kind.desc())?,
+            None => return Ok(tokio::spawn(async {})),
+        }
+    };
+    let writer = writer.clone();
+    let log = node.log.clone();
+    let name = node.resolve(topic);
+    Ok(tokio::spawn(async move {
+        let mut stream = pin!(sub.async_stream());
+        while let Some(m) = stream.next().await {
+            match m {
+                Ok((msg, _)) => {
+                    let mut w = writer.lock().unwrap_or_else(|e| e.into_inner());
+                    if let Some(w) = w.as_mut() {
+                        if let Err(e) = w.write(id, now_ns(), &msg) {
+                            log.error(format!("recording {name}: {e}"));
+                        }
+                    }
+                }
+                Err(e) => log.warn(format!("recording {name}: undecodable message skipped: {e}")),
+            }
+        }
+    }))
+}
+
+impl Recorder {
+    /// Starts recording `topics` (`(name, type, qos)`) into a new bag directory `out`.
+    pub fn start(node: &mut RosNode, out: &Path, topics: &[(&str, &str, QosKind)]) -> Result<Recorder, BagToolError> {
+        let writer = Arc::new(Mutex::new(Some(BagWriter::create(out)?)));
+        let mut tasks = Vec::new();
+        for (topic, ty, kind) in topics {
+            let t = dispatch_msg_type!(*ty, record_topic(node, topic, *kind, &writer), Err(BagToolError::UnknownType { topic: topic.to_string(), type_name: ty.to_string() }))?;
+            tasks.push(t);
+        }
+        Ok(Recorder { writer, tasks })
+    }
+
+    /// Stops recording and writes `metadata.yaml`.
+    pub fn finish(self) -> Result<(), BagToolError> {
+        for t in &self.tasks {
+            t.abort();
+        }
+        let w = self.writer.lock().unwrap_or_else(|e| e.into_inner()).take();
+        if let Some(w) = w {
+            w.finish()?;
+        }
+        Ok(())
+    }
+}
+
+/// A publisher that decodes CDR bytes of one topic and publishes them.
+type RawPublish = Box<dyn Fn(&[u8]) -> Result<(), String> + Send>;
+
+fn raw_publisher<T>(node: &mut RosNode, topic: &str, kind: QosKind) -> Result<RawPublish, BagToolError>
+where
+    T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
+{
+    let p = node.publisher::<T>(topic, kind.profile())?;
+    Ok(Box::new(move |data: &[u8]| {
+        let msg: T = cdr_decode(data).map_err(|e| e.to_string())?;
+        p.publish(msg).map_err(|e| e.to_string())
+    }))
+}
+
+/// Options of a replay.
+#[derive(Debug, Clone)]
+pub struct PlayOptions {
+    /// Playback speed factor (1 = recorded timing).
+    pub rate: f64,
+    /// Only these topics (empty = all).
+    pub topics: Vec<String>,
+    /// Print a progress line to stderr every this many seconds of bag time (0 = never).
+    pub progress_every: f64,
+}
+
+impl Default for PlayOptions {
+    fn default() -> Self {
+        PlayOptions { rate: 1.0, topics: vec![], progress_every: 0.0 }
+    }
+}
+
+/// Replays a bag with its recorded timing and QoS. Returns the number of messages published.
+pub async fn play(node: &mut RosNode, bag: &Path, opts: &PlayOptions) -> Result<usize, BagToolError> {
+    let reader = BagReader::open(bag)?;
+    let mut pubs = std::collections::HashMap::new();
+    for t in reader.topics() {
+        if !opts.topics.is_empty() && !opts.topics.contains(&t.name) {
+            continue;
+        }
+        let desc = QosProfileDesc::from_rosbag2_yaml(&t.offered_qos_profiles).ok().and_then(|v| v.into_iter().next()).unwrap_or(QosProfileDesc { reliable: true, transient_local: false, depth: 10 });
+        let kind = QosKind::from_desc(&desc);
+        let p = dispatch_msg_type!(t.type_name.as_str(), raw_publisher(node, &t.name, kind), Err(BagToolError::UnknownType { topic: t.name.clone(), type_name: t.type_name.clone() }))?;
+        pubs.insert(t.name.clone(), p);
+    }
+    // Give subscribers a moment to match the new writers.
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    let start_bag = reader.start_time_ns();
+    let start_wall = std::time::Instant::now();
+    let mut count = 0;
+    let mut next_progress = opts.progress_every;
+    let total = reader.duration().as_secs_f64();
+    for m in reader.messages() {
+        let m = m?;
+        let Some(p) = pubs.get(&m.topic) else { continue };
+        let bag_t = (m.log_time_ns.saturating_sub(start_bag)) as f64 * 1e-9;
+        let wall_t = bag_t / opts.rate.max(1e-6);
+        let elapsed = start_wall.elapsed().as_secs_f64();
+        if wall_t > elapsed {
+            tokio::time::sleep(std::time::Duration::from_secs_f64(wall_t - elapsed)).await;
+        }
+        if let Err(e) = p(&m.data) {
+            node.log.warn(format!("{}: message at {:.3} s not published: {e}", m.topic, bag_t));
+        } else {
+            count += 1;
+        }
+        if opts.progress_every > 0.0 && bag_t >= next_progress {
+            eprintln!("[bag play] {bag_t:6.1} / {total:.1} s  ({count} messages)");
+            next_progress += opts.progress_every;
+        }
+    }
+    Ok(count)
+}

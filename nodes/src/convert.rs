@@ -1,0 +1,103 @@
+//! Conversions between ROS messages and the library's plain types.
+
+use hsr_handover::trajectory::Waypoint;
+use hsr_handover_msgs::{
+    builtin_interfaces::{Duration, Time},
+    geometry_msgs::{Point, Quaternion},
+    trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+};
+use nalgebra::{UnitQuaternion, Vector3};
+
+/// Wall-clock time in seconds since the epoch (the suite runs on wall time).
+pub fn now_secs() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
+}
+
+pub fn stamp_now() -> Time {
+    Time::from_secs_f64(now_secs())
+}
+
+/// `None` for the zero stamp ("start now").
+pub fn start_time(t: &Time) -> Option<f64> {
+    if t.sec == 0 && t.nanosec == 0 {
+        None
+    } else {
+        Some(t.to_secs_f64())
+    }
+}
+
+pub fn waypoints(msg: &JointTrajectory) -> Vec<Waypoint> {
+    msg.points
+        .iter()
+        .map(|p| Waypoint { t: p.time_from_start.to_secs_f64(), positions: p.positions.clone(), velocities: p.velocities.clone(), accelerations: p.accelerations.clone() })
+        .collect()
+}
+
+pub fn point_msg(t: f64, positions: Vec<f64>, velocities: Vec<f64>) -> JointTrajectoryPoint {
+    JointTrajectoryPoint { positions, velocities, accelerations: vec![], effort: vec![], time_from_start: Duration::from_secs_f64(t) }
+}
+
+pub fn point(v: &Vector3<f64>) -> Point {
+    Point { x: v.x, y: v.y, z: v.z }
+}
+
+pub fn vector(p: &Point) -> Vector3<f64> {
+    Vector3::new(p.x, p.y, p.z)
+}
+
+pub fn quaternion(q: &UnitQuaternion<f64>) -> Quaternion {
+    Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+}
+
+/// Yaw-only orientation.
+pub fn yaw_quaternion(yaw: f64) -> Quaternion {
+    quaternion(&UnitQuaternion::from_euler_angles(0.0, 0.0, yaw))
+}
+
+/// Yaw of a (not necessarily normalised) quaternion; `None` if it is degenerate or not finite.
+pub fn yaw_of(q: &Quaternion) -> Option<f64> {
+    let n = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+    if !n.is_finite() || n < 1e-6 {
+        return None;
+    }
+    let (x, y, z, w) = (q.x / n, q.y / n, q.z / n, q.w / n);
+    Some((2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)))
+}
+
+/// The plan message for a DMP made for `context`.
+pub fn plan_msg(dmp: &hsr_handover::dmp::PositionDmp, context: hsr_handover_msgs::hsr_handover_msgs::ReceiverContext, header: hsr_handover_msgs::std_msgs::Header) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
+    let params = dmp.params();
+    hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
+        header,
+        context,
+        start: point(&dmp.start()),
+        goal: point(&dmp.goal()),
+        goal_orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+        tau: dmp.tau(),
+        num_dims: 3,
+        num_basis: params.num_basis as u32,
+        weights: dmp.weights_flat(),
+        alpha_z: params.alpha_z,
+        beta_z: params.beta_z,
+        alpha_x: params.alpha_x,
+        basis_overlap: params.overlap,
+        alpha_g: params.alpha_g.unwrap_or(0.0),
+    }
+}
+
+/// The DMP a plan message describes, validated (dimensions, finiteness, tau).
+pub fn dmp_from_plan(plan: &hsr_handover_msgs::hsr_handover_msgs::HandoverPlan) -> Result<hsr_handover::dmp::PositionDmp, String> {
+    use hsr_handover::dmp::{DmpParams, PositionDmp};
+    if plan.num_dims != 3 {
+        return Err(format!("num_dims is {}, this executor runs 3-D position DMPs", plan.num_dims));
+    }
+    let n = plan.num_basis as usize;
+    if plan.weights.len() != 3 * n {
+        return Err(format!("weights has {} entries, num_dims x num_basis = {}", plan.weights.len(), 3 * n));
+    }
+    plan.validate()?;
+    let alpha_g = if plan.alpha_g > 0.0 { Some(plan.alpha_g) } else { None };
+    let params = DmpParams { num_basis: n, alpha_x: plan.alpha_x, alpha_z: plan.alpha_z, beta_z: plan.beta_z, overlap: plan.basis_overlap, alpha_g, ..DmpParams::default() };
+    let w = nalgebra::DMatrix::from_row_slice(3, n, &plan.weights);
+    PositionDmp::new(params, plan.tau, vector(&plan.start), vector(&plan.goal), w).map_err(|e| e.to_string())
+}

@@ -1,0 +1,12 @@
+//! The ROS 2 plumbing every node shares: CLI (`--ros-args`), params files, DDS session,
+//! QoS profiles and logging. Nothing hand-over specific lives here.
+
+pub mod args;
+pub mod log;
+pub mod params;
+pub mod qos;
+pub mod session;
+
+pub use args::RosArgs;
+pub use log::Logger;
+pub use session::{DdsOptions, RosNode, SessionError};

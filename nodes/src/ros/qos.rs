@@ -1,0 +1,28 @@
+//! The suite's QoS profiles, explicit on every topic (ros2-client's defaults are not rclcpp's).
+
+use ros2_client::{
+    qos::{Durability, History, Reliability, WhenFull},
+    QosProfile,
+};
+
+/// rclcpp's default: reliable, volatile, keep-last `depth`. Commands, states, plans, status.
+pub const fn reliable(depth: usize) -> QosProfile {
+    QosProfile::publisher_default()
+        .reliability(Reliability::Reliable { when_full: WhenFull::Wait(std::time::Duration::from_millis(20)) })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth })
+}
+
+/// Sensor data (rclcpp `SensorDataQoS`): best-effort, volatile, keep-last 5. Detections.
+/// A best-effort reader also matches reliable writers.
+pub const fn sensor() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability(Reliability::BestEffort)
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 5 })
+}
+
+/// Latched (transient-local, reliable, keep-last 1): `/robot_description`, last plan.
+pub const fn latched() -> QosProfile {
+    reliable(1).durability(Durability::TransientLocal)
+}

@@ -1,0 +1,90 @@
+//! Every topic the suite publishes or consumes, with its type and QoS (one table, used by
+//! the recorder, the player and the docs).
+
+use hsr_handover::bag::QosProfileDesc;
+use ros2_client::QosProfile;
+
+use crate::ros::qos;
+
+/// QoS classes used by the suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QosKind {
+    /// reliable, volatile, keep-last 10.
+    Reliable,
+    /// best-effort, volatile, keep-last 5 (sensor data).
+    Sensor,
+    /// reliable, transient-local, keep-last 1.
+    Latched,
+}
+
+impl QosKind {
+    pub fn profile(self) -> QosProfile {
+        match self {
+            QosKind::Reliable => qos::reliable(10),
+            QosKind::Sensor => qos::sensor(),
+            QosKind::Latched => qos::latched(),
+        }
+    }
+    pub fn desc(self) -> QosProfileDesc {
+        match self {
+            QosKind::Reliable => QosProfileDesc { reliable: true, transient_local: false, depth: 10 },
+            QosKind::Sensor => QosProfileDesc { reliable: false, transient_local: false, depth: 5 },
+            QosKind::Latched => QosProfileDesc { reliable: true, transient_local: true, depth: 1 },
+        }
+    }
+    /// From a bag's recorded QoS.
+    pub fn from_desc(d: &QosProfileDesc) -> QosKind {
+        match (d.reliable, d.transient_local) {
+            (_, true) => QosKind::Latched,
+            (true, false) => QosKind::Reliable,
+            (false, false) => QosKind::Sensor,
+        }
+    }
+}
+
+/// `(topic, type, qos)` of everything the suite talks.
+pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
+    ("/person_detections", "vision_msgs/msg/Detection2DArray", QosKind::Sensor),
+    ("/person_detections_3d", "vision_msgs/msg/Detection3DArray", QosKind::Sensor),
+    ("/handover/receiver_context", "hsr_handover_msgs/msg/ReceiverContext", QosKind::Reliable),
+    ("/handover/plan", "hsr_handover_msgs/msg/HandoverPlan", QosKind::Reliable),
+    ("/handover/status", "hsr_handover_msgs/msg/ExecutionStatus", QosKind::Reliable),
+    ("/handover/markers", "visualization_msgs/msg/MarkerArray", QosKind::Reliable),
+    ("/joint_states", "sensor_msgs/msg/JointState", QosKind::Reliable),
+    ("/omni_base_controller/wheel_odom", "nav_msgs/msg/Odometry", QosKind::Reliable),
+    ("/arm_trajectory_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
+    ("/omni_base_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
+    ("/head_trajectory_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
+    ("/gripper_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
+    ("/arm_trajectory_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
+    ("/omni_base_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
+    ("/head_trajectory_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
+    ("/gripper_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
+    ("/robot_description", "std_msgs/msg/String", QosKind::Latched),
+];
+
+/// Calls `$f::<T>($args...)` for the message type named `$ty` (`pkg/msg/Type`), or evaluates
+/// `$otherwise` for a type the suite does not know.
+#[macro_export]
+macro_rules! dispatch_msg_type {
+    ($ty:expr, $f:ident ( $($arg:expr),* ), $otherwise:expr) => {{
+        use hsr_handover_msgs as m;
+        match $ty {
+            "vision_msgs/msg/Detection2DArray" => $f::<m::vision_msgs::Detection2DArray>($($arg),*),
+            "vision_msgs/msg/Detection3DArray" => $f::<m::vision_msgs::Detection3DArray>($($arg),*),
+            "hsr_handover_msgs/msg/ReceiverContext" => $f::<m::hsr_handover_msgs::ReceiverContext>($($arg),*),
+            "hsr_handover_msgs/msg/HandoverPlan" => $f::<m::hsr_handover_msgs::HandoverPlan>($($arg),*),
+            "hsr_handover_msgs/msg/ExecutionStatus" => $f::<m::hsr_handover_msgs::ExecutionStatus>($($arg),*),
+            "visualization_msgs/msg/MarkerArray" => $f::<m::visualization_msgs::MarkerArray>($($arg),*),
+            "sensor_msgs/msg/JointState" => $f::<m::sensor_msgs::JointState>($($arg),*),
+            "nav_msgs/msg/Odometry" => $f::<m::nav_msgs::Odometry>($($arg),*),
+            "trajectory_msgs/msg/JointTrajectory" => $f::<m::trajectory_msgs::JointTrajectory>($($arg),*),
+            "control_msgs/msg/JointTrajectoryControllerState" => $f::<m::control_msgs::JointTrajectoryControllerState>($($arg),*),
+            "std_msgs/msg/String" => $f::<m::std_msgs::String>($($arg),*),
+            "geometry_msgs/msg/PoseStamped" => $f::<m::geometry_msgs::PoseStamped>($($arg),*),
+            "geometry_msgs/msg/WrenchStamped" => $f::<m::geometry_msgs::WrenchStamped>($($arg),*),
+            "geometry_msgs/msg/Twist" => $f::<m::geometry_msgs::Twist>($($arg),*),
+            _ => $otherwise,
+        }
+    }};
+}

@@ -1,0 +1,224 @@
+//! Roll-out of a whole trajectory at a fixed time step.
+//!
+//! Integration: one classical RK4 step per output sample (RKMK4 for the quaternion), the
+//! phase solved exactly (`x = exp(-alpha_x t / tau)`), the forcing terms of position and
+//! orientation evaluated in one pass over the shared basis, and the forcing at the end of
+//! a step reused as the start of the next. The loop allocates nothing beyond the output
+//! vectors (reserved up front). Roll-out is literally the online step of
+//! [`super::step`] repeated, so the two agree exactly.
+//!
+//! Measured (`cargo test --release -p hsr_handover --lib dmp::tests::rollout_timing --
+//! --ignored --nocapture`, 2-core development machine): a 1.5 s roll-out at 100 Hz with
+//! position + orientation takes 0.15–0.26 ms (1.0–1.8 µs per step, varying with machine
+//! load; 0.35–0.65 µs position only),
+//! independent of the number of basis functions (50 or 150).
+//!
+//! Samples are at `t_k = k dt`, `k = 0..=n`, `n = ceil(duration / dt)` (with a 1e-9
+//! tolerance, so 1.5 s at 10 ms gives exactly 151 samples ending at 1.5 s).
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::cartesian::CartesianDmp;
+use super::error::{check_dt, DmpError, Result};
+use super::position::PositionDmp;
+use super::quaternion::QuaternionDmp;
+use super::step::{DmpState, QuatState, StepPlan};
+
+/// A sampled Cartesian trajectory (what a DMP roll-out returns).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// Times (s) from 0.
+    pub t: Vec<f64>,
+    /// Positions (m).
+    pub pos: Vec<Vector3<f64>>,
+    /// Velocities (m/s).
+    pub vel: Vec<Vector3<f64>>,
+    /// Accelerations (m/s²).
+    pub acc: Vec<Vector3<f64>>,
+    /// Orientations, for DMPs with an orientation part.
+    pub rot: Option<Vec<UnitQuaternion<f64>>>,
+    /// Angular velocities (rad/s, fixed frame).
+    pub ang_vel: Option<Vec<Vector3<f64>>>,
+    /// Angular accelerations (rad/s²).
+    pub ang_acc: Option<Vec<Vector3<f64>>>,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    /// Duration (last time − first time), 0 if empty.
+    pub fn duration(&self) -> f64 {
+        match (self.t.first(), self.t.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+    /// Speeds `|vel|`.
+    pub fn speed(&self) -> Vec<f64> {
+        self.vel.iter().map(|v| v.norm()).collect()
+    }
+}
+
+/// A sampled orientation trajectory (roll-out of a stand-alone quaternion DMP).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OrientationTrajectory {
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// Orientations.
+    pub rot: Vec<UnitQuaternion<f64>>,
+    /// Angular velocities (rad/s).
+    pub ang_vel: Vec<Vector3<f64>>,
+    /// Angular accelerations (rad/s²).
+    pub ang_acc: Vec<Vector3<f64>>,
+}
+
+/// Number of steps to cover `duration` at `dt`.
+pub(crate) fn num_steps(duration: f64, dt: f64) -> Result<usize> {
+    check_dt(dt)?;
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(DmpError::InvalidParameter {
+            name: "duration",
+            value: duration,
+            reason: "must be finite and >= 0",
+        });
+    }
+    let r = duration / dt;
+    if r > 1e8 {
+        return Err(DmpError::InvalidParameter {
+            name: "duration / dt",
+            value: r,
+            reason: "more than 1e8 samples",
+        });
+    }
+    let n = r.round();
+    Ok(if (r - n).abs() <= 1e-9 * r.max(1.0) {
+        n as usize
+    } else {
+        r.ceil() as usize
+    })
+}
+
+impl PositionDmp {
+    /// Roll-out over the nominal duration `tau` at time step `dt`.
+    pub fn rollout(&self, dt: f64) -> Result<Trajectory> {
+        self.rollout_for(dt, self.tau)
+    }
+
+    /// Roll-out over `duration` seconds (may exceed `tau`: the DMP then settles at `g`).
+    pub fn rollout_for(&self, dt: f64, duration: f64) -> Result<Trajectory> {
+        let n = num_steps(duration, dt)?;
+        let mut tr = Trajectory {
+            t: Vec::with_capacity(n + 1),
+            pos: Vec::with_capacity(n + 1),
+            vel: Vec::with_capacity(n + 1),
+            acc: Vec::with_capacity(n + 1),
+            ..Default::default()
+        };
+        let mut s = self.initial_state();
+        let mut f = self.forcing(s.x);
+        let it = 1.0 / self.tau;
+        for k in 0..=n {
+            tr.t.push(k as f64 * dt);
+            tr.pos.push(s.y);
+            tr.vel.push(s.z * it);
+            tr.acc.push(self.dz(&s.y, &s.z, &s.g, s.x, &f) * it);
+            if k < n {
+                f = self.step_with(&mut s, dt, 0.0, f);
+            }
+        }
+        Ok(tr)
+    }
+}
+
+impl QuaternionDmp {
+    /// Roll-out over the nominal duration `tau`.
+    pub fn rollout(&self, dt: f64) -> Result<OrientationTrajectory> {
+        self.rollout_for(dt, self.tau)
+    }
+
+    /// Roll-out over `duration` seconds.
+    pub fn rollout_for(&self, dt: f64, duration: f64) -> Result<OrientationTrajectory> {
+        let n = num_steps(duration, dt)?;
+        let mut tr = OrientationTrajectory {
+            t: Vec::with_capacity(n + 1),
+            rot: Vec::with_capacity(n + 1),
+            ang_vel: Vec::with_capacity(n + 1),
+            ang_acc: Vec::with_capacity(n + 1),
+        };
+        let mut s: QuatState = self.initial_state();
+        let mut f = self.basis.forcing(s.x, &self.weights);
+        let it = 1.0 / self.tau;
+        let p = &self.params;
+        for k in 0..=n {
+            let r = &s.rot;
+            let e0 = super::quaternion::rot_diff(&r.qg, &self.q0);
+            tr.t.push(k as f64 * dt);
+            tr.rot.push(r.q);
+            tr.ang_vel.push(r.eta * it);
+            tr.ang_acc
+                .push(self.deta(&r.q, &r.eta, &r.qg, &e0, s.x, &f) * it);
+            if k < n {
+                let plan = StepPlan::new(&self.cs, s.x, self.tau, p.alpha_e, p.alpha_g, 0.0, dt);
+                f = self.rot_step_with(&mut s.rot, &plan, dt, f);
+                s.x = plan.x[2];
+                s.t += dt;
+            }
+        }
+        Ok(tr)
+    }
+}
+
+impl CartesianDmp {
+    /// Roll-out over the nominal duration `tau` at time step `dt`.
+    pub fn rollout(&self, dt: f64) -> Result<Trajectory> {
+        self.rollout_for(dt, self.tau())
+    }
+
+    /// Roll-out over `duration` seconds (may exceed `tau`).
+    pub fn rollout_for(&self, dt: f64, duration: f64) -> Result<Trajectory> {
+        let n = num_steps(duration, dt)?;
+        let has_rot = self.rot.is_some();
+        fn cap<T>(b: bool, n: usize) -> Option<Vec<T>> {
+            b.then(|| Vec::with_capacity(n))
+        }
+        let mut tr = Trajectory {
+            t: Vec::with_capacity(n + 1),
+            pos: Vec::with_capacity(n + 1),
+            vel: Vec::with_capacity(n + 1),
+            acc: Vec::with_capacity(n + 1),
+            rot: cap(has_rot, n + 1),
+            ang_vel: cap(has_rot, n + 1),
+            ang_acc: cap(has_rot, n + 1),
+        };
+        let mut s: DmpState = self.initial_state();
+        let (mut fp, mut fr) = self.forcing_pair(s.x);
+        let it = 1.0 / self.tau();
+        for k in 0..=n {
+            tr.t.push(k as f64 * dt);
+            tr.pos.push(s.y);
+            tr.vel.push(s.z * it);
+            tr.acc.push(self.pos.dz(&s.y, &s.z, &s.g, s.x, &fp) * it);
+            if let (Some(rd), Some(r)) = (&self.rot, &s.rot) {
+                let e0 = super::quaternion::rot_diff(&r.qg, &rd.q0);
+                let aa = rd.deta(&r.q, &r.eta, &r.qg, &e0, s.x, &fr) * it;
+                if let (Some(a), Some(b), Some(c)) =
+                    (tr.rot.as_mut(), tr.ang_vel.as_mut(), tr.ang_acc.as_mut())
+                {
+                    a.push(r.q);
+                    b.push(r.eta * it);
+                    c.push(aa);
+                }
+            }
+            if k < n {
+                (fp, fr) = self.step_with(&mut s, dt, 0.0, fp, fr);
+            }
+        }
+        Ok(tr)
+    }
+}

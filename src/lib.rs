@@ -1,0 +1,27 @@
+//! hsr_handover — the pure algorithms of the context-aware hand-over suite.
+//!
+//! Nothing in this crate talks DDS: the ROS 2 nodes in `nodes/` are thin adapters over it.
+//!
+//! | concept | module |
+//! |---|---|
+//! | rosbag2 MCAP read/write | [`bag`] |
+//! | receiver context vector | [`context`] |
+//! | Dynamic Movement Primitives | [`dmp`] |
+//! | HSR-B forward/inverse kinematics | [`kinematics`] |
+//! | posture from bounding boxes | [`posture`] |
+//! | context → DMP parameters | [`policy`] |
+//! | joint_trajectory_controller semantics | [`trajectory`] |
+//! | the fake robot's joints | [`fake_robot`] |
+
+pub mod bag;
+pub mod context;
+pub mod demonstration;
+pub mod dmp;
+pub mod executor;
+pub mod fake_robot;
+pub mod joint_limits;
+pub mod kinematics;
+pub mod policy;
+pub mod posture;
+pub mod scenario;
+pub mod trajectory;

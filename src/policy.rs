@@ -1,0 +1,318 @@
+//! The upper-level hand-over policy: context `c` → DMP meta-parameters `omega`.
+//!
+//! `omega = a + A phi(c)` (the mean of the linear-Gaussian policy `N(a + A phi(c), Sigma)`
+//! that C-REPS trains; at run time the mean is used). The policy file names the feature map
+//! and what each entry of `omega` means, so one file format serves a hand-set policy and a
+//! trained one:
+//!
+//! ```yaml
+//! frame: base_footprint
+//! features: posture_affine      # phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
+//! outputs: [goal_x, goal_y, goal_z, tau]
+//! a: [0, 0, 0, 0]
+//! A: [[...7 numbers...], ...]   # one row per output
+//! dmp: handover_dmp.yaml        # the demonstrated motion (relative to this file)
+//! ```
+//! Output names: `goal_x|y|z` (m, in `frame`), `tau` (s), and `dw_<x|y|z>_<i>` (offsets
+//! added to the DMP's shape weight `i` of that dimension).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    context::{ContextError, ReceiverContext, CONTEXT_DIM},
+    dmp::PositionDmp,
+};
+
+/// Feature maps `phi(c)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureMap {
+    /// `[standing, sitting, lying]`.
+    PostureOnehot,
+    /// `[standing, sitting, lying, receiver_x, receiver_y, fragility, counter]` = `c` itself
+    /// (the one-hot part already acts as a per-posture constant).
+    PostureAffine,
+    /// `[1, c...]`.
+    Affine,
+    /// `[1, c..., upper triangle of c c^T]` over the continuous entries, plus one-hot.
+    Quadratic,
+}
+
+impl FeatureMap {
+    pub fn dim(self) -> usize {
+        match self {
+            FeatureMap::PostureOnehot => 3,
+            FeatureMap::PostureAffine => CONTEXT_DIM,
+            FeatureMap::Affine => CONTEXT_DIM + 1,
+            FeatureMap::Quadratic => CONTEXT_DIM + 1 + 4 * 5 / 2,
+        }
+    }
+
+    /// `phi(c)` for a context vector.
+    pub fn phi(self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
+        match self {
+            FeatureMap::PostureOnehot => DVector::from_column_slice(&c[..3]),
+            FeatureMap::PostureAffine => DVector::from_column_slice(c),
+            FeatureMap::Affine => {
+                let mut v = DVector::zeros(CONTEXT_DIM + 1);
+                v[0] = 1.0;
+                v.rows_mut(1, CONTEXT_DIM).copy_from_slice(c);
+                v
+            }
+            FeatureMap::Quadratic => {
+                let mut v = Vec::with_capacity(self.dim());
+                v.push(1.0);
+                v.extend_from_slice(c);
+                let cont = &c[3..];
+                for i in 0..cont.len() {
+                    for j in i..cont.len() {
+                        v.push(cont[i] * cont[j]);
+                    }
+                }
+                DVector::from_vec(v)
+            }
+        }
+    }
+}
+
+/// What a policy file can say wrong, or a context it cannot serve.
+#[derive(Debug, thiserror::Error)]
+pub enum PolicyError {
+    #[error("cannot read policy {path}: {source}")]
+    Read { path: String, source: std::io::Error },
+    #[error("policy {path} is not valid: {source}")]
+    Parse { path: String, source: serde_yaml::Error },
+    #[error("policy is inconsistent: {0}")]
+    Invalid(String),
+    #[error("context cannot be planned for: {0}")]
+    Context(#[from] ContextError),
+    #[error("policy output {name} = {value} is out of range: {reason}")]
+    Output { name: String, value: f64, reason: String },
+}
+
+/// On-disk form of a linear policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyFile {
+    /// Frame of the goal outputs.
+    pub frame: String,
+    pub features: FeatureMap,
+    pub outputs: Vec<String>,
+    pub a: Vec<f64>,
+    #[serde(rename = "A")]
+    pub a_matrix: Vec<Vec<f64>>,
+    /// Exploration covariance (row-major, outputs x outputs), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<Vec<Vec<f64>>>,
+    /// The DMP file this policy parameterises, relative to the policy file.
+    pub dmp: PathBuf,
+    /// Free-form provenance (how it was made, roll-outs, seed...).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<serde_yaml::Value>,
+}
+
+/// One output of `omega`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Output {
+    Goal(usize),
+    Tau,
+    WeightOffset { dim: usize, basis: usize },
+}
+
+fn parse_output(name: &str) -> Option<Output> {
+    let dim = |s: &str| match s {
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        _ => None,
+    };
+    if let Some(d) = name.strip_prefix("goal_") {
+        return dim(d).map(Output::Goal);
+    }
+    if name == "tau" {
+        return Some(Output::Tau);
+    }
+    let rest = name.strip_prefix("dw_")?;
+    let (d, i) = rest.split_once('_')?;
+    Some(Output::WeightOffset { dim: dim(d)?, basis: i.parse().ok()? })
+}
+
+/// The DMP meta-parameters for one context.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionParams {
+    /// Hand-over position (m, in the policy frame).
+    pub goal: Vector3<f64>,
+    /// DMP time constant (s).
+    pub tau: Option<f64>,
+    /// Offsets to the DMP shape weights `(dim, basis, offset)`.
+    pub weight_offsets: Vec<(usize, usize, f64)>,
+}
+
+/// A loaded, validated linear policy.
+#[derive(Debug, Clone)]
+pub struct LinearPolicy {
+    pub file: PolicyFile,
+    /// Absolute path of the DMP file.
+    pub dmp_path: PathBuf,
+    outputs: Vec<Output>,
+    a: DVector<f64>,
+    a_matrix: DMatrix<f64>,
+}
+
+impl LinearPolicy {
+    pub fn load(path: &Path) -> Result<LinearPolicy, PolicyError> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PolicyError::Read { path: p.clone(), source })?;
+        let file: PolicyFile = serde_yaml::from_str(&text).map_err(|source| PolicyError::Parse { path: p, source })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        LinearPolicy::from_file(file, base)
+    }
+
+    /// Validates a policy; `base_dir` resolves the relative DMP path.
+    pub fn from_file(file: PolicyFile, base_dir: &Path) -> Result<LinearPolicy, PolicyError> {
+        let n = file.outputs.len();
+        let m = file.features.dim();
+        let outputs = file
+            .outputs
+            .iter()
+            .map(|o| parse_output(o).ok_or_else(|| PolicyError::Invalid(format!("unknown output {o:?} (goal_x|y|z, tau, dw_<x|y|z>_<i>)"))))
+            .collect::<Result<Vec<_>, _>>()?;
+        for d in 0..3 {
+            if !outputs.contains(&Output::Goal(d)) {
+                return Err(PolicyError::Invalid(format!("outputs lack goal_{}", ["x", "y", "z"][d])));
+            }
+        }
+        if file.a.len() != n {
+            return Err(PolicyError::Invalid(format!("a has {} entries for {n} outputs", file.a.len())));
+        }
+        if file.a_matrix.len() != n || file.a_matrix.iter().any(|r| r.len() != m) {
+            return Err(PolicyError::Invalid(format!("A must be {n} x {m} ({:?} features)", file.features)));
+        }
+        let flat: Vec<f64> = file.a_matrix.iter().flatten().copied().collect();
+        if file.a.iter().chain(flat.iter()).any(|v| !v.is_finite()) {
+            return Err(PolicyError::Invalid("a or A contains NaN or infinity".into()));
+        }
+        let a = DVector::from_column_slice(&file.a);
+        let a_matrix = DMatrix::from_row_slice(n, m, &flat);
+        let dmp_path = if file.dmp.is_absolute() { file.dmp.clone() } else { base_dir.join(&file.dmp) };
+        Ok(LinearPolicy { file, dmp_path, outputs, a, a_matrix })
+    }
+
+    /// The DMP for a context: the demonstrated motion `dmp` with the policy's goal, tau and
+    /// weight offsets applied (its start stays the nominal one; the executor moves it to
+    /// the measured hand).
+    pub fn dmp_for(&self, dmp: &PositionDmp, ctx: &ReceiverContext) -> Result<PositionDmp, PolicyError> {
+        let m = self.motion(ctx)?;
+        let mut out = dmp.clone();
+        let bad = |name: &str, e: crate::dmp::DmpError| PolicyError::Output { name: name.into(), value: f64::NAN, reason: e.to_string() };
+        out.set_goal(m.goal).map_err(|e| bad("goal", e))?;
+        if let Some(tau) = m.tau {
+            out.set_tau(tau).map_err(|e| bad("tau", e))?;
+        }
+        if !m.weight_offsets.is_empty() {
+            let mut w = out.weights().clone();
+            for (d, i, v) in &m.weight_offsets {
+                if *i >= w.ncols() {
+                    return Err(PolicyError::Invalid(format!("weight offset for basis {i} but the DMP has {}", w.ncols())));
+                }
+                w[(*d, *i)] += v;
+            }
+            out.set_weights(w).map_err(|e| bad("weights", e))?;
+        }
+        Ok(out)
+    }
+
+    /// `a + A phi(c)` for a context vector.
+    pub fn omega(&self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
+        &self.a + &self.a_matrix * self.file.features.phi(c)
+    }
+
+    /// The mean motion parameters for a context. Unknown postures and bad outputs are errors.
+    pub fn motion(&self, ctx: &ReceiverContext) -> Result<MotionParams, PolicyError> {
+        let c = ctx.vector()?;
+        let omega = self.omega(&c);
+        let mut goal = Vector3::zeros();
+        let mut tau = None;
+        let mut weight_offsets = Vec::new();
+        for (o, (v, name)) in self.outputs.iter().zip(omega.iter().zip(&self.file.outputs)) {
+            if !v.is_finite() {
+                return Err(PolicyError::Output { name: name.clone(), value: *v, reason: "not finite".into() });
+            }
+            match *o {
+                Output::Goal(d) => goal[d] = *v,
+                Output::Tau => {
+                    if *v <= 0.05 {
+                        return Err(PolicyError::Output { name: name.clone(), value: *v, reason: "tau must be > 0.05 s".into() });
+                    }
+                    tau = Some(*v)
+                }
+                Output::WeightOffset { dim, basis } => weight_offsets.push((dim, basis, *v)),
+            }
+        }
+        Ok(MotionParams { goal, tau, weight_offsets })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::posture::Posture;
+    use nalgebra::Vector2;
+
+    fn default_policy() -> LinearPolicy {
+        LinearPolicy::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("params/handover_policy.yaml")).unwrap()
+    }
+
+    #[test]
+    fn shipped_policy_gives_the_spec_targets_at_the_training_receiver() {
+        let p = default_policy();
+        let r = Vector2::new(1.0, 0.078);
+        for (posture, target) in [(Posture::Standing, [0.4, 0.078, 1.0]), (Posture::Sitting, [0.5, 0.078, 0.7]), (Posture::Lying, [0.7, 0.078, 0.7])] {
+            let m = p.motion(&ReceiverContext { posture, receiver: r, fragility: 0.0, counter: false }).unwrap();
+            assert!((m.goal - Vector3::from(target)).norm() < 1e-9, "{posture}: {:?}", m.goal);
+            assert!(m.tau.unwrap() > 0.5);
+        }
+        let unknown = ReceiverContext { posture: Posture::Unknown, receiver: r, fragility: 0.0, counter: false };
+        assert!(matches!(p.motion(&unknown), Err(PolicyError::Context(ContextError::UnknownPosture))));
+    }
+
+    #[test]
+    fn fragile_objects_are_handed_over_slower() {
+        let p = default_policy();
+        let ctx = ReceiverContext { posture: Posture::Standing, receiver: Vector2::new(1.0, 0.078), fragility: 0.0, counter: false };
+        let t0 = p.motion(&ctx).unwrap().tau.unwrap();
+        let t1 = p.motion(&ReceiverContext { fragility: 1.0, ..ctx }).unwrap().tau.unwrap();
+        assert!(t1 > 1.4 * t0);
+    }
+
+    #[test]
+    fn inconsistent_files_are_rejected() {
+        let file = PolicyFile {
+            frame: "base_footprint".into(),
+            features: FeatureMap::PostureOnehot,
+            outputs: vec!["goal_x".into(), "goal_y".into()],
+            a: vec![0.0, 0.0],
+            a_matrix: vec![vec![0.0; 3], vec![0.0; 3]],
+            sigma: None,
+            dmp: "x.yaml".into(),
+            provenance: None,
+        };
+        assert!(matches!(LinearPolicy::from_file(file.clone(), Path::new(".")), Err(PolicyError::Invalid(_))));
+        let mut f2 = file;
+        f2.outputs.push("goal_z".into());
+        f2.a.push(0.0);
+        f2.a_matrix.push(vec![f64::NAN, 0.0, 0.0]);
+        assert!(matches!(LinearPolicy::from_file(f2, Path::new(".")), Err(PolicyError::Invalid(_))));
+    }
+
+    #[test]
+    fn quadratic_features_have_the_declared_dimension() {
+        let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0];
+        for f in [FeatureMap::PostureOnehot, FeatureMap::PostureAffine, FeatureMap::Affine, FeatureMap::Quadratic] {
+            assert_eq!(f.phi(&c).len(), f.dim());
+        }
+    }
+}

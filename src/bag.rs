@@ -2076,12 +2076,12 @@ mod tests {
         match import {
             Ok(out) if out.status.success() => {}
             Ok(out) => panic!(
-                "Python `rosbags` is not importable ({}): run ./scripts/test-deps.sh to \
+                "Python `rosbags` is not importable ({}): run scripts/test.sh to \
                  install the test dependencies",
                 String::from_utf8_lossy(&out.stderr).trim()
             ),
             Err(e) => panic!(
-                "python3 cannot be run ({e}): run ./scripts/test-deps.sh to install the test \
+                "python3 cannot be run ({e}): run scripts/test.sh to install the test \
                  dependencies"
             ),
         }

@@ -20,7 +20,15 @@ use nalgebra::Vector2;
 use crate::posture::Posture;
 
 /// Labels of the context vector entries.
-pub const CONTEXT_LABELS: [&str; 7] = ["standing", "sitting", "lying", "receiver_x", "receiver_y", "fragility", "counter"];
+pub const CONTEXT_LABELS: [&str; 7] = [
+    "standing",
+    "sitting",
+    "lying",
+    "receiver_x",
+    "receiver_y",
+    "fragility",
+    "counter",
+];
 
 /// Length of the context vector.
 pub const CONTEXT_DIM: usize = CONTEXT_LABELS.len();
@@ -93,7 +101,12 @@ impl ReceiverContext {
         if ones.len() != 1 || hot.iter().any(|v| *v != 0.0 && *v != 1.0) {
             return Err(ContextError::OneHot(hot));
         }
-        let ctx = ReceiverContext { posture: Posture::KNOWN[ones[0]], receiver: Vector2::new(c[3], c[4]), fragility: c[5], counter: c[6] > 0.5 };
+        let ctx = ReceiverContext {
+            posture: Posture::KNOWN[ones[0]],
+            receiver: Vector2::new(c[3], c[4]),
+            fragility: c[5],
+            counter: c[6] > 0.5,
+        };
         ctx.validate()?;
         Ok(ctx)
     }
@@ -105,13 +118,24 @@ mod tests {
 
     #[test]
     fn vector_round_trip_and_unknown_is_refused() {
-        let ctx = ReceiverContext { posture: Posture::Sitting, receiver: Vector2::new(1.2, -0.1), fragility: 0.5, counter: true };
+        let ctx = ReceiverContext {
+            posture: Posture::Sitting,
+            receiver: Vector2::new(1.2, -0.1),
+            fragility: 0.5,
+            counter: true,
+        };
         let c = ctx.vector().unwrap();
         assert_eq!(c, [0.0, 1.0, 0.0, 1.2, -0.1, 0.5, 1.0]);
         assert_eq!(ReceiverContext::from_vector(&c).unwrap(), ctx);
-        let unknown = ReceiverContext { posture: Posture::Unknown, ..ctx };
+        let unknown = ReceiverContext {
+            posture: Posture::Unknown,
+            ..ctx
+        };
         assert_eq!(unknown.vector(), Err(ContextError::UnknownPosture));
-        let nan = ReceiverContext { fragility: f64::NAN, ..ctx };
+        let nan = ReceiverContext {
+            fragility: f64::NAN,
+            ..ctx
+        };
         assert_eq!(nan.vector(), Err(ContextError::NotFinite("fragility")));
         assert!(ReceiverContext::from_vector(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
     }

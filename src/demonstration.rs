@@ -49,7 +49,15 @@ pub struct DemoLearnOptions {
 
 impl Default for DemoLearnOptions {
     fn default() -> Self {
-        DemoLearnOptions { topic: "/mocap/baton".into(), segment: None, force_topic: Some("/wrench/taker".into()), num_basis: 50, cutoff_hz: 6.0, period: 0.01, align_x: true }
+        DemoLearnOptions {
+            topic: "/mocap/baton".into(),
+            segment: None,
+            force_topic: Some("/wrench/taker".into()),
+            num_basis: 50,
+            cutoff_hz: 6.0,
+            period: 0.01,
+            align_x: true,
+        }
     }
 }
 
@@ -77,11 +85,17 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
         return Err(DemoLearnError::Empty(opts.topic.clone()));
     }
     // Header stamps are the capture times; fall back to log times if they are all zero.
-    let t: Vec<f64> = poses.iter().map(|(log, m)| {
-        let s = m.header.stamp.to_nanos();
-        (if s > 0 { s as u64 } else { *log }).saturating_sub(t0) as f64 * 1e-9
-    }).collect();
-    let p: Vec<Vector3<f64>> = poses.iter().map(|(_, m)| Vector3::new(m.pose.position.x, m.pose.position.y, m.pose.position.z)).collect();
+    let t: Vec<f64> = poses
+        .iter()
+        .map(|(log, m)| {
+            let s = m.header.stamp.to_nanos();
+            (if s > 0 { s as u64 } else { *log }).saturating_sub(t0) as f64 * 1e-9
+        })
+        .collect();
+    let p: Vec<Vector3<f64>> = poses
+        .iter()
+        .map(|(_, m)| Vector3::new(m.pose.position.x, m.pose.position.y, m.pose.position.z))
+        .collect();
     let q: Vec<UnitQuaternion<f64>> = poses
         .iter()
         .map(|(_, m)| {
@@ -91,34 +105,83 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
         .collect();
 
     // Whole-recording preprocessing first (the filter needs context around the segment).
-    let full = preprocess::prepare_demonstration(&t, &p, &q, &PreprocessOptions { segment: None, period: opts.period, cutoff_hz: Some(opts.cutoff_hz), rebase_time: false })?;
+    let full = preprocess::prepare_demonstration(
+        &t,
+        &p,
+        &q,
+        &PreprocessOptions {
+            segment: None,
+            period: opts.period,
+            cutoff_hz: Some(opts.cutoff_hz),
+            rebase_time: false,
+        },
+    )?;
     let (segment, automatic) = match opts.segment {
         Some(s) => (s, false),
         None => {
-            let speed: Vec<f64> = full.vel.as_ref().map(|v| v.iter().map(|x| x.norm()).collect()).unwrap_or_default();
+            let speed: Vec<f64> = full
+                .vel
+                .as_ref()
+                .map(|v| v.iter().map(|x| x.norm()).collect())
+                .unwrap_or_default();
             let force = match &opts.force_topic {
                 Some(ft) if reader.topic(ft).is_ok() => {
                     let w = reader.read_topic::<WrenchStamped>(ft)?;
-                    let ft_t: Vec<f64> = w.iter().map(|(log, _)| log.saturating_sub(t0) as f64 * 1e-9).collect();
-                    let ft_v: Vec<f64> = w.iter().map(|(_, m)| (m.wrench.force.x.powi(2) + m.wrench.force.y.powi(2) + m.wrench.force.z.powi(2)).sqrt()).collect();
+                    let ft_t: Vec<f64> = w
+                        .iter()
+                        .map(|(log, _)| log.saturating_sub(t0) as f64 * 1e-9)
+                        .collect();
+                    let ft_v: Vec<f64> = w
+                        .iter()
+                        .map(|(_, m)| {
+                            (m.wrench.force.x.powi(2)
+                                + m.wrench.force.y.powi(2)
+                                + m.wrench.force.z.powi(2))
+                            .sqrt()
+                        })
+                        .collect();
                     Some((ft_t, ft_v))
                 }
                 _ => None,
             };
-            let seg = preprocess::find_transfer_segment(&full.t, &speed, force.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())), &SegmentParams::default())?;
+            let seg = preprocess::find_transfer_segment(
+                &full.t,
+                &speed,
+                force.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
+                &SegmentParams::default(),
+            )?;
             ((seg.start, seg.end), true)
         }
     };
-    let mut demo = preprocess::prepare_demonstration(&t, &p, &q, &PreprocessOptions { segment: Some(segment), period: opts.period, cutoff_hz: Some(opts.cutoff_hz), rebase_time: true })?;
+    let mut demo = preprocess::prepare_demonstration(
+        &t,
+        &p,
+        &q,
+        &PreprocessOptions {
+            segment: Some(segment),
+            period: opts.period,
+            cutoff_hz: Some(opts.cutoff_hz),
+            rebase_time: true,
+        },
+    )?;
     // Into a robot-like frame: start at the origin, horizontal start→end along +x.
     let origin = demo.pos[0];
     let d = demo.pos[demo.pos.len() - 1] - origin;
-    let yaw = if opts.align_x && d.x.hypot(d.y) > 1e-6 { -d.y.atan2(d.x) } else { 0.0 };
+    let yaw = if opts.align_x && d.x.hypot(d.y) > 1e-6 {
+        -d.y.atan2(d.x)
+    } else {
+        0.0
+    };
     let r = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
     for v in demo.pos.iter_mut() {
         *v = r * (*v - origin);
     }
-    for v in demo.vel.iter_mut().flatten().chain(demo.acc.iter_mut().flatten()) {
+    for v in demo
+        .vel
+        .iter_mut()
+        .flatten()
+        .chain(demo.acc.iter_mut().flatten())
+    {
         *v = r * *v;
     }
     if let Some(rot) = demo.rot.as_mut() {
@@ -126,7 +189,12 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
             *x = r * *x;
         }
     }
-    for v in demo.ang_vel.iter_mut().flatten().chain(demo.ang_acc.iter_mut().flatten()) {
+    for v in demo
+        .ang_vel
+        .iter_mut()
+        .flatten()
+        .chain(demo.ang_acc.iter_mut().flatten())
+    {
         *v = r * *v;
     }
     let params = DmpParams::with_num_basis(opts.num_basis);
@@ -139,7 +207,16 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
     let demo_vel = demo.vel.clone().unwrap_or_default();
     let dlj_demo = metrics::dlj(&demo.t, &demo_vel)?;
     let dlj_reproduction = metrics::dlj(&repro.t, &repro.vel)?;
-    Ok(LearnedDemo { dmp, demo, segment, automatic_segment: automatic, rmse, max_error, dlj_demo, dlj_reproduction })
+    Ok(LearnedDemo {
+        dmp,
+        demo,
+        segment,
+        automatic_segment: automatic,
+        rmse,
+        max_error,
+        dlj_demo,
+        dlj_reproduction,
+    })
 }
 
 #[cfg(test)]
@@ -148,11 +225,21 @@ mod tests {
 
     #[test]
     fn kth_baton_demonstration_is_reproduced_within_5_mm() {
-        let bag = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/bags/kth_handover_demo"));
-        assert!(bag.exists(), "the KTH demonstration bag must be at {}", bag.display());
+        let bag = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/bags/kth_handover_demo"
+        ));
+        assert!(
+            bag.exists(),
+            "the KTH demonstration bag must be at {}",
+            bag.display()
+        );
         let l = learn_from_bag(bag, &DemoLearnOptions::default()).unwrap();
         let (a, b) = l.segment;
-        assert!(a > 1.0 && a < 3.0 && b > 2.5 && b < 4.0, "segment {a:.2}..{b:.2} s should cover grasp (~1.9 s) to transfer (~3.3 s)");
+        assert!(
+            a > 1.0 && a < 3.0 && b > 2.5 && b < 4.0,
+            "segment {a:.2}..{b:.2} s should cover grasp (~1.9 s) to transfer (~3.3 s)"
+        );
         assert!(l.rmse < 0.005, "reproduction RMSE {:.2} mm", l.rmse * 1e3);
         assert!(l.dlj_reproduction.is_finite());
     }

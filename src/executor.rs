@@ -17,7 +17,10 @@ use nalgebra::{Vector3, Vector6};
 
 use crate::{
     dmp::PositionDmp,
-    kinematics::{base_of, base_pose, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody, WHOLE_BODY_JOINTS},
+    kinematics::{
+        base_of, base_pose, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody,
+        WHOLE_BODY_JOINTS,
+    },
 };
 
 /// Limits and settings of the executor (the `dmp_executor` node's parameters).
@@ -53,7 +56,11 @@ impl Default for ExecutorConfig {
             upright: true,
             settle_fraction: 1.5,
             // 1 mm / 0.6° is exact enough for a hand-over and keeps IK robust mid-motion.
-            ik: IkOptions { position_tolerance: 1e-3, orientation_tolerance: 1e-2, ..IkOptions::default() },
+            ik: IkOptions {
+                position_tolerance: 1e-3,
+                orientation_tolerance: 1e-2,
+                ..IkOptions::default()
+            },
         }
     }
 }
@@ -64,11 +71,25 @@ pub enum PlanError {
     #[error("invalid plan: {0}")]
     Invalid(String),
     #[error("workspace limit: goal {axis} = {value:.3} m is outside [{min:.3}, {max:.3}] m (base_footprint)")]
-    Workspace { axis: char, value: f64, min: f64, max: f64 },
+    Workspace {
+        axis: char,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     #[error("unreachable: IK failed at t = {t:.2} s for hand position ({:.3}, {:.3}, {:.3}) m: {reason}", target.x, target.y, target.z)]
-    Unreachable { t: f64, target: Vector3<f64>, reason: String },
+    Unreachable {
+        t: f64,
+        target: Vector3<f64>,
+        reason: String,
+    },
     #[error("joint limit: {joint} would reach {value:.3} outside [{lower:.3}, {upper:.3}]")]
-    JointLimit { joint: String, value: f64, lower: f64, upper: f64 },
+    JointLimit {
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
     #[error("{limit} limit: the motion would have to be slowed down {scale:.1}x (max {max:.1}x)")]
     TooSlow { limit: String, scale: f64, max: f64 },
     #[error("DMP: {0}")]
@@ -101,26 +122,45 @@ impl JointPlan {
     }
     /// Peak hand speed (m/s).
     pub fn peak_speed(&self) -> f64 {
-        self.hand.windows(2).zip(self.t.windows(2)).map(|(p, t)| (p[1] - p[0]).norm() / (t[1] - t[0]).max(1e-9)).fold(0.0, f64::max)
+        self.hand
+            .windows(2)
+            .zip(self.t.windows(2))
+            .map(|(p, t)| (p[1] - p[0]).norm() / (t[1] - t[0]).max(1e-9))
+            .fold(0.0, f64::max)
     }
 }
 
 /// Plans the motion of a hand-over. `dmp` carries the shape weights, `tau` and the
 /// hyper-parameters; its start and goal are set here.
-pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal_base: &Vector3<f64>, dmp: &PositionDmp) -> Result<JointPlan, PlanError> {
+pub fn plan(
+    kin: &HsrKinematics,
+    cfg: &ExecutorConfig,
+    current: &WholeBody,
+    goal_base: &Vector3<f64>,
+    dmp: &PositionDmp,
+) -> Result<JointPlan, PlanError> {
     if !current.iter().all(|v| v.is_finite()) {
-        return Err(PlanError::Invalid("current joint state is not finite".into()));
+        return Err(PlanError::Invalid(
+            "current joint state is not finite".into(),
+        ));
     }
     if !goal_base.iter().all(|v| v.is_finite()) {
         return Err(PlanError::Invalid("goal is not finite".into()));
     }
     if !(cfg.dt > 0.0 && cfg.ee_speed_limit > 0.0 && cfg.velocity_margin > 0.0) {
-        return Err(PlanError::Invalid("dt, ee_speed_limit and velocity_margin must be positive".into()));
+        return Err(PlanError::Invalid(
+            "dt, ee_speed_limit and velocity_margin must be positive".into(),
+        ));
     }
     for (i, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
         let (v, lo, hi) = (goal_base[i], cfg.workspace_min[i], cfg.workspace_max[i]);
         if v < lo || v > hi {
-            return Err(PlanError::Workspace { axis, value: v, min: lo, max: hi });
+            return Err(PlanError::Workspace {
+                axis,
+                value: v,
+                min: lo,
+                max: hi,
+            });
         }
     }
     let base = base_pose(&base_of(current));
@@ -129,10 +169,14 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
     let start = start_pose.translation.vector;
 
     let mut dmp = dmp.clone();
-    dmp.set_start(start).map_err(|e| PlanError::Dmp(e.to_string()))?;
-    dmp.set_goal(goal_odom).map_err(|e| PlanError::Dmp(e.to_string()))?;
+    dmp.set_start(start)
+        .map_err(|e| PlanError::Dmp(e.to_string()))?;
+    dmp.set_goal(goal_odom)
+        .map_err(|e| PlanError::Dmp(e.to_string()))?;
     let tau = dmp.tau();
-    let traj = dmp.rollout_for(cfg.dt, tau * (1.0 + cfg.settle_fraction)).map_err(|e| PlanError::Dmp(e.to_string()))?;
+    let traj = dmp
+        .rollout_for(cfg.dt, tau * (1.0 + cfg.settle_fraction))
+        .map_err(|e| PlanError::Dmp(e.to_string()))?;
 
     // Orientation: the hand's up axis turns from its current direction to vertical.
     let up_hand = cfg.ik.hand_up_axis.normalize();
@@ -148,9 +192,18 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
 
     // Arm only if the arm reaches the whole path; otherwise whole body for the whole motion
     // (never switching mid-way, which would make the joints jump).
-    let arm_opts = IkOptions { lock_base: true, ..cfg.ik.clone() };
-    let body_opts = IkOptions { lock_base: false, ..cfg.ik.clone() };
-    let goal_target = IkTarget { position: goal_odom, orientation: orientation_at(1.0) };
+    let arm_opts = IkOptions {
+        lock_base: true,
+        ..cfg.ik.clone()
+    };
+    let body_opts = IkOptions {
+        lock_base: false,
+        ..cfg.ik.clone()
+    };
+    let goal_target = IkTarget {
+        position: goal_odom,
+        orientation: orientation_at(1.0),
+    };
     let total = (goal_odom - start).norm().max(1e-9);
     let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
         let mut q = Vec::with_capacity(traj.len());
@@ -164,15 +217,28 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
             }
             // Progress along the path for the orientation blend (by distance to the goal).
             let s = (1.0 - (goal_odom - p).norm() / total).clamp(0.0, 1.0);
-            let target = IkTarget { position: *p, orientation: orientation_at(s) };
-            let sol = kin.ik(&target, &seed, opts).map_err(|e| PlanError::Unreachable { t: traj.t[k], target: *p, reason: e.to_string() })?;
+            let target = IkTarget {
+                position: *p,
+                orientation: orientation_at(s),
+            };
+            let sol = kin
+                .ik(&target, &seed, opts)
+                .map_err(|e| PlanError::Unreachable {
+                    t: traj.t[k],
+                    target: *p,
+                    reason: e.to_string(),
+                })?;
             seed = sol.q;
             q.push(sol.q);
             hand.push(kin.hand_pose(&sol.q).translation.vector);
         }
         Ok((q, hand))
     };
-    let arm_path = if kin.ik(&goal_target, current, &arm_opts).is_ok() { Some(map_path(&arm_opts)) } else { None };
+    let arm_path = if kin.ik(&goal_target, current, &arm_opts).is_ok() {
+        Some(map_path(&arm_opts))
+    } else {
+        None
+    };
     let (uses_base, (q, hand)) = match arm_path {
         Some(Ok(path)) => (false, path),
         _ => (true, map_path(&body_opts)?),
@@ -184,7 +250,12 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
     for qk in &q {
         for (j, l) in limits.iter().enumerate() {
             if !l.contains(qk[j], 1e-9) {
-                return Err(PlanError::JointLimit { joint: l.name.to_string(), value: qk[j], lower: l.lower, upper: l.upper });
+                return Err(PlanError::JointLimit {
+                    joint: l.name.to_string(),
+                    value: qk[j],
+                    lower: l.lower,
+                    upper: l.upper,
+                });
             }
         }
     }
@@ -203,14 +274,18 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
             }
         }
         let v = (hand[k] - hand[k - 1]).norm() / dt;
-        let r = v / cfg.ee_speed_limit;
+        let r = v / (cfg.ee_speed_limit * cfg.velocity_margin);
         if r > scale {
             scale = r;
             limiting = "end-effector speed".into();
         }
     }
     if scale > cfg.max_time_scale {
-        return Err(PlanError::TooSlow { limit: limiting, scale, max: cfg.max_time_scale });
+        return Err(PlanError::TooSlow {
+            limit: limiting,
+            scale,
+            max: cfg.max_time_scale,
+        });
     }
     let t: Vec<f64> = (0..n).map(|k| k as f64 * dt * scale).collect();
     let mut qd = vec![WholeBody::zeros(); n];
@@ -232,10 +307,17 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
     let gap = (hand[end - 1] - goal_odom).norm();
     if gap > 1e-4 {
         let opts = if uses_base { &body_opts } else { &arm_opts };
-        let sol = kin.ik(&goal_target, &last_q, opts).map_err(|e| PlanError::Unreachable { t: t[end - 1], target: goal_odom, reason: e.to_string() })?;
-        let mut dt_last = (gap / cfg.ee_speed_limit).max(dt * scale);
+        let sol = kin
+            .ik(&goal_target, &last_q, opts)
+            .map_err(|e| PlanError::Unreachable {
+                t: t[end - 1],
+                target: goal_odom,
+                reason: e.to_string(),
+            })?;
+        let mut dt_last = (1.5 * gap / (cfg.ee_speed_limit * cfg.velocity_margin)).max(dt * scale);
         for (j, l) in limits.iter().enumerate() {
-            dt_last = dt_last.max(1.5 * (sol.q[j] - last_q[j]).abs() / (l.velocity * cfg.velocity_margin));
+            dt_last = dt_last
+                .max(1.5 * (sol.q[j] - last_q[j]).abs() / (l.velocity * cfg.velocity_margin));
         }
         t.push(t[end - 1] + dt_last);
         q.push(sol.q);
@@ -245,7 +327,16 @@ pub fn plan(kin: &HsrKinematics, cfg: &ExecutorConfig, current: &WholeBody, goal
     if let Some(last) = qd.last_mut() {
         *last = WholeBody::zeros();
     }
-    Ok(JointPlan { t, q, qd, hand, goal_odom, uses_base, time_scale: scale, limiting })
+    Ok(JointPlan {
+        t,
+        q,
+        qd,
+        hand,
+        goal_odom,
+        uses_base,
+        time_scale: scale,
+        limiting,
+    })
 }
 
 /// Spherical interpolation between two directions.
@@ -258,7 +349,13 @@ fn slerp_dir(a: &Vector3<f64>, b: &Vector3<f64>, s: f64) -> Vector3<f64> {
         return b;
     }
     let axis = a.cross(&b);
-    let axis = if axis.norm() < 1e-9 { a.cross(&Vector3::x()).try_normalize(1e-9).unwrap_or(Vector3::y()) } else { axis.normalize() };
+    let axis = if axis.norm() < 1e-9 {
+        a.cross(&Vector3::x())
+            .try_normalize(1e-9)
+            .unwrap_or(Vector3::y())
+    } else {
+        axis.normalize()
+    };
     nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle * s) * a
 }
 

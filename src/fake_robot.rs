@@ -16,9 +16,24 @@ pub struct KinematicJoints {
 
 impl KinematicJoints {
     pub fn new(limits: Vec<JointLimit>, initial: &[f64], lag: f64) -> KinematicJoints {
-        let pos = limits.iter().enumerate().map(|(i, l)| initial.get(i).copied().unwrap_or(0.0).clamp(l.lower, l.upper)).collect();
+        let pos = limits
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                initial
+                    .get(i)
+                    .copied()
+                    .unwrap_or(0.0)
+                    .clamp(l.lower, l.upper)
+            })
+            .collect();
         let n = limits.len();
-        KinematicJoints { limits, pos, vel: vec![0.0; n], lag: lag.max(0.0) }
+        KinematicJoints {
+            limits,
+            pos,
+            vel: vec![0.0; n],
+            lag: lag.max(0.0),
+        }
     }
 
     /// Moves toward `reference` for `dt` seconds.
@@ -28,8 +43,16 @@ impl KinematicJoints {
         }
         for (i, l) in self.limits.iter().enumerate() {
             let target = reference.get(i).copied().unwrap_or(self.pos[i]);
-            let target = if target.is_finite() { target.clamp(l.lower, l.upper) } else { self.pos[i] };
-            let gain = if self.lag > 0.0 { 1.0 - (-dt / self.lag).exp() } else { 1.0 };
+            let target = if target.is_finite() {
+                target.clamp(l.lower, l.upper)
+            } else {
+                self.pos[i]
+            };
+            let gain = if self.lag > 0.0 {
+                1.0 - (-dt / self.lag).exp()
+            } else {
+                1.0
+            };
             let max_step = l.velocity * dt;
             let delta = ((target - self.pos[i]) * gain).clamp(-max_step, max_step);
             let new = (self.pos[i] + delta).clamp(l.lower, l.upper);
@@ -52,7 +75,12 @@ mod tests {
 
     #[test]
     fn respects_velocity_and_position_limits() {
-        let l = vec![JointLimit { name: "a".into(), lower: 0.0, upper: 0.69, velocity: 0.2 }];
+        let l = vec![JointLimit {
+            name: "a".into(),
+            lower: 0.0,
+            upper: 0.69,
+            velocity: 0.2,
+        }];
         let mut j = KinematicJoints::new(l, &[0.0], 0.0);
         j.step(&[1.0], 0.01);
         assert!((j.positions()[0] - 0.002).abs() < 1e-12);

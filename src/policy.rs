@@ -82,15 +82,25 @@ impl FeatureMap {
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
     #[error("cannot read policy {path}: {source}")]
-    Read { path: String, source: std::io::Error },
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("policy {path} is not valid: {source}")]
-    Parse { path: String, source: serde_yaml::Error },
+    Parse {
+        path: String,
+        source: serde_yaml::Error,
+    },
     #[error("policy is inconsistent: {0}")]
     Invalid(String),
     #[error("context cannot be planned for: {0}")]
     Context(#[from] ContextError),
     #[error("policy output {name} = {value} is out of range: {reason}")]
-    Output { name: String, value: f64, reason: String },
+    Output {
+        name: String,
+        value: f64,
+        reason: String,
+    },
 }
 
 /// On-disk form of a linear policy.
@@ -137,7 +147,10 @@ fn parse_output(name: &str) -> Option<Output> {
     }
     let rest = name.strip_prefix("dw_")?;
     let (d, i) = rest.split_once('_')?;
-    Some(Output::WeightOffset { dim: dim(d)?, basis: i.parse().ok()? })
+    Some(Output::WeightOffset {
+        dim: dim(d)?,
+        basis: i.parse().ok()?,
+    })
 }
 
 /// The DMP meta-parameters for one context.
@@ -165,8 +178,12 @@ pub struct LinearPolicy {
 impl LinearPolicy {
     pub fn load(path: &Path) -> Result<LinearPolicy, PolicyError> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PolicyError::Read { path: p.clone(), source })?;
-        let file: PolicyFile = serde_yaml::from_str(&text).map_err(|source| PolicyError::Parse { path: p, source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| PolicyError::Read {
+            path: p.clone(),
+            source,
+        })?;
+        let file: PolicyFile =
+            serde_yaml::from_str(&text).map_err(|source| PolicyError::Parse { path: p, source })?;
         let base = path.parent().unwrap_or(Path::new("."));
         LinearPolicy::from_file(file, base)
     }
@@ -178,36 +195,71 @@ impl LinearPolicy {
         let outputs = file
             .outputs
             .iter()
-            .map(|o| parse_output(o).ok_or_else(|| PolicyError::Invalid(format!("unknown output {o:?} (goal_x|y|z, tau, dw_<x|y|z>_<i>)"))))
+            .map(|o| {
+                parse_output(o).ok_or_else(|| {
+                    PolicyError::Invalid(format!(
+                        "unknown output {o:?} (goal_x|y|z, tau, dw_<x|y|z>_<i>)"
+                    ))
+                })
+            })
             .collect::<Result<Vec<_>, _>>()?;
         for d in 0..3 {
             if !outputs.contains(&Output::Goal(d)) {
-                return Err(PolicyError::Invalid(format!("outputs lack goal_{}", ["x", "y", "z"][d])));
+                return Err(PolicyError::Invalid(format!(
+                    "outputs lack goal_{}",
+                    ["x", "y", "z"][d]
+                )));
             }
         }
         if file.a.len() != n {
-            return Err(PolicyError::Invalid(format!("a has {} entries for {n} outputs", file.a.len())));
+            return Err(PolicyError::Invalid(format!(
+                "a has {} entries for {n} outputs",
+                file.a.len()
+            )));
         }
         if file.a_matrix.len() != n || file.a_matrix.iter().any(|r| r.len() != m) {
-            return Err(PolicyError::Invalid(format!("A must be {n} x {m} ({:?} features)", file.features)));
+            return Err(PolicyError::Invalid(format!(
+                "A must be {n} x {m} ({:?} features)",
+                file.features
+            )));
         }
         let flat: Vec<f64> = file.a_matrix.iter().flatten().copied().collect();
         if file.a.iter().chain(flat.iter()).any(|v| !v.is_finite()) {
-            return Err(PolicyError::Invalid("a or A contains NaN or infinity".into()));
+            return Err(PolicyError::Invalid(
+                "a or A contains NaN or infinity".into(),
+            ));
         }
         let a = DVector::from_column_slice(&file.a);
         let a_matrix = DMatrix::from_row_slice(n, m, &flat);
-        let dmp_path = if file.dmp.is_absolute() { file.dmp.clone() } else { base_dir.join(&file.dmp) };
-        Ok(LinearPolicy { file, dmp_path, outputs, a, a_matrix })
+        let dmp_path = if file.dmp.is_absolute() {
+            file.dmp.clone()
+        } else {
+            base_dir.join(&file.dmp)
+        };
+        Ok(LinearPolicy {
+            file,
+            dmp_path,
+            outputs,
+            a,
+            a_matrix,
+        })
     }
 
     /// The DMP for a context: the demonstrated motion `dmp` with the policy's goal, tau and
     /// weight offsets applied (its start stays the nominal one; the executor moves it to
     /// the measured hand).
-    pub fn dmp_for(&self, dmp: &PositionDmp, ctx: &ReceiverContext) -> Result<PositionDmp, PolicyError> {
+    pub fn dmp_for(
+        &self,
+        dmp: &PositionDmp,
+        ctx: &ReceiverContext,
+    ) -> Result<PositionDmp, PolicyError> {
         let m = self.motion(ctx)?;
         let mut out = dmp.clone();
-        let bad = |name: &str, e: crate::dmp::DmpError| PolicyError::Output { name: name.into(), value: f64::NAN, reason: e.to_string() };
+        let bad = |name: &str, e: crate::dmp::DmpError| PolicyError::Output {
+            name: name.into(),
+            value: f64::NAN,
+            reason: e.to_string(),
+        };
         out.set_goal(m.goal).map_err(|e| bad("goal", e))?;
         if let Some(tau) = m.tau {
             out.set_tau(tau).map_err(|e| bad("tau", e))?;
@@ -216,7 +268,10 @@ impl LinearPolicy {
             let mut w = out.weights().clone();
             for (d, i, v) in &m.weight_offsets {
                 if *i >= w.ncols() {
-                    return Err(PolicyError::Invalid(format!("weight offset for basis {i} but the DMP has {}", w.ncols())));
+                    return Err(PolicyError::Invalid(format!(
+                        "weight offset for basis {i} but the DMP has {}",
+                        w.ncols()
+                    )));
                 }
                 w[(*d, *i)] += v;
             }
@@ -237,22 +292,38 @@ impl LinearPolicy {
         let mut goal = Vector3::zeros();
         let mut tau = None;
         let mut weight_offsets = Vec::new();
-        for (o, (v, name)) in self.outputs.iter().zip(omega.iter().zip(&self.file.outputs)) {
+        for (o, (v, name)) in self
+            .outputs
+            .iter()
+            .zip(omega.iter().zip(&self.file.outputs))
+        {
             if !v.is_finite() {
-                return Err(PolicyError::Output { name: name.clone(), value: *v, reason: "not finite".into() });
+                return Err(PolicyError::Output {
+                    name: name.clone(),
+                    value: *v,
+                    reason: "not finite".into(),
+                });
             }
             match *o {
                 Output::Goal(d) => goal[d] = *v,
                 Output::Tau => {
                     if *v <= 0.05 {
-                        return Err(PolicyError::Output { name: name.clone(), value: *v, reason: "tau must be > 0.05 s".into() });
+                        return Err(PolicyError::Output {
+                            name: name.clone(),
+                            value: *v,
+                            reason: "tau must be > 0.05 s".into(),
+                        });
                     }
                     tau = Some(*v)
                 }
                 Output::WeightOffset { dim, basis } => weight_offsets.push((dim, basis, *v)),
             }
         }
-        Ok(MotionParams { goal, tau, weight_offsets })
+        Ok(MotionParams {
+            goal,
+            tau,
+            weight_offsets,
+        })
     }
 }
 
@@ -263,28 +334,66 @@ mod tests {
     use nalgebra::Vector2;
 
     fn default_policy() -> LinearPolicy {
-        LinearPolicy::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("params/handover_policy.yaml")).unwrap()
+        LinearPolicy::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("params/handover_policy.yaml"),
+        )
+        .unwrap()
     }
 
     #[test]
     fn shipped_policy_gives_the_spec_targets_at_the_training_receiver() {
         let p = default_policy();
         let r = Vector2::new(1.0, 0.078);
-        for (posture, target) in [(Posture::Standing, [0.4, 0.078, 1.0]), (Posture::Sitting, [0.5, 0.078, 0.7]), (Posture::Lying, [0.7, 0.078, 0.7])] {
-            let m = p.motion(&ReceiverContext { posture, receiver: r, fragility: 0.0, counter: false }).unwrap();
-            assert!((m.goal - Vector3::from(target)).norm() < 1e-9, "{posture}: {:?}", m.goal);
+        for (posture, target) in [
+            (Posture::Standing, [0.4, 0.078, 1.0]),
+            (Posture::Sitting, [0.5, 0.078, 0.7]),
+            (Posture::Lying, [0.7, 0.078, 0.7]),
+        ] {
+            let m = p
+                .motion(&ReceiverContext {
+                    posture,
+                    receiver: r,
+                    fragility: 0.0,
+                    counter: false,
+                })
+                .unwrap();
+            assert!(
+                (m.goal - Vector3::from(target)).norm() < 1e-9,
+                "{posture}: {:?}",
+                m.goal
+            );
             assert!(m.tau.unwrap() > 0.5);
         }
-        let unknown = ReceiverContext { posture: Posture::Unknown, receiver: r, fragility: 0.0, counter: false };
-        assert!(matches!(p.motion(&unknown), Err(PolicyError::Context(ContextError::UnknownPosture))));
+        let unknown = ReceiverContext {
+            posture: Posture::Unknown,
+            receiver: r,
+            fragility: 0.0,
+            counter: false,
+        };
+        assert!(matches!(
+            p.motion(&unknown),
+            Err(PolicyError::Context(ContextError::UnknownPosture))
+        ));
     }
 
     #[test]
     fn fragile_objects_are_handed_over_slower() {
         let p = default_policy();
-        let ctx = ReceiverContext { posture: Posture::Standing, receiver: Vector2::new(1.0, 0.078), fragility: 0.0, counter: false };
+        let ctx = ReceiverContext {
+            posture: Posture::Standing,
+            receiver: Vector2::new(1.0, 0.078),
+            fragility: 0.0,
+            counter: false,
+        };
         let t0 = p.motion(&ctx).unwrap().tau.unwrap();
-        let t1 = p.motion(&ReceiverContext { fragility: 1.0, ..ctx }).unwrap().tau.unwrap();
+        let t1 = p
+            .motion(&ReceiverContext {
+                fragility: 1.0,
+                ..ctx
+            })
+            .unwrap()
+            .tau
+            .unwrap();
         assert!(t1 > 1.4 * t0);
     }
 
@@ -300,18 +409,29 @@ mod tests {
             dmp: "x.yaml".into(),
             provenance: None,
         };
-        assert!(matches!(LinearPolicy::from_file(file.clone(), Path::new(".")), Err(PolicyError::Invalid(_))));
+        assert!(matches!(
+            LinearPolicy::from_file(file.clone(), Path::new(".")),
+            Err(PolicyError::Invalid(_))
+        ));
         let mut f2 = file;
         f2.outputs.push("goal_z".into());
         f2.a.push(0.0);
         f2.a_matrix.push(vec![f64::NAN, 0.0, 0.0]);
-        assert!(matches!(LinearPolicy::from_file(f2, Path::new(".")), Err(PolicyError::Invalid(_))));
+        assert!(matches!(
+            LinearPolicy::from_file(f2, Path::new(".")),
+            Err(PolicyError::Invalid(_))
+        ));
     }
 
     #[test]
     fn quadratic_features_have_the_declared_dimension() {
         let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0];
-        for f in [FeatureMap::PostureOnehot, FeatureMap::PostureAffine, FeatureMap::Affine, FeatureMap::Quadratic] {
+        for f in [
+            FeatureMap::PostureOnehot,
+            FeatureMap::PostureAffine,
+            FeatureMap::Affine,
+            FeatureMap::Quadratic,
+        ] {
             assert_eq!(f.phi(&c).len(), f.dim());
         }
     }

@@ -93,7 +93,11 @@ pub struct PostureThresholds {
 
 impl Default for PostureThresholds {
     fn default() -> Self {
-        PostureThresholds { lying_below: 0.6, standing_from: 1.65, max_ratio: 5.0 }
+        PostureThresholds {
+            lying_below: 0.6,
+            standing_from: 1.65,
+            max_ratio: 5.0,
+        }
     }
 }
 
@@ -132,7 +136,12 @@ pub struct PostureFilter {
 impl PostureFilter {
     /// `size` frames (≥ 1); `switch_fraction` in (0.5, 1].
     pub fn new(size: usize, switch_fraction: f64) -> PostureFilter {
-        PostureFilter { window: VecDeque::with_capacity(size.max(1)), size: size.max(1), switch_fraction: switch_fraction.clamp(0.5, 1.0), current: Posture::Unknown }
+        PostureFilter {
+            window: VecDeque::with_capacity(size.max(1)),
+            size: size.max(1),
+            switch_fraction: switch_fraction.clamp(0.5, 1.0),
+            current: Posture::Unknown,
+        }
     }
 
     /// Adds one frame's classification; returns the filtered posture and its confidence
@@ -144,11 +153,16 @@ impl PostureFilter {
         self.window.push_back(p);
         let count = |q: Posture| self.window.iter().filter(|x| **x == q).count();
         let n = self.window.len() as f64;
-        let (best, best_n) = [Posture::Standing, Posture::Sitting, Posture::Lying, Posture::Unknown]
-            .into_iter()
-            .map(|q| (q, count(q)))
-            .max_by_key(|(_, c)| *c)
-            .unwrap_or((Posture::Unknown, 0));
+        let (best, best_n) = [
+            Posture::Standing,
+            Posture::Sitting,
+            Posture::Lying,
+            Posture::Unknown,
+        ]
+        .into_iter()
+        .map(|q| (q, count(q)))
+        .max_by_key(|(_, c)| *c)
+        .unwrap_or((Posture::Unknown, 0));
         let needed = (self.switch_fraction * self.size as f64).ceil() as usize;
         if best != self.current && best_n >= needed.min(self.size) {
             self.current = best;
@@ -213,7 +227,12 @@ mod tests {
 
     #[test]
     fn message_constants_round_trip() {
-        for p in [Posture::Unknown, Posture::Standing, Posture::Sitting, Posture::Lying] {
+        for p in [
+            Posture::Unknown,
+            Posture::Standing,
+            Posture::Sitting,
+            Posture::Lying,
+        ] {
             assert_eq!(Posture::from_msg(p.to_msg()), Some(p));
         }
         assert_eq!(Posture::from_msg(9), None);

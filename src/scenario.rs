@@ -11,7 +11,10 @@ use hsr_handover_msgs::{
     builtin_interfaces::Time,
     geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Vector3 as V3},
     std_msgs::Header,
-    vision_msgs::{BoundingBox2D, BoundingBox3D, Detection2D, Detection2DArray, Detection3D, Detection3DArray, ObjectHypothesis, ObjectHypothesisWithPose, Point2D, Pose2D},
+    vision_msgs::{
+        BoundingBox2D, BoundingBox3D, Detection2D, Detection2DArray, Detection3D, Detection3DArray,
+        ObjectHypothesis, ObjectHypothesisWithPose, Point2D, Pose2D,
+    },
 };
 use serde::{Deserialize, Serialize};
 
@@ -105,7 +108,11 @@ pub struct Frame {
 impl Scenario {
     /// The ground-truth label at time `t` (s from start).
     pub fn label_at(&self, t: f64) -> &str {
-        self.spans.iter().find(|s| t >= s.start && t < s.end).map(|s| s.label.as_str()).unwrap_or("absent")
+        self.spans
+            .iter()
+            .find(|s| t >= s.start && t < s.end)
+            .map(|s| s.label.as_str())
+            .unwrap_or("absent")
     }
 
     /// Ground-truth posture for scoring (`None` in transitions).
@@ -150,20 +157,47 @@ impl Scenario {
             }
             let t_ns = self.start_ns + (t * 1e9).round() as u64;
             let stamp = Time::from_nanos(t_ns as i64);
-            let mut d2 = Detection2DArray { header: Header::new("head_rgbd_sensor_rgb_frame", stamp), detections: vec![] };
-            let mut d3 = Detection3DArray { header: Header::new("base_footprint", stamp), detections: vec![] };
+            let mut d2 = Detection2DArray {
+                header: Header::new("head_rgbd_sensor_rgb_frame", stamp),
+                detections: vec![],
+            };
+            let mut d3 = Detection3DArray {
+                header: Header::new("base_footprint", stamp),
+                detections: vec![],
+            };
             if let Some(b) = self.body_at(t) {
                 let noisy = |v: f64, rng: &mut Rng| v * (1.0 + self.noise * rng.normal());
-                let size = [noisy(b[0], &mut rng), noisy(b[1], &mut rng), noisy(b[2], &mut rng)];
-                let pos = [self.receiver[0] + self.receiver_velocity[0] * t + 0.01 * rng.normal(), self.receiver[1] + self.receiver_velocity[1] * t + 0.01 * rng.normal(), b[3]];
+                let size = [
+                    noisy(b[0], &mut rng),
+                    noisy(b[1], &mut rng),
+                    noisy(b[2], &mut rng),
+                ];
+                let pos = [
+                    self.receiver[0] + self.receiver_velocity[0] * t + 0.01 * rng.normal(),
+                    self.receiver[1] + self.receiver_velocity[1] * t + 0.01 * rng.normal(),
+                    b[3],
+                ];
                 let score = 0.75 + 0.2 * rng.uniform();
                 d3.detections.push(det3("1", "person", score, pos, size));
                 d2.detections.push(det2("1", "person", score, pos, size));
             }
             if self.clutter {
-                d3.detections.push(det3("2", "person", 0.8, [3.5, -1.0, 0.87], [0.35, 0.5, 1.75]));
-                d2.detections.push(det2("2", "person", 0.8, [3.5, -1.0, 0.87], [0.35, 0.5, 1.75]));
-                d2.detections.push(det2("7", "chair", 0.7, [1.2, 0.8, 0.45], [0.5, 0.5, 0.9]));
+                d3.detections.push(det3(
+                    "2",
+                    "person",
+                    0.8,
+                    [3.5, -1.0, 0.87],
+                    [0.35, 0.5, 1.75],
+                ));
+                d2.detections.push(det2(
+                    "2",
+                    "person",
+                    0.8,
+                    [3.5, -1.0, 0.87],
+                    [0.35, 0.5, 1.75],
+                ));
+                d2.detections
+                    .push(det2("7", "chair", 0.7, [1.2, 0.8, 0.45], [0.5, 0.5, 0.9]));
             }
             out.push(Frame { t_ns, d2, d3 });
         }
@@ -172,7 +206,13 @@ impl Scenario {
 }
 
 fn hypothesis(class: &str, score: f64) -> Vec<ObjectHypothesisWithPose> {
-    vec![ObjectHypothesisWithPose { hypothesis: ObjectHypothesis { class_id: class.into(), score }, pose: PoseWithCovariance::default() }]
+    vec![ObjectHypothesisWithPose {
+        hypothesis: ObjectHypothesis {
+            class_id: class.into(),
+            score,
+        },
+        pose: PoseWithCovariance::default(),
+    }]
 }
 
 fn det3(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Detection3D {
@@ -180,8 +220,24 @@ fn det3(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Det
         header: Header::default(),
         results: hypothesis(class, score),
         bbox: BoundingBox3D {
-            center: Pose { position: Point { x: pos[0], y: pos[1], z: pos[2] }, orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 } },
-            size: V3 { x: size[0], y: size[1], z: size[2] },
+            center: Pose {
+                position: Point {
+                    x: pos[0],
+                    y: pos[1],
+                    z: pos[2],
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+            },
+            size: V3 {
+                x: size[0],
+                y: size[1],
+                z: size[2],
+            },
         },
         id: id.into(),
     }
@@ -192,26 +248,50 @@ fn det2(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Det
     let depth = (pos[0] - size[0] / 2.0).max(0.3);
     let u = |y: f64| IMAGE[0] / 2.0 - FOCAL * y / depth;
     let v = |z: f64| IMAGE[1] / 2.0 - FOCAL * (z - CAMERA_HEIGHT) / depth;
-    let (u0, u1) = (u(pos[1] + size[1] / 2.0).clamp(0.0, IMAGE[0]), u(pos[1] - size[1] / 2.0).clamp(0.0, IMAGE[0]));
-    let (v0, v1) = (v(pos[2] + size[2] / 2.0).clamp(0.0, IMAGE[1]), v(pos[2] - size[2] / 2.0).clamp(0.0, IMAGE[1]));
+    let (u0, u1) = (
+        u(pos[1] + size[1] / 2.0).clamp(0.0, IMAGE[0]),
+        u(pos[1] - size[1] / 2.0).clamp(0.0, IMAGE[0]),
+    );
+    let (v0, v1) = (
+        v(pos[2] + size[2] / 2.0).clamp(0.0, IMAGE[1]),
+        v(pos[2] - size[2] / 2.0).clamp(0.0, IMAGE[1]),
+    );
     // A box lying along x shows its length in the image only partly (seen end-on): use its
     // larger horizontal extent, as a camera looking at a bed from the side would.
-    let w = if size[0] > size[1] { (FOCAL * size[0] / depth).min(IMAGE[0]) } else { u1 - u0 };
+    let w = if size[0] > size[1] {
+        (FOCAL * size[0] / depth).min(IMAGE[0])
+    } else {
+        u1 - u0
+    };
     Detection2D {
         header: Header::default(),
         results: hypothesis(class, score),
-        bbox: BoundingBox2D { center: Pose2D { position: Point2D { x: (u0 + u1) / 2.0, y: (v0 + v1) / 2.0 }, theta: 0.0 }, size_x: w, size_y: v1 - v0 },
+        bbox: BoundingBox2D {
+            center: Pose2D {
+                position: Point2D {
+                    x: (u0 + u1) / 2.0,
+                    y: (v0 + v1) / 2.0,
+                },
+                theta: 0.0,
+            },
+            size_x: w,
+            size_y: v1 - v0,
+        },
         id: id.into(),
     }
 }
 
 /// The scenario `handover demo` plays: a receiver who stands, then sits, then lies.
 pub fn stand_sit_lie() -> Scenario {
-    let span = |start: f64, end: f64, label: &str| Span { start, end, label: label.into() };
+    let span = |start: f64, end: f64, label: &str| Span {
+        start,
+        end,
+        label: label.into(),
+    };
     Scenario {
         name: "receiver_stand_sit_lie".into(),
-        description: "One receiver 1 m in front of the robot: stands (0-12 s), sits down (transition 12-13.5 s), sits (13.5-25.5 s), lies down (25.5-27 s), lies (27-39 s). One hand-over per posture.".into(),
-        spans: vec![span(0.0, 12.0, "standing"), span(12.0, 13.5, "transition"), span(13.5, 25.5, "sitting"), span(25.5, 27.0, "transition"), span(27.0, 39.0, "lying")],
+        description: "One receiver 1 m in front of the robot: stands (0-15 s), sits down (transition 15-16.5 s), sits (16.5-31.5 s), lies down (31.5-33 s), lies (33-45 s). One hand-over per posture.".into(),
+        spans: vec![span(0.0, 15.0, "standing"), span(15.0, 16.5, "transition"), span(16.5, 31.5, "sitting"), span(31.5, 33.0, "transition"), span(33.0, 45.0, "lying")],
         receiver: [1.0, 0.078],
         receiver_velocity: [0.0, 0.0],
         rate_hz: 15.0,
@@ -236,7 +316,9 @@ mod tests {
         let mut scored = 0;
         for f in s.frames() {
             let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
-            let Some(truth) = s.posture_at(t) else { continue };
+            let Some(truth) = s.posture_at(t) else {
+                continue;
+            };
             let b3 = &f.d3.detections[0].bbox.size;
             let b2 = &f.d2.detections[0].bbox;
             scored += 2;
@@ -260,7 +342,11 @@ mod tests {
 pub fn write_bag(s: &Scenario, dir: &std::path::Path) -> Result<(), crate::bag::BagError> {
     use crate::bag::{BagWriter, QosProfileDesc};
     let mut w = BagWriter::create(dir)?;
-    let sensor = QosProfileDesc { reliable: false, transient_local: false, depth: 5 };
+    let sensor = QosProfileDesc {
+        reliable: false,
+        transient_local: false,
+        depth: 5,
+    };
     let t2 = w.add_topic::<Detection2DArray>("/person_detections", &sensor)?;
     let t3 = w.add_topic::<Detection3DArray>("/person_detections_3d", &sensor)?;
     for f in s.frames() {
@@ -269,7 +355,10 @@ pub fn write_bag(s: &Scenario, dir: &std::path::Path) -> Result<(), crate::bag::
     }
     w.finish()?;
     let path = dir.join("scenario.yaml");
-    let yaml = serde_yaml::to_string(s).map_err(|e| crate::bag::BagError::Io { path: path.clone(), source: std::io::Error::other(e.to_string()) })?;
+    let yaml = serde_yaml::to_string(s).map_err(|e| crate::bag::BagError::Io {
+        path: path.clone(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
     std::fs::write(&path, yaml).map_err(|source| crate::bag::BagError::Io { path, source })?;
     Ok(())
 }

@@ -41,13 +41,24 @@ pub enum TrajectoryError {
     #[error("joint {0:?} is listed twice")]
     DuplicateJoint(String),
     #[error("point {index}: {field} has {got} entries for {expected} joints")]
-    Length { index: usize, field: &'static str, got: usize, expected: usize },
+    Length {
+        index: usize,
+        field: &'static str,
+        got: usize,
+        expected: usize,
+    },
     #[error("point {index}: {field} contains NaN or infinity")]
     NotFinite { index: usize, field: &'static str },
     #[error("point {index}: time_from_start {t} s is not after the previous point's {prev} s")]
     TimeNotIncreasing { index: usize, t: f64, prev: f64 },
     #[error("point {index}: {joint} position {value} is outside its limits [{lower}, {upper}]")]
-    OutOfLimits { index: usize, joint: String, value: f64, lower: f64, upper: f64 },
+    OutOfLimits {
+        index: usize,
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
     #[error("trajectory has joints but no points")]
     NoPoints,
 }
@@ -89,9 +100,25 @@ fn finite(v: &[f64]) -> bool {
 impl TrajectoryFollower {
     /// A follower holding `initial` (clamped into the limits).
     pub fn new(limits: Vec<JointLimit>, initial: &[f64]) -> TrajectoryFollower {
-        let pos = limits.iter().enumerate().map(|(i, l)| initial.get(i).copied().unwrap_or(0.0).clamp(l.lower, l.upper)).collect();
+        let pos = limits
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                initial
+                    .get(i)
+                    .copied()
+                    .unwrap_or(0.0)
+                    .clamp(l.lower, l.upper)
+            })
+            .collect();
         let n = limits.len();
-        TrajectoryFollower { limits, pos, vel: vec![0.0; n], active: None, pending: None }
+        TrajectoryFollower {
+            limits,
+            pos,
+            vel: vec![0.0; n],
+            active: None,
+            pending: None,
+        }
     }
 
     pub fn joint_names(&self) -> Vec<String> {
@@ -103,10 +130,19 @@ impl TrajectoryFollower {
     }
 
     /// Checks a trajectory message's content. `start` = absolute start time, `None` = now.
-    pub fn validate(&self, joint_names: &[String], points: Vec<Waypoint>, start: Option<f64>) -> Result<Trajectory, TrajectoryError> {
+    pub fn validate(
+        &self,
+        joint_names: &[String],
+        points: Vec<Waypoint>,
+        start: Option<f64>,
+    ) -> Result<Trajectory, TrajectoryError> {
         let mut map = Vec::with_capacity(joint_names.len());
         for name in joint_names {
-            let i = self.limits.iter().position(|l| &l.name == name).ok_or_else(|| TrajectoryError::UnknownJoint(name.clone(), self.joint_names()))?;
+            let i = self
+                .limits
+                .iter()
+                .position(|l| &l.name == name)
+                .ok_or_else(|| TrajectoryError::UnknownJoint(name.clone(), self.joint_names()))?;
             if map.contains(&i) {
                 return Err(TrajectoryError::DuplicateJoint(name.clone()));
             }
@@ -119,36 +155,69 @@ impl TrajectoryFollower {
         let mut prev = 0.0_f64;
         for (index, p) in points.iter().enumerate() {
             if p.positions.len() != n {
-                return Err(TrajectoryError::Length { index, field: "positions", got: p.positions.len(), expected: n });
+                return Err(TrajectoryError::Length {
+                    index,
+                    field: "positions",
+                    got: p.positions.len(),
+                    expected: n,
+                });
             }
-            for (field, v) in [("velocities", &p.velocities), ("accelerations", &p.accelerations)] {
+            for (field, v) in [
+                ("velocities", &p.velocities),
+                ("accelerations", &p.accelerations),
+            ] {
                 if !v.is_empty() && v.len() != n {
-                    return Err(TrajectoryError::Length { index, field, got: v.len(), expected: n });
+                    return Err(TrajectoryError::Length {
+                        index,
+                        field,
+                        got: v.len(),
+                        expected: n,
+                    });
                 }
             }
-            for (field, v) in [("positions", &p.positions), ("velocities", &p.velocities), ("accelerations", &p.accelerations)] {
+            for (field, v) in [
+                ("positions", &p.positions),
+                ("velocities", &p.velocities),
+                ("accelerations", &p.accelerations),
+            ] {
                 if !finite(v) {
                     return Err(TrajectoryError::NotFinite { index, field });
                 }
             }
             if !p.t.is_finite() {
-                return Err(TrajectoryError::NotFinite { index, field: "time_from_start" });
+                return Err(TrajectoryError::NotFinite {
+                    index,
+                    field: "time_from_start",
+                });
             }
             if p.t < 0.0 || (index > 0 && p.t <= prev) {
-                return Err(TrajectoryError::TimeNotIncreasing { index, t: p.t, prev });
+                return Err(TrajectoryError::TimeNotIncreasing {
+                    index,
+                    t: p.t,
+                    prev,
+                });
             }
             prev = p.t;
             for (k, &j) in map.iter().enumerate() {
                 let l = &self.limits[j];
                 let v = p.positions[k];
                 if v < l.lower - 1e-9 || v > l.upper + 1e-9 {
-                    return Err(TrajectoryError::OutOfLimits { index, joint: l.name.clone(), value: v, lower: l.lower, upper: l.upper });
+                    return Err(TrajectoryError::OutOfLimits {
+                        index,
+                        joint: l.name.clone(),
+                        value: v,
+                        lower: l.lower,
+                        upper: l.upper,
+                    });
                 }
             }
         }
         if let Some(s) = start {
             if !s.is_finite() {
-                return Err(TrajectoryError::NotFinite { index: 0, field: "header.stamp" });
+                return Err(TrajectoryError::NotFinite {
+                    index: 0,
+                    field: "header.stamp",
+                });
             }
         }
         Ok(Trajectory { start, map, points })
@@ -163,7 +232,12 @@ impl TrajectoryFollower {
             return;
         }
         let start = traj.start.unwrap_or(now).max(0.0);
-        let active = Active { start, map: traj.map, from: Waypoint::default(), points: traj.points };
+        let active = Active {
+            start,
+            map: traj.map,
+            from: Waypoint::default(),
+            points: traj.points,
+        };
         if start <= now {
             self.activate(active, now);
         } else {
@@ -205,7 +279,9 @@ impl TrajectoryFollower {
     pub fn sample(&mut self, now: f64) -> (&[f64], &[f64]) {
         if self.pending.as_ref().is_some_and(|p| p.start <= now) {
             if let Some(p) = self.pending.take() {
-                self.activate(p, now);
+                // It starts from the state held until its start time.
+                let start = p.start;
+                self.activate(p, start);
             }
         }
         if let Some(a) = &self.active {
@@ -292,12 +368,26 @@ mod tests {
 
     fn limits() -> Vec<JointLimit> {
         vec![
-            JointLimit { name: "a".into(), lower: -1.0, upper: 1.0, velocity: 1.0 },
-            JointLimit { name: "b".into(), lower: 0.0, upper: 0.5, velocity: 0.2 },
+            JointLimit {
+                name: "a".into(),
+                lower: -1.0,
+                upper: 1.0,
+                velocity: 1.0,
+            },
+            JointLimit {
+                name: "b".into(),
+                lower: 0.0,
+                upper: 0.5,
+                velocity: 0.2,
+            },
         ]
     }
     fn wp(t: f64, p: &[f64]) -> Waypoint {
-        Waypoint { t, positions: p.to_vec(), ..Default::default() }
+        Waypoint {
+            t,
+            positions: p.to_vec(),
+            ..Default::default()
+        }
     }
     fn names(n: &[&str]) -> Vec<String> {
         n.iter().map(|s| s.to_string()).collect()
@@ -306,7 +396,13 @@ mod tests {
     #[test]
     fn follows_points_and_holds_at_the_end() {
         let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
-        let t = f.validate(&names(&["a", "b"]), vec![wp(1.0, &[0.5, 0.2]), wp(2.0, &[1.0, 0.4])], None).unwrap();
+        let t = f
+            .validate(
+                &names(&["a", "b"]),
+                vec![wp(1.0, &[0.5, 0.2]), wp(2.0, &[1.0, 0.4])],
+                None,
+            )
+            .unwrap();
         f.accept(t, 10.0);
         assert!((f.sample(10.5).0[0] - 0.25).abs() < 1e-12);
         assert!((f.sample(11.5).0[1] - 0.3).abs() < 1e-12);
@@ -319,8 +415,18 @@ mod tests {
     #[test]
     fn cubic_hits_waypoints_with_their_velocities() {
         let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
-        let p = Waypoint { t: 1.0, positions: vec![0.5], velocities: vec![0.3], accelerations: vec![] };
-        let q = Waypoint { t: 2.0, positions: vec![0.8], velocities: vec![0.0], accelerations: vec![] };
+        let p = Waypoint {
+            t: 1.0,
+            positions: vec![0.5],
+            velocities: vec![0.3],
+            accelerations: vec![],
+        };
+        let q = Waypoint {
+            t: 2.0,
+            positions: vec![0.8],
+            velocities: vec![0.0],
+            accelerations: vec![],
+        };
         let t = f.validate(&names(&["a"]), vec![p, q], None).unwrap();
         f.accept(t, 0.0);
         let (pos, vel) = f.sample(1.0);
@@ -331,20 +437,29 @@ mod tests {
     #[test]
     fn new_trajectory_replaces_the_old_one_from_the_current_state() {
         let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
-        let t = f.validate(&names(&["a"]), vec![wp(2.0, &[1.0])], None).unwrap();
+        let t = f
+            .validate(&names(&["a"]), vec![wp(2.0, &[1.0])], None)
+            .unwrap();
         f.accept(t, 0.0);
         let mid = f.sample(1.0).0[0];
         assert!((mid - 0.5).abs() < 1e-12);
-        let t2 = f.validate(&names(&["a"]), vec![wp(1.0, &[-1.0])], None).unwrap();
+        let t2 = f
+            .validate(&names(&["a"]), vec![wp(1.0, &[-1.0])], None)
+            .unwrap();
         f.accept(t2, 1.0);
-        assert!((f.sample(1.0).0[0] - mid).abs() < 1e-9, "continuous at the switch");
+        assert!(
+            (f.sample(1.0).0[0] - mid).abs() < 1e-9,
+            "continuous at the switch"
+        );
         assert!((f.sample(2.0).0[0] + 1.0).abs() < 1e-12);
     }
 
     #[test]
     fn future_start_waits_and_empty_trajectory_cancels() {
         let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
-        let t = f.validate(&names(&["a"]), vec![wp(1.0, &[1.0])], Some(5.0)).unwrap();
+        let t = f
+            .validate(&names(&["a"]), vec![wp(1.0, &[1.0])], Some(5.0))
+            .unwrap();
         f.accept(t, 0.0);
         assert_eq!(f.sample(4.0).0[0], 0.0);
         assert!((f.sample(5.5).0[0] - 0.5).abs() < 1e-12);
@@ -357,12 +472,33 @@ mod tests {
     #[test]
     fn bad_trajectories_are_rejected_with_a_reason() {
         let f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
-        assert!(matches!(f.validate(&names(&["c"]), vec![wp(1.0, &[0.0])], None), Err(TrajectoryError::UnknownJoint(..))));
-        assert!(matches!(f.validate(&names(&["a", "a"]), vec![wp(1.0, &[0.0, 0.0])], None), Err(TrajectoryError::DuplicateJoint(_))));
-        assert!(matches!(f.validate(&names(&["a"]), vec![wp(1.0, &[f64::NAN])], None), Err(TrajectoryError::NotFinite { .. })));
-        assert!(matches!(f.validate(&names(&["a"]), vec![wp(1.0, &[0.0]), wp(1.0, &[0.1])], None), Err(TrajectoryError::TimeNotIncreasing { .. })));
-        assert!(matches!(f.validate(&names(&["b"]), vec![wp(1.0, &[0.9])], None), Err(TrajectoryError::OutOfLimits { .. })));
-        assert!(matches!(f.validate(&names(&["a", "b"]), vec![wp(1.0, &[0.0])], None), Err(TrajectoryError::Length { .. })));
-        assert!(matches!(f.validate(&names(&["a"]), vec![], None), Err(TrajectoryError::NoPoints)));
+        assert!(matches!(
+            f.validate(&names(&["c"]), vec![wp(1.0, &[0.0])], None),
+            Err(TrajectoryError::UnknownJoint(..))
+        ));
+        assert!(matches!(
+            f.validate(&names(&["a", "a"]), vec![wp(1.0, &[0.0, 0.0])], None),
+            Err(TrajectoryError::DuplicateJoint(_))
+        ));
+        assert!(matches!(
+            f.validate(&names(&["a"]), vec![wp(1.0, &[f64::NAN])], None),
+            Err(TrajectoryError::NotFinite { .. })
+        ));
+        assert!(matches!(
+            f.validate(&names(&["a"]), vec![wp(1.0, &[0.0]), wp(1.0, &[0.1])], None),
+            Err(TrajectoryError::TimeNotIncreasing { .. })
+        ));
+        assert!(matches!(
+            f.validate(&names(&["b"]), vec![wp(1.0, &[0.9])], None),
+            Err(TrajectoryError::OutOfLimits { .. })
+        ));
+        assert!(matches!(
+            f.validate(&names(&["a", "b"]), vec![wp(1.0, &[0.0])], None),
+            Err(TrajectoryError::Length { .. })
+        ));
+        assert!(matches!(
+            f.validate(&names(&["a"]), vec![], None),
+            Err(TrajectoryError::NoPoints)
+        ));
     }
 }

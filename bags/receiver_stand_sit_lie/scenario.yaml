@@ -1,20 +1,20 @@
 name: receiver_stand_sit_lie
-description: 'One receiver 1 m in front of the robot: stands (0-12 s), sits down (transition 12-13.5 s), sits (13.5-25.5 s), lies down (25.5-27 s), lies (27-39 s). One hand-over per posture.'
+description: 'One receiver 1 m in front of the robot: stands (0-15 s), sits down (transition 15-16.5 s), sits (16.5-31.5 s), lies down (31.5-33 s), lies (33-45 s). One hand-over per posture.'
 spans:
 - start: 0.0
-  end: 12.0
+  end: 15.0
   label: standing
-- start: 12.0
-  end: 13.5
+- start: 15.0
+  end: 16.5
   label: transition
-- start: 13.5
-  end: 25.5
+- start: 16.5
+  end: 31.5
   label: sitting
-- start: 25.5
-  end: 27.0
+- start: 31.5
+  end: 33.0
   label: transition
-- start: 27.0
-  end: 39.0
+- start: 33.0
+  end: 45.0
   label: lying
 receiver:
 - 1.0

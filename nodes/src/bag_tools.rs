@@ -35,10 +35,18 @@ pub struct Recorder {
 }
 
 fn now_ns() -> u64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_nanos() as u64).unwrap_or(0)
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0)
 }
 
-fn record_topic<T>(node: &mut RosNode, topic: &str, kind: QosKind, writer: &Arc<Mutex<Option<BagWriter>>>) -> Result<tokio::task::JoinHandle<()>, BagToolError>
+fn record_topic<T>(
+    node: &mut RosNode,
+    topic: &str,
+    kind: QosKind,
+    writer: &Arc<Mutex<Option<BagWriter>>>,
+) -> Result<tokio::task::JoinHandle<()>, BagToolError>
 where
     T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
 {
@@ -65,7 +73,9 @@ where
                         }
                     }
                 }
-                Err(e) => log.warn(format!("recording {name}: undecodable message skipped: {e}")),
+                Err(e) => log.warn(format!(
+                    "recording {name}: undecodable message skipped: {e}"
+                )),
             }
         }
     }))
@@ -73,11 +83,22 @@ where
 
 impl Recorder {
     /// Starts recording `topics` (`(name, type, qos)`) into a new bag directory `out`.
-    pub fn start(node: &mut RosNode, out: &Path, topics: &[(&str, &str, QosKind)]) -> Result<Recorder, BagToolError> {
+    pub fn start(
+        node: &mut RosNode,
+        out: &Path,
+        topics: &[(&str, &str, QosKind)],
+    ) -> Result<Recorder, BagToolError> {
         let writer = Arc::new(Mutex::new(Some(BagWriter::create(out)?)));
         let mut tasks = Vec::new();
         for (topic, ty, kind) in topics {
-            let t = dispatch_msg_type!(*ty, record_topic(node, topic, *kind, &writer), Err(BagToolError::UnknownType { topic: topic.to_string(), type_name: ty.to_string() }))?;
+            let t = dispatch_msg_type!(
+                *ty,
+                record_topic(node, topic, *kind, &writer),
+                Err(BagToolError::UnknownType {
+                    topic: topic.to_string(),
+                    type_name: ty.to_string()
+                })
+            )?;
             tasks.push(t);
         }
         Ok(Recorder { writer, tasks })
@@ -99,7 +120,11 @@ impl Recorder {
 /// A publisher that decodes CDR bytes of one topic and publishes them.
 type RawPublish = Box<dyn Fn(&[u8]) -> Result<(), String> + Send>;
 
-fn raw_publisher<T>(node: &mut RosNode, topic: &str, kind: QosKind) -> Result<RawPublish, BagToolError>
+fn raw_publisher<T>(
+    node: &mut RosNode,
+    topic: &str,
+    kind: QosKind,
+) -> Result<RawPublish, BagToolError>
 where
     T: RosMessage + Serialize + DeserializeOwned + Send + Sync + 'static,
 {
@@ -123,21 +148,43 @@ pub struct PlayOptions {
 
 impl Default for PlayOptions {
     fn default() -> Self {
-        PlayOptions { rate: 1.0, topics: vec![], progress_every: 0.0 }
+        PlayOptions {
+            rate: 1.0,
+            topics: vec![],
+            progress_every: 0.0,
+        }
     }
 }
 
 /// Replays a bag with its recorded timing and QoS. Returns the number of messages published.
-pub async fn play(node: &mut RosNode, bag: &Path, opts: &PlayOptions) -> Result<usize, BagToolError> {
+pub async fn play(
+    node: &mut RosNode,
+    bag: &Path,
+    opts: &PlayOptions,
+) -> Result<usize, BagToolError> {
     let reader = BagReader::open(bag)?;
     let mut pubs = std::collections::HashMap::new();
     for t in reader.topics() {
         if !opts.topics.is_empty() && !opts.topics.contains(&t.name) {
             continue;
         }
-        let desc = QosProfileDesc::from_rosbag2_yaml(&t.offered_qos_profiles).ok().and_then(|v| v.into_iter().next()).unwrap_or(QosProfileDesc { reliable: true, transient_local: false, depth: 10 });
+        let desc = QosProfileDesc::from_rosbag2_yaml(&t.offered_qos_profiles)
+            .ok()
+            .and_then(|v| v.into_iter().next())
+            .unwrap_or(QosProfileDesc {
+                reliable: true,
+                transient_local: false,
+                depth: 10,
+            });
         let kind = QosKind::from_desc(&desc);
-        let p = dispatch_msg_type!(t.type_name.as_str(), raw_publisher(node, &t.name, kind), Err(BagToolError::UnknownType { topic: t.name.clone(), type_name: t.type_name.clone() }))?;
+        let p = dispatch_msg_type!(
+            t.type_name.as_str(),
+            raw_publisher(node, &t.name, kind),
+            Err(BagToolError::UnknownType {
+                topic: t.name.clone(),
+                type_name: t.type_name.clone()
+            })
+        )?;
         pubs.insert(t.name.clone(), p);
     }
     // Give subscribers a moment to match the new writers.
@@ -149,7 +196,9 @@ pub async fn play(node: &mut RosNode, bag: &Path, opts: &PlayOptions) -> Result<
     let total = reader.duration().as_secs_f64();
     for m in reader.messages() {
         let m = m?;
-        let Some(p) = pubs.get(&m.topic) else { continue };
+        let Some(p) = pubs.get(&m.topic) else {
+            continue;
+        };
         let bag_t = (m.log_time_ns.saturating_sub(start_bag)) as f64 * 1e-9;
         let wall_t = bag_t / opts.rate.max(1e-6);
         let elapsed = start_wall.elapsed().as_secs_f64();
@@ -157,7 +206,10 @@ pub async fn play(node: &mut RosNode, bag: &Path, opts: &PlayOptions) -> Result<
             tokio::time::sleep(std::time::Duration::from_secs_f64(wall_t - elapsed)).await;
         }
         if let Err(e) = p(&m.data) {
-            node.log.warn(format!("{}: message at {:.3} s not published: {e}", m.topic, bag_t));
+            node.log.warn(format!(
+                "{}: message at {:.3} s not published: {e}",
+                m.topic, bag_t
+            ));
         } else {
             count += 1;
         }

@@ -88,8 +88,16 @@ struct Observation {
     position: Option<[f64; 3]>,
 }
 
-fn has_class(results: &[hsr_handover_msgs::vision_msgs::ObjectHypothesisWithPose], class: &str, min_score: f64) -> bool {
-    results.iter().any(|h| h.hypothesis.class_id == class && h.hypothesis.score.is_finite() && h.hypothesis.score >= min_score)
+fn has_class(
+    results: &[hsr_handover_msgs::vision_msgs::ObjectHypothesisWithPose],
+    class: &str,
+    min_score: f64,
+) -> bool {
+    results.iter().any(|h| {
+        h.hypothesis.class_id == class
+            && h.hypothesis.score.is_finite()
+            && h.hypothesis.score >= min_score
+    })
 }
 
 /// The nearest person in a 3-D array (ignoring malformed boxes).
@@ -100,7 +108,10 @@ fn observe_3d(msg: &Detection3DArray, p: &Params) -> Option<Observation> {
         .filter(|d| {
             let c = &d.bbox.center.position;
             let s = &d.bbox.size;
-            [c.x, c.y, c.z, s.x, s.y, s.z].iter().all(|v| v.is_finite()) && s.x > 0.0 && s.y > 0.0 && s.z > 0.0
+            [c.x, c.y, c.z, s.x, s.y, s.z].iter().all(|v| v.is_finite())
+                && s.x > 0.0
+                && s.y > 0.0
+                && s.z > 0.0
         })
         .min_by(|a, b| {
             let da = a.bbox.center.position.x.hypot(a.bbox.center.position.y);
@@ -110,7 +121,10 @@ fn observe_3d(msg: &Detection3DArray, p: &Params) -> Option<Observation> {
         .map(|d| {
             let s = &d.bbox.size;
             let c = &d.bbox.center.position;
-            Observation { posture: classify_box(s.z, s.x.max(s.y), &p.thresholds), position: Some([c.x, c.y, c.z]) }
+            Observation {
+                posture: classify_box(s.z, s.x.max(s.y), &p.thresholds),
+                position: Some([c.x, c.y, c.z]),
+            }
         })
 }
 
@@ -119,20 +133,38 @@ fn observe_2d(msg: &Detection2DArray, p: &Params) -> Option<Observation> {
     msg.detections
         .iter()
         .filter(|d| has_class(&d.results, &p.class_id, p.min_score))
-        .filter(|d| d.bbox.size_x.is_finite() && d.bbox.size_y.is_finite() && d.bbox.size_x > 0.0 && d.bbox.size_y > 0.0)
+        .filter(|d| {
+            d.bbox.size_x.is_finite()
+                && d.bbox.size_y.is_finite()
+                && d.bbox.size_x > 0.0
+                && d.bbox.size_y > 0.0
+        })
         .max_by(|a, b| (a.bbox.size_x * a.bbox.size_y).total_cmp(&(b.bbox.size_x * b.bbox.size_y)))
-        .map(|d| Observation { posture: classify_box(d.bbox.size_y, d.bbox.size_x, &p.thresholds), position: None })
+        .map(|d| Observation {
+            posture: classify_box(d.bbox.size_y, d.bbox.size_x, &p.thresholds),
+            position: None,
+        })
 }
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    if p.filter_window == 0 || !(p.stale_timeout > 0.0) || !(p.publish_rate_hz > 0.0) || !(0.0..=1.0).contains(&p.fragility) || !(p.use_2d || p.use_3d) {
+    if p.filter_window == 0
+        || !(p.stale_timeout > 0.0)
+        || !(p.publish_rate_hz > 0.0)
+        || !(0.0..=1.0).contains(&p.fragility)
+        || !(p.use_2d || p.use_3d)
+    {
         return Err(NodeError::Config("filter_window ≥ 1, stale_timeout > 0, publish_rate_hz > 0, fragility in [0, 1], and use_2d or use_3d".into()));
     }
     let sub2 = node.subscription::<Detection2DArray>("/person_detections", qos::sensor())?;
     let sub3 = node.subscription::<Detection3DArray>("/person_detections_3d", qos::sensor())?;
-    let publisher = node.publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
-    node.log.info(format!("estimating the receiver context from {} and {}", node.resolve("/person_detections"), node.resolve("/person_detections_3d")));
+    let publisher =
+        node.publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    node.log.info(format!(
+        "estimating the receiver context from {} and {}",
+        node.resolve("/person_detections"),
+        node.resolve("/person_detections_3d")
+    ));
 
     // One filter per source; the fused posture changes only when the fresh sources agree
     // (a disagreement keeps the last posture), and becomes unknown when all go stale.
@@ -145,7 +177,8 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut published: Option<Posture> = None;
     let mut s2 = pin!(sub2.async_stream());
     let mut s3 = pin!(sub3.async_stream());
-    let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
+    let mut tick =
+        tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
     loop {
         let mut frame = false;
         tokio::select! {
@@ -194,7 +227,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
             (false, false) => Posture::Unknown,
         };
         if before != Posture::Unknown && fused == Posture::Unknown && !fresh2 && !fresh3 {
-            node.log.warn(format!("no person detected for {:.1} s: receiver lost, posture unknown", p.stale_timeout));
+            node.log.warn(format!(
+                "no person detected for {:.1} s: receiver lost, posture unknown",
+                p.stale_timeout
+            ));
         }
         let changed = published != Some(fused);
         if changed || !frame {
@@ -208,16 +244,27 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 (false, true) => f3.confidence(),
                 _ => 0.0,
             };
-            let confidence = if fused == Posture::Unknown { 0.0 } else { confidence as f32 };
+            let confidence = if fused == Posture::Unknown {
+                0.0
+            } else {
+                confidence as f32
+            };
             let msg = context_msg(&p, fused, confidence, position, last_stamp);
             if let Err(e) = publisher.publish(msg) {
-                node.log.warn(format!("receiver context publish failed: {e}"));
+                node.log
+                    .warn(format!("receiver context publish failed: {e}"));
             }
         }
     }
 }
 
-fn context_msg(p: &Params, posture: Posture, confidence: f32, position: Option<[f64; 3]>, stamp: hsr_handover_msgs::builtin_interfaces::Time) -> ReceiverContext {
+fn context_msg(
+    p: &Params,
+    posture: Posture,
+    confidence: f32,
+    position: Option<[f64; 3]>,
+    stamp: hsr_handover_msgs::builtin_interfaces::Time,
+) -> ReceiverContext {
     let pos = position.unwrap_or([f64::NAN; 3]);
     let mut context = Vec::new();
     if let Some(i) = posture.index() {
@@ -233,7 +280,11 @@ fn context_msg(p: &Params, posture: Posture, confidence: f32, position: Option<[
         header: Header::new(p.robot_frame.clone(), stamp),
         posture: posture.to_msg(),
         confidence,
-        receiver_position: Point { x: pos[0], y: pos[1], z: pos[2] },
+        receiver_position: Point {
+            x: pos[0],
+            y: pos[1],
+            z: pos[2],
+        },
         fragility: p.fragility,
         counter_present: p.counter_present,
         context,

@@ -10,7 +10,10 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 /// Wall-clock time in seconds since the epoch (the suite runs on wall time).
 pub fn now_secs() -> f64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs_f64()).unwrap_or(0.0)
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
 }
 
 pub fn stamp_now() -> Time {
@@ -29,16 +32,31 @@ pub fn start_time(t: &Time) -> Option<f64> {
 pub fn waypoints(msg: &JointTrajectory) -> Vec<Waypoint> {
     msg.points
         .iter()
-        .map(|p| Waypoint { t: p.time_from_start.to_secs_f64(), positions: p.positions.clone(), velocities: p.velocities.clone(), accelerations: p.accelerations.clone() })
+        .map(|p| Waypoint {
+            t: p.time_from_start.to_secs_f64(),
+            positions: p.positions.clone(),
+            velocities: p.velocities.clone(),
+            accelerations: p.accelerations.clone(),
+        })
         .collect()
 }
 
 pub fn point_msg(t: f64, positions: Vec<f64>, velocities: Vec<f64>) -> JointTrajectoryPoint {
-    JointTrajectoryPoint { positions, velocities, accelerations: vec![], effort: vec![], time_from_start: Duration::from_secs_f64(t) }
+    JointTrajectoryPoint {
+        positions,
+        velocities,
+        accelerations: vec![],
+        effort: vec![],
+        time_from_start: Duration::from_secs_f64(t),
+    }
 }
 
 pub fn point(v: &Vector3<f64>) -> Point {
-    Point { x: v.x, y: v.y, z: v.z }
+    Point {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
 }
 
 pub fn vector(p: &Point) -> Vector3<f64> {
@@ -46,7 +64,12 @@ pub fn vector(p: &Point) -> Vector3<f64> {
 }
 
 pub fn quaternion(q: &UnitQuaternion<f64>) -> Quaternion {
-    Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+    Quaternion {
+        x: q.i,
+        y: q.j,
+        z: q.k,
+        w: q.w,
+    }
 }
 
 /// Yaw-only orientation.
@@ -65,14 +88,23 @@ pub fn yaw_of(q: &Quaternion) -> Option<f64> {
 }
 
 /// The plan message for a DMP made for `context`.
-pub fn plan_msg(dmp: &hsr_handover::dmp::PositionDmp, context: hsr_handover_msgs::hsr_handover_msgs::ReceiverContext, header: hsr_handover_msgs::std_msgs::Header) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
+pub fn plan_msg(
+    dmp: &hsr_handover::dmp::PositionDmp,
+    context: hsr_handover_msgs::hsr_handover_msgs::ReceiverContext,
+    header: hsr_handover_msgs::std_msgs::Header,
+) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
     let params = dmp.params();
     hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
         header,
         context,
         start: point(&dmp.start()),
         goal: point(&dmp.goal()),
-        goal_orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+        goal_orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
         tau: dmp.tau(),
         num_dims: 3,
         num_basis: params.num_basis as u32,
@@ -86,18 +118,40 @@ pub fn plan_msg(dmp: &hsr_handover::dmp::PositionDmp, context: hsr_handover_msgs
 }
 
 /// The DMP a plan message describes, validated (dimensions, finiteness, tau).
-pub fn dmp_from_plan(plan: &hsr_handover_msgs::hsr_handover_msgs::HandoverPlan) -> Result<hsr_handover::dmp::PositionDmp, String> {
+pub fn dmp_from_plan(
+    plan: &hsr_handover_msgs::hsr_handover_msgs::HandoverPlan,
+) -> Result<hsr_handover::dmp::PositionDmp, String> {
     use hsr_handover::dmp::{DmpParams, PositionDmp};
     if plan.num_dims != 3 {
-        return Err(format!("num_dims is {}, this executor runs 3-D position DMPs", plan.num_dims));
+        return Err(format!(
+            "num_dims is {}, this executor runs 3-D position DMPs",
+            plan.num_dims
+        ));
     }
     let n = plan.num_basis as usize;
     if plan.weights.len() != 3 * n {
-        return Err(format!("weights has {} entries, num_dims x num_basis = {}", plan.weights.len(), 3 * n));
+        return Err(format!(
+            "weights has {} entries, num_dims x num_basis = {}",
+            plan.weights.len(),
+            3 * n
+        ));
     }
     plan.validate()?;
-    let alpha_g = if plan.alpha_g > 0.0 { Some(plan.alpha_g) } else { None };
-    let params = DmpParams { num_basis: n, alpha_x: plan.alpha_x, alpha_z: plan.alpha_z, beta_z: plan.beta_z, overlap: plan.basis_overlap, alpha_g, ..DmpParams::default() };
+    let alpha_g = if plan.alpha_g > 0.0 {
+        Some(plan.alpha_g)
+    } else {
+        None
+    };
+    let params = DmpParams {
+        num_basis: n,
+        alpha_x: plan.alpha_x,
+        alpha_z: plan.alpha_z,
+        beta_z: plan.beta_z,
+        overlap: plan.basis_overlap,
+        alpha_g,
+        ..DmpParams::default()
+    };
     let w = nalgebra::DMatrix::from_row_slice(3, n, &plan.weights);
-    PositionDmp::new(params, plan.tau, vector(&plan.start), vector(&plan.goal), w).map_err(|e| e.to_string())
+    PositionDmp::new(params, plan.tau, vector(&plan.start), vector(&plan.goal), w)
+        .map_err(|e| e.to_string())
 }

@@ -52,7 +52,10 @@ pub struct DemoOptions {
 
 /// The default input bag in the source tree.
 pub fn default_input() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../bags/receiver_stand_sit_lie"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../bags/receiver_stand_sit_lie"
+    ))
 }
 
 /// A params file in the source tree for a node, if present.
@@ -147,7 +150,10 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
     macro_rules! start {
         ($m:ident) => {{
             let (args, d) = (node_args($m::PARAMS_FILE), dds);
-            nodes.push(($m::NAME, tokio::spawn(async move { $m::run(args, d).await })));
+            nodes.push((
+                $m::NAME,
+                tokio::spawn(async move { $m::run(args, d).await }),
+            ));
         }};
     }
     start!(fake_hsr);
@@ -155,14 +161,17 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
     start!(handover_policy);
     start!(dmp_executor);
 
-    let (mut harness, _): (RosNode, crate::ros::params::NoParams) = RosNode::start("handover_demo", &RosArgs::default(), &dds)?;
+    let (mut harness, _): (RosNode, crate::ros::params::NoParams) =
+        RosNode::start("handover_demo", &RosArgs::default(), &dds)?;
     let recorder = Recorder::start(&mut harness, &opts.out, SUITE_TOPICS)?;
     let kin = HsrKinematics::default_model();
     let observed = Arc::new(Mutex::new(Observed::default()));
-    let status_sub = harness.subscription::<ExecutionStatus>("/handover/status", qos::reliable(10))?;
+    let status_sub =
+        harness.subscription::<ExecutionStatus>("/handover/status", qos::reliable(10))?;
     let plan_sub = harness.subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))?;
     let js_sub = harness.subscription::<JointState>("/joint_states", qos::reliable(10))?;
-    let odom_sub = harness.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
+    let odom_sub =
+        harness.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
     let obs = observed.clone();
     let kin2 = kin.clone();
     let verbose = opts.verbose;
@@ -210,11 +219,19 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
     tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
     for (name, h) in &nodes {
         if h.is_finished() {
-            return Err(DemoError::Node(name, NodeError::Config("exited during start-up".into())));
+            return Err(DemoError::Node(
+                name,
+                NodeError::Config("exited during start-up".into()),
+            ));
         }
     }
-    let (mut player, _): (RosNode, crate::ros::params::NoParams) = RosNode::start("handover_player", &RosArgs::default(), &dds)?;
-    let play_opts = PlayOptions { rate: 1.0, topics: vec!["/person_detections".into(), "/person_detections_3d".into()], progress_every: if opts.verbose { 5.0 } else { 0.0 } };
+    let (mut player, _): (RosNode, crate::ros::params::NoParams) =
+        RosNode::start("handover_player", &RosArgs::default(), &dds)?;
+    let play_opts = PlayOptions {
+        rate: 1.0,
+        topics: vec!["/person_detections".into(), "/person_detections_3d".into()],
+        progress_every: if opts.verbose { 5.0 } else { 0.0 },
+    };
     let played = bag_tools::play(&mut player, &opts.input, &play_opts).await?;
 
     // Wait for the motions to finish.
@@ -249,11 +266,29 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
         let posture = Posture::from_msg(plan.context.posture).unwrap_or(Posture::Unknown);
         let goal = convert::vector(&plan.goal);
         match o.finals.get(k) {
-            Some((s, t_end, err)) => outcomes.push(HandoverOutcome { posture, goal, duration: t_end - t_plan, error: *err, state: s.state, reason: s.reason.clone() }),
-            None => outcomes.push(HandoverOutcome { posture, goal, duration: f64::NAN, error: f64::NAN, state: ExecutionStatus::MOVING, reason: "did not finish before the demo ended".into() }),
+            Some((s, t_end, err)) => outcomes.push(HandoverOutcome {
+                posture,
+                goal,
+                duration: t_end - t_plan,
+                error: *err,
+                state: s.state,
+                reason: s.reason.clone(),
+            }),
+            None => outcomes.push(HandoverOutcome {
+                posture,
+                goal,
+                duration: f64::NAN,
+                error: f64::NAN,
+                state: ExecutionStatus::MOVING,
+                reason: "did not finish before the demo ended".into(),
+            }),
         }
     }
-    Ok(DemoReport { outcomes, bag: opts.out.clone(), messages_played: played })
+    Ok(DemoReport {
+        outcomes,
+        bag: opts.out.clone(),
+        messages_played: played,
+    })
 }
 
 /// True if the report shows one completed hand-over per expected posture, in order, each
@@ -261,13 +296,21 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
 /// arrived before the motion ended) do not count against it.
 pub fn all_completed(report: &DemoReport, expected: &[Posture], tolerance: f64) -> bool {
     let done: Vec<&HandoverOutcome> = report.outcomes.iter().filter(|o| o.done()).collect();
-    done.len() == expected.len() && done.iter().zip(expected).all(|(o, p)| o.posture == *p && o.error <= tolerance)
+    done.len() == expected.len()
+        && done
+            .iter()
+            .zip(expected)
+            .all(|(o, p)| o.posture == *p && o.error <= tolerance)
 }
 
 /// Postures expected from a scenario bag (`scenario.yaml` beside it), in order.
 pub fn expected_postures(bag: &Path) -> Vec<Posture> {
-    let Ok(text) = std::fs::read_to_string(bag.join("scenario.yaml")) else { return vec![] };
-    let Ok(s) = serde_yaml::from_str::<hsr_handover::scenario::Scenario>(&text) else { return vec![] };
+    let Ok(text) = std::fs::read_to_string(bag.join("scenario.yaml")) else {
+        return vec![];
+    };
+    let Ok(s) = serde_yaml::from_str::<hsr_handover::scenario::Scenario>(&text) else {
+        return vec![];
+    };
     let mut out: Vec<Posture> = Vec::new();
     for span in &s.spans {
         if let Ok(p) = span.label.parse::<Posture>() {

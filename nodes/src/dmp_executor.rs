@@ -44,6 +44,9 @@ use crate::{
 };
 
 pub const NAME: &str = "dmp_executor";
+
+/// Lead time of a trajectory's start (s): arm and base controllers start it together.
+const START_DELAY: f64 = 0.1;
 /// The node's params file in `params/`.
 pub const PARAMS_FILE: &str = "dmp_executor";
 
@@ -108,14 +111,25 @@ impl Params {
     fn config(&self) -> Result<ExecutorConfig, NodeError> {
         let v3 = |name: &str, v: &[f64]| -> Result<Vector3<f64>, NodeError> {
             if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-                return Err(NodeError::Config(format!("{name} must be 3 finite numbers")));
+                return Err(NodeError::Config(format!(
+                    "{name} must be 3 finite numbers"
+                )));
             }
             Ok(Vector3::new(v[0], v[1], v[2]))
         };
         if self.arm_weights.len() != 5 || self.base_weights.len() != 3 {
-            return Err(NodeError::Config("arm_weights needs 5 and base_weights 3 numbers".into()));
+            return Err(NodeError::Config(
+                "arm_weights needs 5 and base_weights 3 numbers".into(),
+            ));
         }
-        for (n, v) in [("control_period", self.control_period), ("ee_speed_limit", self.ee_speed_limit), ("velocity_margin", self.velocity_margin), ("joint_state_timeout", self.joint_state_timeout), ("goal_tolerance", self.goal_tolerance), ("monitor_rate_hz", self.monitor_rate_hz)] {
+        for (n, v) in [
+            ("control_period", self.control_period),
+            ("ee_speed_limit", self.ee_speed_limit),
+            ("velocity_margin", self.velocity_margin),
+            ("joint_state_timeout", self.joint_state_timeout),
+            ("goal_tolerance", self.goal_tolerance),
+            ("monitor_rate_hz", self.monitor_rate_hz),
+        ] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(NodeError::Config(format!("{n} must be positive, got {v}")));
             }
@@ -131,7 +145,10 @@ impl Params {
             workspace_max: v3("workspace_max", &self.workspace_max)?,
             max_time_scale: self.max_time_scale,
             upright: self.keep_upright,
-            ik: IkOptions { weights, ..ExecutorConfig::default().ik },
+            ik: IkOptions {
+                weights,
+                ..ExecutorConfig::default().ik
+            },
             ..ExecutorConfig::default()
         })
     }
@@ -178,7 +195,11 @@ struct Executor {
 
 fn arm_from(js: &JointState) -> Result<Option<[f64; 5]>, String> {
     if !js.position.is_empty() && js.position.len() != js.name.len() {
-        return Err(format!("joint state has {} names but {} positions", js.name.len(), js.position.len()));
+        return Err(format!(
+            "joint state has {} names but {} positions",
+            js.name.len(),
+            js.position.len()
+        ));
     }
     let mut arm = [0.0; 5];
     for (i, n) in ARM_JOINTS.iter().enumerate() {
@@ -192,15 +213,29 @@ fn arm_from(js: &JointState) -> Result<Option<[f64; 5]>, String> {
 }
 
 impl Executor {
-    fn status(&mut self, state: u8, reason: impl Into<String>, plan_stamp: Time, target: Vector3<f64>, progress: f64) {
+    fn status(
+        &mut self,
+        state: u8,
+        reason: impl Into<String>,
+        plan_stamp: Time,
+        target: Vector3<f64>,
+        progress: f64,
+    ) {
         let reason = reason.into();
-        let hand = self.state.joints().map(|q| self.kin.hand_pose(&q).translation.vector).unwrap_or(Vector3::repeat(f64::NAN));
+        let hand = self
+            .state
+            .joints()
+            .map(|q| self.kin.hand_pose(&q).translation.vector)
+            .unwrap_or(Vector3::repeat(f64::NAN));
         if (state, reason.clone()) != self.last_status {
             let name = ExecutionStatus::state_name(state);
             match state {
                 ExecutionStatus::FAILED => self.log.error(format!("{name}: {reason}")),
                 ExecutionStatus::HOLDING => self.log.warn(format!("{name}: {reason}")),
-                _ => self.log.info(format!("{name}{}{reason}", if reason.is_empty() { "" } else { ": " })),
+                _ => self.log.info(format!(
+                    "{name}{}{reason}",
+                    if reason.is_empty() { "" } else { ": " }
+                )),
             }
             self.last_status = (state, reason.clone());
         }
@@ -220,7 +255,11 @@ impl Executor {
     }
 
     fn hold(&mut self, reason: String) {
-        let empty = JointTrajectory { header: Header::new("", Time::default()), joint_names: vec![], points: vec![] };
+        let empty = JointTrajectory {
+            header: Header::new("", Time::default()),
+            joint_names: vec![],
+            points: vec![],
+        };
         let _ = self.arm_pub.publish(empty.clone());
         let _ = self.base_pub.publish(empty);
         if let Some(m) = self.motion.as_mut() {
@@ -233,7 +272,13 @@ impl Executor {
         let stamp = msg.header.stamp;
         self.status(ExecutionStatus::PLANNING, "", stamp, target_nominal, 0.0);
         let fail = |s: &mut Executor, reason: String| {
-            s.status(ExecutionStatus::FAILED, format!("plan refused: {reason}"), stamp, target_nominal, 0.0);
+            s.status(
+                ExecutionStatus::FAILED,
+                format!("plan refused: {reason}"),
+                stamp,
+                target_nominal,
+                0.0,
+            );
         };
         let posture = Posture::from_msg(msg.context.posture).unwrap_or(Posture::Unknown);
         if posture == Posture::Unknown {
@@ -244,7 +289,10 @@ impl Executor {
         };
         let age = now_secs() - self.state.stamp;
         if age > self.p.joint_state_timeout {
-            return fail(self, format!("joint states are stale ({:.0} ms old)", age * 1e3));
+            return fail(
+                self,
+                format!("joint states are stale ({:.0} ms old)", age * 1e3),
+            );
         }
         let goal_base = match msg.header.frame_id.as_str() {
             "base_footprint" | "base_link" | "" => target_nominal,
@@ -258,25 +306,50 @@ impl Executor {
             Ok(p) => p,
             Err(e) => return fail(self, e.to_string()),
         };
-        self.send(&plan);
+        let started = self.send(&plan);
         self.markers(&plan);
         self.log.info(format!(
             "moving to ({:.3}, {:.3}, {:.3}) odom for a {posture} receiver: {:.2} s, {} points, base {}, time scale {:.2} ({})",
             plan.goal_odom.x, plan.goal_odom.y, plan.goal_odom.z, plan.duration(), plan.t.len(), if plan.uses_base { "moves" } else { "still" }, plan.time_scale, plan.limiting
         ));
         let goal = plan.goal_odom;
-        self.motion = Some(Motion { plan_stamp: stamp, posture, plan, started: now_secs(), holding: None });
+        self.motion = Some(Motion {
+            plan_stamp: stamp,
+            posture,
+            plan,
+            started,
+            holding: None,
+        });
         self.status(ExecutionStatus::MOVING, "", stamp, goal, 0.0);
     }
 
-    fn send(&self, plan: &JointPlan) {
-        let header = Header::new("", Time::default());
-        let mut arm = JointTrajectory { header: header.clone(), joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(), points: vec![] };
-        let mut base = JointTrajectory { header, joint_names: BASE_JOINTS.iter().map(|s| s.to_string()).collect(), points: vec![] };
+    /// Sends the arm and base parts with one common start time a little in the future, so
+    /// both controllers start together and the hand follows the planned path.
+    fn send(&self, plan: &JointPlan) -> f64 {
+        let start = now_secs() + START_DELAY;
+        let header = Header::new("", Time::from_secs_f64(start));
+        let mut arm = JointTrajectory {
+            header: header.clone(),
+            joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(),
+            points: vec![],
+        };
+        let mut base = JointTrajectory {
+            header,
+            joint_names: BASE_JOINTS.iter().map(|s| s.to_string()).collect(),
+            points: vec![],
+        };
         for k in 0..plan.t.len() {
             let (q, qd) = (&plan.q[k], &plan.qd[k]);
-            arm.points.push(convert::point_msg(plan.t[k], q.as_slice()[3..].to_vec(), qd.as_slice()[3..].to_vec()));
-            base.points.push(convert::point_msg(plan.t[k], q.as_slice()[..3].to_vec(), qd.as_slice()[..3].to_vec()));
+            arm.points.push(convert::point_msg(
+                plan.t[k],
+                q.as_slice()[3..].to_vec(),
+                qd.as_slice()[3..].to_vec(),
+            ));
+            base.points.push(convert::point_msg(
+                plan.t[k],
+                q.as_slice()[..3].to_vec(),
+                qd.as_slice()[..3].to_vec(),
+            ));
         }
         // The first point is the current state: JTC starts from where the robot is.
         if arm.points.len() > 1 {
@@ -284,13 +357,16 @@ impl Executor {
             base.points.remove(0);
         }
         if let Err(e) = self.arm_pub.publish(arm) {
-            self.log.error(format!("arm trajectory publish failed: {e}"));
+            self.log
+                .error(format!("arm trajectory publish failed: {e}"));
         }
         if plan.uses_base {
             if let Err(e) = self.base_pub.publish(base) {
-                self.log.error(format!("base trajectory publish failed: {e}"));
+                self.log
+                    .error(format!("base trajectory publish failed: {e}"));
             }
         }
+        start
     }
 
     fn markers(&self, plan: &JointPlan) {
@@ -301,9 +377,26 @@ impl Executor {
             id: 0,
             r#type: Marker::LINE_STRIP,
             action: Marker::ADD,
-            pose: Pose { orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 }, ..Default::default() },
-            scale: V3 { x: 0.01, y: 0.0, z: 0.0 },
-            color: ColorRGBA { r: 0.1, g: 0.6, b: 1.0, a: 1.0 },
+            pose: Pose {
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+                ..Default::default()
+            },
+            scale: V3 {
+                x: 0.01,
+                y: 0.0,
+                z: 0.0,
+            },
+            color: ColorRGBA {
+                r: 0.1,
+                g: 0.6,
+                b: 1.0,
+                a: 1.0,
+            },
             lifetime: DurationMsg::default(),
             points: plan.hand.iter().map(convert::point).collect(),
             ..Default::default()
@@ -314,18 +407,40 @@ impl Executor {
             id: 1,
             r#type: Marker::SPHERE,
             action: Marker::ADD,
-            pose: Pose { position: convert::point(&plan.goal_odom), orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 } },
-            scale: V3 { x: 0.05, y: 0.05, z: 0.05 },
-            color: ColorRGBA { r: 1.0, g: 0.5, b: 0.0, a: 1.0 },
+            pose: Pose {
+                position: convert::point(&plan.goal_odom),
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+            },
+            scale: V3 {
+                x: 0.05,
+                y: 0.05,
+                z: 0.05,
+            },
+            color: ColorRGBA {
+                r: 1.0,
+                g: 0.5,
+                b: 0.0,
+                a: 1.0,
+            },
             ..Default::default()
         };
-        let _ = self.marker_pub.publish(MarkerArray { markers: vec![path, goal] });
+        let _ = self.marker_pub.publish(MarkerArray {
+            markers: vec![path, goal],
+        });
     }
 
     fn monitor(&mut self) {
         let now = now_secs();
-        let Some(m) = self.motion.as_ref() else { return };
-        let (stamp, goal, duration, started) = (m.plan_stamp, m.plan.goal_odom, m.plan.duration(), m.started);
+        let Some(m) = self.motion.as_ref() else {
+            return;
+        };
+        let (stamp, goal, duration, started) =
+            (m.plan_stamp, m.plan.goal_odom, m.plan.duration(), m.started);
         let progress = ((now - started) / duration.max(1e-6)).clamp(0.0, 1.0);
         if let Some(reason) = m.holding.clone() {
             self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
@@ -333,7 +448,11 @@ impl Executor {
         }
         let age = now - self.state.stamp;
         if age > self.p.joint_state_timeout {
-            let reason = format!("joint states stale ({:.0} ms > {:.0} ms): holding position", age * 1e3, self.p.joint_state_timeout * 1e3);
+            let reason = format!(
+                "joint states stale ({:.0} ms > {:.0} ms): holding position",
+                age * 1e3,
+                self.p.joint_state_timeout * 1e3
+            );
             self.hold(reason.clone());
             self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
             return;
@@ -342,7 +461,14 @@ impl Executor {
             let (posture, seen) = self.receiver;
             let lost = posture == Posture::Unknown || now - seen > self.p.context_timeout;
             if lost && now - started < duration {
-                let reason = if posture == Posture::Unknown { "receiver lost (posture unknown): holding position".to_string() } else { format!("receiver context stale ({:.1} s): holding position", now - seen) };
+                let reason = if posture == Posture::Unknown {
+                    "receiver lost (posture unknown): holding position".to_string()
+                } else {
+                    format!(
+                        "receiver context stale ({:.1} s): holding position",
+                        now - seen
+                    )
+                };
                 self.hold(reason.clone());
                 self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
                 return;
@@ -352,10 +478,32 @@ impl Executor {
         let err = (self.kin.hand_pose(&q).translation.vector - goal).norm();
         if now - started >= duration {
             if err <= self.p.goal_tolerance {
-                self.status(ExecutionStatus::DONE, format!("hand-over position for the {} receiver reached ({:.1} mm)", self.motion.as_ref().map(|m| m.posture.name()).unwrap_or("?"), err * 1e3), stamp, goal, 1.0);
+                self.status(
+                    ExecutionStatus::DONE,
+                    format!(
+                        "hand-over position for the {} receiver reached ({:.1} mm)",
+                        self.motion
+                            .as_ref()
+                            .map(|m| m.posture.name())
+                            .unwrap_or("?"),
+                        err * 1e3
+                    ),
+                    stamp,
+                    goal,
+                    1.0,
+                );
                 self.motion = None;
             } else if now - started >= duration + self.p.goal_time_tolerance {
-                self.status(ExecutionStatus::FAILED, format!("goal tolerance violated: hand {:.1} mm from the hand-over position", err * 1e3), stamp, goal, 1.0);
+                self.status(
+                    ExecutionStatus::FAILED,
+                    format!(
+                        "goal tolerance violated: hand {:.1} mm from the hand-over position",
+                        err * 1e3
+                    ),
+                    stamp,
+                    goal,
+                    1.0,
+                );
                 self.motion = None;
             } else {
                 self.status(ExecutionStatus::MOVING, "", stamp, goal, progress);
@@ -372,17 +520,23 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let kin = if p.urdf_file.is_empty() {
         HsrKinematics::default_model()
     } else {
-        HsrKinematics::from_urdf_file(std::path::Path::new(&p.urdf_file)).map_err(|e| NodeError::Config(format!("urdf_file {}: {e}", p.urdf_file)))?
+        HsrKinematics::from_urdf_file(std::path::Path::new(&p.urdf_file))
+            .map_err(|e| NodeError::Config(format!("urdf_file {}: {e}", p.urdf_file)))?
     };
     let plan_sub = node.subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))?;
     let js_sub = node.subscription::<JointState>("/joint_states", qos::reliable(10))?;
-    let odom_sub = node.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
-    let ctx_sub = node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    let odom_sub =
+        node.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
+    let ctx_sub =
+        node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
     let mut ex = Executor {
         log: node.log.clone(),
         kin,
         cfg,
-        arm_pub: node.publisher("/arm_trajectory_controller/joint_trajectory", qos::reliable(10))?,
+        arm_pub: node.publisher(
+            "/arm_trajectory_controller/joint_trajectory",
+            qos::reliable(10),
+        )?,
         base_pub: node.publisher("/omni_base_controller/joint_trajectory", qos::reliable(10))?,
         status_pub: node.publisher("/handover/status", qos::reliable(10))?,
         marker_pub: node.publisher("/handover/markers", qos::reliable(10))?,
@@ -392,12 +546,17 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         receiver: (Posture::Unknown, f64::NEG_INFINITY),
         p: p.clone(),
     };
-    ex.log.info(format!("executing hand-over plans: ee speed limit {:.2} m/s, joint-state timeout {:.0} ms", p.ee_speed_limit, p.joint_state_timeout * 1e3));
+    ex.log.info(format!(
+        "executing hand-over plans: ee speed limit {:.2} m/s, joint-state timeout {:.0} ms",
+        p.ee_speed_limit,
+        p.joint_state_timeout * 1e3
+    ));
     let mut plans = pin!(plan_sub.async_stream());
     let mut states = pin!(js_sub.async_stream());
     let mut odoms = pin!(odom_sub.async_stream());
     let mut contexts = pin!(ctx_sub.async_stream());
-    let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.monitor_rate_hz));
+    let mut tick =
+        tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.monitor_rate_hz));
     let mut bad_state_reported = false;
     loop {
         tokio::select! {
@@ -430,4 +589,3 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         }
     }
 }
-

@@ -78,7 +78,14 @@ pub fn default_pose() -> BTreeMap<String, f64> {
 
 impl Default for Params {
     fn default() -> Self {
-        Params { rate_hz: 100.0, state_rate_hz: 20.0, initial_pose: default_pose(), urdf_file: String::new(), tracking_lag: 0.0, base_max_velocity: vec![0.2, 0.2, 0.5] }
+        Params {
+            rate_hz: 100.0,
+            state_rate_hz: 20.0,
+            initial_pose: default_pose(),
+            urdf_file: String::new(),
+            tracking_lag: 0.0,
+            base_max_velocity: vec![0.2, 0.2, 0.5],
+        }
     }
 }
 
@@ -89,13 +96,25 @@ struct Controller {
     joints: KinematicJoints,
 }
 
-fn limits_from(urdf: &BTreeMap<String, JointLimit>, names: &[&str], base_vel: &[f64]) -> Result<Vec<JointLimit>, NodeError> {
+fn limits_from(
+    urdf: &BTreeMap<String, JointLimit>,
+    names: &[&str],
+    base_vel: &[f64],
+) -> Result<Vec<JointLimit>, NodeError> {
     names
         .iter()
         .enumerate()
         .map(|(i, n)| match *n {
-            "odom_x" | "odom_y" | "odom_t" => Ok(JointLimit { name: n.to_string(), lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: base_vel[i] }),
-            _ => urdf.get(*n).cloned().ok_or_else(|| NodeError::Config(format!("URDF has no joint {n}"))),
+            "odom_x" | "odom_y" | "odom_t" => Ok(JointLimit {
+                name: n.to_string(),
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                velocity: base_vel[i],
+            }),
+            _ => urdf
+                .get(*n)
+                .cloned()
+                .ok_or_else(|| NodeError::Config(format!("URDF has no joint {n}"))),
         })
         .collect()
 }
@@ -103,43 +122,76 @@ fn limits_from(urdf: &BTreeMap<String, JointLimit>, names: &[&str], base_vel: &[
 /// Runs the node until the task is dropped.
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    if !(p.rate_hz > 0.0 && p.rate_hz <= 1000.0) || !(p.state_rate_hz > 0.0) || p.base_max_velocity.len() != 3 || p.base_max_velocity.iter().any(|v| !(*v > 0.0)) {
-        return Err(NodeError::Config("rate_hz must be in (0, 1000], state_rate_hz > 0, base_max_velocity 3 positive numbers".into()));
+    if !(p.rate_hz > 0.0 && p.rate_hz <= 1000.0)
+        || !(p.state_rate_hz > 0.0)
+        || p.base_max_velocity.len() != 3
+        || p.base_max_velocity.iter().any(|v| !(*v > 0.0))
+    {
+        return Err(NodeError::Config(
+            "rate_hz must be in (0, 1000], state_rate_hz > 0, base_max_velocity 3 positive numbers"
+                .into(),
+        ));
     }
     let urdf_text = if p.urdf_file.is_empty() {
         hsr_handover::kinematics::DEFAULT_URDF.to_string()
     } else {
-        std::fs::read_to_string(&p.urdf_file).map_err(|e| NodeError::Config(format!("cannot read urdf_file {}: {e}", p.urdf_file)))?
+        std::fs::read_to_string(&p.urdf_file)
+            .map_err(|e| NodeError::Config(format!("cannot read urdf_file {}: {e}", p.urdf_file)))?
     };
-    let urdf_limits = joint_limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
+    let urdf_limits =
+        joint_limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
     for name in p.initial_pose.keys() {
         if !ALL_JOINTS.contains(&name.as_str()) {
-            return Err(NodeError::Config(format!("initial_pose: unknown joint {name:?} (known: {ALL_JOINTS:?})")));
+            return Err(NodeError::Config(format!(
+                "initial_pose: unknown joint {name:?} (known: {ALL_JOINTS:?})"
+            )));
         }
     }
     let mut controllers = Vec::new();
     for (name, joints) in CONTROLLERS {
         let limits = limits_from(&urdf_limits, joints, &p.base_max_velocity)?;
-        let init: Vec<f64> = joints.iter().map(|j| p.initial_pose.get(*j).copied().unwrap_or(0.0)).collect();
-        controllers.push(Controller { name, follower: TrajectoryFollower::new(limits.clone(), &init), joints: KinematicJoints::new(limits, &init, p.tracking_lag) });
+        let init: Vec<f64> = joints
+            .iter()
+            .map(|j| p.initial_pose.get(*j).copied().unwrap_or(0.0))
+            .collect();
+        controllers.push(Controller {
+            name,
+            follower: TrajectoryFollower::new(limits.clone(), &init),
+            joints: KinematicJoints::new(limits, &init, p.tracking_lag),
+        });
     }
 
     let js_pub = node.publisher::<JointState>("/joint_states", qos::reliable(10))?;
-    let odom_pub = node.publisher::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
+    let odom_pub =
+        node.publisher::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
     let desc_pub = node.publisher::<StringMsg>("/robot_description", qos::latched())?;
     let mut state_pubs = Vec::new();
     let mut subs = Vec::new();
     for (name, _) in CONTROLLERS {
-        state_pubs.push(node.publisher::<JointTrajectoryControllerState>(&format!("/{name}/state"), qos::reliable(10))?);
-        subs.push(node.subscription::<JointTrajectory>(&format!("/{name}/joint_trajectory"), qos::reliable(10))?);
+        state_pubs.push(node.publisher::<JointTrajectoryControllerState>(
+            &format!("/{name}/state"),
+            qos::reliable(10),
+        )?);
+        subs.push(node.subscription::<JointTrajectory>(
+            &format!("/{name}/joint_trajectory"),
+            qos::reliable(10),
+        )?);
     }
     if let Err(e) = desc_pub.publish(StringMsg { data: urdf_text }) {
-        node.log.warn(format!("could not publish /robot_description: {e}"));
+        node.log
+            .warn(format!("could not publish /robot_description: {e}"));
     }
-    node.log.info(format!("fake HSR up: {} Hz joint states, controllers {:?}", p.rate_hz, CONTROLLERS.iter().map(|c| c.0).collect::<Vec<_>>()));
+    node.log.info(format!(
+        "fake HSR up: {} Hz joint states, controllers {:?}",
+        p.rate_hz,
+        CONTROLLERS.iter().map(|c| c.0).collect::<Vec<_>>()
+    ));
 
     // One merged stream of (controller index, message) so the loop can select on it.
-    let streams = subs.iter().enumerate().map(|(i, s)| s.async_stream().map(move |m| (i, m)).boxed());
+    let streams = subs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| s.async_stream().map(move |m| (i, m)).boxed());
     let mut commands = pin!(futures::stream::select_all(streams));
     let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.rate_hz));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -190,18 +242,46 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
 
 const BASE: usize = 3;
 const CONTROLLERS: [(&str, &[&str]); 4] = [
-    ("arm_trajectory_controller", &["arm_lift_joint", "arm_flex_joint", "arm_roll_joint", "wrist_flex_joint", "wrist_roll_joint"]),
-    ("head_trajectory_controller", &["head_pan_joint", "head_tilt_joint"]),
+    (
+        "arm_trajectory_controller",
+        &[
+            "arm_lift_joint",
+            "arm_flex_joint",
+            "arm_roll_joint",
+            "wrist_flex_joint",
+            "wrist_roll_joint",
+        ],
+    ),
+    (
+        "head_trajectory_controller",
+        &["head_pan_joint", "head_tilt_joint"],
+    ),
     ("gripper_controller", &["hand_motor_joint"]),
     ("omni_base_controller", &["odom_x", "odom_y", "odom_t"]),
 ];
 const ALL_JOINTS: [&str; 11] = [
-    "odom_x", "odom_y", "odom_t", "arm_lift_joint", "arm_flex_joint", "arm_roll_joint", "wrist_flex_joint", "wrist_roll_joint", "head_pan_joint", "head_tilt_joint", "hand_motor_joint",
+    "odom_x",
+    "odom_y",
+    "odom_t",
+    "arm_lift_joint",
+    "arm_flex_joint",
+    "arm_roll_joint",
+    "wrist_flex_joint",
+    "wrist_roll_joint",
+    "head_pan_joint",
+    "head_tilt_joint",
+    "hand_motor_joint",
 ];
 
 /// `/joint_states`: arm, head, gripper and the torso (mimics arm_lift × 0.5), like the HSR.
-fn joint_state(cs: &[Controller], stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> JointState {
-    let mut msg = JointState { header: Header::new("", *stamp), ..Default::default() };
+fn joint_state(
+    cs: &[Controller],
+    stamp: &hsr_handover_msgs::builtin_interfaces::Time,
+) -> JointState {
+    let mut msg = JointState {
+        header: Header::new("", *stamp),
+        ..Default::default()
+    };
     for (c, (_, names)) in cs.iter().zip(CONTROLLERS.iter()).take(BASE) {
         for (k, n) in names.iter().enumerate() {
             msg.name.push(n.to_string());
@@ -223,16 +303,58 @@ fn odometry(base: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Ti
     Odometry {
         header: Header::new("odom", *stamp),
         child_frame_id: "base_footprint".into(),
-        pose: PoseWithCovariance { pose: Pose { position: Point { x: q[0], y: q[1], z: 0.0 }, orientation: convert::yaw_quaternion(q[2]) }, covariance: [0.0; 36] },
+        pose: PoseWithCovariance {
+            pose: Pose {
+                position: Point {
+                    x: q[0],
+                    y: q[1],
+                    z: 0.0,
+                },
+                orientation: convert::yaw_quaternion(q[2]),
+            },
+            covariance: [0.0; 36],
+        },
         // Twist in the child frame.
-        twist: TwistWithCovariance { twist: Twist { linear: V3 { x: c * v[0] + s * v[1], y: -s * v[0] + c * v[1], z: 0.0 }, angular: V3 { x: 0.0, y: 0.0, z: v[2] } }, covariance: [0.0; 36] },
+        twist: TwistWithCovariance {
+            twist: Twist {
+                linear: V3 {
+                    x: c * v[0] + s * v[1],
+                    y: -s * v[0] + c * v[1],
+                    z: 0.0,
+                },
+                angular: V3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: v[2],
+                },
+            },
+            covariance: [0.0; 36],
+        },
     }
 }
 
-fn controller_state(c: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> JointTrajectoryControllerState {
-    let reference = JointTrajectoryPoint { positions: c.follower.reference().to_vec(), ..Default::default() };
-    let feedback = JointTrajectoryPoint { positions: c.joints.positions().to_vec(), velocities: c.joints.velocities().to_vec(), ..Default::default() };
-    let error = JointTrajectoryPoint { positions: reference.positions.iter().zip(&feedback.positions).map(|(r, f)| r - f).collect(), ..Default::default() };
+fn controller_state(
+    c: &Controller,
+    stamp: &hsr_handover_msgs::builtin_interfaces::Time,
+) -> JointTrajectoryControllerState {
+    let reference = JointTrajectoryPoint {
+        positions: c.follower.reference().to_vec(),
+        ..Default::default()
+    };
+    let feedback = JointTrajectoryPoint {
+        positions: c.joints.positions().to_vec(),
+        velocities: c.joints.velocities().to_vec(),
+        ..Default::default()
+    };
+    let error = JointTrajectoryPoint {
+        positions: reference
+            .positions
+            .iter()
+            .zip(&feedback.positions)
+            .map(|(r, f)| r - f)
+            .collect(),
+        ..Default::default()
+    };
     // Humble's JTC fills both the new (reference/feedback) and the deprecated (desired/actual) fields.
     JointTrajectoryControllerState {
         header: Header::new("", *stamp),

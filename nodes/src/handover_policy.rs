@@ -11,10 +11,7 @@ use std::{path::PathBuf, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    context::ReceiverContext as Ctx,
-    dmp::PositionDmp,
-    policy::LinearPolicy,
-    posture::Posture,
+    context::ReceiverContext as Ctx, dmp::PositionDmp, policy::LinearPolicy, posture::Posture,
 };
 use hsr_handover_msgs::{hsr_handover_msgs::ReceiverContext, std_msgs::Header};
 use nalgebra::Vector2;
@@ -44,32 +41,56 @@ pub struct Params {
 
 impl Default for Params {
     fn default() -> Self {
-        Params { policy_file: String::new(), replan_distance: 0.15, min_confidence: 0.5 }
+        Params {
+            policy_file: String::new(),
+            replan_distance: 0.15,
+            min_confidence: 0.5,
+        }
     }
 }
 
 /// The suite's default policy file (in the source tree).
 pub fn default_policy_path() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/handover_policy.yaml"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../params/handover_policy.yaml"
+    ))
 }
 
 /// Loads the policy and its DMP.
 pub fn load_policy(path: &std::path::Path) -> Result<(LinearPolicy, PositionDmp), NodeError> {
     let policy = LinearPolicy::load(path).map_err(|e| NodeError::Config(e.to_string()))?;
-    let dmp = hsr_handover::dmp::CartesianDmp::load_yaml(&policy.dmp_path).map(|(d, _)| d.position().clone()).map_err(|e| NodeError::Config(format!("policy {}: DMP {}: {e}", path.display(), policy.dmp_path.display())))?;
+    let dmp = hsr_handover::dmp::CartesianDmp::load_yaml(&policy.dmp_path)
+        .map(|(d, _)| d.position().clone())
+        .map_err(|e| {
+            NodeError::Config(format!(
+                "policy {}: DMP {}: {e}",
+                path.display(),
+                policy.dmp_path.display()
+            ))
+        })?;
     Ok((policy, dmp))
 }
 
 /// Why a context message cannot be planned for.
 fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<Ctx, String> {
-    let posture = Posture::from_msg(msg.posture).ok_or_else(|| format!("posture value {} is not a known constant", msg.posture))?;
+    let posture = Posture::from_msg(msg.posture)
+        .ok_or_else(|| format!("posture value {} is not a known constant", msg.posture))?;
     if posture == Posture::Unknown {
         return Err("receiver posture unknown (lost or ambiguous): no hand-over is planned".into());
     }
     if !(msg.confidence as f64 >= min_confidence) {
-        return Err(format!("posture confidence {:.2} below min_confidence {:.2}", msg.confidence, min_confidence));
+        return Err(format!(
+            "posture confidence {:.2} below min_confidence {:.2}",
+            msg.confidence, min_confidence
+        ));
     }
-    let ctx = Ctx { posture, receiver: Vector2::new(msg.receiver_position.x, msg.receiver_position.y), fragility: msg.fragility, counter: msg.counter_present };
+    let ctx = Ctx {
+        posture,
+        receiver: Vector2::new(msg.receiver_position.x, msg.receiver_position.y),
+        fragility: msg.fragility,
+        counter: msg.counter_present,
+    };
     ctx.validate().map_err(|e| e.to_string())?;
     Ok(ctx)
 }
@@ -77,17 +98,35 @@ fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<Ctx, String>
 fn needs_replan(last: &Option<Ctx>, new: &Ctx, distance: f64) -> bool {
     match last {
         None => true,
-        Some(l) => l.posture != new.posture || (l.receiver - new.receiver).norm() > distance || (l.fragility - new.fragility).abs() > 1e-6 || l.counter != new.counter,
+        Some(l) => {
+            l.posture != new.posture
+                || (l.receiver - new.receiver).norm() > distance
+                || (l.fragility - new.fragility).abs() > 1e-6
+                || l.counter != new.counter
+        }
     }
 }
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    let path = if p.policy_file.is_empty() { default_policy_path() } else { PathBuf::from(&p.policy_file) };
+    let path = if p.policy_file.is_empty() {
+        default_policy_path()
+    } else {
+        PathBuf::from(&p.policy_file)
+    };
     let (policy, dmp) = load_policy(&path)?;
-    let sub = node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
-    let publisher = node.publisher::<hsr_handover_msgs::hsr_handover_msgs::HandoverPlan>("/handover/plan", qos::reliable(10))?;
-    node.log.info(format!("policy {} ({:?} features, DMP with {} basis functions)", path.display(), policy.file.features, dmp.params().num_basis));
+    let sub =
+        node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    let publisher = node.publisher::<hsr_handover_msgs::hsr_handover_msgs::HandoverPlan>(
+        "/handover/plan",
+        qos::reliable(10),
+    )?;
+    node.log.info(format!(
+        "policy {} ({:?} features, DMP with {} basis functions)",
+        path.display(),
+        policy.file.features,
+        dmp.params().num_basis
+    ));
 
     let mut last_planned: Option<Ctx> = None;
     let mut last_refusal = String::new();
@@ -96,7 +135,8 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         let msg = match m {
             Ok((msg, _)) => msg,
             Err(e) => {
-                node.log.warn(format!("undecodable ReceiverContext ignored: {e}"));
+                node.log
+                    .warn(format!("undecodable ReceiverContext ignored: {e}"));
                 continue;
             }
         };
@@ -118,7 +158,11 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         }
         match policy.dmp_for(&dmp, &ctx) {
             Ok(d) => {
-                let plan = plan_msg(&d, msg.clone(), Header::new(policy.file.frame.clone(), stamp_now()));
+                let plan = plan_msg(
+                    &d,
+                    msg.clone(),
+                    Header::new(policy.file.frame.clone(), stamp_now()),
+                );
                 node.log.info(format!(
                     "plan for a {} receiver at ({:.2}, {:.2}): hand-over at ({:.3}, {:.3}, {:.3}) m, tau {:.2} s",
                     ctx.posture, ctx.receiver.x, ctx.receiver.y, plan.goal.x, plan.goal.y, plan.goal.z, plan.tau

@@ -6,15 +6,15 @@
 //! `handover demo` runs the same `run` functions in one process, each node on its own DDS
 //! participant (like a ROS 2 component container).
 
+pub mod bag_tools;
 pub mod context_estimator;
-pub mod demo;
 pub mod convert;
+pub mod demo;
 pub mod dmp_executor;
 pub mod fake_hsr;
 pub mod handover_policy;
 pub mod ros;
 pub mod topics;
-pub mod bag_tools;
 
 use std::{future::Future, process::ExitCode};
 
@@ -50,7 +50,9 @@ where
             println!("usage: {name} [--ros-args [--params-file FILE] [-p NAME:=VALUE] [-r FROM:=TO] [--log-level LEVEL]]\nEnvironment: ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY=1 (or ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST).");
             return ExitCode::SUCCESS;
         }
-        eprintln!("[ERROR] [{name}]: unexpected argument {extra:?} (node options go after --ros-args)");
+        eprintln!(
+            "[ERROR] [{name}]: unexpected argument {extra:?} (node options go after --ros-args)"
+        );
         return ExitCode::from(2);
     }
     let dds = match DdsOptions::from_env() {
@@ -60,7 +62,11 @@ where
             return ExitCode::from(2);
         }
     };
-    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("[ERROR] [{name}]: cannot start the async runtime: {e}");
@@ -81,10 +87,11 @@ where
 async fn shutdown_signal() {
     #[cfg(unix)]
     {
-        let mut term = match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(s) => s,
-            Err(_) => return std::future::pending().await,
-        };
+        let mut term =
+            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                Ok(s) => s,
+                Err(_) => return std::future::pending().await,
+            };
         tokio::select! {
             _ = tokio::signal::ctrl_c() => {},
             _ = term.recv() => {},

@@ -27,9 +27,21 @@ impl QosKind {
     }
     pub fn desc(self) -> QosProfileDesc {
         match self {
-            QosKind::Reliable => QosProfileDesc { reliable: true, transient_local: false, depth: 10 },
-            QosKind::Sensor => QosProfileDesc { reliable: false, transient_local: false, depth: 5 },
-            QosKind::Latched => QosProfileDesc { reliable: true, transient_local: true, depth: 1 },
+            QosKind::Reliable => QosProfileDesc {
+                reliable: true,
+                transient_local: false,
+                depth: 10,
+            },
+            QosKind::Sensor => QosProfileDesc {
+                reliable: false,
+                transient_local: false,
+                depth: 5,
+            },
+            QosKind::Latched => QosProfileDesc {
+                reliable: true,
+                transient_local: true,
+                depth: 1,
+            },
         }
     }
     /// From a bag's recorded QoS.
@@ -44,23 +56,91 @@ impl QosKind {
 
 /// `(topic, type, qos)` of everything the suite talks.
 pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
-    ("/person_detections", "vision_msgs/msg/Detection2DArray", QosKind::Sensor),
-    ("/person_detections_3d", "vision_msgs/msg/Detection3DArray", QosKind::Sensor),
-    ("/handover/receiver_context", "hsr_handover_msgs/msg/ReceiverContext", QosKind::Reliable),
-    ("/handover/plan", "hsr_handover_msgs/msg/HandoverPlan", QosKind::Reliable),
-    ("/handover/status", "hsr_handover_msgs/msg/ExecutionStatus", QosKind::Reliable),
-    ("/handover/markers", "visualization_msgs/msg/MarkerArray", QosKind::Reliable),
-    ("/joint_states", "sensor_msgs/msg/JointState", QosKind::Reliable),
-    ("/omni_base_controller/wheel_odom", "nav_msgs/msg/Odometry", QosKind::Reliable),
-    ("/arm_trajectory_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
-    ("/omni_base_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
-    ("/head_trajectory_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
-    ("/gripper_controller/joint_trajectory", "trajectory_msgs/msg/JointTrajectory", QosKind::Reliable),
-    ("/arm_trajectory_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
-    ("/omni_base_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
-    ("/head_trajectory_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
-    ("/gripper_controller/state", "control_msgs/msg/JointTrajectoryControllerState", QosKind::Reliable),
-    ("/robot_description", "std_msgs/msg/String", QosKind::Latched),
+    (
+        "/person_detections",
+        "vision_msgs/msg/Detection2DArray",
+        QosKind::Sensor,
+    ),
+    (
+        "/person_detections_3d",
+        "vision_msgs/msg/Detection3DArray",
+        QosKind::Sensor,
+    ),
+    (
+        "/handover/receiver_context",
+        "hsr_handover_msgs/msg/ReceiverContext",
+        QosKind::Reliable,
+    ),
+    (
+        "/handover/plan",
+        "hsr_handover_msgs/msg/HandoverPlan",
+        QosKind::Reliable,
+    ),
+    (
+        "/handover/status",
+        "hsr_handover_msgs/msg/ExecutionStatus",
+        QosKind::Reliable,
+    ),
+    (
+        "/handover/markers",
+        "visualization_msgs/msg/MarkerArray",
+        QosKind::Reliable,
+    ),
+    (
+        "/joint_states",
+        "sensor_msgs/msg/JointState",
+        QosKind::Reliable,
+    ),
+    (
+        "/omni_base_controller/wheel_odom",
+        "nav_msgs/msg/Odometry",
+        QosKind::Reliable,
+    ),
+    (
+        "/arm_trajectory_controller/joint_trajectory",
+        "trajectory_msgs/msg/JointTrajectory",
+        QosKind::Reliable,
+    ),
+    (
+        "/omni_base_controller/joint_trajectory",
+        "trajectory_msgs/msg/JointTrajectory",
+        QosKind::Reliable,
+    ),
+    (
+        "/head_trajectory_controller/joint_trajectory",
+        "trajectory_msgs/msg/JointTrajectory",
+        QosKind::Reliable,
+    ),
+    (
+        "/gripper_controller/joint_trajectory",
+        "trajectory_msgs/msg/JointTrajectory",
+        QosKind::Reliable,
+    ),
+    (
+        "/arm_trajectory_controller/state",
+        "control_msgs/msg/JointTrajectoryControllerState",
+        QosKind::Reliable,
+    ),
+    (
+        "/omni_base_controller/state",
+        "control_msgs/msg/JointTrajectoryControllerState",
+        QosKind::Reliable,
+    ),
+    (
+        "/head_trajectory_controller/state",
+        "control_msgs/msg/JointTrajectoryControllerState",
+        QosKind::Reliable,
+    ),
+    (
+        "/gripper_controller/state",
+        "control_msgs/msg/JointTrajectoryControllerState",
+        QosKind::Reliable,
+    ),
+    (
+        "/robot_description",
+        "std_msgs/msg/String",
+        QosKind::Latched,
+    ),
 ];
 
 /// Calls `$f::<T>($args...)` for the message type named `$ty` (`pkg/msg/Type`), or evaluates

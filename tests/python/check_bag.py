@@ -35,7 +35,7 @@ def main() -> int:
         from rosbags.rosbag2 import Reader
         from rosbags.typesys import Stores, get_types_from_msg, get_typestore
     except ImportError as exc:
-        print(f"error: cannot import rosbags ({exc}); run ./scripts/test-deps.sh", file=sys.stderr)
+        print(f"error: cannot import rosbags ({exc}); run scripts/test.sh", file=sys.stderr)
         return 1
 
     expected: dict[str, int] = {}

@@ -63,7 +63,11 @@ fn cli() -> Command {
 
 fn main() -> ExitCode {
     let m = cli().get_matches();
-    let rt = match tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build() {
+    let rt = match tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("error: cannot start the async runtime: {e}");
@@ -94,23 +98,51 @@ fn main() -> ExitCode {
 type CmdResult = Result<ExitCode, String>;
 
 async fn demo_cmd(a: &ArgMatches) -> CmdResult {
-    let stamp = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
-    let out = a.get_one::<PathBuf>("out").cloned().unwrap_or_else(|| PathBuf::from(format!("out/demo-{stamp}")));
-    let input = a.get_one::<PathBuf>("input").cloned().unwrap_or_else(demo::default_input);
-    let domain = a.get_one::<u16>("domain").copied().unwrap_or(60 + (std::process::id() % 40) as u16);
+    let stamp = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let out = a
+        .get_one::<PathBuf>("out")
+        .cloned()
+        .unwrap_or_else(|| PathBuf::from(format!("out/demo-{stamp}")));
+    let input = a
+        .get_one::<PathBuf>("input")
+        .cloned()
+        .unwrap_or_else(demo::default_input);
+    let domain = a
+        .get_one::<u16>("domain")
+        .copied()
+        .unwrap_or(60 + (std::process::id() % 40) as u16);
     let expected = demo::expected_postures(&input);
-    println!("handover demo: fake HSR + 4 nodes on loopback domain {domain}, replaying {}", input.display());
-    let opts = demo::DemoOptions { out: out.clone(), input, domain, settle: 25.0, verbose: true };
+    println!(
+        "handover demo: fake HSR + 4 nodes on loopback domain {domain}, replaying {}",
+        input.display()
+    );
+    let opts = demo::DemoOptions {
+        out: out.clone(),
+        input,
+        domain,
+        settle: 25.0,
+        verbose: true,
+    };
     let report = demo::run_demo(&opts).await.map_err(|e| e.to_string())?;
     for o in &report.outcomes {
         println!("{o}");
     }
-    println!("recorded {} (open it with `handover bag info {}`, Foxglove or `ros2 bag play`)", report.bag.display(), report.bag.display());
+    println!(
+        "recorded {} (open it with `handover bag info {}`, Foxglove or `ros2 bag play`)",
+        report.bag.display(),
+        report.bag.display()
+    );
     if demo::all_completed(&report, &expected, 0.02) {
         println!("all {} hand-overs completed", expected.len());
         Ok(ExitCode::SUCCESS)
     } else {
-        println!("NOT all hand-overs completed (expected {:?})", expected.iter().map(|p| p.name()).collect::<Vec<_>>());
+        println!(
+            "NOT all hand-overs completed (expected {:?})",
+            expected.iter().map(|p| p.name()).collect::<Vec<_>>()
+        );
         Ok(ExitCode::FAILURE)
     }
 }
@@ -129,13 +161,26 @@ async fn play(a: &ArgMatches) -> CmdResult {
         ros.push("-r".to_string());
         ros.push(r.clone());
     }
-    let mut args = RosArgs::parse(std::iter::once("--ros-args".to_string()).chain(ros)).map_err(|e| e.to_string())?;
+    let mut args = RosArgs::parse(std::iter::once("--ros-args".to_string()).chain(ros))
+        .map_err(|e| e.to_string())?;
     args.node_name = Some("handover_bag_player".into());
     let dds = DdsOptions::from_env().map_err(|e| e.to_string())?;
-    let (mut node, _): (RosNode, hsr_handover_nodes::ros::params::NoParams) = RosNode::start("handover_bag_player", &args, &dds).map_err(|e| e.to_string())?;
-    let opts = PlayOptions { rate: *a.get_one::<f64>("rate").unwrap_or(&1.0), topics: a.get_many::<String>("topics").into_iter().flatten().cloned().collect(), progress_every: 2.0 };
+    let (mut node, _): (RosNode, hsr_handover_nodes::ros::params::NoParams) =
+        RosNode::start("handover_bag_player", &args, &dds).map_err(|e| e.to_string())?;
+    let opts = PlayOptions {
+        rate: *a.get_one::<f64>("rate").unwrap_or(&1.0),
+        topics: a
+            .get_many::<String>("topics")
+            .into_iter()
+            .flatten()
+            .cloned()
+            .collect(),
+        progress_every: 2.0,
+    };
     loop {
-        let n = bag_tools::play(&mut node, bag, &opts).await.map_err(|e| e.to_string())?;
+        let n = bag_tools::play(&mut node, bag, &opts)
+            .await
+            .map_err(|e| e.to_string())?;
         eprintln!("[bag play] published {n} messages");
         if !a.get_flag("loop") {
             break;
@@ -146,15 +191,33 @@ async fn play(a: &ArgMatches) -> CmdResult {
 
 async fn record(a: &ArgMatches) -> CmdResult {
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
-    let only: Vec<String> = a.get_many::<String>("topics").into_iter().flatten().cloned().collect();
-    let topics: Vec<_> = SUITE_TOPICS.iter().copied().filter(|(t, _, _)| only.is_empty() || only.iter().any(|o| o == t)).collect();
+    let only: Vec<String> = a
+        .get_many::<String>("topics")
+        .into_iter()
+        .flatten()
+        .cloned()
+        .collect();
+    let topics: Vec<_> = SUITE_TOPICS
+        .iter()
+        .copied()
+        .filter(|(t, _, _)| only.is_empty() || only.iter().any(|o| o == t))
+        .collect();
     if topics.is_empty() {
-        return Err(format!("none of {only:?} is a suite topic; known: {:?}", SUITE_TOPICS.iter().map(|t| t.0).collect::<Vec<_>>()));
+        return Err(format!(
+            "none of {only:?} is a suite topic; known: {:?}",
+            SUITE_TOPICS.iter().map(|t| t.0).collect::<Vec<_>>()
+        ));
     }
     let dds = DdsOptions::from_env().map_err(|e| e.to_string())?;
-    let (mut node, _): (RosNode, hsr_handover_nodes::ros::params::NoParams) = RosNode::start("handover_bag_recorder", &RosArgs::default(), &dds).map_err(|e| e.to_string())?;
+    let (mut node, _): (RosNode, hsr_handover_nodes::ros::params::NoParams) =
+        RosNode::start("handover_bag_recorder", &RosArgs::default(), &dds)
+            .map_err(|e| e.to_string())?;
     let rec = Recorder::start(&mut node, out, &topics).map_err(|e| e.to_string())?;
-    eprintln!("[bag record] recording {} topics to {} — Ctrl-C to stop", topics.len(), out.display());
+    eprintln!(
+        "[bag record] recording {} topics to {} — Ctrl-C to stop",
+        topics.len(),
+        out.display()
+    );
     let _ = tokio::signal::ctrl_c().await;
     rec.finish().map_err(|e| e.to_string())?;
     eprintln!("[bag record] wrote {}", out.display());
@@ -168,12 +231,19 @@ fn synth(a: &ArgMatches) -> CmdResult {
         Some(other) => return Err(format!("unknown scenario {other:?} (stand-sit-lie)")),
     };
     hsr_handover::scenario::write_bag(&scenario, out).map_err(|e| e.to_string())?;
-    println!("wrote {} ({:.1} s of detections)", out.display(), scenario.duration());
+    println!(
+        "wrote {} ({:.1} s of detections)",
+        out.display(),
+        scenario.duration()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
 fn learn_dmp(a: &ArgMatches) -> CmdResult {
-    use hsr_handover::{demonstration::{learn_from_bag, DemoLearnOptions}, dmp::{DmpInfo, Provenance}};
+    use hsr_handover::{
+        demonstration::{learn_from_bag, DemoLearnOptions},
+        dmp::{DmpInfo, Provenance},
+    };
     let bag = a.get_one::<PathBuf>("bag").ok_or("no bag")?;
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
     let segment = match (a.get_one::<f64>("start"), a.get_one::<f64>("end")) {
@@ -204,9 +274,27 @@ fn learn_dmp(a: &ArgMatches) -> CmdResult {
         }),
     };
     l.dmp.save_yaml(out, &info).map_err(|e| e.to_string())?;
-    println!("segment {:.3} .. {:.3} s ({}), {} samples, {} basis functions", l.segment.0, l.segment.1, if l.automatic_segment { "automatic" } else { "explicit" }, l.demo.t.len(), opts.num_basis);
-    println!("reproduction RMSE {:.2} mm, max error {:.2} mm", l.rmse * 1e3, l.max_error * 1e3);
-    println!("DLJ demonstration {:.2}, reproduction {:.2}", l.dlj_demo, l.dlj_reproduction);
+    println!(
+        "segment {:.3} .. {:.3} s ({}), {} samples, {} basis functions",
+        l.segment.0,
+        l.segment.1,
+        if l.automatic_segment {
+            "automatic"
+        } else {
+            "explicit"
+        },
+        l.demo.t.len(),
+        opts.num_basis
+    );
+    println!(
+        "reproduction RMSE {:.2} mm, max error {:.2} mm",
+        l.rmse * 1e3,
+        l.max_error * 1e3
+    );
+    println!(
+        "DLJ demonstration {:.2}, reproduction {:.2}",
+        l.dlj_demo, l.dlj_reproduction
+    );
     println!("wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
 }

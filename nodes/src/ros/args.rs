@@ -49,7 +49,10 @@ pub enum ArgsError {
 fn split_assign(flag: &str, v: &str) -> Result<(String, String), ArgsError> {
     match v.split_once(":=") {
         Some((a, b)) if !a.is_empty() => Ok((a.to_string(), b.to_string())),
-        _ => Err(ArgsError::Malformed { flag: flag.to_string(), value: v.to_string() }),
+        _ => Err(ArgsError::Malformed {
+            flag: flag.to_string(),
+            value: v.to_string(),
+        }),
     }
 }
 
@@ -72,10 +75,15 @@ impl RosArgs {
                 out.rest.push(a);
                 continue;
             }
-            let mut value = |flag: &str| it.next().ok_or_else(|| ArgsError::MissingValue(flag.to_string()));
+            let mut value = |flag: &str| {
+                it.next()
+                    .ok_or_else(|| ArgsError::MissingValue(flag.to_string()))
+            };
             match a.as_str() {
                 "--" => in_ros = false,
-                "--params-file" => out.params_files.push(PathBuf::from(value("--params-file")?)),
+                "--params-file" => out
+                    .params_files
+                    .push(PathBuf::from(value("--params-file")?)),
                 "-p" | "--param" => {
                     let v = value(&a)?;
                     out.params.push(split_assign(&a, &v)?);
@@ -85,7 +93,9 @@ impl RosArgs {
                     let (lhs, to) = split_assign(&a, &v)?;
                     // `node:from` restricts the rule to one node; `/topic` names contain no ':'.
                     let (node, from) = match lhs.split_once(':') {
-                        Some((n, f)) if !n.is_empty() && !f.is_empty() => (Some(n.to_string()), f.to_string()),
+                        Some((n, f)) if !n.is_empty() && !f.is_empty() => {
+                            (Some(n.to_string()), f.to_string())
+                        }
                         _ => (None, lhs),
                     };
                     match from.as_str() {
@@ -139,9 +149,22 @@ mod tests {
     #[test]
     fn parses_a_full_ros_section() {
         let a = RosArgs::parse([
-            "--verbose", "--ros-args", "--params-file", "p.yaml", "-p", "rate:=50.0", "-r",
-            "/joint_states:=/hsrb/joint_states", "-r", "__node:=hsr", "-r", "__ns:=/robot",
-            "--log-level", "debug", "--", "tail",
+            "--verbose",
+            "--ros-args",
+            "--params-file",
+            "p.yaml",
+            "-p",
+            "rate:=50.0",
+            "-r",
+            "/joint_states:=/hsrb/joint_states",
+            "-r",
+            "__node:=hsr",
+            "-r",
+            "__ns:=/robot",
+            "--log-level",
+            "debug",
+            "--",
+            "tail",
         ])
         .unwrap();
         assert_eq!(a.rest, vec!["--verbose", "tail"]);
@@ -150,7 +173,10 @@ mod tests {
         assert_eq!(a.node_name.as_deref(), Some("hsr"));
         assert_eq!(a.namespace.as_deref(), Some("/robot"));
         assert_eq!(a.log_level.as_deref(), Some("debug"));
-        assert_eq!(a.resolve_topic("hsr", "/robot", "/joint_states"), "/hsrb/joint_states");
+        assert_eq!(
+            a.resolve_topic("hsr", "/robot", "/joint_states"),
+            "/hsrb/joint_states"
+        );
         assert_eq!(a.resolve_topic("hsr", "/robot", "status"), "/robot/status");
         assert_eq!(a.resolve_topic("hsr", "/", "/other"), "/other");
     }
@@ -164,8 +190,17 @@ mod tests {
 
     #[test]
     fn malformed_arguments_are_errors() {
-        assert_eq!(RosArgs::parse(["--ros-args", "-p"]), Err(ArgsError::MissingValue("-p".into())));
-        assert!(matches!(RosArgs::parse(["--ros-args", "-p", "novalue"]), Err(ArgsError::Malformed { .. })));
-        assert!(matches!(RosArgs::parse(["--ros-args", "--bogus"]), Err(ArgsError::Unknown(_))));
+        assert_eq!(
+            RosArgs::parse(["--ros-args", "-p"]),
+            Err(ArgsError::MissingValue("-p".into()))
+        );
+        assert!(matches!(
+            RosArgs::parse(["--ros-args", "-p", "novalue"]),
+            Err(ArgsError::Malformed { .. })
+        ));
+        assert!(matches!(
+            RosArgs::parse(["--ros-args", "--bogus"]),
+            Err(ArgsError::Unknown(_))
+        ));
     }
 }

@@ -59,9 +59,26 @@ impl Logger {
         if level < self.min {
             return;
         }
-        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
-        eprintln!("[{}] [{}.{:09}] [{}]: {}", level.tag(), now.as_secs(), now.subsec_nanos(), self.name, msg);
-        self.handle.rosout_raw(ros2_client::builtin_interfaces::Time::now(), level.ros(), &self.name, msg, file!(), "", line!());
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap_or_default();
+        eprintln!(
+            "[{}] [{}.{:09}] [{}]: {}",
+            level.tag(),
+            now.as_secs(),
+            now.subsec_nanos(),
+            self.name,
+            msg
+        );
+        self.handle.rosout_raw(
+            ros2_client::builtin_interfaces::Time::now(),
+            level.ros(),
+            &self.name,
+            msg,
+            file!(),
+            "",
+            line!(),
+        );
     }
     pub fn debug(&self, msg: impl AsRef<str>) {
         self.log(Level::Debug, msg.as_ref())

@@ -22,13 +22,22 @@ use super::args::RosArgs;
 #[derive(Debug, thiserror::Error)]
 pub enum ParamsError {
     #[error("cannot read params file {path}: {source}")]
-    Read { path: String, source: std::io::Error },
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("params file {path} is not valid YAML: {source}")]
-    Yaml { path: String, source: serde_yaml::Error },
+    Yaml {
+        path: String,
+        source: serde_yaml::Error,
+    },
     #[error("params file {path}: section {section:?} has no `ros__parameters` mapping")]
     Layout { path: String, section: String },
     #[error("invalid parameters for node {node}: {source}")]
-    Invalid { node: String, source: serde_yaml::Error },
+    Invalid {
+        node: String,
+        source: serde_yaml::Error,
+    },
     #[error("parameter {name}: {reason}")]
     Value { name: String, reason: String },
 }
@@ -58,13 +67,17 @@ fn set_dotted(root: &mut Value, name: &str, v: Value) {
         if !cur.is_mapping() {
             *cur = Value::Mapping(Mapping::new());
         }
-        let Value::Mapping(m) = cur else { unreachable!("just made a mapping") };
+        let Value::Mapping(m) = cur else {
+            unreachable!("just made a mapping")
+        };
         let key = Value::String(p.to_string());
         if parts.peek().is_none() {
             m.insert(key, v);
             return;
         }
-        cur = m.entry(key).or_insert_with(|| Value::Mapping(Mapping::new()));
+        cur = m
+            .entry(key)
+            .or_insert_with(|| Value::Mapping(Mapping::new()));
     }
 }
 
@@ -76,14 +89,24 @@ fn section_matches(section: &str, fq_name: &str, base_name: &str) -> bool {
     if let Some(prefix) = section.strip_suffix("/**") {
         return fq_name.starts_with(prefix);
     }
-    section == fq_name || section == base_name || format!("/{section}") == fq_name || section == format!("/**/{base_name}")
+    section == fq_name
+        || section == base_name
+        || format!("/{section}") == fq_name
+        || section == format!("/**/{base_name}")
 }
 
 /// Loads the parameter overrides for one node as a nested YAML mapping.
-pub fn load_overrides(args: &RosArgs, fq_name: &str, base_name: &str) -> Result<Value, ParamsError> {
+pub fn load_overrides(
+    args: &RosArgs,
+    fq_name: &str,
+    base_name: &str,
+) -> Result<Value, ParamsError> {
     let mut merged = Value::Mapping(Mapping::new());
     for path in &args.params_files {
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Read { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
         let overrides = file_overrides(&text, path, fq_name, base_name)?;
         merge(&mut merged, overrides);
     }
@@ -95,11 +118,22 @@ pub fn load_overrides(args: &RosArgs, fq_name: &str, base_name: &str) -> Result<
     Ok(merged)
 }
 
-fn file_overrides(text: &str, path: &Path, fq_name: &str, base_name: &str) -> Result<Value, ParamsError> {
+fn file_overrides(
+    text: &str,
+    path: &Path,
+    fq_name: &str,
+    base_name: &str,
+) -> Result<Value, ParamsError> {
     let p = path.display().to_string();
-    let doc: Value = serde_yaml::from_str(text).map_err(|source| ParamsError::Yaml { path: p.clone(), source })?;
+    let doc: Value = serde_yaml::from_str(text).map_err(|source| ParamsError::Yaml {
+        path: p.clone(),
+        source,
+    })?;
     let Value::Mapping(sections) = doc else {
-        return Err(ParamsError::Layout { path: p, section: "<top level>".into() });
+        return Err(ParamsError::Layout {
+            path: p,
+            section: "<top level>".into(),
+        });
     };
     // Wildcards first, the node's own section last, so it wins.
     let mut wild = Value::Mapping(Mapping::new());
@@ -112,7 +146,10 @@ fn file_overrides(text: &str, path: &Path, fq_name: &str, base_name: &str) -> Re
         let params = v
             .get("ros__parameters")
             .cloned()
-            .ok_or_else(|| ParamsError::Layout { path: p.clone(), section: key.clone() })?;
+            .ok_or_else(|| ParamsError::Layout {
+                path: p.clone(),
+                section: key.clone(),
+            })?;
         if key.contains("**") {
             merge(&mut wild, params);
         } else {
@@ -125,15 +162,25 @@ fn file_overrides(text: &str, path: &Path, fq_name: &str, base_name: &str) -> Re
 
 /// Builds the node's typed config: `P::default()` overridden by files and `-p`.
 /// Unknown names are rejected when `P` uses `#[serde(deny_unknown_fields)]`.
-pub fn load<P: Serialize + DeserializeOwned + Default>(args: &RosArgs, fq_name: &str, base_name: &str) -> Result<P, ParamsError> {
-    let mut base = serde_yaml::to_value(P::default()).map_err(|source| ParamsError::Invalid { node: fq_name.into(), source })?;
+pub fn load<P: Serialize + DeserializeOwned + Default>(
+    args: &RosArgs,
+    fq_name: &str,
+    base_name: &str,
+) -> Result<P, ParamsError> {
+    let mut base = serde_yaml::to_value(P::default()).map_err(|source| ParamsError::Invalid {
+        node: fq_name.into(),
+        source,
+    })?;
     let overrides = load_overrides(args, fq_name, base_name)?;
     // use_sim_time is a ROS-wide parameter every node accepts; we run on wall time.
     let overrides = match overrides {
         Value::Mapping(mut m) => {
             if let Some(v) = m.remove("use_sim_time") {
                 if v.as_bool() == Some(true) {
-                    return Err(ParamsError::Value { name: "use_sim_time".into(), reason: "simulated time is not supported by this node".into() });
+                    return Err(ParamsError::Value {
+                        name: "use_sim_time".into(),
+                        reason: "simulated time is not supported by this node".into(),
+                    });
                 }
             }
             Value::Mapping(m)
@@ -141,7 +188,10 @@ pub fn load<P: Serialize + DeserializeOwned + Default>(args: &RosArgs, fq_name: 
         v => v,
     };
     merge(&mut base, overrides);
-    serde_yaml::from_value(base).map_err(|source| ParamsError::Invalid { node: fq_name.into(), source })
+    serde_yaml::from_value(base).map_err(|source| ParamsError::Invalid {
+        node: fq_name.into(),
+        source,
+    })
 }
 
 /// Flattens a config into `(dotted name, value)` pairs for declaring ROS parameters.
@@ -150,8 +200,15 @@ pub fn flatten(v: &Value) -> Vec<(String, Value)> {
         match v {
             Value::Mapping(m) => {
                 for (k, v) in m {
-                    let key = k.as_str().map(str::to_string).unwrap_or_else(|| format!("{k:?}"));
-                    let name = if prefix.is_empty() { key } else { format!("{prefix}.{key}") };
+                    let key = k
+                        .as_str()
+                        .map(str::to_string)
+                        .unwrap_or_else(|| format!("{k:?}"));
+                    let name = if prefix.is_empty() {
+                        key
+                    } else {
+                        format!("{prefix}.{key}")
+                    };
                     go(&name, v, out);
                 }
             }
@@ -183,7 +240,11 @@ mod tests {
     }
     impl Default for Cfg {
         fn default() -> Self {
-            Cfg { rate_hz: 100.0, name: "x".into(), pose: Pose::default() }
+            Cfg {
+                rate_hz: 100.0,
+                name: "x".into(),
+                pose: Pose::default(),
+            }
         }
     }
 
@@ -197,7 +258,8 @@ mod tests {
             pub fn new(text: &str) -> Self {
                 static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
                 let n = N.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                let p = std::env::temp_dir().join(format!("hsr_params_{}_{n}.yaml", std::process::id()));
+                let p = std::env::temp_dir()
+                    .join(format!("hsr_params_{}_{n}.yaml", std::process::id()));
                 std::fs::write(&p, text).unwrap();
                 TempFile(p)
             }
@@ -212,9 +274,26 @@ mod tests {
     #[test]
     fn precedence_defaults_file_wildcard_own_section_then_cli() {
         let f = write("/**:\n  ros__parameters:\n    rate_hz: 10.0\n    name: wild\nnode:\n  ros__parameters:\n    name: own\n    pose:\n      lift: 0.2\nother:\n  ros__parameters:\n    name: not_me\n");
-        let args = RosArgs::parse(["--ros-args".to_string(), "--params-file".into(), f.0.display().to_string(), "-p".into(), "pose.flex:=-0.5".into()]).unwrap();
+        let args = RosArgs::parse([
+            "--ros-args".to_string(),
+            "--params-file".into(),
+            f.0.display().to_string(),
+            "-p".into(),
+            "pose.flex:=-0.5".into(),
+        ])
+        .unwrap();
         let c: Cfg = load(&args, "/node", "node").unwrap();
-        assert_eq!(c, Cfg { rate_hz: 10.0, name: "own".into(), pose: Pose { lift: 0.2, flex: -0.5 } });
+        assert_eq!(
+            c,
+            Cfg {
+                rate_hz: 10.0,
+                name: "own".into(),
+                pose: Pose {
+                    lift: 0.2,
+                    flex: -0.5
+                }
+            }
+        );
     }
 
     #[test]
@@ -230,8 +309,16 @@ mod tests {
     #[test]
     fn file_without_ros_parameters_is_a_layout_error() {
         let f = write("node:\n  rate_hz: 1.0\n");
-        let args = RosArgs::parse(["--ros-args".to_string(), "--params-file".into(), f.0.display().to_string()]).unwrap();
-        assert!(matches!(load::<Cfg>(&args, "/node", "node"), Err(ParamsError::Layout { .. })));
+        let args = RosArgs::parse([
+            "--ros-args".to_string(),
+            "--params-file".into(),
+            f.0.display().to_string(),
+        ])
+        .unwrap();
+        assert!(matches!(
+            load::<Cfg>(&args, "/node", "node"),
+            Err(ParamsError::Layout { .. })
+        ));
     }
 
     #[test]

@@ -8,7 +8,9 @@ use ros2_client::{
 /// rclcpp's default: reliable, volatile, keep-last `depth`. Commands, states, plans, status.
 pub const fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
-        .reliability(Reliability::Reliable { when_full: WhenFull::Wait(std::time::Duration::from_millis(20)) })
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::Wait(std::time::Duration::from_millis(20)),
+        })
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth })
 }

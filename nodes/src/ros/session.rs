@@ -33,7 +33,11 @@ pub enum SessionError {
     #[error("invalid topic name {name:?}: {reason}")]
     TopicName { name: String, reason: String },
     #[error("cannot create {what} on {topic}: {reason}")]
-    Create { what: &'static str, topic: String, reason: String },
+    Create {
+        what: &'static str,
+        topic: String,
+        reason: String,
+    },
     #[error(transparent)]
     Params(#[from] params::ParamsError),
 }
@@ -50,13 +54,20 @@ impl DdsOptions {
             _ => 0,
         };
         let localhost_only = std::env::var("ROS_LOCALHOST_ONLY").is_ok_and(|v| v.trim() == "1")
-            || std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE").is_ok_and(|v| v.trim().eq_ignore_ascii_case("LOCALHOST"));
-        Ok(DdsOptions { domain_id, localhost_only })
+            || std::env::var("ROS_AUTOMATIC_DISCOVERY_RANGE")
+                .is_ok_and(|v| v.trim().eq_ignore_ascii_case("LOCALHOST"));
+        Ok(DdsOptions {
+            domain_id,
+            localhost_only,
+        })
     }
 
     /// A private loopback-only domain (tests, demo).
     pub fn loopback(domain_id: u16) -> DdsOptions {
-        DdsOptions { domain_id, localhost_only: true }
+        DdsOptions {
+            domain_id,
+            localhost_only: true,
+        }
     }
 
     /// Creates the ros2-client context (one DDS participant).
@@ -65,7 +76,10 @@ impl DdsOptions {
         if self.localhost_only {
             b = b.with_only_networks([Ipv4Addr::LOCALHOST]);
         }
-        let err = |e: &dyn std::fmt::Display| SessionError::Participant { domain: self.domain_id, reason: e.to_string() };
+        let err = |e: &dyn std::fmt::Display| SessionError::Participant {
+            domain: self.domain_id,
+            reason: e.to_string(),
+        };
         let dp = b.build().map_err(|e| err(&e))?;
         Context::from_domain_participant(dp).map_err(|e| err(&e))
     }
@@ -95,34 +109,66 @@ impl Drop for RosNode {
 impl RosNode {
     /// Creates the node `default_name` (or the `__node` remap) and loads its typed config.
     /// Must be called inside a tokio runtime (the spinner is spawned on it).
-    pub fn start<P>(default_name: &str, args: &RosArgs, dds: &DdsOptions) -> Result<(RosNode, P), SessionError>
+    pub fn start<P>(
+        default_name: &str,
+        args: &RosArgs,
+        dds: &DdsOptions,
+    ) -> Result<(RosNode, P), SessionError>
     where
         P: Serialize + DeserializeOwned + Default,
     {
-        let name = args.node_name.clone().unwrap_or_else(|| default_name.to_string());
+        let name = args
+            .node_name
+            .clone()
+            .unwrap_or_else(|| default_name.to_string());
         let namespace = args.namespace.clone().unwrap_or_else(|| "/".to_string());
-        let node_name = NodeName::new(&namespace, &name).map_err(|e| SessionError::NodeName { name: name.clone(), reason: e.to_string() })?;
+        let node_name = NodeName::new(&namespace, &name).map_err(|e| SessionError::NodeName {
+            name: name.clone(),
+            reason: e.to_string(),
+        })?;
         let fq = node_name.fully_qualified_name();
         let config: P = params::load(args, &fq, &name)?;
 
-        let mut options = NodeOptions::new().enable_rosout(true).start_parameter_services(true);
-        let as_yaml = serde_yaml::to_value(&config).map_err(|e| SessionError::Params(params::ParamsError::Value { name: "<config>".into(), reason: e.to_string() }))?;
+        let mut options = NodeOptions::new()
+            .enable_rosout(true)
+            .start_parameter_services(true);
+        let as_yaml = serde_yaml::to_value(&config).map_err(|e| {
+            SessionError::Params(params::ParamsError::Value {
+                name: "<config>".into(),
+                reason: e.to_string(),
+            })
+        })?;
         for (pname, v) in params::flatten(&as_yaml) {
             options = options.declare_parameter(&pname, to_parameter_value(&v));
         }
         let context = dds.context()?;
-        let mut node = context
-            .new_node(node_name, options)
-            .map_err(|e| SessionError::NodeName { name: name.clone(), reason: e.to_string() })?;
-        let spinner = node
-            .spinner()
-            .map_err(|e| SessionError::Create { what: "spinner", topic: String::new(), reason: e.to_string() })?;
+        let mut node =
+            context
+                .new_node(node_name, options)
+                .map_err(|e| SessionError::NodeName {
+                    name: name.clone(),
+                    reason: e.to_string(),
+                })?;
+        let spinner = node.spinner().map_err(|e| SessionError::Create {
+            what: "spinner",
+            topic: String::new(),
+            reason: e.to_string(),
+        })?;
         let spinner = tokio::spawn(async move {
             let _ = spinner.spin().await;
         });
         let log = Logger::new(&node, &fq, args.log_level.as_deref());
         Ok((
-            RosNode { node, log, args: args.clone(), name, namespace, topics: HashMap::new(), spinner: Some(spinner), _context: context },
+            RosNode {
+                node,
+                log,
+                args: args.clone(),
+                name,
+                namespace,
+                topics: HashMap::new(),
+                spinner: Some(spinner),
+                _context: context,
+            },
             config,
         ))
     }
@@ -132,35 +178,62 @@ impl RosNode {
         self.args.resolve_topic(&self.name, &self.namespace, topic)
     }
 
-    fn topic<T: RosMessage>(&mut self, topic: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, SessionError> {
+    fn topic<T: RosMessage>(
+        &mut self,
+        topic: &str,
+        qos: &QosProfile,
+    ) -> Result<ros2_client::dds::rustdds::Topic, SessionError> {
         let resolved = self.resolve(topic);
         if let Some(t) = self.topics.get(&resolved) {
             return Ok(t.clone());
         }
-        let name = Name::parse(&resolved).map_err(|e| SessionError::TopicName { name: resolved.clone(), reason: e.to_string() })?;
+        let name = Name::parse(&resolved).map_err(|e| SessionError::TopicName {
+            name: resolved.clone(),
+            reason: e.to_string(),
+        })?;
         let (pkg, ty) = (T::PACKAGE, T::NAME);
         let t = self
             .node
             .create_topic(&name, MessageTypeName::new(pkg, ty), qos)
-            .map_err(|e| SessionError::Create { what: "topic", topic: resolved.clone(), reason: e.to_string() })?;
+            .map_err(|e| SessionError::Create {
+                what: "topic",
+                topic: resolved.clone(),
+                reason: e.to_string(),
+            })?;
         self.topics.insert(resolved, t.clone());
         Ok(t)
     }
 
     /// A publisher with explicit QoS.
-    pub fn publisher<T: RosMessage + Serialize>(&mut self, topic: &str, qos: QosProfile) -> Result<Publisher<T>, SessionError> {
+    pub fn publisher<T: RosMessage + Serialize>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Publisher<T>, SessionError> {
         let t = self.topic::<T>(topic, &qos)?;
         self.node
             .create_publisher(&t, Some(qos))
-            .map_err(|e| SessionError::Create { what: "publisher", topic: self.resolve(topic), reason: e.to_string() })
+            .map_err(|e| SessionError::Create {
+                what: "publisher",
+                topic: self.resolve(topic),
+                reason: e.to_string(),
+            })
     }
 
     /// A subscription with explicit QoS.
-    pub fn subscription<T: RosMessage + DeserializeOwned + 'static>(&mut self, topic: &str, qos: QosProfile) -> Result<Subscription<T>, SessionError> {
+    pub fn subscription<T: RosMessage + DeserializeOwned + 'static>(
+        &mut self,
+        topic: &str,
+        qos: QosProfile,
+    ) -> Result<Subscription<T>, SessionError> {
         let t = self.topic::<T>(topic, &qos)?;
         self.node
             .create_subscription(&t, Some(qos))
-            .map_err(|e| SessionError::Create { what: "subscription", topic: self.resolve(topic), reason: e.to_string() })
+            .map_err(|e| SessionError::Create {
+                what: "subscription",
+                topic: self.resolve(topic),
+                reason: e.to_string(),
+            })
     }
 }
 
@@ -172,10 +245,25 @@ fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {
         V::Number(n) if n.is_i64() => P::Integer(n.as_i64().unwrap_or_default()),
         V::Number(n) => P::Double(n.as_f64().unwrap_or(f64::NAN)),
         V::String(s) => P::String(s.clone()),
-        V::Sequence(s) if s.iter().all(|x| x.is_bool()) && !s.is_empty() => P::BooleanArray(s.iter().filter_map(V::as_bool).collect()),
-        V::Sequence(s) if s.iter().all(|x| x.is_i64()) && !s.is_empty() => P::IntegerArray(s.iter().filter_map(V::as_i64).collect()),
-        V::Sequence(s) if s.iter().all(|x| x.is_number()) && !s.is_empty() => P::DoubleArray(s.iter().filter_map(V::as_f64).collect()),
-        V::Sequence(s) if s.iter().all(|x| x.is_string()) => P::StringArray(s.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()),
-        other => P::String(serde_yaml::to_string(other).unwrap_or_default().trim().to_string()),
+        V::Sequence(s) if s.iter().all(|x| x.is_bool()) && !s.is_empty() => {
+            P::BooleanArray(s.iter().filter_map(V::as_bool).collect())
+        }
+        V::Sequence(s) if s.iter().all(|x| x.is_i64()) && !s.is_empty() => {
+            P::IntegerArray(s.iter().filter_map(V::as_i64).collect())
+        }
+        V::Sequence(s) if s.iter().all(|x| x.is_number()) && !s.is_empty() => {
+            P::DoubleArray(s.iter().filter_map(V::as_f64).collect())
+        }
+        V::Sequence(s) if s.iter().all(|x| x.is_string()) => P::StringArray(
+            s.iter()
+                .filter_map(|x| x.as_str().map(str::to_string))
+                .collect(),
+        ),
+        other => P::String(
+            serde_yaml::to_string(other)
+                .unwrap_or_default()
+                .trim()
+                .to_string(),
+        ),
     }
 }

@@ -1,0 +1,112 @@
+//! The node binaries as an operator starts them: `--ros-args` parameters and remaps,
+//! `ROS_DOMAIN_ID` and `ROS_LOCALHOST_ONLY` from the environment; params files in `params/`
+//! are valid for their nodes and say what the defaults are.
+
+use std::{pin::pin, process::Command};
+
+use futures::StreamExt;
+use hsr_handover_msgs::sensor_msgs::JointState;
+use hsr_handover_nodes::ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode};
+
+struct Child(std::process::Child);
+impl Drop for Child {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn fake_hsr_binary_honours_domain_remaps_and_parameters() {
+    let domain = 171;
+    let _child = Child(
+        Command::new(env!("CARGO_BIN_EXE_fake_hsr"))
+            .args([
+                "--ros-args",
+                "-p",
+                "rate_hz:=50.0",
+                "-p",
+                "initial_pose.arm_lift_joint:=0.3",
+                "-r",
+                "/joint_states:=/test/joint_states",
+            ])
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_LOCALHOST_ONLY", "1")
+            .spawn()
+            .expect("fake_hsr starts"),
+    );
+    let (mut node, _): (RosNode, NoParams) = RosNode::start(
+        "binary_test",
+        &RosArgs::default(),
+        &DdsOptions::loopback(domain),
+    )
+    .unwrap();
+    let sub = node
+        .subscription::<JointState>("/test/joint_states", qos::reliable(10))
+        .unwrap();
+    let mut s = pin!(sub.async_stream());
+    let (js, _) = tokio::time::timeout(std::time::Duration::from_secs(20), s.next())
+        .await
+        .expect("joint states on the remapped topic")
+        .unwrap()
+        .unwrap();
+    for n in [
+        "arm_lift_joint",
+        "arm_flex_joint",
+        "arm_roll_joint",
+        "wrist_flex_joint",
+        "wrist_roll_joint",
+        "head_pan_joint",
+        "head_tilt_joint",
+    ] {
+        assert!(js.position_of(n).is_some(), "{n} in {:?}", js.name);
+    }
+    assert!(
+        (js.position_of("arm_lift_joint").unwrap() - 0.3).abs() < 1e-9,
+        "initial_pose parameter applied"
+    );
+}
+
+#[test]
+fn unknown_parameter_stops_the_node_with_its_name() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dmp_executor"))
+        .args(["--ros-args", "-p", "ee_sped_limit:=0.1"])
+        .env("ROS_DOMAIN_ID", "172")
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("ee_sped_limit"), "{err}");
+}
+
+fn defaults_match<P: serde::Serialize + serde::de::DeserializeOwned + Default>(
+    file: &str,
+    node: &str,
+) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../params")
+        .join(file);
+    let args = RosArgs::parse([
+        "--ros-args".to_string(),
+        "--params-file".into(),
+        path.display().to_string(),
+    ])
+    .unwrap();
+    let loaded: P = hsr_handover_nodes::ros::params::load(&args, &format!("/{node}"), node)
+        .unwrap_or_else(|e| panic!("{file}: {e}"));
+    assert_eq!(
+        serde_yaml::to_value(&loaded).unwrap(),
+        serde_yaml::to_value(P::default()).unwrap(),
+        "{file} documents the defaults"
+    );
+}
+
+#[test]
+fn params_files_are_valid_and_show_the_defaults() {
+    use hsr_handover_nodes::*;
+    defaults_match::<fake_hsr::Params>("fake_hsr.yaml", fake_hsr::NAME);
+    defaults_match::<context_estimator::Params>("context_estimator.yaml", context_estimator::NAME);
+    defaults_match::<handover_policy::Params>("handover_policy_node.yaml", handover_policy::NAME);
+    defaults_match::<dmp_executor::Params>("dmp_executor.yaml", dmp_executor::NAME);
+}

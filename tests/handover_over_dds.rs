@@ -1,0 +1,140 @@
+//! The four nodes over real DDS (loopback, private domain) with the fake HSR: a standing,
+//! sitting and lying receiver each get a hand-over that the fake robot executes to within
+//! 2 cm of the planned position; the recorded bag opens in our reader and in Python rosbags;
+//! no recorded joint state leaves its limits and the hand never exceeds the speed limit.
+
+use hsr_handover::{
+    bag::BagReader,
+    joint_limits,
+    kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
+    posture::Posture,
+};
+use hsr_handover_msgs::{nav_msgs::Odometry, sensor_msgs::JointState};
+use hsr_handover_nodes::demo::{self, DemoOptions};
+use hsr_handover_tests::{private_domain, repo};
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn standing_sitting_lying_receivers_each_get_a_handover() {
+    let out = std::env::temp_dir().join(format!("hsr_demo_test_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let input = repo("bags/receiver_stand_sit_lie");
+    let opts = DemoOptions {
+        out: out.clone(),
+        input: input.clone(),
+        domain: private_domain(1).domain_id,
+        settle: 25.0,
+        verbose: false,
+    };
+    let report = demo::run_demo(&opts).await.expect("demo runs");
+    for o in &report.outcomes {
+        println!("{o}");
+    }
+    let expected = demo::expected_postures(&input);
+    assert_eq!(
+        expected,
+        vec![Posture::Standing, Posture::Sitting, Posture::Lying]
+    );
+    assert!(
+        demo::all_completed(&report, &expected, 0.02),
+        "every posture gets one completed hand-over within 2 cm: {:#?}",
+        report.outcomes
+    );
+
+    // The bag: our reader...
+    let bag = BagReader::open(&out).expect("the recorded bag opens");
+    let names: Vec<String> = bag.topics().iter().map(|t| t.name.clone()).collect();
+    for t in [
+        "/joint_states",
+        "/handover/plan",
+        "/handover/status",
+        "/handover/receiver_context",
+        "/arm_trajectory_controller/joint_trajectory",
+        "/person_detections_3d",
+    ] {
+        let info = bag
+            .topic(t)
+            .unwrap_or_else(|_| panic!("{t} recorded; have {names:?}"));
+        assert!(info.message_count > 0, "{t} has messages");
+    }
+    // ...and an independent implementation (Python rosbags).
+    let py = std::process::Command::new("python3")
+        .arg(repo("tests/python/check_bag.py"))
+        .arg(&out)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        py.status.success(),
+        "rosbags reads the bag (run scripts/test.sh to install it):\n{}\n{}",
+        String::from_utf8_lossy(&py.stdout),
+        String::from_utf8_lossy(&py.stderr)
+    );
+
+    // Limits on everything the fake robot did.
+    let limits = joint_limits::from_urdf(hsr_handover::kinematics::DEFAULT_URDF).unwrap();
+    let states = bag.read_topic::<JointState>("/joint_states").unwrap();
+    let odom = bag
+        .read_topic::<Odometry>("/omni_base_controller/wheel_odom")
+        .unwrap();
+    let kin = HsrKinematics::default_model();
+    // fake_hsr stamps /joint_states and the odometry of one control tick alike: pair them by stamp.
+    let odom_at: std::collections::HashMap<i64, [f64; 3]> = odom
+        .iter()
+        .map(|(_, o)| {
+            let p = &o.pose.pose;
+            (
+                o.header.stamp.to_nanos(),
+                [
+                    p.position.x,
+                    p.position.y,
+                    2.0 * p.orientation.z.atan2(p.orientation.w),
+                ],
+            )
+        })
+        .collect();
+    let mut hand = Vec::new();
+    for (_, js) in &states {
+        for (i, n) in js.name.iter().enumerate() {
+            if let Some(l) = limits.get(n) {
+                let (p, v) = (js.position[i], js.velocity[i]);
+                assert!(
+                    p >= l.lower - 1e-9 && p <= l.upper + 1e-9,
+                    "{n} = {p} outside [{}, {}]",
+                    l.lower,
+                    l.upper
+                );
+                assert!(
+                    v.abs() <= l.velocity + 1e-6,
+                    "{n} velocity {v} above {}",
+                    l.velocity
+                );
+            }
+        }
+        let Some(base) = odom_at.get(&js.header.stamp.to_nanos()) else {
+            continue;
+        };
+        let arm: Vec<f64> = ARM_JOINTS
+            .iter()
+            .map(|n| js.position_of(n).unwrap())
+            .collect();
+        let q = whole_body(*base, [arm[0], arm[1], arm[2], arm[3], arm[4]]);
+        hand.push((
+            0.0,
+            js.header.stamp.to_nanos() as f64 * 1e-9,
+            kin.hand_pose(&q).translation.vector,
+        ));
+    }
+    assert!(
+        hand.len() > states.len() / 2,
+        "joint states and odometry pair up by stamp"
+    );
+    // Hand speed over 50 ms windows of measurement time, against the executor's 0.15 m/s.
+    let mut peak: f64 = 0.0;
+    for w in hand.windows(5) {
+        let dt = w[4].1 - w[0].1;
+        if dt > 0.02 {
+            peak = peak.max((w[4].2 - w[0].2).norm() / dt);
+        }
+    }
+    assert!(peak <= 0.15 * 1.1, "hand speed peaked at {peak:.3} m/s");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -214,7 +214,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 }
                 let _ = odom_pub.publish(odometry(&controllers[BASE], &stamp));
                 ticks += 1;
-                if ticks % state_every == 0 {
+                if ticks.is_multiple_of(state_every) {
                     for (c, pubr) in controllers.iter().zip(&state_pubs) {
                         let _ = pubr.publish(controller_state(c, &stamp));
                     }

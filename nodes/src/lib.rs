@@ -6,6 +6,9 @@
 //! `handover demo` runs the same `run` functions in one process, each node on its own DDS
 //! participant (like a ROS 2 component container).
 
+// `!(x > 0.0)` is deliberate: it also rejects NaN parameters and inputs.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
+
 pub mod bag_tools;
 pub mod context_estimator;
 pub mod convert;

@@ -13,7 +13,7 @@
 //!    speed limit are met by **slowing the whole motion down** uniformly (time scaling: the
 //!    path is unchanged); if that needs more than `max_time_scale`, the plan is refused.
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector3;
 
 use crate::{
     dmp::PositionDmp,
@@ -357,9 +357,4 @@ fn slerp_dir(a: &Vector3<f64>, b: &Vector3<f64>, s: f64) -> Vector3<f64> {
         axis.normalize()
     };
     nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle * s) * a
-}
-
-/// Hand twist of a whole-body velocity (for monitoring).
-pub fn hand_velocity(kin: &HsrKinematics, q: &WholeBody, qd: &WholeBody) -> Vector6<f64> {
-    kin.jacobian(q) * qd
 }

@@ -2,7 +2,7 @@
 //! within the joint velocity limits, with an optional first-order tracking lag, and never
 //! leaves the position limits.
 
-use crate::trajectory::JointLimit;
+use crate::trajectory::{clamp_into, JointLimit};
 
 /// Measured joints of a kinematic robot.
 #[derive(Debug, Clone)]
@@ -16,17 +16,7 @@ pub struct KinematicJoints {
 
 impl KinematicJoints {
     pub fn new(limits: Vec<JointLimit>, initial: &[f64], lag: f64) -> KinematicJoints {
-        let pos = limits
-            .iter()
-            .enumerate()
-            .map(|(i, l)| {
-                initial
-                    .get(i)
-                    .copied()
-                    .unwrap_or(0.0)
-                    .clamp(l.lower, l.upper)
-            })
-            .collect();
+        let pos = clamp_into(&limits, initial);
         let n = limits.len();
         KinematicJoints {
             limits,

@@ -24,6 +24,21 @@ pub struct JointLimit {
     pub velocity: f64,
 }
 
+/// `initial` (missing entries = 0) clamped into `limits`, one value per limit.
+pub fn clamp_into(limits: &[JointLimit], initial: &[f64]) -> Vec<f64> {
+    limits
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            initial
+                .get(i)
+                .copied()
+                .unwrap_or(0.0)
+                .clamp(l.lower, l.upper)
+        })
+        .collect()
+}
+
 /// One waypoint, `t` seconds after the trajectory's start.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Waypoint {
@@ -100,17 +115,7 @@ fn finite(v: &[f64]) -> bool {
 impl TrajectoryFollower {
     /// A follower holding `initial` (clamped into the limits).
     pub fn new(limits: Vec<JointLimit>, initial: &[f64]) -> TrajectoryFollower {
-        let pos = limits
-            .iter()
-            .enumerate()
-            .map(|(i, l)| {
-                initial
-                    .get(i)
-                    .copied()
-                    .unwrap_or(0.0)
-                    .clamp(l.lower, l.upper)
-            })
-            .collect();
+        let pos = clamp_into(&limits, initial);
         let n = limits.len();
         TrajectoryFollower {
             limits,

@@ -16,6 +16,7 @@ use futures::StreamExt;
 use hsr_handover::{
     fake_robot::KinematicJoints,
     joint_limits,
+    kinematics::{ARM_JOINTS, BASE_JOINTS},
     trajectory::{JointLimit, TrajectoryFollower},
 };
 use hsr_handover_msgs::{
@@ -141,9 +142,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let urdf_limits =
         joint_limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
     for name in p.initial_pose.keys() {
-        if !ALL_JOINTS.contains(&name.as_str()) {
+        if !is_controlled(name) {
             return Err(NodeError::Config(format!(
-                "initial_pose: unknown joint {name:?} (known: {ALL_JOINTS:?})"
+                "initial_pose: unknown joint {name:?} (known: {:?})",
+                CONTROLLERS
+                    .iter()
+                    .flat_map(|(_, js)| js.iter())
+                    .collect::<Vec<_>>()
             )));
         }
     }
@@ -242,36 +247,18 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
 
 const BASE: usize = 3;
 const CONTROLLERS: [(&str, &[&str]); 4] = [
-    (
-        "arm_trajectory_controller",
-        &[
-            "arm_lift_joint",
-            "arm_flex_joint",
-            "arm_roll_joint",
-            "wrist_flex_joint",
-            "wrist_roll_joint",
-        ],
-    ),
+    ("arm_trajectory_controller", &ARM_JOINTS),
     (
         "head_trajectory_controller",
         &["head_pan_joint", "head_tilt_joint"],
     ),
     ("gripper_controller", &["hand_motor_joint"]),
-    ("omni_base_controller", &["odom_x", "odom_y", "odom_t"]),
+    ("omni_base_controller", &BASE_JOINTS),
 ];
-const ALL_JOINTS: [&str; 11] = [
-    "odom_x",
-    "odom_y",
-    "odom_t",
-    "arm_lift_joint",
-    "arm_flex_joint",
-    "arm_roll_joint",
-    "wrist_flex_joint",
-    "wrist_roll_joint",
-    "head_pan_joint",
-    "head_tilt_joint",
-    "hand_motor_joint",
-];
+
+fn is_controlled(joint: &str) -> bool {
+    CONTROLLERS.iter().any(|(_, js)| js.contains(&joint))
+}
 
 /// `/joint_states`: arm, head, gripper and the torso (mimics arm_lift × 0.5), like the HSR.
 fn joint_state(

@@ -10,6 +10,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod bag_tools;
+pub mod cli;
 pub mod context_estimator;
 pub mod convert;
 pub mod demo;

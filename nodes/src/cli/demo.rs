@@ -1,0 +1,74 @@
+//! `handover demo`: the whole suite on the fake HSR, replaying a receiver bag.
+
+use std::{path::PathBuf, process::ExitCode};
+
+use clap::{value_parser, Arg, ArgMatches, Command};
+use tokio::runtime::Runtime;
+
+use super::CmdResult;
+use crate::demo;
+
+pub fn commands() -> Vec<Command> {
+    vec![Command::new("demo")
+        .about("Run the four nodes with the fake HSR on a private loopback domain, replay a receiver who stands, sits, lies; record everything")
+        .arg(Arg::new("out").long("out").value_parser(value_parser!(PathBuf)).help("output bag directory [default: out/demo-<time>]"))
+        .arg(Arg::new("input").long("input").value_parser(value_parser!(PathBuf)).help("detections bag [default: bags/receiver_stand_sit_lie]"))
+        .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]")),]
+}
+
+pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
+    match name {
+        "demo" => Some(rt.block_on(demo_cmd(a))),
+        _ => None,
+    }
+}
+
+async fn demo_cmd(a: &ArgMatches) -> CmdResult {
+    let stamp = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs())
+        .unwrap_or(0);
+    let out = a
+        .get_one::<PathBuf>("out")
+        .cloned()
+        .unwrap_or_else(|| PathBuf::from(format!("out/demo-{stamp}")));
+    let input = a
+        .get_one::<PathBuf>("input")
+        .cloned()
+        .unwrap_or_else(demo::default_input);
+    let domain = a
+        .get_one::<u16>("domain")
+        .copied()
+        .unwrap_or(60 + (std::process::id() % 40) as u16);
+    let expected = demo::expected_postures(&input);
+    println!(
+        "handover demo: fake HSR + 4 nodes on loopback domain {domain}, replaying {}",
+        input.display()
+    );
+    let opts = demo::DemoOptions {
+        out: out.clone(),
+        input,
+        domain,
+        settle: 25.0,
+        verbose: true,
+    };
+    let report = demo::run_demo(&opts).await.map_err(|e| e.to_string())?;
+    for o in &report.outcomes {
+        println!("{o}");
+    }
+    println!(
+        "recorded {} (open it with `handover bag info {}`, Foxglove or `ros2 bag play`)",
+        report.bag.display(),
+        report.bag.display()
+    );
+    if demo::all_completed(&report, &expected, 0.02) {
+        println!("all {} hand-overs completed", expected.len());
+        Ok(ExitCode::SUCCESS)
+    } else {
+        println!(
+            "NOT all hand-overs completed (expected {:?})",
+            expected.iter().map(|p| p.name()).collect::<Vec<_>>()
+        );
+        Ok(ExitCode::FAILURE)
+    }
+}

@@ -1,0 +1,41 @@
+//! The `handover` command line: one module per command group, each with `commands()` (its
+//! clap definitions) and `dispatch()` (runs it when the name is its own).
+
+use std::process::ExitCode;
+
+use clap::{ArgMatches, Command};
+use tokio::runtime::Runtime;
+
+pub mod bag;
+pub mod demo;
+pub mod dmp;
+
+/// What a command returns: its exit code, or an error message for stderr.
+pub type CmdResult = Result<ExitCode, String>;
+
+type Commands = fn() -> Vec<Command>;
+type Dispatch = fn(&str, &ArgMatches, &Runtime) -> Option<CmdResult>;
+
+/// Every command group (add a module here and in the list).
+const GROUPS: &[(Commands, Dispatch)] = &[
+    (demo::commands, demo::dispatch),
+    (dmp::commands, dmp::dispatch),
+    (bag::commands, bag::dispatch),
+];
+
+pub fn command() -> Command {
+    GROUPS.iter().fold(
+        Command::new("handover")
+            .about("Context-aware robot-to-human hand-over for the Toyota HSR")
+            .subcommand_required(true),
+        |cmd, (commands, _)| cmd.subcommands(commands()),
+    )
+}
+
+pub fn run(m: &ArgMatches, rt: &Runtime) -> CmdResult {
+    let (name, args) = m.subcommand().ok_or("no command")?;
+    GROUPS
+        .iter()
+        .find_map(|(_, dispatch)| dispatch(name, args, rt))
+        .unwrap_or_else(|| Err(format!("unknown command {name:?}")))
+}

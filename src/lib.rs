@@ -15,6 +15,7 @@
 
 pub mod bag;
 pub mod context;
+pub mod creps;
 pub mod demonstration;
 pub mod dmp;
 pub mod executor;
@@ -23,5 +24,9 @@ pub mod joint_limits;
 pub mod kinematics;
 pub mod policy;
 pub mod posture;
+pub mod rehearsal;
+pub mod rewards;
 pub mod scenario;
+pub mod synthetic;
+pub mod training;
 pub mod trajectory;

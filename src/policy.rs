@@ -253,31 +253,7 @@ impl LinearPolicy {
         dmp: &PositionDmp,
         ctx: &ReceiverContext,
     ) -> Result<PositionDmp, PolicyError> {
-        let m = self.motion(ctx)?;
-        let mut out = dmp.clone();
-        let bad = |name: &str, e: crate::dmp::DmpError| PolicyError::Output {
-            name: name.into(),
-            value: f64::NAN,
-            reason: e.to_string(),
-        };
-        out.set_goal(m.goal).map_err(|e| bad("goal", e))?;
-        if let Some(tau) = m.tau {
-            out.set_tau(tau).map_err(|e| bad("tau", e))?;
-        }
-        if !m.weight_offsets.is_empty() {
-            let mut w = out.weights().clone();
-            for (d, i, v) in &m.weight_offsets {
-                if *i >= w.ncols() {
-                    return Err(PolicyError::Invalid(format!(
-                        "weight offset for basis {i} but the DMP has {}",
-                        w.ncols()
-                    )));
-                }
-                w[(*d, *i)] += v;
-            }
-            out.set_weights(w).map_err(|e| bad("weights", e))?;
-        }
-        Ok(out)
+        apply_motion(dmp, &self.motion(ctx)?)
     }
 
     /// `a + A phi(c)` for a context vector.
@@ -289,42 +265,145 @@ impl LinearPolicy {
     pub fn motion(&self, ctx: &ReceiverContext) -> Result<MotionParams, PolicyError> {
         let c = ctx.vector()?;
         let omega = self.omega(&c);
-        let mut goal = Vector3::zeros();
-        let mut tau = None;
-        let mut weight_offsets = Vec::new();
-        for (o, (v, name)) in self
-            .outputs
-            .iter()
-            .zip(omega.iter().zip(&self.file.outputs))
-        {
-            if !v.is_finite() {
-                return Err(PolicyError::Output {
-                    name: name.clone(),
-                    value: *v,
-                    reason: "not finite".into(),
-                });
-            }
-            match *o {
-                Output::Goal(d) => goal[d] = *v,
-                Output::Tau => {
-                    if *v <= 0.05 {
-                        return Err(PolicyError::Output {
-                            name: name.clone(),
-                            value: *v,
-                            reason: "tau must be > 0.05 s".into(),
-                        });
-                    }
-                    tau = Some(*v)
-                }
-                Output::WeightOffset { dim, basis } => weight_offsets.push((dim, basis, *v)),
-            }
-        }
-        Ok(MotionParams {
-            goal,
-            tau,
-            weight_offsets,
+        motion_from(&self.outputs, &self.file.outputs, omega.as_slice())
+    }
+
+    /// The plan for a context (what `handover plan` prints and the policy node publishes).
+    pub fn plan(&self, dmp: &PositionDmp, ctx: &ReceiverContext) -> Result<Plan, PolicyError> {
+        let motion = self.motion(ctx)?;
+        let dmp = apply_motion(dmp, &motion)?;
+        Ok(Plan {
+            context: *ctx,
+            motion,
+            dmp,
         })
     }
+}
+
+/// A planned hand-over: the context, the policy's motion parameters and the DMP they give.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub context: ReceiverContext,
+    pub motion: MotionParams,
+    pub dmp: PositionDmp,
+}
+
+impl Plan {
+    /// JSON summary: context, goal, tau, and the shape weights (offsets and the per-dimension
+    /// norm of the weights).
+    pub fn to_json(&self, frame: &str) -> serde_json::Value {
+        let w = self.dmp.weights();
+        let norms: Vec<f64> = (0..3).map(|d| w.row(d).norm()).collect();
+        let offsets: Vec<serde_json::Value> = self
+            .motion
+            .weight_offsets
+            .iter()
+            .map(|(d, i, v)| {
+                let dim = ["x", "y", "z"][*d];
+                serde_json::json!({"dim": dim, "basis": i, "offset": v})
+            })
+            .collect();
+        serde_json::json!({
+            "frame": frame,
+            "context": {
+                "posture": self.context.posture.name(),
+                "receiver": [self.context.receiver.x, self.context.receiver.y],
+                "fragility": self.context.fragility,
+                "counter": self.context.counter,
+            },
+            "goal": [self.motion.goal.x, self.motion.goal.y, self.motion.goal.z],
+            "tau": self.dmp.tau(),
+            "weights": {
+                "num_basis": w.ncols(),
+                "norm_xyz": norms,
+                "offsets": offsets,
+            }
+        })
+    }
+}
+
+/// Motion parameters from an `omega` vector laid out as `names` (policy output names).
+pub fn motion_from_omega(names: &[String], omega: &[f64]) -> Result<MotionParams, PolicyError> {
+    let outputs = names
+        .iter()
+        .map(|o| {
+            parse_output(o).ok_or_else(|| PolicyError::Invalid(format!("unknown output {o:?}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if omega.len() != names.len() {
+        return Err(PolicyError::Invalid(format!(
+            "omega has {} entries for {} outputs",
+            omega.len(),
+            names.len()
+        )));
+    }
+    motion_from(&outputs, names, omega)
+}
+
+fn motion_from(
+    outputs: &[Output],
+    names: &[String],
+    omega: &[f64],
+) -> Result<MotionParams, PolicyError> {
+    let mut goal = Vector3::zeros();
+    let mut tau = None;
+    let mut weight_offsets = Vec::new();
+    for (o, (v, name)) in outputs.iter().zip(omega.iter().zip(names)) {
+        if !v.is_finite() {
+            return Err(PolicyError::Output {
+                name: name.clone(),
+                value: *v,
+                reason: "not finite".into(),
+            });
+        }
+        match *o {
+            Output::Goal(d) => goal[d] = *v,
+            Output::Tau => {
+                if *v <= 0.05 {
+                    return Err(PolicyError::Output {
+                        name: name.clone(),
+                        value: *v,
+                        reason: "tau must be > 0.05 s".into(),
+                    });
+                }
+                tau = Some(*v)
+            }
+            Output::WeightOffset { dim, basis } => weight_offsets.push((dim, basis, *v)),
+        }
+    }
+    Ok(MotionParams {
+        goal,
+        tau,
+        weight_offsets,
+    })
+}
+
+/// The demonstrated DMP with goal, tau and weight offsets applied.
+pub fn apply_motion(dmp: &PositionDmp, m: &MotionParams) -> Result<PositionDmp, PolicyError> {
+    let mut out = dmp.clone();
+    let bad = |name: &str, e: crate::dmp::DmpError| PolicyError::Output {
+        name: name.into(),
+        value: f64::NAN,
+        reason: e.to_string(),
+    };
+    out.set_goal(m.goal).map_err(|e| bad("goal", e))?;
+    if let Some(tau) = m.tau {
+        out.set_tau(tau).map_err(|e| bad("tau", e))?;
+    }
+    if !m.weight_offsets.is_empty() {
+        let mut w = out.weights().clone();
+        for (d, i, v) in &m.weight_offsets {
+            if *i >= w.ncols() {
+                return Err(PolicyError::Invalid(format!(
+                    "weight offset for basis {i} but the DMP has {}",
+                    w.ncols()
+                )));
+            }
+            w[(*d, *i)] += v;
+        }
+        out.set_weights(w).map_err(|e| bad("weights", e))?;
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -1,0 +1,48 @@
+# Training config of `handover train` (not a ROS node): model-based C-REPS for the
+# hand-over policy. Units: metres, seconds. See src/training.rs, src/rewards.rs.
+seed: 1
+iterations: 45                # x samples_per_iteration = learning roll-outs (1,800)
+samples_per_iteration: 40
+threads: 2                    # roll-outs in parallel (results do not depend on it)
+creps:
+  epsilon: 1.0                # KL bound
+  min_eta: 1.0e-8
+  ridge: 1.0e-6               # relative, pulls toward the previous policy
+  reuse_iterations: 3         # importance-weighted re-use of the last 3 iterations
+  covariance_prior: 30.0      # pseudo-samples of the previous Sigma
+  max_dual_iterations: 100
+policy:
+  features: posture_affine    # phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
+  outputs: [goal_x, goal_y, goal_z, tau, dw_z_20, dw_z_30]
+  # start: spec §2's context-unaware hand-over point, a slow DMP, the demonstrated shape
+  initial_mean: [0.5, 0.078, 0.8, 8.0, 0.0, 0.0]
+  initial_std: [0.1, 0.1, 0.1, 2.0, 0.05, 0.05]
+robot:
+  # fake_hsr's initial pose (holding the object in front of the chest):
+  # odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll, wrist_flex, wrist_roll
+  start_pose: [0.0, 0.0, 0.0, 0.05, -0.7, 0.0, -0.87, 0.0]
+  # The executor's default 1 mm IK tolerance makes up to ~0.1 m/s of spurious hand
+  # "speed" at 100 Hz, which triggers its 0.15 m/s limit; 0.1 mm predicts the real motion.
+  ik_position_tolerance: 1.0e-4
+  path_dt: 0.02               # s, Cartesian path sampling for PWTD / DLJ / clearance
+contexts:
+  receiver_x: [0.9, 1.2]      # m, base_footprint, uniform
+  receiver_y: [-0.1, 0.25]
+  counter_probability: 0.5
+  training_receiver: [1.0, 0.078]   # spec §2's training receiver
+targets:
+  # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration in s
+  standing: {reach: 0.6, height: 1.0, duration: 14.0}
+  sitting: {reach: 0.5, height: 0.7, duration: 11.0}
+  lying: {reach: 0.3, height: 0.7, duration: 12.0}
+  fragility_extra_duration: 8.0     # s added at fragility 1 (fragile/full object, frail receiver)
+  # counter box x in [receiver_x - near, receiver_x - far], top height, clearance above it
+  counter: {near: 0.45, far: 0.32, top: 0.62, clearance: 0.05}
+rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs
+  position: 1.0               # per cm^2 of hand-over position error
+  shape: 0.5                  # per cm^2 of PWTD to the demonstrated shape
+  jerk: 1.0                   # per unit of DLJ below the demonstrated shape's
+  clearance: 2.0              # per cm^2 of path inside counter box + clearance
+  duration: 1.0               # per (10 %)^2 of duration error
+  speed_limit: 1.0            # per (10 %)^2 of executor slow-down for its limits
+  refused: 50.0               # plan refused (unreachable, joint limit, workspace)

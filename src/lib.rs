@@ -21,6 +21,7 @@ pub mod executor;
 pub mod fake_robot;
 pub mod joint_limits;
 pub mod kinematics;
+pub mod plot;
 pub mod policy;
 pub mod posture;
 pub mod scenario;

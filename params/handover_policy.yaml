@@ -1,18 +1,109 @@
-# Hand-over policy used by handover_policy: omega = a + A phi(c).
-# Hand-set first version (C-REPS training replaces it): the hand-over position for each
-# posture is the original work's target (spec §2) for a receiver at (1.0, 0.078) in
-# base_footprint, moved with the receiver; tau grows with the object's fragility.
-# phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
+# Hand-over policy omega = a + A phi(c), trained by `handover train --dmp params/handover_dmp.yaml --config params/train.yaml -o params/handover_policy.yaml --seed 1`
+# phi(c) = PostureAffine features of [standing, sitting, lying, receiver_x, receiver_y, fragility, counter] (src/policy.rs)
 frame: base_footprint
 features: posture_affine
-outputs: [goal_x, goal_y, goal_z, tau]
-a: [0.0, 0.0, 0.0, 0.0]
+outputs:
+- goal_x
+- goal_y
+- goal_z
+- tau
+- dw_z_10-25
+- dw_z_26-40
+a:
+- 0.0
+- 0.0
+- 0.0
+- 0.0
+- 0.0
+- 0.0
 A:
-  #  standing sitting lying  rx   ry   frag  counter
-  - [-0.6,   -0.5,  -0.3,  1.0, 0.0, 0.0,  0.0]   # goal_x (m): posture target + (rx - 1.0)
-  - [ 0.0,    0.0,   0.0,  0.0, 1.0, 0.0,  0.0]   # goal_y (m): follows the receiver
-  - [ 1.0,    0.7,   0.7,  0.0, 0.0, 0.0,  0.0]   # goal_z (m): standing high, seated/lying low
-  - [ 2.0,    2.0,   2.5,  0.0, 0.0, 1.5,  0.0]   # tau (s): slower for lying and fragile
+- - -0.5954832716425776
+  - -0.495811550326913
+  - -0.29552669358652844
+  - 0.995438360522081
+  - 0.0004472605121518179
+  - 0.0
+  - 0.0
+- - 0.00427007272326969
+  - 0.004087556567283561
+  - 0.0044908203212992385
+  - -0.004333046630661287
+  - 1.0033735138749063
+  - 0.0
+  - 0.0
+- - 1.0051023130793892
+  - 0.7057468761231458
+  - 0.705440022544183
+  - -0.004838323114621492
+  - -0.002006699325224626
+  - 0.0
+  - 0.0
+- - 7.445959863401608
+  - 4.8836973530381735
+  - 4.97910669201796
+  - 0.43497035861968336
+  - 0.13345708499243672
+  - 4.831761424749649
+  - 0.0
+- - 0.0939712890233784
+  - 0.10184503222183441
+  - -0.021515739399640986
+  - 0.0
+  - 0.0
+  - 0.0
+  - -0.08922417977910561
+- - -0.2051111891389011
+  - -0.1622924251390732
+  - -0.05477511774476304
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.1269990593470288
+sigma:
+- - 1.2668901231780938e-7
+  - -5.1203257846374403e-8
+  - -2.2303658735693036e-8
+  - -7.468907399835801e-7
+  - 4.909559160057748e-7
+  - 3.49085929282427e-7
+- - -5.1203257846374403e-8
+  - 1.0008570256372693e-7
+  - 3.6286668317714296e-8
+  - 3.872501687206005e-7
+  - -2.0413431702378554e-7
+  - -6.681672205584919e-7
+- - -2.2303658735693036e-8
+  - 3.6286668317714296e-8
+  - 9.213822151064811e-8
+  - -1.4252494329141028e-6
+  - -2.973772511636368e-7
+  - -3.646189106292365e-7
+- - -7.468907399835801e-7
+  - 3.872501687206005e-7
+  - -1.4252494329141028e-6
+  - 0.0001793239272760886
+  - 3.4950676130709076e-6
+  - -7.53504703667072e-8
+- - 4.909559160057748e-7
+  - -2.0413431702378554e-7
+  - -2.973772511636368e-7
+  - 3.4950676130709076e-6
+  - 9.544455568036171e-6
+  - -2.3439616832398106e-6
+- - 3.49085929282427e-7
+  - -6.681672205584919e-7
+  - -3.646189106292365e-7
+  - -7.53504703667072e-8
+  - -2.3439616832398106e-6
+  - 0.000016665639656297416
 dmp: handover_dmp.yaml
 provenance:
-  method: hand-set from the original work's targets (spec §2)
+  config: params/train.yaml
+  evaluation_rollouts: 135
+  learning_rollouts: 1800
+  method: model-based C-REPS (handover train)
+  position_error_m_at_training_receiver:
+    lying: 0.0006124912038361029
+    sitting: 0.0008212466430330242
+    standing: 0.00022312805426269054
+  seed: 1

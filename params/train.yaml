@@ -7,16 +7,24 @@ threads: 2                    # roll-outs in parallel (results do not depend on 
 creps:
   epsilon: 1.0                # KL bound
   min_eta: 1.0e-8
-  ridge: 1.0e-6               # relative, pulls toward the previous policy
+  ridge: 1.0e-4               # relative, pulls toward the previous policy
   reuse_iterations: 3         # importance-weighted re-use of the last 3 iterations
   covariance_prior: 30.0      # pseudo-samples of the previous Sigma
   max_dual_iterations: 100
 policy:
-  features: posture_affine    # phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
-  outputs: [goal_x, goal_y, goal_z, tau, dw_z_20, dw_z_30]
+  # phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
+  features: posture_affine
+  outputs: [goal_x, goal_y, goal_z, tau, dw_z_10-25, dw_z_26-40]   # dw: lifts of the shape (m)
   # start: spec §2's context-unaware hand-over point, a slow DMP, the demonstrated shape
   initial_mean: [0.5, 0.078, 0.8, 8.0, 0.0, 0.0]
   initial_std: [0.1, 0.1, 0.1, 2.0, 0.05, 0.05]
+  # structure of A (which context entries each output may use): the hand-over point
+  # depends on who and where the receiver is, the speed also on the object's fragility,
+  # the shape (lift over the counter) on the counter
+  depends_on:
+    goal_: [posture, receiver_x, receiver_y]
+    tau: [posture, receiver_x, receiver_y, fragility]
+    dw_: [posture, counter]
 robot:
   # fake_hsr's initial pose (holding the object in front of the chest):
   # odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll, wrist_flex, wrist_roll
@@ -32,9 +40,9 @@ contexts:
   training_receiver: [1.0, 0.078]   # spec §2's training receiver
 targets:
   # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration in s
-  standing: {reach: 0.6, height: 1.0, duration: 14.0}
-  sitting: {reach: 0.5, height: 0.7, duration: 11.0}
-  lying: {reach: 0.3, height: 0.7, duration: 12.0}
+  standing: {reach: 0.6, height: 1.0, duration: 13.5}
+  sitting: {reach: 0.5, height: 0.7, duration: 9.0}
+  lying: {reach: 0.3, height: 0.7, duration: 9.0}
   fragility_extra_duration: 8.0     # s added at fragility 1 (fragile/full object, frail receiver)
   # counter box x in [receiver_x - near, receiver_x - far], top height, clearance above it
   counter: {near: 0.45, far: 0.32, top: 0.62, clearance: 0.05}
@@ -42,7 +50,7 @@ rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs
   position: 1.0               # per cm^2 of hand-over position error
   shape: 0.5                  # per cm^2 of PWTD to the demonstrated shape
   jerk: 1.0                   # per unit of DLJ below the demonstrated shape's
-  clearance: 2.0              # per cm^2 of path inside counter box + clearance
-  duration: 1.0               # per (10 %)^2 of duration error
+  clearance: 10.0             # per cm^2 of path inside counter box + clearance
+  duration: 4.0               # per (10 %)^2 of duration error
   speed_limit: 1.0            # per (10 %)^2 of executor slow-down for its limits
   refused: 50.0               # plan refused (unreachable, joint limit, workspace)

@@ -13,8 +13,9 @@
 //! A: [[...7 numbers...], ...]   # one row per output
 //! dmp: handover_dmp.yaml        # the demonstrated motion (relative to this file)
 //! ```
-//! Output names: `goal_x|y|z` (m, in `frame`), `tau` (s), and `dw_<x|y|z>_<i>` (offsets
-//! added to the DMP's shape weight `i` of that dimension).
+//! Output names: `goal_x|y|z` (m, in `frame`), `tau` (s), `dw_<x|y|z>_<i>` (offset
+//! added to the DMP's shape weight `i` of that dimension) and `dw_<x|y|z>_<i>-<j>` (the
+//! same offset added to weights `i..=j`: a broad change of the shape, e.g. a lift).
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +40,10 @@ pub enum FeatureMap {
     Affine,
     /// `[1, c..., upper triangle of c c^T]` over the continuous entries, plus one-hot.
     Quadratic,
+    /// `[standing, sitting, lying, onehot * receiver_x, onehot * receiver_y,
+    /// onehot * fragility, onehot * counter]` (15): one affine map per posture, so e.g. the
+    /// counter can change the lying motion without changing the standing one.
+    PostureInteraction,
 }
 
 impl FeatureMap {
@@ -48,6 +53,21 @@ impl FeatureMap {
             FeatureMap::PostureAffine => CONTEXT_DIM,
             FeatureMap::Affine => CONTEXT_DIM + 1,
             FeatureMap::Quadratic => CONTEXT_DIM + 1 + 4 * 5 / 2,
+            FeatureMap::PostureInteraction => 3 + 3 * (CONTEXT_DIM - 3),
+        }
+    }
+
+    /// The context entry (index into `c`) a feature is built from, for the maps whose
+    /// features each come from one entry (`None` for the others).
+    pub fn feature_entry(self, f: usize) -> Option<usize> {
+        match self {
+            FeatureMap::PostureOnehot | FeatureMap::PostureAffine => (f < self.dim()).then_some(f),
+            FeatureMap::PostureInteraction => match f {
+                0..=2 => Some(f),
+                _ if f < self.dim() => Some(3 + (f - 3) / 3),
+                _ => None,
+            },
+            FeatureMap::Affine | FeatureMap::Quadratic => None,
         }
     }
 
@@ -71,6 +91,14 @@ impl FeatureMap {
                     for j in i..cont.len() {
                         v.push(cont[i] * cont[j]);
                     }
+                }
+                DVector::from_vec(v)
+            }
+            FeatureMap::PostureInteraction => {
+                let mut v = Vec::with_capacity(self.dim());
+                v.extend_from_slice(&c[..3]);
+                for k in 3..CONTEXT_DIM {
+                    v.extend(c[..3].iter().map(|h| h * c[k]));
                 }
                 DVector::from_vec(v)
             }
@@ -129,7 +157,11 @@ pub struct PolicyFile {
 enum Output {
     Goal(usize),
     Tau,
-    WeightOffset { dim: usize, basis: usize },
+    WeightOffset {
+        dim: usize,
+        first: usize,
+        last: usize,
+    },
 }
 
 fn parse_output(name: &str) -> Option<Output> {
@@ -147,9 +179,20 @@ fn parse_output(name: &str) -> Option<Output> {
     }
     let rest = name.strip_prefix("dw_")?;
     let (d, i) = rest.split_once('_')?;
+    let (first, last) = match i.split_once('-') {
+        Some((a, b)) => (a.parse().ok()?, b.parse().ok()?),
+        None => {
+            let k = i.parse().ok()?;
+            (k, k)
+        }
+    };
+    if first > last {
+        return None;
+    }
     Some(Output::WeightOffset {
         dim: dim(d)?,
-        basis: i.parse().ok()?,
+        first,
+        last,
     })
 }
 
@@ -368,7 +411,9 @@ fn motion_from(
                 }
                 tau = Some(*v)
             }
-            Output::WeightOffset { dim, basis } => weight_offsets.push((dim, basis, *v)),
+            Output::WeightOffset { dim, first, last } => {
+                weight_offsets.extend((first..=last).map(|basis| (dim, basis, *v)))
+            }
         }
     }
     Ok(MotionParams {
@@ -419,6 +464,8 @@ mod tests {
         .unwrap()
     }
 
+    /// The shipped policy is trained (`handover train`, params/train.yaml): within 1 cm of
+    /// spec §2's targets at the training receiver.
     #[test]
     fn shipped_policy_gives_the_spec_targets_at_the_training_receiver() {
         let p = default_policy();
@@ -437,7 +484,7 @@ mod tests {
                 })
                 .unwrap();
             assert!(
-                (m.goal - Vector3::from(target)).norm() < 1e-9,
+                (m.goal - Vector3::from(target)).norm() < 0.01,
                 "{posture}: {:?}",
                 m.goal
             );
@@ -503,6 +550,28 @@ mod tests {
     }
 
     #[test]
+    fn weight_offset_ranges_cover_every_basis_in_them() {
+        let names = vec![
+            "goal_x".into(),
+            "goal_y".into(),
+            "goal_z".into(),
+            "dw_z_3-5".into(),
+        ];
+        let m = motion_from_omega(&names, &[0.1, 0.2, 0.3, 0.5]).unwrap();
+        assert_eq!(
+            m.weight_offsets,
+            vec![(2, 3, 0.5), (2, 4, 0.5), (2, 5, 0.5)]
+        );
+        let bad = vec![
+            "goal_x".into(),
+            "goal_y".into(),
+            "goal_z".into(),
+            "dw_z_5-3".into(),
+        ];
+        assert!(motion_from_omega(&bad, &[0.0; 4]).is_err());
+    }
+
+    #[test]
     fn quadratic_features_have_the_declared_dimension() {
         let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0];
         for f in [
@@ -510,8 +579,17 @@ mod tests {
             FeatureMap::PostureAffine,
             FeatureMap::Affine,
             FeatureMap::Quadratic,
+            FeatureMap::PostureInteraction,
         ] {
             assert_eq!(f.phi(&c).len(), f.dim());
         }
+        let phi = FeatureMap::PostureInteraction.phi(&c);
+        // standing: its own copy of every continuous entry, the others zero
+        assert_eq!(phi.as_slice()[3..6], [1.0, 0.0, 0.0]);
+        assert_eq!(phi[3 + 3 * 2], 0.5);
+        assert_eq!(
+            FeatureMap::PostureInteraction.feature_entry(3 + 3 * 2 + 1),
+            Some(5)
+        );
     }
 }

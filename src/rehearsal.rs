@@ -167,7 +167,7 @@ mod tests {
             executor: ExecutorConfig::default(),
             start: whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0]),
             dmp,
-            outputs: ["goal_x", "goal_y", "goal_z", "tau", "dw_z_12"]
+            outputs: ["goal_x", "goal_y", "goal_z", "tau", "dw_z_10-25"]
                 .map(String::from)
                 .to_vec(),
             path_dt: 0.02,

@@ -108,6 +108,8 @@ pub struct SyntheticRun {
     pub rollouts_to_mark: Option<usize>,
     /// Wall time of each update (s).
     pub update_seconds: Vec<f64>,
+    /// Newton iterations of the dual per update.
+    pub dual_iterations: Vec<usize>,
 }
 
 impl SyntheticRun {
@@ -135,6 +137,7 @@ pub fn run(dim: usize, seed: u64, opts: &SyntheticOptions) -> Result<SyntheticRu
         curve: vec![(0, initial_reward)],
         rollouts_to_mark: None,
         update_seconds: Vec::new(),
+        dual_iterations: Vec::new(),
     };
     let mut used = 0;
     while used + opts.samples_per_update <= opts.max_rollouts {
@@ -149,8 +152,9 @@ pub fn run(dim: usize, seed: u64, opts: &SyntheticOptions) -> Result<SyntheticRu
             .collect();
         used += samples.len();
         let t0 = Instant::now();
-        learner.update(samples)?;
+        let info = learner.update(samples)?;
         out.update_seconds.push(t0.elapsed().as_secs_f64());
+        out.dual_iterations.push(info.dual_iterations);
         let r = problem.test_reward(learner.policy());
         out.curve.push((used, r));
         if r >= MARK * initial_reward {

@@ -54,6 +54,64 @@ pub struct PolicySetup {
     pub initial_mean: Vec<f64>,
     /// Initial exploration standard deviation per output.
     pub initial_std: Vec<f64>,
+    /// Which context entries each output may depend on, by output-name prefix (e.g.
+    /// `goal_: [posture, receiver_x, receiver_y]`); `posture` stands for the three one-hot
+    /// entries. Outputs without an entry use every feature. Only for the `posture_onehot` and
+    /// `posture_affine` feature maps, whose features are the context entries themselves.
+    #[serde(default)]
+    pub depends_on: std::collections::BTreeMap<String, Vec<String>>,
+}
+
+impl PolicySetup {
+    /// The `outputs x features` mask from `depends_on` (`None` when it is empty).
+    pub fn mask(&self) -> Result<Option<Vec<Vec<bool>>>, TrainError> {
+        if self.depends_on.is_empty() {
+            return Ok(None);
+        }
+        if self.features.feature_entry(0).is_none() {
+            return Err(TrainError::Invalid(
+                "policy.depends_on needs posture_onehot, posture_affine or posture_interaction features".into(),
+            ));
+        }
+        let m = self.features.dim();
+        let labels = crate::context::CONTEXT_LABELS;
+        let entries: Vec<usize> = (0..m)
+            .map(|f| self.features.feature_entry(f).unwrap_or(usize::MAX))
+            .collect();
+        let mut mask = Vec::new();
+        for out in &self.outputs {
+            let rule = self
+                .depends_on
+                .iter()
+                .filter(|(prefix, _)| out.starts_with(prefix.as_str()))
+                .max_by_key(|(prefix, _)| prefix.len());
+            let row = match rule {
+                None => vec![true; m],
+                Some((_, deps)) => {
+                    let mut allowed = [false; CONTEXT_DIM];
+                    for d in deps {
+                        if d == "posture" {
+                            allowed[..3].iter_mut().for_each(|v| *v = true);
+                            continue;
+                        }
+                        let i = labels.iter().position(|l| l == d).ok_or_else(|| {
+                            TrainError::Invalid(format!(
+                                "policy.depends_on: unknown context entry {d:?} (posture, {})",
+                                labels[3..].join(", ")
+                            ))
+                        })?;
+                        allowed[i] = true;
+                    }
+                    entries
+                        .iter()
+                        .map(|e| allowed.get(*e).copied().unwrap_or(false))
+                        .collect()
+                }
+            };
+            mask.push(row);
+        }
+        Ok(Some(mask))
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -135,6 +193,7 @@ impl TrainConfig {
         }
         crate::policy::motion_from_omega(&self.policy.outputs, &self.policy.initial_mean)
             .map_err(|e| TrainError::Invalid(format!("policy.outputs: {e}")))?;
+        self.policy.mask()?;
         if self.robot.start_pose.len() != 8 || self.robot.start_pose.iter().any(|v| !v.is_finite())
         {
             return bad("robot.start_pose needs 8 finite joint values".into());
@@ -247,7 +306,9 @@ impl Trainer {
         for i in 0..n {
             match p.features {
                 FeatureMap::Affine | FeatureMap::Quadratic => gain[(i, 0)] = p.initial_mean[i],
-                FeatureMap::PostureOnehot | FeatureMap::PostureAffine => {
+                FeatureMap::PostureOnehot
+                | FeatureMap::PostureAffine
+                | FeatureMap::PostureInteraction => {
                     for j in 0..3 {
                         gain[(i, j)] = p.initial_mean[i];
                     }
@@ -365,6 +426,9 @@ impl Trainer {
     pub fn train(&self, mut progress: impl FnMut(&Progress)) -> Result<Trained, TrainError> {
         let cfg = &self.config;
         let mut learner = Creps::new(cfg.creps.clone(), self.initial_policy()?)?;
+        if let Some(mask) = cfg.policy.mask()? {
+            learner = learner.with_mask(mask)?;
+        }
         let eval = self.eval_contexts();
         let mut curve = Vec::new();
         let mut rollouts = 0;
@@ -456,6 +520,153 @@ impl Trainer {
     }
 }
 
+/// The learning curve as a figure: mean-policy reward and hand-over position error at the
+/// evaluation contexts, and the mean reward of the training roll-outs, against roll-outs.
+pub fn curve_figure(curve: &[CurvePoint]) -> crate::plot::Figure {
+    use crate::plot::{Figure, Panel, Series};
+    let per = |f: &dyn Fn(&CurvePoint) -> f64| -> Vec<(f64, f64)> {
+        curve.iter().map(|p| (p.rollouts as f64, f(p))).collect()
+    };
+    let mut reward = Panel::new(
+        "mean policy at the training receiver",
+        "roll-outs",
+        "reward",
+    );
+    let mut error = Panel::new("hand-over position error", "roll-outs", "error (cm)");
+    for (i, name) in ["standing", "sitting", "lying"].iter().enumerate() {
+        reward = reward.with(Series::line(*name, per(&|p| p.eval_rewards[i])));
+        error = error.with(Series::line(*name, per(&|p| p.eval_errors[i] * 100.0)));
+    }
+    let samples = Panel::new("training roll-outs", "roll-outs", "mean reward")
+        .with(Series::line("all contexts", per(&|p| p.mean_reward)));
+    Figure::new("C-REPS hand-over training", 3)
+        .with(reward)
+        .with(error)
+        .with(samples)
+}
+
+/// One row of the final table.
+#[derive(Debug, Clone)]
+pub struct TableRow {
+    pub label: String,
+    pub eval: Evaluation,
+}
+
+/// Generalisation over held-out contexts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Generalisation {
+    pub contexts: usize,
+    pub max_position_error: f64,
+    pub mean_position_error: f64,
+    /// Largest `|T - T*| / T*`.
+    pub max_duration_error: f64,
+    pub mean_duration_error: f64,
+    /// Contexts the executor refused.
+    pub refused: usize,
+}
+
+/// Fragility 0 vs 1 at the training receiver, per posture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedContrast {
+    pub posture: Posture,
+    pub duration_0: f64,
+    pub duration_1: f64,
+    /// PWTD between the two paths (m).
+    pub pwtd: f64,
+}
+
+impl Trainer {
+    /// Mean policy at the training receiver: each posture with fragility 0 and 1, and with
+    /// a counter.
+    pub fn table(&self, policy: &GaussianPolicy) -> Result<Vec<TableRow>, TrainError> {
+        let mut jobs = Vec::new();
+        let mut labels = Vec::new();
+        for c in self.eval_contexts() {
+            for (f, counter) in [(0.0, false), (1.0, false), (0.0, true)] {
+                let ctx = ReceiverContext {
+                    fragility: f,
+                    counter,
+                    ..c
+                };
+                labels.push(format!(
+                    "{} f={f:.0}{}",
+                    c.posture,
+                    if counter { " counter" } else { "" }
+                ));
+                jobs.push((ctx, policy.mean(&self.phi(&ctx)?)));
+            }
+        }
+        self.evaluate_all(&jobs)
+            .into_iter()
+            .zip(labels)
+            .map(|(e, label)| Ok(TableRow { label, eval: e? }))
+            .collect()
+    }
+
+    /// Held-out contexts from an independent stream (`seed`), without and with counter.
+    pub fn generalisation(
+        &self,
+        policy: &GaussianPolicy,
+        n: usize,
+        seed: u64,
+    ) -> Result<Generalisation, TrainError> {
+        let mut rng = Rng::new(seed ^ 0x7E57_C0DE);
+        let mut jobs = Vec::new();
+        for _ in 0..n {
+            let c = self.draw_context(&mut rng);
+            jobs.push((c, policy.mean(&self.phi(&c)?)));
+        }
+        let evals = self
+            .evaluate_all(&jobs)
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let pos: Vec<f64> = evals.iter().map(|e| e.position_error()).collect();
+        let dur: Vec<f64> = evals
+            .iter()
+            .filter_map(|e| {
+                e.rollout
+                    .duration
+                    .map(|d| (d - e.target_duration).abs() / e.target_duration)
+            })
+            .collect();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        Ok(Generalisation {
+            contexts: n,
+            max_position_error: pos.iter().copied().fold(0.0, f64::max),
+            mean_position_error: mean(&pos),
+            max_duration_error: dur.iter().copied().fold(0.0, f64::max),
+            mean_duration_error: mean(&dur),
+            refused: evals.iter().filter(|e| e.rollout.refused.is_some()).count(),
+        })
+    }
+
+    /// Fragility 0 against 1 at the training receiver (no counter).
+    pub fn speed_contrast(
+        &self,
+        policy: &GaussianPolicy,
+    ) -> Result<Vec<SpeedContrast>, TrainError> {
+        let mut out = Vec::new();
+        for c in self.eval_contexts() {
+            let e0 = self.evaluate_mean(policy, &c)?;
+            let e1 = self.evaluate_mean(
+                policy,
+                &ReceiverContext {
+                    fragility: 1.0,
+                    ..c
+                },
+            )?;
+            out.push(SpeedContrast {
+                posture: c.posture,
+                duration_0: e0.rollout.duration.unwrap_or(f64::NAN),
+                duration_1: e1.rollout.duration.unwrap_or(f64::NAN),
+                pwtd: crate::dmp::metrics::pwtd(&e0.rollout.path, &e1.rollout.path)
+                    .unwrap_or(f64::NAN),
+            });
+        }
+        Ok(out)
+    }
+}
+
 /// Writes the learning curve as CSV: `rollouts,mean_reward,kl,eta,reward_<posture>...,error_<posture>_m...`.
 pub fn curve_csv(curve: &[CurvePoint]) -> String {
     let mut s = String::from(
@@ -506,9 +717,21 @@ mod tests {
         let mut bad = c.clone();
         bad.creps.epsilon = f64::NAN;
         assert!(bad.validate().is_err());
-        let mut bad = c;
+        let mut bad = c.clone();
         bad.contexts.counter_probability = 2.0;
         assert!(bad.validate().is_err());
+        let mut bad = c.clone();
+        bad.policy
+            .depends_on
+            .insert("tau".into(), vec!["weather".into()]);
+        assert!(bad.validate().is_err());
+        let mask = c.policy.mask().unwrap().unwrap();
+        let goal_x = c.policy.outputs.iter().position(|o| o == "goal_x").unwrap();
+        // goal: posture and receiver position, never fragility or counter
+        let entries: Vec<bool> = (0..c.policy.features.dim())
+            .map(|f| c.policy.features.feature_entry(f).unwrap() <= 4)
+            .collect();
+        assert_eq!(mask[goal_x], entries);
     }
 
     #[test]

@@ -156,8 +156,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         if !needs_replan(&last_planned, &ctx, p.replan_distance) {
             continue;
         }
-        match policy.dmp_for(&dmp, &ctx) {
-            Ok(d) => {
+        // The same plan code as `handover plan`.
+        match policy.plan(&dmp, &ctx) {
+            Ok(planned) => {
+                let d = planned.dmp;
                 let plan = plan_msg(
                     &d,
                     msg.clone(),

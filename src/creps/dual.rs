@@ -92,12 +92,13 @@ impl Dual<'_> {
         let s: f64 = z.sum();
         let q = z / s;
         let log_s = s.ln();
-        let value = eta * self.epsilon + theta.dot(&self.phi_bar()) + m + eta * log_s;
+        let phi_bar = self.phi_bar();
+        let value = eta * self.epsilon + theta.dot(&phi_bar) + m + eta * log_s;
         let mean_shift: f64 = q.dot(&delta.add_scalar(-m)) / eta;
         // KL(q||p) = Σ q (log q - log p) = Σ q ((delta - m)/eta) - log S
         let kl = (mean_shift - log_s).max(0.0);
         let g_eta = self.epsilon + log_s - mean_shift;
-        let g_theta = self.phi_bar() - self.phi.tr_mul(&q);
+        let g_theta = phi_bar - self.phi.tr_mul(&q);
         let mut gradient = DVector::zeros(1 + theta.len());
         gradient[0] = g_eta;
         gradient.rows_mut(1, theta.len()).copy_from(&g_theta);
@@ -111,23 +112,24 @@ impl Dual<'_> {
 
     /// Analytic Hessian at `(eta, theta)` with weights `q` and residuals `delta`.
     fn hessian(&self, eta: f64, q: &DVector<f64>, delta: &DVector<f64>) -> DMatrix<f64> {
-        let m = self.phi.ncols();
+        let (n, m) = (self.phi.nrows(), self.phi.ncols());
         let phi_q = self.phi.tr_mul(q);
         let delta_q = q.dot(delta);
-        let mut h = DMatrix::zeros(m + 1, m + 1);
-        let mut var_d = 0.0;
-        let mut cov_dphi = DVector::zeros(m);
-        let mut cov_phi = DMatrix::zeros(m, m);
-        for i in 0..q.len() {
-            if q[i] == 0.0 {
-                continue;
-            }
-            let dphi = self.phi.row(i).transpose() - &phi_q;
-            let dd = delta[i] - delta_q;
-            var_d += q[i] * dd * dd;
-            cov_dphi.axpy(q[i] * dd, &dphi, 1.0);
-            cov_phi.ger(q[i], &dphi, &dphi, 1.0);
+        // E_q[phi phi^T] - phi_q phi_q^T etc., with the rows of phi scaled by q once.
+        let mut qphi = self.phi.clone();
+        for i in 0..n {
+            qphi.row_mut(i).scale_mut(q[i]);
         }
+        let mut cov_phi = self.phi.tr_mul(&qphi);
+        cov_phi.ger(-1.0, &phi_q, &phi_q, 1.0);
+        let mut cov_dphi = qphi.tr_mul(delta);
+        cov_dphi.axpy(-delta_q, &phi_q, 1.0);
+        let var_d = q
+            .iter()
+            .zip(delta.iter())
+            .map(|(w, d)| w * (d - delta_q) * (d - delta_q))
+            .sum::<f64>();
+        let mut h = DMatrix::zeros(m + 1, m + 1);
         h[(0, 0)] = var_d / (eta * eta * eta);
         let c = cov_dphi / (eta * eta);
         h.view_mut((1, 0), (m, 1)).copy_from(&c);
@@ -143,13 +145,12 @@ impl Dual<'_> {
         // Start: theta = weighted least-squares baseline of R on phi, eta = spread of the
         // residuals (both put the problem on its natural scale).
         let mut theta = {
-            let mut a = DMatrix::zeros(m, m);
-            let mut b = DVector::zeros(m);
+            let mut pphi = self.phi.clone();
             for i in 0..n {
-                let r = self.phi.row(i).transpose();
-                a.ger(self.p[i], &r, &r, 1.0);
-                b.axpy(self.p[i] * self.rewards[i], &r, 1.0);
+                pphi.row_mut(i).scale_mut(self.p[i]);
             }
+            let mut a = self.phi.tr_mul(&pphi);
+            let b = pphi.tr_mul(self.rewards);
             let scale = a.diagonal().max().max(1e-12);
             for j in 0..m {
                 a[(j, j)] += 1e-8 * scale;
@@ -251,6 +252,35 @@ impl Dual<'_> {
             if !accepted {
                 break;
             }
+        }
+        // Safeguard: if Newton stopped short (KL off the bound while eta is free), fix
+        // theta and bisect log(eta) for KL = eps (KL decreases monotonically in eta), so the
+        // weights always respect the bound.
+        let converged = (cur.kl - self.epsilon).abs() <= 1e-6 * self.epsilon.max(1.0)
+            || (eta <= min_eta * (1.0 + 1e-12) && cur.kl <= self.epsilon);
+        if !converged {
+            let kl_at = |e: f64| self.eval_with(e, &theta, &delta).kl;
+            let (mut lo, mut hi) = (min_eta.ln(), eta.max(min_eta).ln());
+            while kl_at(hi.exp()) > self.epsilon && hi < 700.0 {
+                lo = hi;
+                hi += 5.0;
+            }
+            if kl_at(lo.exp()) <= self.epsilon {
+                hi = lo;
+            }
+            for _ in 0..200 {
+                if hi - lo < 1e-12 {
+                    break;
+                }
+                let mid = 0.5 * (lo + hi);
+                if kl_at(mid.exp()) > self.epsilon {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            eta = hi.exp().max(min_eta);
+            cur = self.eval_with(eta, &theta, &delta);
         }
         DualSolution {
             eta,

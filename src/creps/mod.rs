@@ -64,7 +64,7 @@ impl Default for CrepsConfig {
         CrepsConfig {
             epsilon: 1.0,
             min_eta: 1e-8,
-            ridge: 1e-6,
+            ridge: 1e-4,
             reuse_iterations: 3,
             covariance_prior: 30.0,
             max_dual_iterations: 100,
@@ -144,6 +144,8 @@ pub struct GaussianPolicy {
     /// `outputs x outputs`, symmetric positive definite.
     pub sigma: DMatrix<f64>,
     chol: DMatrix<f64>,
+    /// `L^-1` (for batched densities: one matrix product instead of a triangular solve).
+    chol_inv: DMatrix<f64>,
     log_det: f64,
 }
 
@@ -167,10 +169,15 @@ impl GaussianPolicy {
             .ok_or_else(|| CrepsError::Policy("Sigma is not positive definite".into()))?
             .l();
         let log_det = 2.0 * chol.diagonal().iter().map(|v| v.ln()).sum::<f64>();
+        let mut chol_inv = DMatrix::identity(n, n);
+        if !chol.solve_lower_triangular_mut(&mut chol_inv) {
+            return Err(CrepsError::Policy("Sigma is singular".into()));
+        }
         Ok(GaussianPolicy {
             gain,
             sigma: sym,
             chol,
+            chol_inv,
             log_det,
         })
     }
@@ -195,13 +202,39 @@ impl GaussianPolicy {
 
     /// `log N(omega | A phi, Sigma)`.
     pub fn log_density(&self, phi: &DVector<f64>, omega: &DVector<f64>) -> f64 {
-        let r = omega - self.mean(phi);
-        let y = self
-            .chol
-            .solve_lower_triangular(&r)
-            .unwrap_or_else(|| DVector::from_element(r.len(), f64::INFINITY));
-        let n = self.outputs() as f64;
-        -0.5 * (y.norm_squared() + self.log_det + n * (2.0 * std::f64::consts::PI).ln())
+        let mut buf = vec![0.0; self.outputs()];
+        self.log_density_with(phi, omega, &mut buf)
+    }
+
+    /// `log N(omega_i | A phi_i, Sigma)` for the rows of `phi` (`N x m`) and `omega`
+    /// (`N x n`), in one triangular solve.
+    pub fn log_densities(&self, phi: &DMatrix<f64>, omega: &DMatrix<f64>) -> Vec<f64> {
+        // Y = L^-1 (omega - A phi)^T = L^-1 omega^T - (L^-1 A) phi^T, one row per sample
+        let mut y = omega * self.chol_inv.transpose();
+        let b = &self.chol_inv * &self.gain;
+        y.gemm(-1.0, phi, &b.transpose(), 1.0);
+        let c = self.log_det + self.outputs() as f64 * (2.0 * std::f64::consts::PI).ln();
+        y.row_iter()
+            .map(|row| -0.5 * (row.norm_squared() + c))
+            .collect()
+    }
+
+    /// [`Self::log_density`] with a caller's buffer of `outputs` entries (no allocation).
+    fn log_density_with(&self, phi: &DVector<f64>, omega: &DVector<f64>, y: &mut [f64]) -> f64 {
+        let n = self.outputs();
+        // y = L^-1 (omega - A phi) by forward substitution
+        for i in 0..n {
+            let mut r = omega[i];
+            for f in 0..self.features() {
+                r -= self.gain[(i, f)] * phi[f];
+            }
+            for k in 0..i {
+                r -= self.chol[(i, k)] * y[k];
+            }
+            y[i] = r / self.chol[(i, i)];
+        }
+        let sq: f64 = y.iter().map(|v| v * v).sum();
+        -0.5 * (sq + self.log_det + n as f64 * (2.0 * std::f64::consts::PI).ln())
     }
 
     /// Standard deviations (square roots of the diagonal of Sigma).
@@ -238,7 +271,23 @@ pub struct UpdateInfo {
 pub struct Creps {
     pub config: CrepsConfig,
     policy: GaussianPolicy,
-    history: VecDeque<(GaussianPolicy, Vec<Sample>)>,
+    /// Optional structure of `A`: output `j` uses feature `f` only if `mask[j][f]`.
+    mask: Option<Vec<Vec<bool>>>,
+    history: VecDeque<Batch>,
+    /// The behaviour policies of the re-used batches, by id.
+    old_policies: VecDeque<(u64, GaussianPolicy)>,
+    /// Id of the current policy (the number of updates so far).
+    policy_id: u64,
+}
+
+/// One iteration's samples kept for re-use, with their log densities under every policy
+/// from the oldest one they may be mixed with up to the current one (computed once).
+#[derive(Debug, Clone)]
+struct Batch {
+    policy_id: u64,
+    samples: Vec<Sample>,
+    /// Per sample: `(policy id, log density)`.
+    logp: Vec<Vec<(u64, f64)>>,
 }
 
 impl Creps {
@@ -247,8 +296,31 @@ impl Creps {
         Ok(Creps {
             config,
             policy: initial,
+            mask: None,
             history: VecDeque::new(),
+            old_policies: VecDeque::new(),
+            policy_id: 0,
         })
+    }
+
+    /// Restricts which features each output may depend on (`outputs x features`); the
+    /// initial policy must already be zero outside the mask.
+    pub fn with_mask(mut self, mask: Vec<Vec<bool>>) -> Result<Self, CrepsError> {
+        let (n, m) = (self.policy.outputs(), self.policy.features());
+        if mask.len() != n || mask.iter().any(|r| r.len() != m) {
+            return Err(CrepsError::Config(format!("mask must be {n} x {m}")));
+        }
+        for (j, row) in mask.iter().enumerate() {
+            for (f, ok) in row.iter().enumerate() {
+                if !ok && self.policy.gain[(j, f)] != 0.0 {
+                    return Err(CrepsError::Config(format!(
+                        "initial A[{j}][{f}] is not 0 but masked out"
+                    )));
+                }
+            }
+        }
+        self.mask = Some(mask);
+        Ok(self)
     }
 
     pub fn policy(&self) -> &GaussianPolicy {
@@ -296,24 +368,68 @@ impl Creps {
         let mean_reward = samples.iter().map(|s| s.reward).sum::<f64>() / samples.len() as f64;
         // The pool: re-used iterations (oldest first) and the new one.
         let reuse = self.config.reuse_iterations;
-        let mut pool: Vec<&Sample> = Vec::new();
-        let mut behaviours: Vec<&GaussianPolicy> = Vec::new();
         let skip = self.history.len().saturating_sub(reuse);
-        for (pol, s) in self.history.iter().skip(skip) {
-            behaviours.push(pol);
-            pool.extend(s.iter());
+        let cur = self.policy_id;
+        let window_start = self.history.get(skip).map(|b| b.policy_id).unwrap_or(cur);
+        let behaviours = (cur - window_start + 1) as usize;
+        // Pool matrices: re-used rows (oldest first), then the new samples.
+        let mut pool: Vec<&Sample> = Vec::new();
+        for b in self.history.iter().skip(skip) {
+            pool.extend(b.samples.iter());
         }
-        behaviours.push(&self.policy);
+        let n_old = pool.len();
         pool.extend(samples.iter());
         let n = pool.len();
-        let p = if behaviours.len() == 1 {
-            DVector::from_element(n, 1.0 / n as f64)
-        } else {
-            importance_weights(&self.policy, &behaviours, &pool)
-        };
         let m = self.policy.features();
         let phi = DMatrix::from_fn(n, m, |i, j| pool[i].phi[j]);
+        let omega = DMatrix::from_fn(n, self.policy.outputs(), |i, j| pool[i].omega[j]);
         let rewards = DVector::from_fn(n, |i, _| pool[i].reward);
+        // Densities under the current policy for every row (kept for later windows), and
+        // for the new rows under the older behaviour policies of the window.
+        let mut new_logp: Vec<Vec<(u64, f64)>> = vec![Vec::new(); samples.len()];
+        let p = if behaviours == 1 {
+            DVector::from_element(n, 1.0 / n as f64)
+        } else {
+            let now = self.policy.log_densities(&phi, &omega);
+            let new_rows = n_old..n;
+            for (id, pol) in self
+                .old_policies
+                .iter()
+                .filter(|(id, _)| *id >= window_start)
+            {
+                let lp = pol.log_densities(
+                    &phi.rows_range(new_rows.clone()).into_owned(),
+                    &omega.rows_range(new_rows.clone()).into_owned(),
+                );
+                for (v, l) in new_logp.iter_mut().zip(lp) {
+                    v.push((*id, l));
+                }
+            }
+            let mut k = 0;
+            for b in self.history.iter_mut().skip(skip) {
+                for lp in b.logp.iter_mut() {
+                    // (a failed update may have left an entry for this policy)
+                    lp.retain(|(id, _)| *id != cur);
+                    lp.push((cur, now[k]));
+                    k += 1;
+                }
+            }
+            for (v, l) in new_logp.iter_mut().zip(&now[n_old..]) {
+                v.push((cur, *l));
+            }
+            let mut pool_logp: Vec<&Vec<(u64, f64)>> = Vec::with_capacity(n);
+            for b in self.history.iter().skip(skip) {
+                pool_logp.extend(b.logp.iter());
+            }
+            pool_logp.extend(new_logp.iter());
+            importance_weights(&pool_logp, window_start, cur, behaviours)
+        };
+        if reuse > 0 && behaviours == 1 {
+            let now = self.policy.log_densities(&phi, &omega);
+            for (v, l) in new_logp.iter_mut().zip(now) {
+                v.push((cur, l));
+            }
+        }
         let sol = Dual {
             phi: &phi,
             rewards: &rewards,
@@ -322,14 +438,13 @@ impl Creps {
         }
         .solve(self.config.min_eta, self.config.max_dual_iterations);
         let d = &sol.weights;
-        let omega = DMatrix::from_fn(n, self.policy.outputs(), |i, j| pool[i].omega[j]);
-        let fit = regression::weighted_ridge(
-            &phi,
-            &omega,
-            d,
-            self.config.ridge,
-            &self.policy.gain.transpose(),
-        )
+        let prior = self.policy.gain.transpose();
+        let fit = match &self.mask {
+            Some(mask) => {
+                regression::weighted_ridge_masked(&phi, &omega, d, self.config.ridge, &prior, mask)
+            }
+            None => regression::weighted_ridge(&phi, &omega, d, self.config.ridge, &prior),
+        }
         .ok_or_else(|| CrepsError::Degenerate("weighted regression is singular".into()))?;
         let gain = fit.transpose();
         let sigma_w = regression::weighted_covariance(&phi, &omega, d, &fit);
@@ -343,10 +458,22 @@ impl Creps {
         };
         let new = with_jitter(gain, sigma)?;
         let old = std::mem::replace(&mut self.policy, new);
-        self.history.push_back((old, samples));
+        if reuse > 0 {
+            self.history.push_back(Batch {
+                policy_id: cur,
+                samples,
+                logp: new_logp,
+            });
+            self.old_policies.push_back((cur, old));
+        }
         while self.history.len() > reuse {
             self.history.pop_front();
         }
+        // Policies the next window can still mix with.
+        while self.old_policies.len() > reuse {
+            self.old_policies.pop_front();
+        }
+        self.policy_id += 1;
         Ok(UpdateInfo {
             eta: sol.eta,
             kl: sol.kl,
@@ -379,29 +506,40 @@ fn with_jitter(gain: DMatrix<f64>, sigma: DMatrix<f64>) -> Result<GaussianPolicy
     Err(CrepsError::Degenerate(last))
 }
 
-/// Self-normalised, truncated importance weights of `pool` for the current policy against
-/// the mixture of the behaviour policies.
+/// Self-normalised, truncated importance weights of the pool for the current policy `cur`
+/// against the mixture of the behaviour policies `window_start..=cur`, from the cached log
+/// densities.
 fn importance_weights(
-    current: &GaussianPolicy,
-    behaviours: &[&GaussianPolicy],
-    pool: &[&Sample],
+    logp: &[&Vec<(u64, f64)>],
+    window_start: u64,
+    cur: u64,
+    behaviours: usize,
 ) -> DVector<f64> {
-    let k = behaviours.len() as f64;
-    let logw: Vec<f64> = pool
+    let k = behaviours as f64;
+    let logw: Vec<f64> = logp
         .iter()
-        .map(|s| {
-            let lb: Vec<f64> = behaviours
+        .map(|lp| {
+            let mut mx = f64::NEG_INFINITY;
+            let mut now = f64::NEG_INFINITY;
+            for &(id, v) in lp.iter() {
+                if id >= window_start {
+                    mx = mx.max(v);
+                }
+                if id == cur {
+                    now = v;
+                }
+            }
+            let sum: f64 = lp
                 .iter()
-                .map(|b| b.log_density(&s.phi, &s.omega))
-                .collect();
-            let mx = lb.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let mix = mx + (lb.iter().map(|v| (v - mx).exp()).sum::<f64>() / k).ln();
-            current.log_density(&s.phi, &s.omega) - mix
+                .filter(|(id, _)| *id >= window_start)
+                .map(|(_, v)| (v - mx).exp())
+                .sum();
+            now - (mx + (sum / k).ln())
         })
         .collect();
     let mx = logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut w = DVector::from_iterator(pool.len(), logw.iter().map(|v| (v - mx).exp()));
-    let n = pool.len() as f64;
+    let mut w = DVector::from_iterator(logp.len(), logw.iter().map(|v| (v - mx).exp()));
+    let n = logp.len() as f64;
     let cap = w.mean() * n.sqrt();
     w.apply(|v| *v = v.min(cap));
     let s = w.sum();
@@ -505,6 +643,21 @@ mod tests {
         ));
         assert!(matches!(l.update(vec![]), Err(CrepsError::Empty)));
         assert_eq!(l.policy(), &before);
+    }
+
+    #[test]
+    fn batch_log_densities_match_single_ones() {
+        let mut rng = Rng::new(9);
+        let gain = DMatrix::from_fn(3, 2, |_, _| rng.normal());
+        let a = DMatrix::from_fn(3, 3, |_, _| rng.normal());
+        let p = GaussianPolicy::new(gain, &a * a.transpose() + DMatrix::identity(3, 3)).unwrap();
+        let phi = DMatrix::from_fn(5, 2, |_, _| rng.normal());
+        let omega = DMatrix::from_fn(5, 3, |_, _| rng.normal());
+        let batch = p.log_densities(&phi, &omega);
+        for i in 0..5 {
+            let one = p.log_density(&phi.row(i).transpose(), &omega.row(i).transpose());
+            assert!((one - batch[i]).abs() < 1e-10);
+        }
     }
 
     #[test]

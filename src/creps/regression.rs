@@ -15,17 +15,12 @@ pub fn weighted_ridge(
 ) -> Option<DMatrix<f64>> {
     let sum = d.sum();
     let m = phi.ncols();
-    let mut pdp = DMatrix::zeros(m, m);
-    let mut pdo = DMatrix::zeros(m, omega.ncols());
+    let mut dphi = phi.clone();
     for i in 0..phi.nrows() {
-        let w = d[i] / sum;
-        if w == 0.0 {
-            continue;
-        }
-        let r = phi.row(i).transpose();
-        pdp.ger(w, &r, &r, 1.0);
-        pdo.ger(w, &r, &omega.row(i).transpose(), 1.0);
+        dphi.row_mut(i).scale_mut(d[i] / sum);
     }
+    let mut pdp = dphi.tr_mul(phi);
+    let mut pdo = dphi.tr_mul(omega);
     let s = (pdp.trace() / m as f64).max(1e-300);
     for j in 0..m {
         pdp[(j, j)] += lambda * s;
@@ -37,6 +32,33 @@ pub fn weighted_ridge(
         None => pdp.lu().solve(&pdo),
     }
     .filter(|b| b.iter().all(|v| v.is_finite()))
+}
+
+/// [`weighted_ridge`] with a structure: output `j` may only use the features `f` with
+/// `mask[j][f]` (the other coefficients are 0). `mask` is `n x m`.
+pub fn weighted_ridge_masked(
+    phi: &DMatrix<f64>,
+    omega: &DMatrix<f64>,
+    d: &DVector<f64>,
+    lambda: f64,
+    prior: &DMatrix<f64>,
+    mask: &[Vec<bool>],
+) -> Option<DMatrix<f64>> {
+    let (m, n) = (phi.ncols(), omega.ncols());
+    let mut out = DMatrix::zeros(m, n);
+    for (j, allowed) in mask.iter().enumerate().take(n) {
+        let cols: Vec<usize> = (0..m).filter(|f| allowed[*f]).collect();
+        if cols.is_empty() {
+            continue;
+        }
+        let sub = phi.select_columns(cols.iter());
+        let prior_j = DMatrix::from_fn(cols.len(), 1, |r, _| prior[(cols[r], j)]);
+        let b = weighted_ridge(&sub, &omega.columns(j, 1).into_owned(), d, lambda, &prior_j)?;
+        for (r, f) in cols.iter().enumerate() {
+            out[(*f, j)] = b[(r, 0)];
+        }
+    }
+    Some(out)
 }
 
 /// `Σ d_i r_i r_i^T / Z`, `r_i = omega_i - B^T phi_i`, `Z = ((Σd)² - Σd²) / Σd` (the
@@ -51,16 +73,13 @@ pub fn weighted_covariance(
     let sum = d.sum();
     let sum2: f64 = d.iter().map(|v| v * v).sum();
     let z = ((sum * sum - sum2) / sum).max(1e-300);
-    let mut cov = DMatrix::zeros(n, n);
     let resid = omega - phi * b;
-    for i in 0..phi.nrows() {
-        if d[i] == 0.0 {
-            continue;
-        }
-        let r = resid.row(i).transpose();
-        cov.ger(d[i], &r, &r, 1.0);
+    let mut dres = resid.clone();
+    for i in 0..resid.nrows() {
+        dres.row_mut(i).scale_mut(d[i]);
     }
-    cov / z
+    let _ = n;
+    resid.tr_mul(&dres) / z
 }
 
 #[cfg(test)]

@@ -29,8 +29,11 @@ robot:
   # fake_hsr's initial pose (holding the object in front of the chest):
   # odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll, wrist_flex, wrist_roll
   start_pose: [0.0, 0.0, 0.0, 0.05, -0.7, 0.0, -0.87, 0.0]
-  # The executor's default 1 mm IK tolerance makes up to ~0.1 m/s of spurious hand
-  # "speed" at 100 Hz, which triggers its 0.15 m/s limit; 0.1 mm predicts the real motion.
+  # IK position tolerance of the rehearsed executor (null = the executor's default). 0.1 mm:
+  # the executor on main uses 1 mm, whose residual jitter reads as ~0.2 m/s of hand
+  # "speed" at 100 Hz and slows every plan down ~1.45x for the 0.15 m/s limit (noise, not
+  # the motion); the exec branch tightens its IK (1e-5) for that reason. Once it is merged,
+  # null here predicts exactly what dmp_executor does.
   ik_position_tolerance: 1.0e-4
   path_dt: 0.02               # s, Cartesian path sampling for PWTD / DLJ / clearance
 contexts:
@@ -40,10 +43,10 @@ contexts:
   training_receiver: [1.0, 0.078]   # spec §2's training receiver
 targets:
   # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration in s
-  standing: {reach: 0.6, height: 1.0, duration: 13.5}
+  standing: {reach: 0.6, height: 1.0, duration: 13.0}
   sitting: {reach: 0.5, height: 0.7, duration: 9.0}
-  lying: {reach: 0.3, height: 0.7, duration: 9.0}
-  fragility_extra_duration: 8.0     # s added at fragility 1 (fragile/full object, frail receiver)
+  lying: {reach: 0.3, height: 0.7, duration: 8.0}
+  fragility_extra_duration: 9.0     # s added at fragility 1 (fragile/full object, frail receiver)
   # counter box x in [receiver_x - near, receiver_x - far], top height, clearance above it
   counter: {near: 0.45, far: 0.32, top: 0.62, clearance: 0.05}
 rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs

@@ -120,8 +120,10 @@ pub struct RobotSetup {
     /// Whole-body start pose `[odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll,
     /// wrist_flex, wrist_roll]`.
     pub start_pose: Vec<f64>,
-    /// IK position tolerance of the rehearsal's executor (m).
-    pub ik_position_tolerance: f64,
+    /// IK position tolerance of the rehearsal's executor (m); `None` (YAML `null`) = the
+    /// executor's own default, so that the rehearsal predicts what `dmp_executor` does.
+    #[serde(default)]
+    pub ik_position_tolerance: Option<f64>,
     /// Sampling of the Cartesian path for PWTD/DLJ/clearance (s).
     pub path_dt: f64,
 }
@@ -198,7 +200,7 @@ impl TrainConfig {
         {
             return bad("robot.start_pose needs 8 finite joint values".into());
         }
-        if !(self.robot.ik_position_tolerance > 0.0 && self.robot.path_dt > 0.0) {
+        if !(self.robot.ik_position_tolerance.is_none_or(|t| t > 0.0) && self.robot.path_dt > 0.0) {
             return bad("robot.ik_position_tolerance and path_dt must be > 0".into());
         }
         let c = &self.contexts;
@@ -283,7 +285,9 @@ impl Trainer {
     pub fn new(config: TrainConfig, dmp: PositionDmp) -> Result<Trainer, TrainError> {
         config.validate()?;
         let mut executor = ExecutorConfig::default();
-        executor.ik.position_tolerance = config.robot.ik_position_tolerance;
+        if let Some(t) = config.robot.ik_position_tolerance {
+            executor.ik.position_tolerance = t;
+        }
         let model = RehearsalModel {
             kin: HsrKinematics::default_model(),
             executor,

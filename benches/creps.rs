@@ -18,7 +18,7 @@ fn prepared(dim: usize, cfg: CrepsConfig, n: usize) -> (Creps, Vec<Sample>) {
     let initial = GaussianPolicy::new(DMatrix::zeros(dim, 3), DMatrix::identity(dim, dim)).unwrap();
     let mut learner = Creps::new(cfg, initial).unwrap();
     let mut rng = Rng::new(2);
-    let mut batch = |l: &Creps, rng: &mut Rng| -> Vec<Sample> {
+    let batch = |l: &Creps, rng: &mut Rng| -> Vec<Sample> {
         (0..n)
             .map(|_| {
                 let s = [2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0];

@@ -204,9 +204,8 @@ impl TrainConfig {
             return bad("robot.ik_position_tolerance and path_dt must be > 0".into());
         }
         let c = &self.contexts;
-        if !(c.receiver_x[0] <= c.receiver_x[1] && c.receiver_y[0] <= c.receiver_y[1])
-            || !(0.0..=1.0).contains(&c.counter_probability)
-        {
+        let ordered = c.receiver_x[0] <= c.receiver_x[1] && c.receiver_y[0] <= c.receiver_y[1];
+        if !ordered || !(0.0..=1.0).contains(&c.counter_probability) {
             return bad("contexts: ranges [min, max] and counter_probability in [0, 1]".into());
         }
         if self.iterations == 0 || self.samples_per_iteration < 2 || self.threads == 0 {

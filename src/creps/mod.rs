@@ -228,8 +228,8 @@ impl GaussianPolicy {
             for f in 0..self.features() {
                 r -= self.gain[(i, f)] * phi[f];
             }
-            for k in 0..i {
-                r -= self.chol[(i, k)] * y[k];
+            for (k, yk) in y.iter().enumerate().take(i) {
+                r -= self.chol[(i, k)] * yk;
             }
             y[i] = r / self.chol[(i, i)];
         }

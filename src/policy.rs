@@ -337,13 +337,20 @@ impl Plan {
     pub fn to_json(&self, frame: &str) -> serde_json::Value {
         let w = self.dmp.weights();
         let norms: Vec<f64> = (0..3).map(|d| w.row(d).norm()).collect();
-        let offsets: Vec<serde_json::Value> = self
-            .motion
-            .weight_offsets
+        // Offsets as runs of consecutive basis functions with the same value (one per
+        // `dw_<d>_<i>-<j>` output).
+        let mut runs: Vec<(usize, usize, usize, f64)> = Vec::new();
+        for &(d, i, v) in &self.motion.weight_offsets {
+            match runs.last_mut() {
+                Some(r) if r.0 == d && r.2 + 1 == i && r.3 == v => r.2 = i,
+                _ => runs.push((d, i, i, v)),
+            }
+        }
+        let offsets: Vec<serde_json::Value> = runs
             .iter()
-            .map(|(d, i, v)| {
+            .map(|(d, first, last, v)| {
                 let dim = ["x", "y", "z"][*d];
-                serde_json::json!({"dim": dim, "basis": i, "offset": v})
+                serde_json::json!({"dim": dim, "basis": [first, last], "offset": v})
             })
             .collect();
         serde_json::json!({

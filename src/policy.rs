@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    context::{ContextError, ReceiverContext, CONTEXT_DIM},
+    context::{ContextError, ReceiverContext, CONTEXT_DIM, CONTEXT_LABELS},
     dmp::PositionDmp,
 };
 
@@ -40,9 +40,10 @@ pub enum FeatureMap {
     Affine,
     /// `[1, c..., upper triangle of c c^T]` over the continuous entries, plus one-hot.
     Quadratic,
-    /// `[standing, sitting, lying, onehot * receiver_x, onehot * receiver_y,
-    /// onehot * fragility, onehot * counter]` (15): one affine map per posture, so e.g. the
-    /// counter can change the lying motion without changing the standing one.
+    /// `c` itself followed by `onehot * receiver_x, onehot * receiver_y, onehot *
+    /// fragility, onehot * counter` (19): shared and per-posture slopes, so that e.g. the
+    /// counter can change the lying motion without changing the standing one. Meant with a
+    /// structure (`depends_on` in the training config) that picks the ones each output uses.
     PostureInteraction,
 }
 
@@ -53,20 +54,29 @@ impl FeatureMap {
             FeatureMap::PostureAffine => CONTEXT_DIM,
             FeatureMap::Affine => CONTEXT_DIM + 1,
             FeatureMap::Quadratic => CONTEXT_DIM + 1 + 4 * 5 / 2,
-            FeatureMap::PostureInteraction => 3 + 3 * (CONTEXT_DIM - 3),
+            FeatureMap::PostureInteraction => CONTEXT_DIM + 3 * (CONTEXT_DIM - 3),
         }
     }
 
-    /// The context entry (index into `c`) a feature is built from, for the maps whose
-    /// features each come from one entry (`None` for the others).
-    pub fn feature_entry(self, f: usize) -> Option<usize> {
+    /// Name of feature `f`: its context label (`standing`, …, `counter`), or
+    /// `<posture>*<label>` for an interaction; `None` for the maps with a constant or
+    /// product features (affine, quadratic) and out of range.
+    pub fn feature_label(self, f: usize) -> Option<String> {
+        if f >= self.dim() {
+            return None;
+        }
         match self {
-            FeatureMap::PostureOnehot | FeatureMap::PostureAffine => (f < self.dim()).then_some(f),
-            FeatureMap::PostureInteraction => match f {
-                0..=2 => Some(f),
-                _ if f < self.dim() => Some(3 + (f - 3) / 3),
-                _ => None,
-            },
+            FeatureMap::PostureOnehot | FeatureMap::PostureAffine => {
+                Some(CONTEXT_LABELS[f].to_string())
+            }
+            FeatureMap::PostureInteraction if f < CONTEXT_DIM => {
+                Some(CONTEXT_LABELS[f].to_string())
+            }
+            FeatureMap::PostureInteraction => {
+                let k = 3 + (f - CONTEXT_DIM) / 3;
+                let h = (f - CONTEXT_DIM) % 3;
+                Some(format!("{}*{}", CONTEXT_LABELS[h], CONTEXT_LABELS[k]))
+            }
             FeatureMap::Affine | FeatureMap::Quadratic => None,
         }
     }
@@ -96,7 +106,7 @@ impl FeatureMap {
             }
             FeatureMap::PostureInteraction => {
                 let mut v = Vec::with_capacity(self.dim());
-                v.extend_from_slice(&c[..3]);
+                v.extend_from_slice(c);
                 for k in 3..CONTEXT_DIM {
                     v.extend(c[..3].iter().map(|h| h * c[k]));
                 }
@@ -590,13 +600,17 @@ mod tests {
         ] {
             assert_eq!(f.phi(&c).len(), f.dim());
         }
-        let phi = FeatureMap::PostureInteraction.phi(&c);
-        // standing: its own copy of every continuous entry, the others zero
-        assert_eq!(phi.as_slice()[3..6], [1.0, 0.0, 0.0]);
-        assert_eq!(phi[3 + 3 * 2], 0.5);
+        let f = FeatureMap::PostureInteraction;
+        let phi = f.phi(&c);
+        // c itself, then standing's own copy of every continuous entry, the others zero
+        assert_eq!(phi.as_slice()[..7], c);
+        assert_eq!(phi.as_slice()[7..10], [1.0, 0.0, 0.0]);
+        assert_eq!(phi[7 + 3 * 2], 0.5);
         assert_eq!(
-            FeatureMap::PostureInteraction.feature_entry(3 + 3 * 2 + 1),
-            Some(5)
+            f.feature_label(7 + 3 * 3 + 2).as_deref(),
+            Some("lying*counter")
         );
+        assert_eq!(f.feature_label(4).as_deref(), Some("receiver_y"));
+        assert_eq!(f.feature_label(19), None);
     }
 }

@@ -54,10 +54,11 @@ pub struct PolicySetup {
     pub initial_mean: Vec<f64>,
     /// Initial exploration standard deviation per output.
     pub initial_std: Vec<f64>,
-    /// Which context entries each output may depend on, by output-name prefix (e.g.
-    /// `goal_: [posture, receiver_x, receiver_y]`); `posture` stands for the three one-hot
-    /// entries. Outputs without an entry use every feature. Only for the `posture_onehot` and
-    /// `posture_affine` feature maps, whose features are the context entries themselves.
+    /// Which features each output may depend on, by output-name prefix (the longest
+    /// matching prefix wins), e.g. `goal_: [posture, receiver_x, receiver_y]`: `posture`
+    /// stands for the three one-hot entries, a context label for its (shared) feature,
+    /// `posture*<label>` for the per-posture copies of `posture_interaction`. Outputs
+    /// without an entry use every feature. Not for the affine and quadratic maps.
     #[serde(default)]
     pub depends_on: std::collections::BTreeMap<String, Vec<String>>,
 }
@@ -68,16 +69,22 @@ impl PolicySetup {
         if self.depends_on.is_empty() {
             return Ok(None);
         }
-        if self.features.feature_entry(0).is_none() {
-            return Err(TrainError::Invalid(
-                "policy.depends_on needs posture_onehot, posture_affine or posture_interaction features".into(),
-            ));
-        }
         let m = self.features.dim();
-        let labels = crate::context::CONTEXT_LABELS;
-        let entries: Vec<usize> = (0..m)
-            .map(|f| self.features.feature_entry(f).unwrap_or(usize::MAX))
-            .collect();
+        let labels: Vec<String> = (0..m)
+            .map(|f| self.features.feature_label(f))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                TrainError::Invalid(format!(
+                    "policy.depends_on needs features with names (posture_onehot, posture_affine, posture_interaction), not {:?}",
+                    self.features
+                ))
+            })?;
+        let known = |d: &str| {
+            d == "posture"
+                || labels.iter().any(|l| l == d)
+                || d.strip_prefix("posture*")
+                    .is_some_and(|e| labels.iter().any(|l| l.ends_with(&format!("*{e}"))))
+        };
         let mut mask = Vec::new();
         for out in &self.outputs {
             let rule = self
@@ -88,23 +95,25 @@ impl PolicySetup {
             let row = match rule {
                 None => vec![true; m],
                 Some((_, deps)) => {
-                    let mut allowed = [false; CONTEXT_DIM];
-                    for d in deps {
-                        if d == "posture" {
-                            allowed[..3].iter_mut().for_each(|v| *v = true);
-                            continue;
-                        }
-                        let i = labels.iter().position(|l| l == d).ok_or_else(|| {
-                            TrainError::Invalid(format!(
-                                "policy.depends_on: unknown context entry {d:?} (posture, {})",
-                                labels[3..].join(", ")
-                            ))
-                        })?;
-                        allowed[i] = true;
+                    if let Some(d) = deps.iter().find(|d| !known(d)) {
+                        return Err(TrainError::Invalid(format!(
+                            "policy.depends_on: {d:?} is not a feature of {:?} (posture, {}, posture*<entry>)",
+                            self.features,
+                            crate::context::CONTEXT_LABELS[3..].join(", ")
+                        )));
                     }
-                    entries
+                    labels
                         .iter()
-                        .map(|e| allowed.get(*e).copied().unwrap_or(false))
+                        .map(|l| {
+                            let onehot = crate::context::CONTEXT_LABELS[..3].contains(&l.as_str());
+                            let per_posture = l
+                                .split_once('*')
+                                .map(|(_, e)| deps.iter().any(|d| *d == format!("posture*{e}")))
+                                .unwrap_or(false);
+                            (onehot && deps.iter().any(|d| d == "posture"))
+                                || deps.iter().any(|d| d == l)
+                                || per_posture
+                        })
                         .collect()
                 }
             };
@@ -731,10 +740,43 @@ mod tests {
         let mask = c.policy.mask().unwrap().unwrap();
         let goal_x = c.policy.outputs.iter().position(|o| o == "goal_x").unwrap();
         // goal: posture and receiver position, never fragility or counter
-        let entries: Vec<bool> = (0..c.policy.features.dim())
-            .map(|f| c.policy.features.feature_entry(f).unwrap() <= 4)
+        let want: Vec<bool> = (0..c.policy.features.dim())
+            .map(|f| {
+                let l = c.policy.features.feature_label(f).unwrap();
+                ["standing", "sitting", "lying", "receiver_x", "receiver_y"].contains(&l.as_str())
+            })
             .collect();
-        assert_eq!(mask[goal_x], entries);
+        assert_eq!(mask[goal_x], want);
+        // per-posture counter slopes with the interaction features
+        let mut pi = c.policy.clone();
+        pi.features = FeatureMap::PostureInteraction;
+        pi.depends_on.insert(
+            "dw_".into(),
+            vec!["posture".into(), "posture*counter".into()],
+        );
+        let m = pi.mask().unwrap().unwrap();
+        let dw = pi
+            .outputs
+            .iter()
+            .position(|o| o.starts_with("dw_"))
+            .unwrap();
+        let used: Vec<String> = (0..pi.features.dim())
+            .filter(|f| m[dw][*f])
+            .map(|f| pi.features.feature_label(f).unwrap())
+            .collect();
+        assert_eq!(
+            used,
+            [
+                "standing",
+                "sitting",
+                "lying",
+                "standing*counter",
+                "sitting*counter",
+                "lying*counter"
+            ]
+        );
+        pi.features = FeatureMap::Affine;
+        assert!(pi.mask().is_err());
     }
 
     #[test]

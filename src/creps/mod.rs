@@ -654,10 +654,11 @@ mod tests {
         let phi = DMatrix::from_fn(5, 2, |_, _| rng.normal());
         let omega = DMatrix::from_fn(5, 3, |_, _| rng.normal());
         let batch = p.log_densities(&phi, &omega);
-        for i in 0..5 {
+        for (i, b) in batch.iter().enumerate() {
             let one = p.log_density(&phi.row(i).transpose(), &omega.row(i).transpose());
-            assert!((one - batch[i]).abs() < 1e-10);
+            assert!((one - b).abs() < 1e-10);
         }
+        assert_eq!(batch.len(), 5);
     }
 
     #[test]

@@ -50,7 +50,11 @@ fn update(c: &mut Criterion) {
             c.bench_function(&format!("creps_update_d{dim}_{name}"), |b| {
                 b.iter_batched(
                     || (learner.clone(), next.clone()),
-                    |(mut l, s)| l.update(s).unwrap(),
+                    // return the learner so that dropping it is not timed
+                    |(mut l, s)| {
+                        let info = l.update(s).unwrap();
+                        (l, info)
+                    },
                     BatchSize::SmallInput,
                 )
             });

@@ -208,11 +208,15 @@ impl GaussianPolicy {
 
     /// `log N(omega_i | A phi_i, Sigma)` for the rows of `phi` (`N x m`) and `omega`
     /// (`N x n`), in one triangular solve.
-    pub fn log_densities(&self, phi: &DMatrix<f64>, omega: &DMatrix<f64>) -> Vec<f64> {
+    pub fn log_densities(
+        &self,
+        phi: nalgebra::DMatrixView<f64>,
+        omega: nalgebra::DMatrixView<f64>,
+    ) -> Vec<f64> {
         // Y = L^-1 (omega - A phi)^T = L^-1 omega^T - (L^-1 A) phi^T, one row per sample
         let mut y = omega * self.chol_inv.transpose();
         let b = &self.chol_inv * &self.gain;
-        y.gemm(-1.0, phi, &b.transpose(), 1.0);
+        y.gemm(-1.0, &phi, &b.transpose(), 1.0);
         let c = self.log_det + self.outputs() as f64 * (2.0 * std::f64::consts::PI).ln();
         y.row_iter()
             .map(|row| -0.5 * (row.norm_squared() + c))
@@ -390,17 +394,14 @@ impl Creps {
         let p = if behaviours == 1 {
             DVector::from_element(n, 1.0 / n as f64)
         } else {
-            let now = self.policy.log_densities(&phi, &omega);
-            let new_rows = n_old..n;
+            let now = self.policy.log_densities(phi.rows(0, n), omega.rows(0, n));
+            let k_new = n - n_old;
             for (id, pol) in self
                 .old_policies
                 .iter()
                 .filter(|(id, _)| *id >= window_start)
             {
-                let lp = pol.log_densities(
-                    &phi.rows_range(new_rows.clone()).into_owned(),
-                    &omega.rows_range(new_rows.clone()).into_owned(),
-                );
+                let lp = pol.log_densities(phi.rows(n_old, k_new), omega.rows(n_old, k_new));
                 for (v, l) in new_logp.iter_mut().zip(lp) {
                     v.push((*id, l));
                 }
@@ -425,7 +426,7 @@ impl Creps {
             importance_weights(&pool_logp, window_start, cur, behaviours)
         };
         if reuse > 0 && behaviours == 1 {
-            let now = self.policy.log_densities(&phi, &omega);
+            let now = self.policy.log_densities(phi.rows(0, n), omega.rows(0, n));
             for (v, l) in new_logp.iter_mut().zip(now) {
                 v.push((cur, l));
             }
@@ -653,7 +654,7 @@ mod tests {
         let p = GaussianPolicy::new(gain, &a * a.transpose() + DMatrix::identity(3, 3)).unwrap();
         let phi = DMatrix::from_fn(5, 2, |_, _| rng.normal());
         let omega = DMatrix::from_fn(5, 3, |_, _| rng.normal());
-        let batch = p.log_densities(&phi, &omega);
+        let batch = p.log_densities(phi.rows(0, 5), omega.rows(0, 5));
         for (i, b) in batch.iter().enumerate() {
             let one = p.log_density(&phi.row(i).transpose(), &omega.row(i).transpose());
             assert!((one - b).abs() < 1e-10);

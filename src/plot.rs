@@ -59,11 +59,7 @@ pub struct Panel {
 }
 
 impl Panel {
-    pub fn new(
-        title: impl Into<String>,
-        x_label: impl Into<String>,
-        y_label: impl Into<String>,
-    ) -> Self {
+    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
         Panel {
             title: title.into(),
             x_label: x_label.into(),
@@ -236,9 +232,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hsr_plot_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("f.svg");
-        let sine: Vec<_> = (0..50)
-            .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin()))
-            .collect();
+        let sine: Vec<_> = (0..50).map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin())).collect();
         Figure::new("test figure", 2)
             .with(Panel::new("sine", "t (s)", "y (m)").with(Series::line("sin", sine.clone())))
             .with(
@@ -251,15 +245,7 @@ mod tests {
             .unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
-        for text in [
-            "test figure",
-            "sine",
-            "top view",
-            "t (s)",
-            "sin",
-            "pts",
-            "diag",
-        ] {
+        for text in ["test figure", "sine", "top view", "t (s)", "sin", "pts", "diag"] {
             assert!(svg.contains(text), "missing {text:?}");
         }
         std::fs::remove_dir_all(&dir).ok();

@@ -14,10 +14,11 @@ use nalgebra::{UnitQuaternion, Vector3};
 use crate::{
     bag::BagReader,
     dmp::{
-        metrics,
+        metrics::{self, SalParams},
         preprocess::{self, PreprocessOptions, SegmentParams},
         CartesianDmp, Demonstration, DmpError, DmpParams, LearnOptions,
     },
+    plot::{Figure, Panel, PlotError, Series},
 };
 use hsr_handover_msgs::geometry_msgs::{PoseStamped, WrenchStamped};
 
@@ -74,6 +75,13 @@ pub struct LearnedDemo {
     pub max_error: f64,
     pub dlj_demo: f64,
     pub dlj_reproduction: f64,
+    /// Spectral arc length of the speed profiles (closer to 0 = smoother).
+    pub sal_demo: f64,
+    pub sal_reproduction: f64,
+    /// The raw samples of the segment (time from the segment start, DMP frame), for plots.
+    pub raw: Vec<(f64, Vector3<f64>)>,
+    /// The DMP's reproduction at the demonstration's period.
+    pub reproduction: crate::dmp::Trajectory,
 }
 
 /// Learns a DMP from a PoseStamped topic of a bag.
@@ -197,6 +205,13 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
     {
         *v = r * *v;
     }
+    let t_first = segment.0.max(t.first().copied().unwrap_or(0.0));
+    let raw = t
+        .iter()
+        .zip(&p)
+        .filter(|(ti, _)| **ti >= segment.0 && **ti <= segment.1)
+        .map(|(ti, pi)| (ti - t_first, r * (pi - origin)))
+        .collect();
     let params = DmpParams::with_num_basis(opts.num_basis);
     let dmp = CartesianDmp::learn(&params, &LearnOptions::default(), &demo)?;
     let dt = demo.t[1] - demo.t[0];
@@ -207,6 +222,9 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
     let demo_vel = demo.vel.clone().unwrap_or_default();
     let dlj_demo = metrics::dlj(&demo.t, &demo_vel)?;
     let dlj_reproduction = metrics::dlj(&repro.t, &repro.vel)?;
+    let speed = |v: &[Vector3<f64>]| v.iter().map(|x| x.norm()).collect::<Vec<_>>();
+    let sal_demo = metrics::sal(&speed(&demo_vel), 1.0 / dt, &SalParams::default())?;
+    let sal_reproduction = metrics::sal(&speed(&repro.vel), 1.0 / dt, &SalParams::default())?;
     Ok(LearnedDemo {
         dmp,
         demo,
@@ -216,7 +234,95 @@ pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo
         max_error,
         dlj_demo,
         dlj_reproduction,
+        sal_demo,
+        sal_reproduction,
+        raw,
+        reproduction: repro,
     })
+}
+
+impl LearnedDemo {
+    /// Saves an SVG of demonstration vs. reproduction: x, y, z over time, top (x–y) and side
+    /// (x–z) projections, and the speed profiles.
+    pub fn save_plot(&self, path: &Path, title: &str) -> Result<(), PlotError> {
+        let demo = &self.demo;
+        let rep = &self.reproduction;
+        let axis = |k: usize| {
+            let name = ["x", "y", "z"][k];
+            Panel::new(format!("{name} over time"), "t (s)", format!("{name} (m)"))
+                .with(Series::faint(
+                    "raw mocap",
+                    self.raw.iter().map(|(t, p)| (*t, p[k])).collect(),
+                ))
+                .with(Series::line(
+                    "demonstration (filtered)",
+                    demo.t
+                        .iter()
+                        .zip(&demo.pos)
+                        .map(|(t, p)| (*t, p[k]))
+                        .collect(),
+                ))
+                .with(Series::line(
+                    "DMP reproduction",
+                    rep.t
+                        .iter()
+                        .zip(&rep.pos)
+                        .map(|(t, p)| (*t, p[k]))
+                        .collect(),
+                ))
+        };
+        let proj = |a: usize, b: usize, title: &str| {
+            let n = ["x (m)", "y (m)", "z (m)"];
+            Panel::new(title, n[a], n[b])
+                .equal_axes()
+                .with(Series::faint(
+                    "raw mocap",
+                    self.raw.iter().map(|(_, p)| (p[a], p[b])).collect(),
+                ))
+                .with(Series::line(
+                    "demonstration (filtered)",
+                    demo.pos.iter().map(|p| (p[a], p[b])).collect(),
+                ))
+                .with(Series::line(
+                    "DMP reproduction",
+                    rep.pos.iter().map(|p| (p[a], p[b])).collect(),
+                ))
+        };
+        let demo_vel = demo.vel.clone().unwrap_or_default();
+        let speed = Panel::new("speed", "t (s)", "|v| (m/s)")
+            .with(Series::line(
+                format!("demonstration (DLJ {:.2})", self.dlj_demo),
+                demo.t
+                    .iter()
+                    .zip(&demo_vel)
+                    .map(|(t, v)| (*t, v.norm()))
+                    .collect(),
+            ))
+            .with(Series::line(
+                format!("reproduction (DLJ {:.2})", self.dlj_reproduction),
+                rep.t
+                    .iter()
+                    .zip(&rep.vel)
+                    .map(|(t, v)| (*t, v.norm()))
+                    .collect(),
+            ));
+        Figure::new(
+            format!(
+                "{title}: RMSE {:.2} mm, max {:.2} mm, {} basis functions",
+                self.rmse * 1e3,
+                self.max_error * 1e3,
+                self.dmp.params().num_basis
+            ),
+            3,
+        )
+        .with(axis(0))
+        .with(axis(1))
+        .with(axis(2))
+        .with(proj(0, 1, "top view"))
+        .with(proj(0, 2, "side view"))
+        .with(speed)
+        .save_svg(path)
+    }
 }
 
 #[cfg(test)]
@@ -242,5 +348,25 @@ mod tests {
         );
         assert!(l.rmse < 0.005, "reproduction RMSE {:.2} mm", l.rmse * 1e3);
         assert!(l.dlj_reproduction.is_finite());
+    }
+
+    #[test]
+    fn unknown_topic_and_non_pose_topic_are_clear_errors() {
+        let bag = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/bags/kth_handover_demo"
+        ));
+        for topic in ["/mocap/nothing_here", "/wrench/taker"] {
+            let opts = DemoLearnOptions {
+                topic: topic.into(),
+                ..DemoLearnOptions::default()
+            };
+            let e = learn_from_bag(bag, &opts).unwrap_err().to_string();
+            assert!(e.contains(topic), "{topic}: {e}");
+        }
+        let e = learn_from_bag(Path::new("/nonexistent/bag"), &DemoLearnOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("/nonexistent/bag"), "{e}");
     }
 }

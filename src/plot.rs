@@ -8,11 +8,25 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+/// Matplotlib's "tab10" colours: distinct, readable, colour-blind friendly enough.
+const TAB10: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
     Line,
-    /// A thinner, lighter line (e.g. a raw demonstration under its reproduction).
+    /// A thin grey line (e.g. raw data under its filtered version).
     Faint,
     Points,
 }
@@ -59,7 +73,11 @@ pub struct Panel {
 }
 
 impl Panel {
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Panel {
             title: title.into(),
             x_label: x_label.into(),
@@ -188,8 +206,15 @@ impl Figure {
                 .light_line_style(WHITE.mix(0.0))
                 .draw()
                 .map_err(|e| err(&e))?;
-            for (i, s) in panel.series.iter().enumerate() {
-                let colour = Palette99::pick(i).to_rgba();
+            let mut next_colour = 0;
+            for s in &panel.series {
+                let colour = match s.style {
+                    Style::Faint => RGBColor(150, 150, 150).to_rgba(),
+                    _ => {
+                        next_colour += 1;
+                        TAB10[(next_colour - 1) % TAB10.len()].to_rgba()
+                    }
+                };
                 let pts = s
                     .points
                     .iter()
@@ -200,7 +225,7 @@ impl Figure {
                         .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
                         .map_err(|e| err(&e))?,
                     Style::Faint => chart
-                        .draw_series(LineSeries::new(pts, colour.mix(0.5).stroke_width(1)))
+                        .draw_series(LineSeries::new(pts, colour.stroke_width(1)))
                         .map_err(|e| err(&e))?,
                     Style::Points => chart
                         .draw_series(pts.map(|p| Circle::new(p, 2, colour.filled())))
@@ -232,7 +257,9 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hsr_plot_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("f.svg");
-        let sine: Vec<_> = (0..50).map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin())).collect();
+        let sine: Vec<_> = (0..50)
+            .map(|i| (i as f64 * 0.1, (i as f64 * 0.1).sin()))
+            .collect();
         Figure::new("test figure", 2)
             .with(Panel::new("sine", "t (s)", "y (m)").with(Series::line("sin", sine.clone())))
             .with(
@@ -245,7 +272,15 @@ mod tests {
             .unwrap();
         let svg = std::fs::read_to_string(&path).unwrap();
         assert!(svg.starts_with("<svg"), "{}", &svg[..40.min(svg.len())]);
-        for text in ["test figure", "sine", "top view", "t (s)", "sin", "pts", "diag"] {
+        for text in [
+            "test figure",
+            "sine",
+            "top view",
+            "t (s)",
+            "sin",
+            "pts",
+            "diag",
+        ] {
             assert!(svg.contains(text), "missing {text:?}");
         }
         std::fs::remove_dir_all(&dir).ok();

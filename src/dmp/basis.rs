@@ -23,8 +23,8 @@ use nalgebra::{DMatrix, Vector3};
 use super::error::{DmpError, Result};
 
 /// Exponent difference beyond which a basis function's normalised activation
-/// (`< exp(-50)`, far below `f64::EPSILON`) is skipped in the forcing term.
-const NEGLIGIBLE: f64 = 50.0;
+/// (`< exp(-37)`, below `f64::EPSILON` relative to the largest) is skipped in the forcing term.
+const NEGLIGIBLE: f64 = 37.0;
 
 /// Centres and widths of the basis functions.
 #[derive(Debug, Clone, PartialEq)]

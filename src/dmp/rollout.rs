@@ -7,11 +7,10 @@
 //! vectors (reserved up front). Roll-out is literally the online step of
 //! [`super::step`] repeated, so the two agree exactly.
 //!
-//! Measured (`cargo test --release -p hsr_handover --lib dmp::tests::rollout_timing --
-//! --ignored --nocapture`, 2-core development machine): a 1.5 s roll-out at 100 Hz with
-//! position + orientation takes 0.15–0.26 ms (1.0–1.8 µs per step, varying with machine
-//! load; 0.35–0.65 µs position only),
-//! independent of the number of basis functions (50 or 150).
+//! The cost of the forcing term does not grow with the number of basis functions (only
+//! the non-negligible ones around the phase are evaluated). Speed: `cargo bench -p
+//! hsr_handover --bench dmp`; against Python movement_primitives:
+//! `benches/peers/dmp_movement_primitives.py`.
 //!
 //! Samples are at `t_k = k dt`, `k = 0..=n`, `n = ceil(duration / dt)` (with a 1e-9
 //! tolerance, so 1.5 s at 10 ms gives exactly 151 samples ending at 1.5 s).
@@ -136,6 +135,65 @@ impl PositionDmp {
     }
 }
 
+impl PositionDmp {
+    /// Roll-outs to several goals (batch), equal to [`Self::rollout_for`] with each goal.
+    ///
+    /// In this formulation the forcing term depends on the phase only, not on the goal, so
+    /// the phase and the forcing at every integration stage are computed once and shared;
+    /// each goal then only integrates the linear transformation system. The cost per extra
+    /// goal is a few vector operations per step instead of the basis evaluations.
+    pub fn rollout_goals(
+        &self,
+        goals: &[Vector3<f64>],
+        dt: f64,
+        duration: f64,
+    ) -> Result<Vec<Trajectory>> {
+        let n = num_steps(duration, dt)?;
+        if let Some(i) = goals.iter().position(|g| !g.iter().all(|c| c.is_finite())) {
+            return Err(DmpError::NonFinite {
+                what: "goals",
+                index: i,
+            });
+        }
+        let p = &self.params;
+        let mut schedule = Vec::with_capacity(n);
+        let (mut x, mut f0) = (1.0, self.forcing(1.0));
+        for _ in 0..n {
+            let plan = StepPlan::new(&self.cs, x, self.tau, p.alpha_e, p.alpha_g, 0.0, dt);
+            let f = [f0, self.forcing(plan.x[1]), self.forcing(plan.x[2])];
+            schedule.push((plan, f));
+            (x, f0) = (plan.x[2], f[2]);
+        }
+        let it = 1.0 / self.tau;
+        Ok(goals
+            .iter()
+            .map(|goal| {
+                let mut tr = Trajectory {
+                    t: Vec::with_capacity(n + 1),
+                    pos: Vec::with_capacity(n + 1),
+                    vel: Vec::with_capacity(n + 1),
+                    acc: Vec::with_capacity(n + 1),
+                    ..Default::default()
+                };
+                let (mut y, mut z, mut g) = (self.y0, Vector3::zeros(), *goal);
+                for k in 0..=n {
+                    let (xk, fk) = schedule.get(k).map_or((x, f0), |(pl, f)| (pl.x[0], f[0]));
+                    tr.t.push(k as f64 * dt);
+                    tr.pos.push(y);
+                    tr.vel.push(z * it);
+                    tr.acc.push(self.dz(&y, &z, &g, xk, &fk) * it);
+                    if let Some((plan, f)) = schedule.get(k) {
+                        let gs = plan.goal_stages(&g, goal);
+                        self.integrate(&mut y, &mut z, &gs, &plan.x, f, dt);
+                        g = gs[2];
+                    }
+                }
+                tr
+            })
+            .collect())
+    }
+}
+
 impl QuaternionDmp {
     /// Roll-out over the nominal duration `tau`.
     pub fn rollout(&self, dt: f64) -> Result<OrientationTrajectory> {
@@ -175,6 +233,27 @@ impl QuaternionDmp {
 }
 
 impl CartesianDmp {
+    /// Roll-outs to several position goals (batch), equal to [`Self::rollout_for`] with
+    /// each goal: the phase, the forcing terms and the orientation part (which does not
+    /// depend on the position goal) are computed once and shared.
+    pub fn rollout_goals(
+        &self,
+        goals: &[Vector3<f64>],
+        dt: f64,
+        duration: f64,
+    ) -> Result<Vec<Trajectory>> {
+        let mut trs = self.pos.rollout_goals(goals, dt, duration)?;
+        if let Some(rd) = &self.rot {
+            let o = rd.rollout_for(dt, duration)?;
+            for tr in trs.iter_mut() {
+                tr.rot = Some(o.rot.clone());
+                tr.ang_vel = Some(o.ang_vel.clone());
+                tr.ang_acc = Some(o.ang_acc.clone());
+            }
+        }
+        Ok(trs)
+    }
+
     /// Roll-out over the nominal duration `tau` at time step `dt`.
     pub fn rollout(&self, dt: f64) -> Result<Trajectory> {
         self.rollout_for(dt, self.tau())

@@ -354,6 +354,41 @@ fn demo_with_rot(dur: f64, dt: f64) -> Demonstration {
 }
 
 #[test]
+fn batch_rollout_to_many_goals_equals_one_rollout_per_goal() {
+    let dmp = learn_pos(&demo_with_rot(1.5, 0.01));
+    let goals = [
+        Vector3::new(0.5, 0.1, 0.3),
+        Vector3::new(-0.2, 0.0, 0.4),
+        dmp.start(),
+        Vector3::new(0.4, -0.3, -0.1),
+    ];
+    let batch = dmp.rollout_goals(&goals, 0.01, 2.0).unwrap();
+    assert_eq!(batch.len(), goals.len());
+    for (g, b) in goals.iter().zip(&batch) {
+        let mut one = dmp.clone();
+        one.set_goal(*g).unwrap();
+        let r = one.rollout_for(0.01, 2.0).unwrap();
+        assert_eq!(r.t, b.t);
+        for k in 0..r.len() {
+            assert!((r.pos[k] - b.pos[k]).norm() < 1e-12, "goal {g:?} step {k}");
+            assert!((r.vel[k] - b.vel[k]).norm() < 1e-10);
+            assert!((r.acc[k] - b.acc[k]).norm() < 1e-8);
+            let (qa, qb) = (r.rot.as_ref().unwrap()[k], b.rot.as_ref().unwrap()[k]);
+            assert!(angle_between(&qa, &qb) < 1e-10, "orientation at step {k}");
+        }
+    }
+    // a non-finite goal is refused, naming its row
+    let bad = [goals[0], Vector3::new(0.1, f64::NAN, 0.0)];
+    assert!(matches!(
+        dmp.rollout_goals(&bad, 0.01, 1.0),
+        Err(DmpError::NonFinite {
+            what: "goals",
+            index: 1
+        })
+    ));
+}
+
+#[test]
 fn online_stepping_equals_rollout() {
     let d = demo_with_rot(1.5, 0.01);
     let dmp = learn_pos(&d);
@@ -696,47 +731,4 @@ fn noisy_mocap_demo_through_preprocessing() {
     );
     assert!(dlj_dmp > dlj_raw + 3.0);
     assert!((sal_dmp - sal_clean).abs() < 0.3);
-}
-
-/// Timing of the roll-out: `cargo test --release -p hsr_handover --lib dmp::tests::rollout_timing -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn rollout_timing() {
-    for nb in [50usize, 150] {
-        let d = demo_with_rot(1.5, 0.01);
-        let params = DmpParams::with_num_basis(nb);
-        let dmp = learn_from_demo(&params, &LearnOptions::default(), &d).unwrap();
-        let pos_only = CartesianDmp::from_position(dmp.position().clone());
-        for (name, dm) in [
-            ("position + orientation", &dmp),
-            ("position only", &pos_only),
-        ] {
-            let reps = 2000;
-            let start = std::time::Instant::now();
-            let mut acc = 0.0;
-            for _ in 0..reps {
-                let tr = dm.rollout(0.01).unwrap();
-                acc += tr.pos[75].x;
-            }
-            let el = start.elapsed().as_secs_f64();
-            let steps = reps as f64 * 150.0;
-            println!(
-                "{nb} basis, {name}: {:.3} ms per 1.5 s roll-out, {:.3} µs per step (checksum {acc:.3})",
-                el / reps as f64 * 1e3,
-                el / steps * 1e6
-            );
-        }
-        let start = std::time::Instant::now();
-        let mut s = dmp.initial_state();
-        for _ in 0..150_000 {
-            dmp.step(&mut s, 0.01, 0.0).unwrap();
-            if s.x < 1e-6 {
-                s = dmp.initial_state();
-            }
-        }
-        println!(
-            "{nb} basis, online step: {:.3} µs per step",
-            start.elapsed().as_secs_f64() / 150_000.0 * 1e6
-        );
-    }
 }

@@ -52,12 +52,27 @@ pub fn commands() -> Vec<Command> {
                 .long("output")
                 .required(true)
                 .value_parser(value_parser!(PathBuf)),
-        )]
+        )
+        .arg(
+            Arg::new("demo-csv")
+                .long("demo-csv")
+                .value_parser(value_parser!(PathBuf))
+                .help("also write the preprocessed demonstration the DMP learned from (t,x,y,z,qx,qy,qz,qw; DMP frame)"),
+        )
+        .arg(
+            Arg::new("plot")
+                .long("plot")
+                .value_parser(value_parser!(PathBuf))
+                .help("SVG of demonstration vs. reproduction (x, y, z over time, top and side views, speed)"),
+        ),
+        rollout_command(),
+    ]
 }
 
 pub fn dispatch(name: &str, a: &ArgMatches, _rt: &Runtime) -> Option<CmdResult> {
     match name {
         "learn-dmp" => Some(learn_dmp(a)),
+        "rollout" => Some(rollout(a)),
         _ => None,
     }
 }
@@ -118,6 +133,181 @@ fn learn_dmp(a: &ArgMatches) -> CmdResult {
         "DLJ demonstration {:.2}, reproduction {:.2}",
         l.dlj_demo, l.dlj_reproduction
     );
+    println!(
+        "SAL demonstration {:.2}, reproduction {:.2}",
+        l.sal_demo, l.sal_reproduction
+    );
     println!("wrote {}", out.display());
+    if let Some(csv) = a.get_one::<PathBuf>("demo-csv") {
+        let d = &l.demo;
+        let rows = d.t.iter().zip(&d.pos).enumerate().map(|(k, (t, p))| {
+            let q = d
+                .rot
+                .as_ref()
+                .map_or_else(nalgebra::UnitQuaternion::identity, |r| r[k]);
+            (None, (*t, *p, q))
+        });
+        write_pose_csv(csv, None, rows)?;
+        println!("wrote {}", csv.display());
+    }
+    if let Some(plot) = a.get_one::<PathBuf>("plot") {
+        l.save_plot(plot, &format!("{} {}", bag.display(), opts.topic))
+            .map_err(|e| e.to_string())?;
+        println!("wrote {}", plot.display());
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+fn rollout_command() -> Command {
+    Command::new("rollout")
+        .about("Roll a DMP out (t,x,y,z,qx,qy,qz,qw rows); --goals rolls out one trajectory per goal row")
+        .allow_negative_numbers(true)
+        .arg(Arg::new("dmp").long("dmp").required(true).value_parser(value_parser!(PathBuf)))
+        .arg(Arg::new("goal").long("goal").value_parser(parse_vec3).help("goal x,y,z (m) [default: the file's]"))
+        .arg(Arg::new("goals").long("goals").value_parser(value_parser!(PathBuf)).conflicts_with("goal").help("CSV of goals, one x,y,z row each (a header row is allowed); output gets a leading `goal` index column"))
+        .arg(Arg::new("start").long("start").value_parser(parse_vec3).help("start x,y,z (m) [default: the file's]"))
+        .arg(Arg::new("tau").long("tau").value_parser(value_parser!(f64)).help("time constant (s) [default: the file's]"))
+        .arg(Arg::new("dt").long("dt").value_parser(value_parser!(f64)).default_value("0.01").help("time step (s)"))
+        .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("roll-out length (s) [default: tau]"))
+        .arg(Arg::new("independent").long("independent").action(clap::ArgAction::SetTrue).help("roll each goal out from scratch instead of sharing the goal-independent phase and forcing (for benchmarking)"))
+        .arg(Arg::new("position-only").long("position-only").action(clap::ArgAction::SetTrue).help("drop the orientation part (the quaternion columns stay at the start orientation)"))
+        .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)))
+}
+
+fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|e| format!("{x:?}: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        [_, _, _] => Err(format!("{s:?} is not finite")),
+        _ => Err(format!("{s:?}: expected x,y,z")),
+    }
+}
+
+/// Reads `x,y,z` goal rows; a first row that is not numeric is a header.
+fn read_goals(path: &std::path::Path) -> Result<Vec<nalgebra::Vector3<f64>>, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut goals = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        match parse_vec3(line) {
+            Ok(g) => goals.push(nalgebra::Vector3::from(g)),
+            Err(_) if i == 0 && line.chars().any(|c| c.is_ascii_alphabetic()) => continue,
+            Err(e) => return Err(format!("{} line {}: {e}", path.display(), i + 1)),
+        }
+    }
+    if goals.is_empty() {
+        return Err(format!("{} has no goal rows", path.display()));
+    }
+    Ok(goals)
+}
+
+fn rollout(a: &ArgMatches) -> CmdResult {
+    use hsr_handover::dmp::CartesianDmp;
+    let file = a.get_one::<PathBuf>("dmp").ok_or("no DMP")?;
+    let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
+    let mut start_rot = None;
+    let (mut dmp, _) =
+        CartesianDmp::load_yaml(file).map_err(|e| format!("{}: {e}", file.display()))?;
+    if a.get_flag("position-only") {
+        let q0 = dmp.orientation().map(|o| o.start());
+        dmp = CartesianDmp::from_position(dmp.position().clone());
+        start_rot = q0;
+    }
+    if let Some(s) = a.get_one::<[f64; 3]>("start") {
+        dmp.set_start((*s).into())
+            .map_err(|e| format!("--start: {e}"))?;
+    }
+    if let Some(t) = a.get_one::<f64>("tau") {
+        dmp.set_tau(*t).map_err(|e| format!("--tau: {e}"))?;
+    }
+    let dt = *a.get_one::<f64>("dt").ok_or("no dt")?;
+    let duration = a.get_one::<f64>("duration").copied().unwrap_or(dmp.tau());
+    if !(dt.is_finite() && dt > 0.0 && duration.is_finite() && duration >= dt) {
+        return Err(format!(
+            "--dt {dt} must be > 0 and --duration {duration} at least one step"
+        ));
+    }
+    let goals = match (a.get_one::<[f64; 3]>("goal"), a.get_one::<PathBuf>("goals")) {
+        (Some(g), _) => vec![(*g).into()],
+        (None, Some(p)) => read_goals(p)?,
+        (None, None) => vec![dmp.goal()],
+    };
+    let batch = a.contains_id("goals");
+    // Roll every goal out first (timed without the file writing), then write the CSV.
+    // A batch shares the phase, forcing and orientation (independent of the position
+    // goal); --independent rolls each goal out from scratch.
+    let t0 = std::time::Instant::now();
+    let trajectories = if a.get_flag("independent") {
+        goals
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                dmp.set_goal(*g).map_err(|e| format!("goal {i}: {e}"))?;
+                dmp.rollout_for(dt, duration)
+                    .map_err(|e| format!("goal {i}: {e}"))
+            })
+            .collect::<Result<Vec<_>, String>>()?
+    } else {
+        dmp.rollout_goals(&goals, dt, duration)
+            .map_err(|e| e.to_string())?
+    };
+    let elapsed = t0.elapsed().as_secs_f64();
+    let q0 = dmp
+        .orientation()
+        .map(|o| o.start())
+        .or(start_rot)
+        .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+    let rows = trajectories.iter().enumerate().flat_map(|(i, tr)| {
+        (0..tr.len()).map(move |k| {
+            let q = tr.rot.as_ref().map_or(q0, |r| r[k]);
+            (batch.then_some(i), (tr.t[k], tr.pos[k], q))
+        })
+    });
+    write_pose_csv(out, batch.then_some("goal"), rows)?;
+    let steps = trajectories.first().map_or(0, |t| t.len());
+    eprintln!(
+        "rolled out {} trajectories of {} steps ({}orientation) in {:.3} ms: {:.0} roll-outs/s; wrote {}",
+        goals.len(),
+        steps,
+        if dmp.orientation().is_some() { "with " } else { "no " },
+        elapsed * 1e3,
+        goals.len() as f64 / elapsed.max(1e-12),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+type PoseRow = (f64, nalgebra::Vector3<f64>, nalgebra::UnitQuaternion<f64>);
+
+/// Writes `[index,]t,x,y,z,qx,qy,qz,qw` rows; the index column (named `index_name`) is
+/// written for rows that carry an index.
+fn write_pose_csv(
+    path: &std::path::Path,
+    index_name: Option<&str>,
+    rows: impl Iterator<Item = (Option<usize>, PoseRow)>,
+) -> Result<(), String> {
+    use std::io::Write;
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let prefix = index_name.map(|n| format!("{n},")).unwrap_or_default();
+    writeln!(w, "{prefix}t,x,y,z,qx,qy,qz,qw").map_err(io)?;
+    for (i, (t, p, q)) in rows {
+        if let Some(i) = i {
+            write!(w, "{i},").map_err(io)?;
+        }
+        writeln!(
+            w,
+            "{t:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            p.x, p.y, p.z, q.i, q.j, q.k, q.w
+        )
+        .map_err(io)?;
+    }
+    w.flush().map_err(io)
 }

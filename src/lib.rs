@@ -9,12 +9,16 @@
 //! | Dynamic Movement Primitives | [`dmp`] |
 //! | HSR-B forward/inverse kinematics | [`kinematics`] |
 //! | posture from bounding boxes | [`posture`] |
+//! | receiver choice and id tracking | [`receiver_tracker`] |
+//! | the context estimator (detections → posture, position) | [`context_estimation`] |
+//! | posture estimate vs ground truth | [`posture_score`] |
 //! | context → DMP parameters | [`policy`] |
 //! | joint_trajectory_controller semantics | [`trajectory`] |
 //! | the fake robot's joints | [`fake_robot`] |
 
 pub mod bag;
 pub mod context;
+pub mod context_estimation;
 pub mod demonstration;
 pub mod dmp;
 pub mod executor;
@@ -23,5 +27,7 @@ pub mod joint_limits;
 pub mod kinematics;
 pub mod policy;
 pub mod posture;
+pub mod posture_score;
+pub mod receiver_tracker;
 pub mod scenario;
 pub mod trajectory;

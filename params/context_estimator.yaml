@@ -1,18 +1,43 @@
 # context_estimator: person detections -> receiver context (defaults shown).
+# The method is documented in src/context_estimation.rs.
 context_estimator:
   ros__parameters:
+    detections_2d_topic: /person_detections      # vision_msgs/msg/Detection2DArray
+    detections_3d_topic: /person_detections_3d   # vision_msgs/msg/Detection3DArray
+    context_topic: /handover/receiver_context    # hsr_handover_msgs/msg/ReceiverContext
     class_id: person          # only detections of this class count
     min_score: 0.3            # minimum hypothesis score
+    use_2d: true
+    use_3d: true              # with 3-D, the 3-D track defines the receiver (and its position)
+    robot_frame: base_footprint   # frame of the 3-D detections and the receiver position
     thresholds:               # kappa = height / width (spec §2)
       lying_below: 0.6
       standing_from: 1.65
       max_ratio: 5.0
-    filter_window: 7          # frames in the majority vote (per source: 2-D, 3-D)
-    switch_fraction: 0.7      # share of the window a new posture needs
-    stale_timeout: 1.0        # s without detections -> posture unknown
+    filter:
+      time_constant: 0.3      # s, forgetting of the evidence average
+      switch_support: 0.6     # share of recent evidence a new posture needs...
+      switch_margin: 0.2      # ...its lead over the reported one...
+      switch_dwell: 0.1       # ...held for this long (s)
+      kappa_hysteresis: 0.04  # relative widening of the reported posture's kappa interval
+      kappa_noise: 0.05       # relative noise of a measured kappa (soft votes)
+      stale_timeout: 1.0      # s without seeing the receiver -> lost, posture unknown
+      disagreement_timeout: 1.0   # s of confident 2-D/3-D disagreement -> unknown
+    evidence:
+      truncated_weight: 0.5   # weight of an image box cut by the image border
+      border_margin: 2.0      # px: a box side this close to the border is cut
+      occlusion_drop: 0.25    # sudden relative shrink that marks a box as occluded
+      occluded_weight: 0.2    # weight of an occluded box
+      size_window: 0.5        # s, window of the receiver's median box size
+    camera:
+      image_width: 640.0      # px (0 = unknown: no border check)
+      image_height: 480.0
+      frame: ''               # expected frame of the image detections ('' = any)
+    tracking:
+      reacquire_after: 0.5    # s the receiver may be out of view before another is chosen
+      association_gate: 0.6   # m: same person if within this of the last position (no ids)
+      min_iou: 0.3            # image boxes: same person if overlapping this much (no ids)
+      max_receiver_distance: 3.0  # m: farther people are not receivers
     publish_rate_hz: 5.0      # periodic publication (also on every change)
-    robot_frame: base_footprint
     fragility: 0.0            # object/situation in [0, 1] (operator's setting)
     counter_present: false
-    use_2d: true
-    use_3d: true

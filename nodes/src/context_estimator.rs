@@ -1,19 +1,25 @@
 //! `context_estimator`: person detections → the receiver context.
 //!
-//! Subscribes (best-effort, sensor QoS) to `/person_detections`
-//! (`vision_msgs/msg/Detection2DArray`) and `/person_detections_3d`
-//! (`vision_msgs/msg/Detection3DArray`); publishes `/handover/receiver_context`
-//! (`hsr_handover_msgs/msg/ReceiverContext`, reliable) on every posture change and at
-//! `publish_rate_hz`. Posture comes from the box ratio (`hsr_handover::posture`), filtered over
-//! a window; the receiver position from the nearest 3-D person box. With no detection for
-//! `stale_timeout` seconds the posture becomes unknown.
+//! Subscribes (best-effort, sensor QoS) to `detections_2d_topic` (default
+//! `/person_detections`, `vision_msgs/msg/Detection2DArray`) and/or `detections_3d_topic`
+//! (`/person_detections_3d`, `vision_msgs/msg/Detection3DArray` in `robot_frame`); publishes
+//! `context_topic` (`/handover/receiver_context`, `hsr_handover_msgs/msg/ReceiverContext`,
+//! reliable) on every posture change and at `publish_rate_hz`, stamped with the detection it
+//! came from. The estimation itself is `hsr_handover::context_estimation` (receiver choice
+//! and id tracking, censored/occluded box evidence, hysteresis in kappa and time, unknown when
+//! stale or when the sources disagree); this node only moves messages and time into it.
 
-use std::pin::pin;
+use std::{pin::pin, time::Instant};
 
 use futures::StreamExt;
 use hsr_handover::{
     context::CONTEXT_LABELS,
-    posture::{classify_box, Posture, PostureFilter, PostureThresholds},
+    context_estimation::{
+        CameraParams, ContextEstimator, Estimate, EstimatorParams, EvidenceParams, FilterParams,
+        Status,
+    },
+    posture::{Posture, PostureThresholds},
+    receiver_tracker::TrackingParams,
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -24,7 +30,6 @@ use hsr_handover_msgs::{
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    convert::{now_secs, stamp_now},
     ros::{qos, DdsOptions, RosArgs, RosNode},
     NodeError,
 };
@@ -33,241 +38,184 @@ pub const NAME: &str = "context_estimator";
 /// The node's params file in `params/`.
 pub const PARAMS_FILE: &str = "context_estimator";
 
-/// Parameters (`params/context_estimator.yaml`).
+/// Parameters (`params/context_estimator.yaml`); the estimator's are documented in
+/// `hsr_handover::context_estimation`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
+    /// Image detections (`vision_msgs/msg/Detection2DArray`).
+    pub detections_2d_topic: String,
+    /// Robot-frame detections (`vision_msgs/msg/Detection3DArray`).
+    pub detections_3d_topic: String,
+    /// Output (`hsr_handover_msgs/msg/ReceiverContext`).
+    pub context_topic: String,
     /// Only detections with a hypothesis of this class count.
     pub class_id: String,
     /// Minimum hypothesis score.
     pub min_score: f64,
+    /// Use the 2-D and/or 3-D detection topics.
+    pub use_2d: bool,
+    pub use_3d: bool,
+    /// Frame of the 3-D detections and of the published receiver position.
+    pub robot_frame: String,
     /// Posture thresholds on kappa = height / width (spec §2).
     pub thresholds: PostureThresholds,
-    /// Frames in the majority-vote window.
-    pub filter_window: usize,
-    /// Fraction of the window a new posture needs before it is reported.
-    pub switch_fraction: f64,
-    /// Seconds without detections before the receiver counts as lost (posture unknown).
-    pub stale_timeout: f64,
+    pub filter: FilterParams,
+    pub evidence: EvidenceParams,
+    pub camera: CameraParams,
+    pub tracking: TrackingParams,
     /// Periodic publication rate (Hz).
     pub publish_rate_hz: f64,
-    /// Frame of the 3-D detections / receiver position (the policy's frame).
-    pub robot_frame: String,
     /// Object/situation fragility in [0, 1] (set by the operator for the object at hand).
     pub fragility: f64,
     /// A counter between robot and receiver.
     pub counter_present: bool,
-    /// Use the 2-D and/or 3-D detection topics.
-    pub use_2d: bool,
-    pub use_3d: bool,
 }
 
 impl Default for Params {
     fn default() -> Self {
+        let e = EstimatorParams::default();
         Params {
-            class_id: "person".into(),
-            min_score: 0.3,
-            thresholds: PostureThresholds::default(),
-            filter_window: 7,
-            switch_fraction: 0.7,
-            stale_timeout: 1.0,
+            detections_2d_topic: "/person_detections".into(),
+            detections_3d_topic: "/person_detections_3d".into(),
+            context_topic: "/handover/receiver_context".into(),
+            class_id: e.class_id,
+            min_score: e.min_score,
+            use_2d: e.use_2d,
+            use_3d: e.use_3d,
+            robot_frame: e.robot_frame,
+            thresholds: e.thresholds,
+            filter: e.filter,
+            evidence: e.evidence,
+            camera: e.camera,
+            tracking: e.tracking,
             publish_rate_hz: 5.0,
-            robot_frame: "base_footprint".into(),
             fragility: 0.0,
             counter_present: false,
-            use_2d: true,
-            use_3d: true,
         }
     }
 }
 
-/// One frame's view of the receiver.
-#[derive(Debug, Clone, Copy)]
-struct Observation {
-    posture: Posture,
-    position: Option<[f64; 3]>,
-}
-
-fn has_class(
-    results: &[hsr_handover_msgs::vision_msgs::ObjectHypothesisWithPose],
-    class: &str,
-    min_score: f64,
-) -> bool {
-    results.iter().any(|h| {
-        h.hypothesis.class_id == class
-            && h.hypothesis.score.is_finite()
-            && h.hypothesis.score >= min_score
-    })
-}
-
-/// The nearest person in a 3-D array (ignoring malformed boxes).
-fn observe_3d(msg: &Detection3DArray, p: &Params) -> Option<Observation> {
-    msg.detections
-        .iter()
-        .filter(|d| has_class(&d.results, &p.class_id, p.min_score))
-        .filter(|d| {
-            let c = &d.bbox.center.position;
-            let s = &d.bbox.size;
-            [c.x, c.y, c.z, s.x, s.y, s.z].iter().all(|v| v.is_finite())
-                && s.x > 0.0
-                && s.y > 0.0
-                && s.z > 0.0
-        })
-        .min_by(|a, b| {
-            let da = a.bbox.center.position.x.hypot(a.bbox.center.position.y);
-            let db = b.bbox.center.position.x.hypot(b.bbox.center.position.y);
-            da.total_cmp(&db)
-        })
-        .map(|d| {
-            let s = &d.bbox.size;
-            let c = &d.bbox.center.position;
-            Observation {
-                posture: classify_box(s.z, s.x.max(s.y), &p.thresholds),
-                position: Some([c.x, c.y, c.z]),
-            }
-        })
-}
-
-/// The largest person box in a 2-D array.
-fn observe_2d(msg: &Detection2DArray, p: &Params) -> Option<Observation> {
-    msg.detections
-        .iter()
-        .filter(|d| has_class(&d.results, &p.class_id, p.min_score))
-        .filter(|d| {
-            d.bbox.size_x.is_finite()
-                && d.bbox.size_y.is_finite()
-                && d.bbox.size_x > 0.0
-                && d.bbox.size_y > 0.0
-        })
-        .max_by(|a, b| (a.bbox.size_x * a.bbox.size_y).total_cmp(&(b.bbox.size_x * b.bbox.size_y)))
-        .map(|d| Observation {
-            posture: classify_box(d.bbox.size_y, d.bbox.size_x, &p.thresholds),
-            position: None,
-        })
+impl Params {
+    /// The estimator's share of the parameters.
+    pub fn estimator(&self) -> EstimatorParams {
+        EstimatorParams {
+            class_id: self.class_id.clone(),
+            min_score: self.min_score,
+            use_2d: self.use_2d,
+            use_3d: self.use_3d,
+            robot_frame: self.robot_frame.clone(),
+            thresholds: self.thresholds,
+            filter: self.filter,
+            evidence: self.evidence,
+            camera: self.camera.clone(),
+            tracking: self.tracking,
+        }
+    }
 }
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    if p.filter_window == 0
-        || !(p.stale_timeout > 0.0)
-        || !(p.publish_rate_hz > 0.0)
+    if !(p.publish_rate_hz.is_finite() && p.publish_rate_hz > 0.0)
         || !(0.0..=1.0).contains(&p.fragility)
-        || !(p.use_2d || p.use_3d)
     {
-        return Err(NodeError::Config("filter_window ≥ 1, stale_timeout > 0, publish_rate_hz > 0, fragility in [0, 1], and use_2d or use_3d".into()));
+        return Err(NodeError::Config(
+            "publish_rate_hz > 0 and fragility in [0, 1]".into(),
+        ));
     }
-    let sub2 = node.subscription::<Detection2DArray>("/person_detections", qos::sensor())?;
-    let sub3 = node.subscription::<Detection3DArray>("/person_detections_3d", qos::sensor())?;
-    let publisher =
-        node.publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    let mut est =
+        ContextEstimator::new(p.estimator()).map_err(|e| NodeError::Config(e.to_string()))?;
+    let sub2 = node.subscription::<Detection2DArray>(&p.detections_2d_topic, qos::sensor())?;
+    let sub3 = node.subscription::<Detection3DArray>(&p.detections_3d_topic, qos::sensor())?;
+    let publisher = node.publisher::<ReceiverContext>(&p.context_topic, qos::reliable(10))?;
+    let sources: Vec<String> = [
+        (p.use_2d, &p.detections_2d_topic),
+        (p.use_3d, &p.detections_3d_topic),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, t)| node.resolve(t))
+    .collect();
     node.log.info(format!(
-        "estimating the receiver context from {} and {}",
-        node.resolve("/person_detections"),
-        node.resolve("/person_detections_3d")
+        "estimating the receiver context from {} (class {:?})",
+        sources.join(" and "),
+        p.class_id
     ));
 
-    // One filter per source; the fused posture changes only when the fresh sources agree
-    // (a disagreement keeps the last posture), and becomes unknown when all go stale.
-    let mut f2 = PostureFilter::new(p.filter_window, p.switch_fraction);
-    let mut f3 = PostureFilter::new(p.filter_window, p.switch_fraction);
-    let (mut seen2, mut seen3) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-    let mut position: Option<[f64; 3]> = None;
-    let mut last_stamp = stamp_now();
-    let mut fused = Posture::Unknown;
-    let mut published: Option<Posture> = None;
+    let clock = Instant::now();
     let mut s2 = pin!(sub2.async_stream());
     let mut s3 = pin!(sub3.async_stream());
     let mut tick =
         tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
+    let mut last_input_error = String::new();
+    let mut last: Option<Estimate> = None;
     loop {
-        let mut frame = false;
-        tokio::select! {
+        let mut periodic = false;
+        let update = tokio::select! {
             Some(m) = s2.next(), if p.use_2d => match m {
-                Ok((msg, _)) => {
-                    frame = true;
-                    last_stamp = msg.header.stamp;
-                    // A frame without a person counts against every posture.
-                    let o = observe_2d(&msg, &p);
-                    f2.push(o.map(|o| o.posture).unwrap_or(Posture::Unknown));
-                    if o.is_some() { seen2 = now_secs(); }
-                }
-                Err(e) => node.log.warn(format!("undecodable Detection2DArray ignored: {e}")),
+                Ok((msg, _)) => est.update_2d(clock.elapsed().as_secs_f64(), &msg),
+                Err(e) => { node.log.warn(format!("undecodable Detection2DArray ignored: {e}")); continue; }
             },
             Some(m) = s3.next(), if p.use_3d => match m {
-                Ok((msg, _)) => {
-                    frame = true;
-                    last_stamp = msg.header.stamp;
-                    let o = observe_3d(&msg, &p);
-                    f3.push(o.map(|o| o.posture).unwrap_or(Posture::Unknown));
-                    if let Some(o) = o {
-                        seen3 = now_secs();
-                        position = o.position;
-                    }
-                }
-                Err(e) => node.log.warn(format!("undecodable Detection3DArray ignored: {e}")),
+                Ok((msg, _)) => est.update_3d(clock.elapsed().as_secs_f64(), &msg),
+                Err(e) => { node.log.warn(format!("undecodable Detection3DArray ignored: {e}")); continue; }
             },
-            _ = tick.tick() => {},
-        }
-        let now = now_secs();
-        let fresh2 = p.use_2d && now - seen2 <= p.stale_timeout;
-        let fresh3 = p.use_3d && now - seen3 <= p.stale_timeout;
-        if !fresh2 {
-            f2.reset();
-        }
-        if !fresh3 {
-            f3.reset();
-            position = None;
-        }
-        let before = fused;
-        fused = match (fresh2, fresh3) {
-            (true, true) if f2.current() == f3.current() => f2.current(),
-            (true, true) => fused,
-            (true, false) => f2.current(),
-            (false, true) => f3.current(),
-            (false, false) => Posture::Unknown,
+            _ = tick.tick() => { periodic = true; est.tick(clock.elapsed().as_secs_f64()) },
         };
-        if before != Posture::Unknown && fused == Posture::Unknown && !fresh2 && !fresh3 {
-            node.log.warn(format!(
-                "no person detected for {:.1} s: receiver lost, posture unknown",
-                p.stale_timeout
-            ));
-        }
-        let changed = published != Some(fused);
-        if changed || !frame {
-            if changed {
-                node.log.info(format!("receiver posture: {fused}"));
+        let u = match update {
+            Ok(u) => {
+                last_input_error.clear();
+                u
             }
-            published = Some(fused);
-            let confidence = match (fresh2, fresh3) {
-                (true, true) => 0.5 * (f2.confidence() + f3.confidence()),
-                (true, false) => f2.confidence(),
-                (false, true) => f3.confidence(),
-                _ => 0.0,
-            };
-            let confidence = if fused == Posture::Unknown {
-                0.0
-            } else {
-                confidence as f32
-            };
-            let msg = context_msg(&p, fused, confidence, position, last_stamp);
+            Err(e) => {
+                let e = e.to_string();
+                if e != last_input_error {
+                    node.log.warn(format!("detections ignored: {e}"));
+                    last_input_error = e;
+                }
+                continue;
+            }
+        };
+        if u.changed {
+            log_change(&node, last.as_ref(), &u.estimate, &p);
+        }
+        if u.changed || periodic {
+            let msg = context_msg(&p, &u.estimate);
             if let Err(e) = publisher.publish(msg) {
                 node.log
                     .warn(format!("receiver context publish failed: {e}"));
             }
         }
+        last = Some(u.estimate);
     }
 }
 
-fn context_msg(
-    p: &Params,
-    posture: Posture,
-    confidence: f32,
-    position: Option<[f64; 3]>,
-    stamp: hsr_handover_msgs::builtin_interfaces::Time,
-) -> ReceiverContext {
-    let pos = position.unwrap_or([f64::NAN; 3]);
+fn log_change(node: &RosNode, before: Option<&Estimate>, now: &Estimate, p: &Params) {
+    match now.status {
+        Status::NoReceiver if before.is_some_and(|b| b.status != Status::NoReceiver) => {
+            node.log.warn(format!(
+                "receiver not seen for {:.1} s: lost, posture unknown",
+                p.filter.stale_timeout
+            ))
+        }
+        Status::Disagreement => node.log.warn(format!(
+            "2-D and 3-D detections disagree for {:.1} s: posture unknown",
+            p.filter.disagreement_timeout
+        )),
+        _ => node.log.info(format!(
+            "receiver {}: {} (confidence {:.2})",
+            now.receiver_id.as_deref().unwrap_or("?"),
+            now.posture,
+            now.confidence
+        )),
+    }
+}
+
+/// The published message for an estimate.
+pub fn context_msg(p: &Params, e: &Estimate) -> ReceiverContext {
+    let pos = e.position.unwrap_or([f64::NAN; 3]);
     let mut context = Vec::new();
-    if let Some(i) = posture.index() {
+    if let Some(i) = e.posture.index() {
         let mut c = vec![0.0; CONTEXT_LABELS.len()];
         c[i] = 1.0;
         c[3] = pos[0];
@@ -276,9 +224,14 @@ fn context_msg(
         c[6] = if p.counter_present { 1.0 } else { 0.0 };
         context = c;
     }
+    let confidence = if e.posture == Posture::Unknown {
+        0.0
+    } else {
+        e.confidence as f32
+    };
     ReceiverContext {
-        header: Header::new(p.robot_frame.clone(), stamp),
-        posture: posture.to_msg(),
+        header: Header::new(p.robot_frame.clone(), e.stamp),
+        posture: e.posture.to_msg(),
         confidence,
         receiver_position: Point {
             x: pos[0],

@@ -32,6 +32,7 @@ pub enum BagToolError {
 pub struct Recorder {
     writer: Arc<Mutex<Option<BagWriter>>>,
     tasks: Vec<tokio::task::JoinHandle<()>>,
+    topics: std::collections::BTreeSet<String>,
 }
 
 fn now_ns() -> u64 {
@@ -89,19 +90,70 @@ impl Recorder {
         topics: &[(&str, &str, QosKind)],
     ) -> Result<Recorder, BagToolError> {
         let writer = Arc::new(Mutex::new(Some(BagWriter::create(out)?)));
-        let mut tasks = Vec::new();
+        let mut rec = Recorder {
+            writer,
+            tasks: Vec::new(),
+            topics: Default::default(),
+        };
         for (topic, ty, kind) in topics {
-            let t = dispatch_msg_type!(
-                *ty,
-                record_topic(node, topic, *kind, &writer),
-                Err(BagToolError::UnknownType {
-                    topic: topic.to_string(),
-                    type_name: ty.to_string()
-                })
-            )?;
-            tasks.push(t);
+            rec.add(node, topic, ty, *kind)?;
         }
-        Ok(Recorder { writer, tasks })
+        Ok(rec)
+    }
+
+    /// Adds a topic while recording; `Ok(false)` if it is already recorded. Types the suite
+    /// does not know are refused (the bag is unchanged).
+    pub fn add(
+        &mut self,
+        node: &mut RosNode,
+        topic: &str,
+        ty: &str,
+        kind: QosKind,
+    ) -> Result<bool, BagToolError> {
+        let resolved = node.resolve(topic);
+        if self.topics.contains(&resolved) {
+            return Ok(false);
+        }
+        let t = dispatch_msg_type!(
+            ty,
+            record_topic(node, topic, kind, &self.writer),
+            Err(BagToolError::UnknownType {
+                topic: topic.to_string(),
+                type_name: ty.to_string()
+            })
+        )?;
+        self.tasks.push(t);
+        self.topics.insert(resolved);
+        Ok(true)
+    }
+
+    /// Adds every discovered topic of a type the suite knows (`--all`). Topics not in the
+    /// suite's table are subscribed best-effort (which matches any publisher) and recorded
+    /// with rclcpp's default QoS (reliable, volatile, keep-last 10) for replay. Returns the
+    /// topics added.
+    pub fn add_discovered(&mut self, node: &mut RosNode) -> Vec<String> {
+        let mut added = vec![];
+        for (topic, ty) in node.discovered_topics() {
+            if self.topics.contains(&topic) || !is_known_type(&ty) {
+                continue;
+            }
+            let kind = crate::topics::SUITE_TOPICS
+                .iter()
+                .find(|(t, tt, _)| *t == topic && *tt == ty)
+                .map(|(_, _, k)| *k)
+                .unwrap_or(QosKind::Discovered);
+            match self.add(node, &topic, &ty, kind) {
+                Ok(true) => added.push(topic),
+                Ok(false) => {}
+                Err(e) => node.log.warn(format!("not recording {topic}: {e}")),
+            }
+        }
+        added
+    }
+
+    /// The topics being recorded.
+    pub fn topics(&self) -> Vec<String> {
+        self.topics.iter().cloned().collect()
     }
 
     /// Stops recording and writes `metadata.yaml`.
@@ -115,6 +167,15 @@ impl Recorder {
         }
         Ok(())
     }
+}
+
+fn known<T>() -> bool {
+    true
+}
+
+/// Whether the suite has a message type of this name (`pkg/msg/Type`).
+pub fn is_known_type(ty: &str) -> bool {
+    dispatch_msg_type!(ty, known(), false)
 }
 
 /// A publisher that decodes CDR bytes of one topic and publishes them.
@@ -156,12 +217,43 @@ impl Default for PlayOptions {
     }
 }
 
+/// What a replay did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlayStats {
+    /// Messages published.
+    pub messages: usize,
+    /// Bag time covered (s).
+    pub bag_seconds: f64,
+    /// Wall time from the first to the last message (s).
+    pub wall_seconds: f64,
+}
+
+impl PlayStats {
+    /// Achieved speed in multiples of real time.
+    pub fn speed(&self) -> f64 {
+        if self.wall_seconds > 0.0 {
+            self.bag_seconds / self.wall_seconds
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
 /// Replays a bag with its recorded timing and QoS. Returns the number of messages published.
 pub async fn play(
     node: &mut RosNode,
     bag: &Path,
     opts: &PlayOptions,
 ) -> Result<usize, BagToolError> {
+    Ok(play_stats(node, bag, opts).await?.messages)
+}
+
+/// [`play`], with timing statistics.
+pub async fn play_stats(
+    node: &mut RosNode,
+    bag: &Path,
+    opts: &PlayOptions,
+) -> Result<PlayStats, BagToolError> {
     let reader = BagReader::open(bag)?;
     let mut pubs = std::collections::HashMap::new();
     for t in reader.topics() {
@@ -192,6 +284,7 @@ pub async fn play(
     let start_bag = reader.start_time_ns();
     let start_wall = std::time::Instant::now();
     let mut count = 0;
+    let mut last_bag_t = 0.0;
     let mut next_progress = opts.progress_every;
     let total = reader.duration().as_secs_f64();
     for m in reader.messages() {
@@ -213,10 +306,20 @@ pub async fn play(
         } else {
             count += 1;
         }
+        last_bag_t = bag_t;
         if opts.progress_every > 0.0 && bag_t >= next_progress {
-            eprintln!("[bag play] {bag_t:6.1} / {total:.1} s  ({count} messages)");
-            next_progress += opts.progress_every;
+            eprintln!(
+                "[bag play] {bag_t:6.1} / {total:.1} s  ({count} messages, {:.0} %)",
+                100.0 * bag_t / total.max(1e-9)
+            );
+            while next_progress <= bag_t {
+                next_progress += opts.progress_every;
+            }
         }
     }
-    Ok(count)
+    Ok(PlayStats {
+        messages: count,
+        bag_seconds: last_bag_t,
+        wall_seconds: start_wall.elapsed().as_secs_f64(),
+    })
 }

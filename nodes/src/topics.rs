@@ -15,6 +15,9 @@ pub enum QosKind {
     Sensor,
     /// reliable, transient-local, keep-last 1.
     Latched,
+    /// A discovered topic of unknown QoS: subscribed best-effort (matches any publisher),
+    /// recorded as rclcpp's default (reliable, volatile, keep-last 10) for replay.
+    Discovered,
 }
 
 impl QosKind {
@@ -23,11 +26,12 @@ impl QosKind {
             QosKind::Reliable => qos::reliable(10),
             QosKind::Sensor => qos::sensor(),
             QosKind::Latched => qos::latched(),
+            QosKind::Discovered => qos::sensor(),
         }
     }
     pub fn desc(self) -> QosProfileDesc {
         match self {
-            QosKind::Reliable => QosProfileDesc {
+            QosKind::Reliable | QosKind::Discovered => QosProfileDesc {
                 reliable: true,
                 transient_local: false,
                 depth: 10,

@@ -173,6 +173,17 @@ impl RosNode {
         ))
     }
 
+    /// Topics discovered on the domain so far, as ROS names and types
+    /// (`("/joint_states", "sensor_msgs/msg/JointState")`); services and DDS-internal
+    /// topics are left out.
+    pub fn discovered_topics(&self) -> Vec<(String, String)> {
+        self._context
+            .discovered_topics()
+            .into_iter()
+            .filter_map(|t| ros_topic_of_dds(&t.name, &t.type_name))
+            .collect()
+    }
+
     /// The fully resolved (remapped) name of a topic.
     pub fn resolve(&self, topic: &str) -> String {
         self.args.resolve_topic(&self.name, &self.namespace, topic)
@@ -235,6 +246,23 @@ impl RosNode {
                 reason: e.to_string(),
             })
     }
+}
+
+/// `("rt/joint_states", "sensor_msgs::msg::dds_::JointState_")` →
+/// `("/joint_states", "sensor_msgs/msg/JointState")`; `None` for anything that is not a ROS
+/// topic of a message type.
+pub fn ros_topic_of_dds(topic: &str, type_name: &str) -> Option<(String, String)> {
+    let name = topic.strip_prefix("rt/")?;
+    let mut parts = type_name.split("::");
+    let (pkg, kind, dds, ty) = (parts.next()?, parts.next()?, parts.next()?, parts.next()?);
+    if parts.next().is_some() || kind != "msg" || dds != "dds_" || pkg.is_empty() {
+        return None;
+    }
+    let ty = ty.strip_suffix('_')?;
+    if ty.is_empty() {
+        return None;
+    }
+    Some((format!("/{name}"), format!("{pkg}/msg/{ty}")))
 }
 
 fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {

@@ -53,6 +53,55 @@ pub struct Scenario {
     pub seed: u64,
     /// Bag start time (ns since epoch).
     pub start_ns: u64,
+    /// Probability that a frame's receiver box is partly occluded (lower 30-50 % of the body
+    /// hidden, in both the image and the 3-D box).
+    #[serde(default)]
+    pub occlusion: f64,
+    /// Other people in view.
+    #[serde(default)]
+    pub bystanders: Vec<Bystander>,
+    /// What the suite must do with this bag (replay tests compare against it).
+    #[serde(default)]
+    pub expected: Option<Expected>,
+}
+
+/// Another person in view (never the receiver).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bystander {
+    /// Detection id.
+    pub id: String,
+    /// `standing`, `sitting` or `lying`.
+    pub label: String,
+    /// Position (m, robot frame) at `from`, and velocity (m/s).
+    pub position: [f64; 2],
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    /// In view from..until (s).
+    pub from: f64,
+    pub until: f64,
+}
+
+/// The expected outcome of replaying a scenario through the suite.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expected {
+    /// Postures published by context_estimator, in order, repeats merged (`unknown` when
+    /// the receiver is lost), leading unknowns (before the first detection) not counted.
+    pub postures: Vec<Posture>,
+    /// Postures of the plans handover_policy publishes, in order, repeats merged.
+    pub plans: Vec<Posture>,
+    /// At least this many plans (a moving receiver is re-planned for).
+    #[serde(default = "one")]
+    pub min_plans: usize,
+    /// Replay rate at which the outcome holds (the hand-over motions run in real time).
+    pub replay_rate: f64,
+    /// Seconds to keep the suite running after the replay.
+    pub settle: f64,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// Body box (depth x, width y, height z) in metres and centre height for a posture.
@@ -148,6 +197,8 @@ impl Scenario {
     /// All frames of the scenario.
     pub fn frames(&self) -> Vec<Frame> {
         let mut rng = Rng::new(self.seed);
+        // Occlusions draw from their own stream, so older scenarios keep their frames.
+        let mut rng_extra = Rng::new(self.seed ^ 0x0CC1_0DED);
         let n = (self.duration() * self.rate_hz).floor() as usize;
         let mut out = Vec::with_capacity(n);
         for k in 0..n {
@@ -172,14 +223,36 @@ impl Scenario {
                     noisy(b[1], &mut rng),
                     noisy(b[2], &mut rng),
                 ];
-                let pos = [
+                let mut pos = [
                     self.receiver[0] + self.receiver_velocity[0] * t + 0.01 * rng.normal(),
                     self.receiver[1] + self.receiver_velocity[1] * t + 0.01 * rng.normal(),
                     b[3],
                 ];
                 let score = 0.75 + 0.2 * rng.uniform();
+                let mut size = size;
+                if self.occlusion > 0.0 && rng_extra.uniform() < self.occlusion {
+                    // The lower part of the body hidden (a table, another person).
+                    let hidden = (0.3 + 0.2 * rng_extra.uniform()) * size[2];
+                    size[2] -= hidden;
+                    pos[2] += hidden / 2.0;
+                }
                 d3.detections.push(det3("1", "person", score, pos, size));
                 d2.detections.push(det2("1", "person", score, pos, size));
+            }
+            for by in &self.bystanders {
+                if t < by.from || t >= by.until {
+                    continue;
+                }
+                let Some(bb) = body(&by.label) else { continue };
+                let dt = t - by.from;
+                let pos = [
+                    by.position[0] + by.velocity[0] * dt,
+                    by.position[1] + by.velocity[1] * dt,
+                    bb[3],
+                ];
+                let size = [bb[0], bb[1], bb[2]];
+                d3.detections.push(det3(&by.id, "person", 0.85, pos, size));
+                d2.detections.push(det2(&by.id, "person", 0.85, pos, size));
             }
             if self.clutter {
                 d3.detections.push(det3(
@@ -300,7 +373,174 @@ pub fn stand_sit_lie() -> Scenario {
         clutter: false,
         seed: 7,
         start_ns: 1_760_000_000_000_000_000,
+        occlusion: 0.0,
+        bystanders: vec![],
+        expected: Some(Expected {
+            postures: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
+            plans: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
+            min_plans: 3,
+            replay_rate: 1.0,
+            settle: 25.0,
+        }),
     }
+}
+
+fn span(start: f64, end: f64, label: &str) -> Span {
+    Span {
+        start,
+        end,
+        label: label.into(),
+    }
+}
+
+/// A scenario with the common camera settings (15 Hz, noise, dropped frames, occlusions).
+fn base(
+    name: &str,
+    description: &str,
+    spans: Vec<Span>,
+    receiver: [f64; 2],
+    seed: u64,
+    expected: Expected,
+) -> Scenario {
+    Scenario {
+        name: name.into(),
+        description: description.into(),
+        spans,
+        receiver,
+        receiver_velocity: [0.0, 0.0],
+        rate_hz: 15.0,
+        noise: 0.05,
+        dropout: 0.03,
+        clutter: false,
+        seed,
+        start_ns: 1_760_000_000_000_000_000,
+        occlusion: 0.03,
+        bystanders: vec![],
+        expected: Some(expected),
+    }
+}
+
+fn expect(postures: &[Posture], plans: &[Posture], replay_rate: f64, settle: f64) -> Expected {
+    Expected {
+        postures: postures.to_vec(),
+        plans: plans.to_vec(),
+        min_plans: 1,
+        replay_rate,
+        settle,
+    }
+}
+
+/// The names [`by_name`] knows (the bags in `bags/`).
+pub const NAMES: &[&str] = &[
+    "receiver_stand_sit_lie",
+    "receiver_standing",
+    "receiver_sitting",
+    "receiver_lying",
+    "posture_change_during_handover",
+    "receiver_moving",
+    "receiver_lost",
+    "detections_with_clutter",
+];
+
+/// The suite's scenario of that name (see [`NAMES`]).
+pub fn by_name(name: &str) -> Option<Scenario> {
+    use Posture::*;
+    let s = match name {
+        "receiver_stand_sit_lie" | "stand-sit-lie" => stand_sit_lie(),
+        "receiver_standing" => base(
+            name,
+            "A receiver standing 1.1 m in front of the robot for 10 s (image boxes cut by the frame, occlusions, dropped frames). One hand-over for a standing receiver.",
+            vec![span(0.0, 10.0, "standing")],
+            [1.1, 0.1],
+            11,
+            expect(&[Standing], &[Standing], 2.0, 2.0),
+        ),
+        "receiver_sitting" => base(
+            name,
+            "A receiver sitting 1.0 m in front of the robot for 10 s. One hand-over for a sitting receiver.",
+            vec![span(0.0, 10.0, "sitting")],
+            [1.0, 0.0],
+            12,
+            expect(&[Sitting], &[Sitting], 2.0, 2.0),
+        ),
+        "receiver_lying" => base(
+            name,
+            "A receiver lying (bed) 1.3 m in front of the robot for 10 s. One hand-over for a lying receiver.",
+            vec![span(0.0, 10.0, "lying")],
+            [1.3, 0.078],
+            13,
+            expect(&[Lying], &[Lying], 2.0, 2.0),
+        ),
+        "posture_change_during_handover" => base(
+            name,
+            "The receiver stands (0-4 s), sits down while the robot is handing over (transition 4-5.5 s) and sits (5.5-14 s): the standing hand-over is replaced by a sitting one.",
+            vec![span(0.0, 4.0, "standing"), span(4.0, 5.5, "transition"), span(5.5, 14.0, "sitting")],
+            [1.0, 0.078],
+            14,
+            expect(&[Standing, Sitting], &[Standing, Sitting], 1.0, 2.0),
+        ),
+        "receiver_moving" => {
+            let mut s = base(
+                name,
+                "A standing receiver walks towards the robot from (1.8, 0.4) m to about (1.1, 0.05) m over 12 s: the hand-over is re-planned as they move.",
+                vec![span(0.0, 12.0, "standing")],
+                [1.8, 0.4],
+                15,
+                Expected {
+                    min_plans: 3,
+                    ..expect(&[Standing], &[Standing], 1.0, 2.0)
+                },
+            );
+            s.receiver_velocity = [-0.06, -0.03];
+            s
+        }
+        "receiver_lost" => {
+            let mut s = base(
+                name,
+                "The receiver stands (0-4 s), then walks out of view mid-hand-over (nobody there from 4 s; a bystander 3.6 m away stays in view). The suite may take its stale timeout (1 s: the transition span 4-5 s) to call the receiver lost; then the posture is unknown and the arm holds.",
+                vec![span(0.0, 4.0, "standing"), span(4.0, 5.0, "transition"), span(5.0, 10.0, "absent")],
+                [1.0, 0.078],
+                16,
+                expect(&[Standing, Unknown], &[Standing], 1.0, 1.0),
+            );
+            s.clutter = true;
+            s
+        }
+        "detections_with_clutter" => {
+            let mut s = base(
+                name,
+                "A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (4-8 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.",
+                vec![span(0.0, 12.0, "sitting")],
+                [1.2, -0.1],
+                17,
+                expect(&[Sitting], &[Sitting], 2.0, 2.0),
+            );
+            s.clutter = true;
+            s.occlusion = 0.08;
+            s.dropout = 0.06;
+            s.bystanders = vec![
+                Bystander {
+                    id: "4".into(),
+                    label: "standing".into(),
+                    position: [1.9, 0.9],
+                    velocity: [0.0, 0.0],
+                    from: 0.0,
+                    until: 12.0,
+                },
+                Bystander {
+                    id: "5".into(),
+                    label: "standing".into(),
+                    position: [0.8, 1.6],
+                    velocity: [0.0, -0.8],
+                    from: 4.0,
+                    until: 8.0,
+                },
+            ];
+            s
+        }
+        _ => return None,
+    };
+    Some(s)
 }
 
 #[cfg(test)]
@@ -326,6 +566,48 @@ mod tests {
             ok += (classify_box(b2.size_y, b2.size_x, &th) == truth) as usize;
         }
         assert!(ok as f64 / scored as f64 > 0.97, "{ok}/{scored}");
+    }
+
+    #[test]
+    fn every_named_scenario_has_an_expected_outcome_the_estimator_meets() {
+        use crate::{
+            context_estimation::{ContextEstimator, EstimatorParams},
+            posture_score::{score, Truth},
+        };
+        for name in NAMES {
+            let s = by_name(name).unwrap();
+            let e = s.expected.clone().unwrap();
+            assert!(e.replay_rate > 0.0 && !e.postures.is_empty(), "{name}");
+            // The estimator fed the frames at their times reports the expected sequence.
+            let mut est = ContextEstimator::new(EstimatorParams::default()).unwrap();
+            let mut samples = vec![];
+            for f in s.frames() {
+                let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
+                est.update_2d(t, &f.d2).unwrap();
+                samples.push((t, est.update_3d(t, &f.d3).unwrap().estimate.posture));
+            }
+            let mut seq: Vec<Posture> = vec![];
+            for (_, p) in &samples {
+                if seq.last() != Some(p) && !(seq.is_empty() && *p == Posture::Unknown) {
+                    seq.push(*p);
+                }
+            }
+            // The bag ends while the receiver is lost: time runs on.
+            if s.spans.last().is_some_and(|l| l.label == "absent") {
+                let end = s.duration();
+                let p = est.tick(end).unwrap().estimate.posture;
+                if seq.last() != Some(&p) {
+                    seq.push(p);
+                }
+            }
+            assert_eq!(seq, e.postures, "{name}");
+            let truth = Truth::from_spans(&s.spans).unwrap();
+            let sc = score(&truth, &samples);
+            println!("{name}: {sc}");
+            sc.check(0.97, 0.5, 0.5)
+                .unwrap_or_else(|err| panic!("{name}: {err}"));
+        }
+        assert!(by_name("nope").is_none());
     }
 
     #[test]

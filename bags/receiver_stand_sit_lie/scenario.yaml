@@ -28,3 +28,17 @@ dropout: 0.02
 clutter: false
 seed: 7
 start_ns: 1760000000000000000
+occlusion: 0.0
+bystanders: []
+expected:
+  postures:
+  - standing
+  - sitting
+  - lying
+  plans:
+  - standing
+  - sitting
+  - lying
+  min_plans: 3
+  replay_rate: 1.0
+  settle: 25.0

@@ -9,7 +9,7 @@ use super::CmdResult;
 use crate::{
     bag_tools::{self, PlayOptions, Recorder},
     ros::{params::NoParams, DdsOptions, RosArgs, RosNode},
-    topics::SUITE_TOPICS,
+    topics::{QosKind, SUITE_TOPICS},
 };
 
 pub fn commands() -> Vec<Command> {
@@ -28,15 +28,18 @@ pub fn commands() -> Vec<Command> {
         )
         .subcommand(
             Command::new("record")
-                .about("Record the suite's topics until Ctrl-C")
+                .about("Record topics until Ctrl-C (default: the suite's topics)")
                 .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)))
-                .arg(Arg::new("topics").long("topics").num_args(1..).help("only these topics (default: all the suite's topics)")),
+                .arg(Arg::new("topics").long("topics").num_args(1..).conflicts_with("all").help("only these topics: suite topics, or any discovered topic of a type the suite knows"))
+                .arg(Arg::new("all").long("all").action(ArgAction::SetTrue).help("the suite's topics plus every topic discovered while recording whose type the suite knows"))
+                .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("stop after this many seconds instead of Ctrl-C")),
         )
         .subcommand(
             Command::new("synth")
-                .about("Write the suite's synthetic receiver scenario as a bag (with scenario.yaml)")
-                .arg(Arg::new("scenario").long("scenario").default_value("stand-sit-lie"))
-                .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf))),
+                .about("Write one of the suite's synthetic receiver scenarios as a bag (with scenario.yaml: the expected outcome)")
+                .arg(Arg::new("scenario").long("scenario").default_value("receiver_stand_sit_lie").help("scenario name (--list)"))
+                .arg(Arg::new("list").long("list").action(ArgAction::SetTrue).help("list the scenarios"))
+                .arg(Arg::new("out").short('o').long("output").value_parser(value_parser!(PathBuf)).required_unless_present("list")),
         ),]
 }
 
@@ -84,10 +87,16 @@ async fn play(a: &ArgMatches) -> CmdResult {
         progress_every: 2.0,
     };
     loop {
-        let n = bag_tools::play(&mut node, bag, &opts)
+        let st = bag_tools::play_stats(&mut node, bag, &opts)
             .await
             .map_err(|e| e.to_string())?;
-        eprintln!("[bag play] published {n} messages");
+        eprintln!(
+            "[bag play] published {} messages: {:.1} s of bag in {:.2} s ({:.1}x real time)",
+            st.messages,
+            st.bag_seconds,
+            st.wall_seconds,
+            st.speed()
+        );
         if !a.get_flag("loop") {
             break;
         }
@@ -103,44 +112,113 @@ async fn record(a: &ArgMatches) -> CmdResult {
         .flatten()
         .cloned()
         .collect();
-    let topics: Vec<_> = SUITE_TOPICS
-        .iter()
-        .copied()
-        .filter(|(t, _, _)| only.is_empty() || only.iter().any(|o| o == t))
-        .collect();
-    if topics.is_empty() {
-        return Err(format!(
-            "none of {only:?} is a suite topic; known: {:?}",
-            SUITE_TOPICS.iter().map(|t| t.0).collect::<Vec<_>>()
-        ));
+    let all = a.get_flag("all");
+    let duration = a.get_one::<f64>("duration").copied();
+    if let Some(d) = duration {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(format!("--duration {d}: must be > 0"));
+        }
     }
     let dds = DdsOptions::from_env().map_err(|e| e.to_string())?;
     let (mut node, _): (RosNode, NoParams) =
         RosNode::start("handover_bag_recorder", &RosArgs::default(), &dds)
             .map_err(|e| e.to_string())?;
-    let rec = Recorder::start(&mut node, out, &topics).map_err(|e| e.to_string())?;
+    let suite: Vec<_> = SUITE_TOPICS
+        .iter()
+        .copied()
+        .filter(|(t, _, _)| only.is_empty() || only.iter().any(|o| o == t))
+        .collect();
+    // Requested topics outside the suite's table: look for them on the network.
+    let mut wanted: Vec<String> = only
+        .iter()
+        .filter(|o| !SUITE_TOPICS.iter().any(|(t, _, _)| t == *o))
+        .cloned()
+        .collect();
+    let mut rec = Recorder::start(&mut node, out, &suite).map_err(|e| e.to_string())?;
+    if !wanted.is_empty() {
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(3);
+        while !wanted.is_empty() && std::time::Instant::now() < deadline {
+            for (topic, ty) in node.discovered_topics() {
+                if let Some(i) = wanted.iter().position(|w| *w == topic) {
+                    if !bag_tools::is_known_type(&ty) {
+                        return Err(format!("{topic}: type {ty} is not one the suite knows"));
+                    }
+                    rec.add(&mut node, &topic, &ty, QosKind::Discovered)
+                        .map_err(|e| e.to_string())?;
+                    wanted.remove(i);
+                }
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+        }
+        if !wanted.is_empty() {
+            let _ = rec.finish();
+            let _ = std::fs::remove_dir_all(out);
+            return Err(format!(
+                "{wanted:?}: neither suite topics nor discovered within 3 s; suite topics: {:?}",
+                SUITE_TOPICS.iter().map(|t| t.0).collect::<Vec<_>>()
+            ));
+        }
+    }
     eprintln!(
-        "[bag record] recording {} topics to {} — Ctrl-C to stop",
-        topics.len(),
-        out.display()
+        "[bag record] recording {} topics{} to {} — {}",
+        rec.topics().len(),
+        if all { " (and any discovered)" } else { "" },
+        out.display(),
+        duration
+            .map(|d| format!("for {d} s"))
+            .unwrap_or_else(|| "Ctrl-C to stop".into())
     );
-    let _ = tokio::signal::ctrl_c().await;
+    let stop = async {
+        match duration {
+            Some(d) => tokio::time::sleep(std::time::Duration::from_secs_f64(d)).await,
+            None => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    };
+    let mut stop = std::pin::pin!(stop);
+    let mut poll = tokio::time::interval(std::time::Duration::from_secs(1));
+    loop {
+        tokio::select! {
+            _ = &mut stop => break,
+            _ = poll.tick(), if all => {
+                for t in rec.add_discovered(&mut node) {
+                    eprintln!("[bag record] discovered {t}: recording it");
+                }
+            }
+        }
+    }
     rec.finish().map_err(|e| e.to_string())?;
     eprintln!("[bag record] wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 
 fn synth(a: &ArgMatches) -> CmdResult {
+    use hsr_handover::scenario;
+    if a.get_flag("list") {
+        for n in scenario::NAMES {
+            let s = scenario::by_name(n).ok_or("scenario table")?;
+            println!("{n:32} {:5.1} s  {}", s.duration(), s.description);
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
-    let scenario = match a.get_one::<String>("scenario").map(String::as_str) {
-        Some("stand-sit-lie") | None => hsr_handover::scenario::stand_sit_lie(),
-        Some(other) => return Err(format!("unknown scenario {other:?} (stand-sit-lie)")),
-    };
-    hsr_handover::scenario::write_bag(&scenario, out).map_err(|e| e.to_string())?;
+    let name = a
+        .get_one::<String>("scenario")
+        .map(String::as_str)
+        .unwrap_or("receiver_stand_sit_lie");
+    let s = scenario::by_name(name).ok_or_else(|| {
+        format!(
+            "unknown scenario {name:?}; known: {}",
+            scenario::NAMES.join(", ")
+        )
+    })?;
+    scenario::write_bag(&s, out).map_err(|e| e.to_string())?;
     println!(
-        "wrote {} ({:.1} s of detections)",
+        "wrote {} ({:.1} s of detections, scenario {})",
         out.display(),
-        scenario.duration()
+        s.duration(),
+        s.name
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -145,6 +145,11 @@ fn node_args(name: &str) -> RosArgs {
 
 /// Runs the demo; the caller prints the report.
 pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
+    run_demo_at(opts, 1.0).await
+}
+
+/// [`run_demo`] with the input replayed at `rate` times real time (the replay tests).
+pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, DemoError> {
     let dds = DdsOptions::loopback(opts.domain);
     let mut nodes = Vec::new();
     macro_rules! start {
@@ -228,7 +233,7 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
     let (mut player, _): (RosNode, crate::ros::params::NoParams) =
         RosNode::start("handover_player", &RosArgs::default(), &dds)?;
     let play_opts = PlayOptions {
-        rate: 1.0,
+        rate,
         topics: vec!["/person_detections".into(), "/person_detections_3d".into()],
         progress_every: if opts.verbose { 5.0 } else { 0.0 },
     };

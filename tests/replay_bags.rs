@@ -1,0 +1,206 @@
+//! Replaying the suite's scenario bags (`bags/<name>/`, written by `handover bag synth`)
+//! through context_estimator + handover_policy + dmp_executor + fake_hsr over DDS (private
+//! loopback domains), the way an operator tests the suite, and comparing what was recorded
+//! on the output topics with the bag's `scenario.yaml`:
+//! - the posture sequence published on `/handover/receiver_context`,
+//! - the posture of every plan on `/handover/plan` (and how many there were),
+//! - that no arm or base command with points is sent while the receiver is unknown or lost,
+//!   and that the executor holds once it is (every replay ends with the receiver lost: the
+//!   detections stop).
+
+use hsr_handover::{
+    bag::BagReader,
+    posture::Posture,
+    scenario::{self, Scenario},
+};
+use hsr_handover_msgs::{
+    hsr_handover_msgs::{HandoverPlan, ReceiverContext},
+    trajectory_msgs::JointTrajectory,
+};
+use hsr_handover_nodes::demo::{self, DemoOptions};
+use hsr_handover_tests::{private_domain, repo};
+
+/// A command may still be on its way when the receiver is declared lost (the executor and
+/// the recorder receive the context at about the same time).
+const GRACE: f64 = 0.25;
+
+fn merged(ps: impl IntoIterator<Item = Posture>) -> Vec<Posture> {
+    let mut out: Vec<Posture> = vec![];
+    for p in ps {
+        if out.last() != Some(&p) && !(out.is_empty() && p == Posture::Unknown) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn posture(v: u8) -> Posture {
+    Posture::from_msg(v).unwrap_or(Posture::Unknown)
+}
+
+async fn replay(name: &str, offset: u16) {
+    let input = repo(&format!("bags/{name}"));
+    let text = std::fs::read_to_string(input.join("scenario.yaml"))
+        .unwrap_or_else(|e| panic!("bags/{name}/scenario.yaml: {e}"));
+    let s: Scenario = serde_yaml::from_str(&text).expect("scenario.yaml parses");
+    assert_eq!(
+        Some(&s),
+        scenario::by_name(name).as_ref(),
+        "bags/{name} is what `handover bag synth --scenario {name}` writes (regenerate it)"
+    );
+    let expected = s.expected.clone().expect("an expected outcome");
+    let out = std::env::temp_dir().join(format!("hsr_replay_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = DemoOptions {
+        out: out.clone(),
+        input,
+        domain: private_domain(offset).domain_id,
+        settle: expected.settle,
+        verbose: false,
+    };
+    demo::run_demo_at(&opts, expected.replay_rate)
+        .await
+        .unwrap_or_else(|e| panic!("{name}: the suite runs: {e}"));
+
+    let bag = BagReader::open(&out).expect("the recorded bag opens");
+    let secs = |ns: u64| ns as f64 * 1e-9;
+    let contexts: Vec<(f64, Posture)> = bag
+        .read_topic::<ReceiverContext>("/handover/receiver_context")
+        .expect("contexts recorded")
+        .into_iter()
+        .map(|(t, c)| (secs(t), posture(c.posture)))
+        .collect();
+    let plans: Vec<(f64, HandoverPlan)> = bag
+        .read_topic::<HandoverPlan>("/handover/plan")
+        .map(|v| v.into_iter().map(|(t, p)| (secs(t), p)).collect())
+        .unwrap_or_default();
+    let mut commands: Vec<(f64, String, JointTrajectory)> = vec![];
+    for topic in [
+        "/arm_trajectory_controller/joint_trajectory",
+        "/omni_base_controller/joint_trajectory",
+    ] {
+        if let Ok(v) = bag.read_topic::<JointTrajectory>(topic) {
+            commands.extend(v.into_iter().map(|(t, m)| (secs(t), topic.to_string(), m)));
+        }
+    }
+    let postures = merged(contexts.iter().map(|c| c.1));
+    let plan_postures: Vec<Posture> = plans.iter().map(|p| posture(p.1.context.posture)).collect();
+    println!(
+        "{name}: contexts {postures:?} ({} messages), plans {plan_postures:?}, {} commands with points",
+        contexts.len(),
+        commands.iter().filter(|c| !c.2.points.is_empty()).count()
+    );
+    // When the replay ends the detections stop: the receiver is lost as far as the suite can
+    // tell, and that must be reported too.
+    let mut want = expected.postures.clone();
+    if want.last() != Some(&Posture::Unknown) {
+        want.push(Posture::Unknown);
+    }
+    assert_eq!(postures, want, "{name}: posture sequence (then lost at the end)");
+    assert_eq!(
+        merged(plan_postures.iter().copied()),
+        expected.plans,
+        "{name}: plan per context"
+    );
+    assert!(
+        plans.len() >= expected.min_plans,
+        "{name}: {} plans, expected at least {}",
+        plans.len(),
+        expected.min_plans
+    );
+    // Every plan is for the context published at that time.
+    for (t, p) in &plans {
+        let latest = contexts
+            .iter()
+            .rev()
+            .find(|c| c.0 <= *t)
+            .map(|c| c.1)
+            .unwrap_or(Posture::Unknown);
+        assert_eq!(posture(p.context.posture), latest, "{name}: plan at {t}");
+    }
+    // No motion command while the receiver is unknown (beyond the grace time).
+    let mut moved = 0;
+    for (t, topic, m) in &commands {
+        if m.points.is_empty() {
+            continue;
+        }
+        moved += 1;
+        let Some(k) = contexts.iter().rposition(|c| c.0 <= *t) else {
+            panic!("{name}: {topic} command at {t} before any context");
+        };
+        if contexts[k].1 == Posture::Unknown {
+            let mut start = k;
+            while start > 0 && contexts[start - 1].1 == Posture::Unknown {
+                start -= 1;
+            }
+            assert!(
+                t - contexts[start].0 <= GRACE,
+                "{name}: {topic} command with {} points {:.2} s after the receiver became unknown",
+                m.points.len(),
+                t - contexts[start].0
+            );
+        }
+    }
+    assert!(moved > 0, "{name}: the robot was commanded to hand over");
+    {
+        // The loss was acted on: the executor sent a hold (empty trajectory) after it.
+        let lost_at = contexts
+            .iter()
+            .rposition(|c| c.1 != Posture::Unknown)
+            .map(|k| contexts[k + 1].0)
+            .expect("a known posture before the loss");
+        assert!(
+            commands
+                .iter()
+                .any(|(t, _, m)| *t >= lost_at && m.points.is_empty()),
+            "{name}: the executor holds when the receiver is lost"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn receiver_standing() {
+    replay("receiver_standing", 30).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn receiver_sitting() {
+    replay("receiver_sitting", 31).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn receiver_lying() {
+    replay("receiver_lying", 32).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn posture_change_during_handover() {
+    replay("posture_change_during_handover", 33).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn receiver_moving() {
+    replay("receiver_moving", 34).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn receiver_lost() {
+    replay("receiver_lost", 35).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn detections_with_clutter() {
+    replay("detections_with_clutter", 36).await;
+}
+
+/// Every scenario the generator knows has its bag in `bags/`.
+#[test]
+fn every_scenario_has_its_bag() {
+    for name in scenario::NAMES {
+        let dir = repo(&format!("bags/{name}"));
+        let bag = BagReader::open(&dir).unwrap_or_else(|e| panic!("bags/{name}: {e}"));
+        assert!(bag.topic("/person_detections_3d").is_ok(), "{name}");
+        assert!(dir.join("scenario.yaml").exists(), "{name}");
+    }
+}

@@ -400,7 +400,7 @@ fn vote(kappa: f64, censor: Censor, iv: &[(f64, f64); 4], sigma: f64) -> Option<
         Censor::Both => unreachable!("handled above"),
     }
     let sum: f64 = v.iter().sum();
-    if !(sum > 1e-9) {
+    if sum.is_nan() || sum <= 1e-9 {
         return None;
     }
     Some(v.map(|x| x / sum))
@@ -425,8 +425,8 @@ impl Evidence {
     }
     fn add(&mut self, t: f64, tau: f64, v: &Vote, w: f64) {
         self.decay_to(t, tau);
-        for i in 0..4 {
-            self.num[i] += w * v[i];
+        for (n, x) in self.num.iter_mut().zip(v) {
+            *n += w * x;
         }
         self.den += w;
     }

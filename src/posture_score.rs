@@ -157,7 +157,7 @@ impl Score {
         max_latency_unknown: f64,
     ) -> Result<(), String> {
         let mut problems = vec![];
-        if !(self.accuracy() >= min_accuracy) {
+        if self.accuracy().is_nan() || self.accuracy() < min_accuracy {
             problems.push(format!(
                 "accuracy {:.2} % < {:.2} %",
                 100.0 * self.accuracy(),

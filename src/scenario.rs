@@ -543,6 +543,32 @@ pub fn by_name(name: &str) -> Option<Scenario> {
     Some(s)
 }
 
+/// Writes a scenario as a rosbag2 bag (`/person_detections`, `/person_detections_3d`,
+/// best-effort like a camera driver) with `scenario.yaml` (the expected outcome) beside it.
+pub fn write_bag(s: &Scenario, dir: &std::path::Path) -> Result<(), crate::bag::BagError> {
+    use crate::bag::{BagWriter, QosProfileDesc};
+    let mut w = BagWriter::create(dir)?;
+    let sensor = QosProfileDesc {
+        reliable: false,
+        transient_local: false,
+        depth: 5,
+    };
+    let t2 = w.add_topic::<Detection2DArray>("/person_detections", &sensor)?;
+    let t3 = w.add_topic::<Detection3DArray>("/person_detections_3d", &sensor)?;
+    for f in s.frames() {
+        w.write(t2, f.t_ns, &f.d2)?;
+        w.write(t3, f.t_ns, &f.d3)?;
+    }
+    w.finish()?;
+    let path = dir.join("scenario.yaml");
+    let yaml = serde_yaml::to_string(s).map_err(|e| crate::bag::BagError::Io {
+        path: path.clone(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    std::fs::write(&path, yaml).map_err(|source| crate::bag::BagError::Io { path, source })?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -617,30 +643,4 @@ mod tests {
         assert_eq!(a.len(), b.len());
         assert_eq!(a[10].d3, b[10].d3);
     }
-}
-
-/// Writes a scenario as a rosbag2 bag (`/person_detections`, `/person_detections_3d`,
-/// best-effort like a camera driver) with `scenario.yaml` (the expected outcome) beside it.
-pub fn write_bag(s: &Scenario, dir: &std::path::Path) -> Result<(), crate::bag::BagError> {
-    use crate::bag::{BagWriter, QosProfileDesc};
-    let mut w = BagWriter::create(dir)?;
-    let sensor = QosProfileDesc {
-        reliable: false,
-        transient_local: false,
-        depth: 5,
-    };
-    let t2 = w.add_topic::<Detection2DArray>("/person_detections", &sensor)?;
-    let t3 = w.add_topic::<Detection3DArray>("/person_detections_3d", &sensor)?;
-    for f in s.frames() {
-        w.write(t2, f.t_ns, &f.d2)?;
-        w.write(t3, f.t_ns, &f.d3)?;
-    }
-    w.finish()?;
-    let path = dir.join("scenario.yaml");
-    let yaml = serde_yaml::to_string(s).map_err(|e| crate::bag::BagError::Io {
-        path: path.clone(),
-        source: std::io::Error::other(e.to_string()),
-    })?;
-    std::fs::write(&path, yaml).map_err(|source| crate::bag::BagError::Io { path, source })?;
-    Ok(())
 }

@@ -96,7 +96,10 @@ async fn replay(name: &str, offset: u16) {
     if want.last() != Some(&Posture::Unknown) {
         want.push(Posture::Unknown);
     }
-    assert_eq!(postures, want, "{name}: posture sequence (then lost at the end)");
+    assert_eq!(
+        postures, want,
+        "{name}: posture sequence (then lost at the end)"
+    );
     assert_eq!(
         merged(plan_postures.iter().copied()),
         expected.plans,
@@ -108,15 +111,23 @@ async fn replay(name: &str, offset: u16) {
         plans.len(),
         expected.min_plans
     );
-    // Every plan is for the context published at that time.
+    // Every plan is for a context the estimator published (same detection stamp, same
+    // posture; recording order across topics is not delivery order, so match by stamp).
+    let published: Vec<(i64, Posture)> = bag
+        .read_topic::<ReceiverContext>("/handover/receiver_context")
+        .unwrap()
+        .into_iter()
+        .map(|(_, c)| (c.header.stamp.to_nanos(), posture(c.posture)))
+        .collect();
     for (t, p) in &plans {
-        let latest = contexts
-            .iter()
-            .rev()
-            .find(|c| c.0 <= *t)
-            .map(|c| c.1)
-            .unwrap_or(Posture::Unknown);
-        assert_eq!(posture(p.context.posture), latest, "{name}: plan at {t}");
+        let key = (
+            p.context.header.stamp.to_nanos(),
+            posture(p.context.posture),
+        );
+        assert!(
+            key.1 != Posture::Unknown && published.contains(&key),
+            "{name}: plan at {t} for a context that was not published: {key:?}"
+        );
     }
     // No motion command while the receiver is unknown (beyond the grace time).
     let mut moved = 0;
@@ -203,4 +214,58 @@ fn every_scenario_has_its_bag() {
         assert!(bag.topic("/person_detections_3d").is_ok(), "{name}");
         assert!(dir.join("scenario.yaml").exists(), "{name}");
     }
+}
+
+/// The sample bag written by Python rosbags (`../shared/bags/posture_detections_sample`),
+/// replayed at its recorded rate through the suite: the contexts the node published, indexed
+/// by the detection stamp each carries, meet the criteria against the bag's
+/// `ground_truth.json` (>= 97 % of scored frames, one change per true change, each within
+/// 0.5 s of the end of its transition).
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn sample_bag_through_the_node_meets_the_criteria() {
+    use hsr_handover::posture_score::{score, Truth};
+    let input = repo("../shared/bags/posture_detections_sample");
+    let (truth, t0) = Truth::from_json_file(&input.join("ground_truth.json"))
+        .unwrap_or_else(|e| panic!("the sample's ground truth is needed: {e}"));
+    let out = std::env::temp_dir().join(format!("hsr_replay_sample_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = DemoOptions {
+        out: out.clone(),
+        input: input.clone(),
+        domain: private_domain(37).domain_id,
+        settle: 1.0,
+        verbose: false,
+    };
+    demo::run_demo_at(&opts, 1.0).await.expect("the suite runs");
+    let contexts: Vec<(f64, Posture)> = BagReader::open(&out)
+        .expect("the recorded bag opens")
+        .read_topic::<ReceiverContext>("/handover/receiver_context")
+        .expect("contexts recorded")
+        .into_iter()
+        .map(|(_, c)| (c.header.stamp.to_secs_f64() - t0, posture(c.posture)))
+        .collect();
+    let mut frames: Vec<f64> = BagReader::open(&input)
+        .unwrap()
+        .messages()
+        .map(|m| m.unwrap().log_time_ns as f64 * 1e-9 - t0)
+        .collect();
+    frames.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    assert_eq!(frames.len(), 600);
+    let samples: Vec<(f64, Posture)> = frames
+        .iter()
+        .map(|t| {
+            let p = contexts
+                .iter()
+                .rev()
+                .find(|c| c.0 <= *t + 1e-6)
+                .map(|c| c.1)
+                .unwrap_or(Posture::Unknown);
+            (*t, p)
+        })
+        .collect();
+    let sc = score(&truth, &samples);
+    println!("sample bag through the node over DDS: {sc}");
+    sc.check(0.97, 0.5, 0.5)
+        .unwrap_or_else(|e| panic!("{e}\n{sc}"));
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -169,6 +169,8 @@ impl Recorder {
     }
 }
 
+// `dispatch_msg_type!` calls `known::<T>()` for the types it knows.
+#[allow(clippy::extra_unused_type_parameters)]
 fn known<T>() -> bool {
     true
 }

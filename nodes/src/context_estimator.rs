@@ -202,6 +202,10 @@ fn log_change(node: &RosNode, before: Option<&Estimate>, now: &Estimate, p: &Par
             "2-D and 3-D detections disagree for {:.1} s: posture unknown",
             p.filter.disagreement_timeout
         )),
+        Status::Acquiring if now.posture == Posture::Unknown => node.log.info(format!(
+            "receiver {} in view: estimating the posture",
+            now.receiver_id.as_deref().unwrap_or("?")
+        )),
         _ => node.log.info(format!(
             "receiver {}: {} (confidence {:.2})",
             now.receiver_id.as_deref().unwrap_or("?"),

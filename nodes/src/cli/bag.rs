@@ -141,6 +141,8 @@ async fn record(a: &ArgMatches) -> CmdResult {
             for (topic, ty) in node.discovered_topics() {
                 if let Some(i) = wanted.iter().position(|w| *w == topic) {
                     if !bag_tools::is_known_type(&ty) {
+                        let _ = rec.finish();
+                        let _ = std::fs::remove_dir_all(out);
                         return Err(format!("{topic}: type {ty} is not one the suite knows"));
                     }
                     rec.add(&mut node, &topic, &ty, QosKind::Discovered)

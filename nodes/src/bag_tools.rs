@@ -128,12 +128,14 @@ impl Recorder {
     }
 
     /// Adds every discovered topic of a type the suite knows (`--all`). Topics not in the
-    /// suite's table are subscribed best-effort (which matches any publisher) and recorded
-    /// with rclcpp's default QoS (reliable, volatile, keep-last 10) for replay. Returns the
-    /// topics added.
+    /// suite's table are subscribed and recorded with the QoS their publisher offers (from
+    /// DDS discovery); if none is announced, best-effort (which matches any publisher) and
+    /// recorded as rclcpp's default (reliable, volatile, keep-last 10). Returns the topics
+    /// added.
     pub fn add_discovered(&mut self, node: &mut RosNode) -> Vec<String> {
         let mut added = vec![];
-        for (topic, ty) in node.discovered_topics() {
+        for d in node.discovered_topics_qos() {
+            let (topic, ty) = (d.name.clone(), d.type_name.clone());
             if self.topics.contains(&topic) || !is_known_type(&ty) {
                 continue;
             }
@@ -141,7 +143,7 @@ impl Recorder {
                 .iter()
                 .find(|(t, tt, _)| *t == topic && *tt == ty)
                 .map(|(_, _, k)| *k)
-                .unwrap_or(QosKind::Discovered);
+                .unwrap_or_else(|| QosKind::offered(&d));
             match self.add(node, &topic, &ty, kind) {
                 Ok(true) => added.push(topic),
                 Ok(false) => {}

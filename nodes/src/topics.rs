@@ -18,6 +18,13 @@ pub enum QosKind {
     /// A discovered topic of unknown QoS: subscribed best-effort (matches any publisher),
     /// recorded as rclcpp's default (reliable, volatile, keep-last 10) for replay.
     Discovered,
+    /// A discovered topic with the QoS its publisher offers: subscribed with that
+    /// reliability and durability (depth at least 10), recorded as offered.
+    Offered {
+        reliable: bool,
+        transient_local: bool,
+        depth: u32,
+    },
 }
 
 impl QosKind {
@@ -27,6 +34,23 @@ impl QosKind {
             QosKind::Sensor => qos::sensor(),
             QosKind::Latched => qos::latched(),
             QosKind::Discovered => qos::sensor(),
+            QosKind::Offered {
+                reliable,
+                transient_local,
+                depth,
+            } => {
+                let d = (depth as usize).max(10);
+                let base = if reliable {
+                    qos::reliable(d)
+                } else {
+                    qos::sensor().history(ros2_client::qos::History::KeepLast { depth: d })
+                };
+                if transient_local {
+                    base.durability(ros2_client::qos::Durability::TransientLocal)
+                } else {
+                    base
+                }
+            }
         }
     }
     pub fn desc(self) -> QosProfileDesc {
@@ -46,8 +70,33 @@ impl QosKind {
                 transient_local: true,
                 depth: 1,
             },
+            QosKind::Offered {
+                reliable,
+                transient_local,
+                depth,
+            } => QosProfileDesc {
+                reliable,
+                transient_local,
+                depth,
+            },
         }
     }
+    /// For a discovered topic: what its discovery data offers, else [`QosKind::Discovered`].
+    pub fn offered(t: &crate::ros::session::DiscoveredTopic) -> QosKind {
+        match t.reliable {
+            Some(reliable) => QosKind::Offered {
+                reliable,
+                transient_local: t.transient_local.unwrap_or(false),
+                depth: t
+                    .depth
+                    .and_then(|d| u32::try_from(d).ok())
+                    .unwrap_or(10)
+                    .max(1),
+            },
+            None => QosKind::Discovered,
+        }
+    }
+
     /// From a bag's recorded QoS.
     pub fn from_desc(d: &QosProfileDesc) -> QosKind {
         match (d.reliable, d.transient_local) {

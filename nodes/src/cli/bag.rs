@@ -138,14 +138,15 @@ async fn record(a: &ArgMatches) -> CmdResult {
     if !wanted.is_empty() {
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(3);
         while !wanted.is_empty() && std::time::Instant::now() < deadline {
-            for (topic, ty) in node.discovered_topics() {
+            for d in node.discovered_topics_qos() {
+                let (topic, ty) = (d.name.clone(), d.type_name.clone());
                 if let Some(i) = wanted.iter().position(|w| *w == topic) {
                     if !bag_tools::is_known_type(&ty) {
                         let _ = rec.finish();
                         let _ = std::fs::remove_dir_all(out);
                         return Err(format!("{topic}: type {ty} is not one the suite knows"));
                     }
-                    rec.add(&mut node, &topic, &ty, QosKind::Discovered)
+                    rec.add(&mut node, &topic, &ty, QosKind::offered(&d))
                         .map_err(|e| e.to_string())?;
                     wanted.remove(i);
                 }

@@ -177,10 +177,34 @@ impl RosNode {
     /// (`("/joint_states", "sensor_msgs/msg/JointState")`); services and DDS-internal
     /// topics are left out.
     pub fn discovered_topics(&self) -> Vec<(String, String)> {
-        self._context
-            .discovered_topics()
+        self.discovered_topics_qos()
             .into_iter()
-            .filter_map(|t| ros_topic_of_dds(&t.name, &t.type_name))
+            .map(|t| (t.name, t.type_name))
+            .collect()
+    }
+
+    /// [`RosNode::discovered_topics`] with the QoS their discovery data announces.
+    pub fn discovered_topics_qos(&self) -> Vec<DiscoveredTopic> {
+        use ros2_client::dds::rustdds::policy::{Durability, History, Reliability};
+        self._context
+            .discovered_topics_raw()
+            .into_iter()
+            .filter_map(|t| {
+                let d = &t.topic_data;
+                let (name, type_name) = ros_topic_of_dds(&d.name, &d.type_name)?;
+                Some(DiscoveredTopic {
+                    name,
+                    type_name,
+                    reliable: d
+                        .reliability
+                        .map(|r| matches!(r, Reliability::Reliable { .. })),
+                    transient_local: d.durability.map(|x| !matches!(x, Durability::Volatile)),
+                    depth: d.history.and_then(|h| match h {
+                        History::KeepLast { depth } => usize::try_from(depth).ok(),
+                        History::KeepAll => None,
+                    }),
+                })
+            })
             .collect()
     }
 
@@ -246,6 +270,16 @@ impl RosNode {
                 reason: e.to_string(),
             })
     }
+}
+
+/// A topic seen in DDS discovery, with the QoS announced for it (if any).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DiscoveredTopic {
+    pub name: String,
+    pub type_name: String,
+    pub reliable: Option<bool>,
+    pub transient_local: Option<bool>,
+    pub depth: Option<usize>,
 }
 
 /// `("rt/joint_states", "sensor_msgs::msg::dds_::JointState_")` →

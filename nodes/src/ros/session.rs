@@ -329,3 +329,43 @@ fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ros_topic_of_dds;
+
+    #[test]
+    fn dds_names_map_to_ros_topics_and_types() {
+        assert_eq!(
+            ros_topic_of_dds("rt/joint_states", "sensor_msgs::msg::dds_::JointState_"),
+            Some(("/joint_states".into(), "sensor_msgs/msg/JointState".into()))
+        );
+        assert_eq!(
+            ros_topic_of_dds(
+                "rt/camera/people",
+                "vision_msgs::msg::dds_::Detection2DArray_"
+            ),
+            Some((
+                "/camera/people".into(),
+                "vision_msgs/msg/Detection2DArray".into()
+            ))
+        );
+        // Services, DDS-internal topics and malformed type names are not topics to record.
+        assert_eq!(
+            ros_topic_of_dds(
+                "rq/add_two_intsRequest",
+                "example_interfaces::srv::dds_::AddTwoInts_Request_"
+            ),
+            None
+        );
+        assert_eq!(
+            ros_topic_of_dds(
+                "ros_discovery_info",
+                "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"
+            ),
+            None
+        );
+        assert_eq!(ros_topic_of_dds("rt/x", "std_msgs::msg::String"), None);
+        assert_eq!(ros_topic_of_dds("rt/x", "std_msgs::msg::dds_::_"), None);
+    }
+}

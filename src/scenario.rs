@@ -636,6 +636,49 @@ mod tests {
         assert!(by_name("nope").is_none());
     }
 
+    /// Nothing in the estimator is tied to one camera rate or noise level: the stand/sit/lie
+    /// timeline at 10 and 30 Hz, with low and high box noise, 10 % dropped frames, 10 %
+    /// occluded boxes, bystanders and a passer-by: >= 97 % of scored frames, one change per
+    /// true change.
+    #[test]
+    fn estimator_generalises_over_rates_noise_and_clutter() {
+        use crate::{
+            context_estimation::{ContextEstimator, EstimatorParams},
+            posture_score::{score, Truth},
+        };
+        let clutter = by_name("detections_with_clutter").unwrap().bystanders;
+        for (rate_hz, noise, seed) in [
+            (10.0, 0.03, 1),
+            (10.0, 0.08, 2),
+            (30.0, 0.03, 3),
+            (30.0, 0.08, 4),
+        ] {
+            let s = Scenario {
+                rate_hz,
+                noise,
+                seed,
+                dropout: 0.1,
+                occlusion: 0.1,
+                clutter: true,
+                bystanders: clutter.clone(),
+                ..stand_sit_lie()
+            };
+            let mut est = ContextEstimator::new(EstimatorParams::default()).unwrap();
+            let mut samples = vec![];
+            for f in s.frames() {
+                let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
+                est.update_2d(t, &f.d2).unwrap();
+                samples.push((t, est.update_3d(t, &f.d3).unwrap().estimate.posture));
+            }
+            let sc = score(&Truth::from_spans(&s.spans).unwrap(), &samples);
+            println!("{rate_hz} Hz, noise {noise}: {sc}");
+            // Noisier, sparser evidence takes longer to be sure of: up to 1 s here (the
+            // sample bag's 0.5 s is met with its own noise and rate, see posture_score).
+            sc.check(0.97, 1.0, 1.0)
+                .unwrap_or_else(|e| panic!("{rate_hz} Hz, noise {noise}: {e}"));
+        }
+    }
+
     #[test]
     fn same_seed_same_frames() {
         let a = stand_sit_lie().frames();

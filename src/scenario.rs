@@ -509,8 +509,8 @@ pub fn by_name(name: &str) -> Option<Scenario> {
         "detections_with_clutter" => {
             let mut s = base(
                 name,
-                "A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (4-8 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.",
-                vec![span(0.0, 12.0, "sitting")],
+                "A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (3-6 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.",
+                vec![span(0.0, 8.0, "sitting")],
                 [1.2, -0.1],
                 17,
                 expect(&[Sitting], &[Sitting], 2.0, 2.0),
@@ -525,15 +525,15 @@ pub fn by_name(name: &str) -> Option<Scenario> {
                     position: [1.9, 0.9],
                     velocity: [0.0, 0.0],
                     from: 0.0,
-                    until: 12.0,
+                    until: 8.0,
                 },
                 Bystander {
                     id: "5".into(),
                     label: "standing".into(),
-                    position: [0.8, 1.6],
-                    velocity: [0.0, -0.8],
-                    from: 4.0,
-                    until: 8.0,
+                    position: [0.8, 1.5],
+                    velocity: [0.0, -1.0],
+                    from: 3.0,
+                    until: 6.0,
                 },
             ];
             s

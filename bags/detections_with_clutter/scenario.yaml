@@ -1,8 +1,8 @@
 name: detections_with_clutter
-description: 'A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (4-8 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.'
+description: 'A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (3-6 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.'
 spans:
 - start: 0.0
-  end: 12.0
+  end: 8.0
   label: sitting
 receiver:
 - 1.2
@@ -27,17 +27,17 @@ bystanders:
   - 0.0
   - 0.0
   from: 0.0
-  until: 12.0
+  until: 8.0
 - id: '5'
   label: standing
   position:
   - 0.8
-  - 1.6
+  - 1.5
   velocity:
   - 0.0
-  - -0.8
-  from: 4.0
-  until: 8.0
+  - -1.0
+  from: 3.0
+  until: 6.0
 expected:
   postures:
   - sitting

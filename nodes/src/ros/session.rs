@@ -173,6 +173,41 @@ impl RosNode {
         ))
     }
 
+    /// Topics discovered on the domain so far, as ROS names and types
+    /// (`("/joint_states", "sensor_msgs/msg/JointState")`); services and DDS-internal
+    /// topics are left out.
+    pub fn discovered_topics(&self) -> Vec<(String, String)> {
+        self.discovered_topics_qos()
+            .into_iter()
+            .map(|t| (t.name, t.type_name))
+            .collect()
+    }
+
+    /// [`RosNode::discovered_topics`] with the QoS their discovery data announces.
+    pub fn discovered_topics_qos(&self) -> Vec<DiscoveredTopic> {
+        use ros2_client::dds::rustdds::policy::{Durability, History, Reliability};
+        self._context
+            .discovered_topics_raw()
+            .into_iter()
+            .filter_map(|t| {
+                let d = &t.topic_data;
+                let (name, type_name) = ros_topic_of_dds(&d.name, &d.type_name)?;
+                Some(DiscoveredTopic {
+                    name,
+                    type_name,
+                    reliable: d
+                        .reliability
+                        .map(|r| matches!(r, Reliability::Reliable { .. })),
+                    transient_local: d.durability.map(|x| !matches!(x, Durability::Volatile)),
+                    depth: d.history.and_then(|h| match h {
+                        History::KeepLast { depth } => usize::try_from(depth).ok(),
+                        History::KeepAll => None,
+                    }),
+                })
+            })
+            .collect()
+    }
+
     /// The fully resolved (remapped) name of a topic.
     pub fn resolve(&self, topic: &str) -> String {
         self.args.resolve_topic(&self.name, &self.namespace, topic)
@@ -237,6 +272,33 @@ impl RosNode {
     }
 }
 
+/// A topic seen in DDS discovery, with the QoS announced for it (if any).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DiscoveredTopic {
+    pub name: String,
+    pub type_name: String,
+    pub reliable: Option<bool>,
+    pub transient_local: Option<bool>,
+    pub depth: Option<usize>,
+}
+
+/// `("rt/joint_states", "sensor_msgs::msg::dds_::JointState_")` →
+/// `("/joint_states", "sensor_msgs/msg/JointState")`; `None` for anything that is not a ROS
+/// topic of a message type.
+pub fn ros_topic_of_dds(topic: &str, type_name: &str) -> Option<(String, String)> {
+    let name = topic.strip_prefix("rt/")?;
+    let mut parts = type_name.split("::");
+    let (pkg, kind, dds, ty) = (parts.next()?, parts.next()?, parts.next()?, parts.next()?);
+    if parts.next().is_some() || kind != "msg" || dds != "dds_" || pkg.is_empty() {
+        return None;
+    }
+    let ty = ty.strip_suffix('_')?;
+    if ty.is_empty() {
+        return None;
+    }
+    Some((format!("/{name}"), format!("{pkg}/msg/{ty}")))
+}
+
 fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {
     use ros2_client::ParameterValue as P;
     use serde_yaml::Value as V;
@@ -265,5 +327,45 @@ fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {
                 .trim()
                 .to_string(),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ros_topic_of_dds;
+
+    #[test]
+    fn dds_names_map_to_ros_topics_and_types() {
+        assert_eq!(
+            ros_topic_of_dds("rt/joint_states", "sensor_msgs::msg::dds_::JointState_"),
+            Some(("/joint_states".into(), "sensor_msgs/msg/JointState".into()))
+        );
+        assert_eq!(
+            ros_topic_of_dds(
+                "rt/camera/people",
+                "vision_msgs::msg::dds_::Detection2DArray_"
+            ),
+            Some((
+                "/camera/people".into(),
+                "vision_msgs/msg/Detection2DArray".into()
+            ))
+        );
+        // Services, DDS-internal topics and malformed type names are not topics to record.
+        assert_eq!(
+            ros_topic_of_dds(
+                "rq/add_two_intsRequest",
+                "example_interfaces::srv::dds_::AddTwoInts_Request_"
+            ),
+            None
+        );
+        assert_eq!(
+            ros_topic_of_dds(
+                "ros_discovery_info",
+                "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_"
+            ),
+            None
+        );
+        assert_eq!(ros_topic_of_dds("rt/x", "std_msgs::msg::String"), None);
+        assert_eq!(ros_topic_of_dds("rt/x", "std_msgs::msg::dds_::_"), None);
     }
 }

@@ -9,12 +9,21 @@
 //! | Dynamic Movement Primitives | [`dmp`] |
 //! | HSR-B forward/inverse kinematics | [`kinematics`] |
 //! | posture from bounding boxes | [`posture`] |
+//! | receiver choice and id tracking | [`receiver_tracker`] |
+//! | the context estimator (detections → posture, position) | [`context_estimation`] |
+//! | posture estimate vs ground truth | [`posture_score`] |
 //! | context → DMP parameters | [`policy`] |
+//! | C-REPS (upper-level policy search) | [`creps`] |
+//! | simulated hand-over roll-outs ("mental rehearsal") | [`rehearsal`] |
+//! | hand-over reward terms | [`rewards`] |
+//! | the training loop, learning curve, final table | [`training`] |
+//! | synthetic C-REPS benchmark | [`synthetic`] |
 //! | joint_trajectory_controller semantics | [`trajectory`] |
 //! | the fake robot's joints | [`fake_robot`] |
 
 pub mod bag;
 pub mod context;
+pub mod context_estimation;
 pub mod creps;
 pub mod demonstration;
 pub mod dmp;
@@ -25,6 +34,8 @@ pub mod kinematics;
 pub mod plot;
 pub mod policy;
 pub mod posture;
+pub mod posture_score;
+pub mod receiver_tracker;
 pub mod rehearsal;
 pub mod rewards;
 pub mod scenario;

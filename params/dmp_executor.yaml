@@ -16,3 +16,8 @@ dmp_executor:
     goal_time_tolerance: 2.0  # s after the planned duration before failing
     monitor_rate_hz: 20.0
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
+    use_robot_description: false  # true: kinematics from /robot_description (urdf_file ignored)
+    command_mode: trajectory  # trajectory: whole plan at once; stream: rolling horizon
+    horizon: 0.5              # s ahead each streamed command reaches (re-sent at monitor_rate_hz)
+    stop_time: 0.2            # s to decelerate to rest on a stop (hold, cancel)
+    max_tracking_error: 0.1   # m or rad between command and measurement -> hold

@@ -6,6 +6,10 @@ fake_hsr:
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
     tracking_lag: 0.0         # first-order tracking lag of every joint (s); 0 = ideal
     base_max_velocity: [0.2, 0.2, 0.5]   # odom_x, odom_y (m/s), odom_t (rad/s)
+    command_latency: 0.0      # s between a trajectory's arrival and the controller acting on it
+    joint_state_noise: 0.0    # std dev of the noise on published joint positions (m or rad)
+    joint_state_drop_rate: 0.0  # share of /joint_states messages dropped, [0, 1]
+    noise_seed: 1             # seed of the noise/drop generator
     initial_pose:             # holding the object in front of the chest
       odom_x: 0.0
       odom_y: 0.0

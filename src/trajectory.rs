@@ -244,6 +244,8 @@ impl TrajectoryFollower {
             points: traj.points,
         };
         if start <= now {
+            // The new trajectory starts from the reference *now*, not from the last sample.
+            self.advance(now);
             self.activate(active, now);
         } else {
             self.pending = Some(active);
@@ -284,11 +286,19 @@ impl TrajectoryFollower {
     pub fn sample(&mut self, now: f64) -> (&[f64], &[f64]) {
         if self.pending.as_ref().is_some_and(|p| p.start <= now) {
             if let Some(p) = self.pending.take() {
-                // It starts from the state held until its start time.
+                // It starts from the reference at its start time (the old trajectory
+                // followed until then).
                 let start = p.start;
+                self.advance(start);
                 self.activate(p, start);
             }
         }
+        self.advance(now);
+        (&self.pos, &self.vel)
+    }
+
+    /// Moves the reference along the active trajectory to absolute time `now`.
+    fn advance(&mut self, now: f64) {
         if let Some(a) = &self.active {
             let t = now - a.start;
             let last = a.points.last().map(|p| p.t).unwrap_or(0.0);
@@ -310,7 +320,6 @@ impl TrajectoryFollower {
                 self.active = None;
             }
         }
-        (&self.pos, &self.vel)
     }
 
     /// The current reference positions.
@@ -457,6 +466,37 @@ mod tests {
             "continuous at the switch"
         );
         assert!((f.sample(2.0).0[0] + 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn replacement_starts_from_the_reference_at_the_switch_time() {
+        // sampled at 10.0, replaced at 10.5: the new segment starts from the reference at
+        // 10.5 (0.25), not from the last sample (0.0), so the motion stays continuous
+        let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
+        let t = f
+            .validate(&names(&["a"]), vec![wp(2.0, &[1.0])], None)
+            .unwrap();
+        f.accept(t, 10.0);
+        f.sample(10.0);
+        let t2 = f
+            .validate(&names(&["a"]), vec![wp(1.0, &[0.25])], None)
+            .unwrap();
+        f.accept(t2, 10.5);
+        let just_after = f.sample(10.5001).0[0];
+        assert!((just_after - 0.25).abs() < 1e-3, "{just_after}");
+        // the same for a trajectory that waited for its start time
+        let mut g = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
+        let t = g
+            .validate(&names(&["a"]), vec![wp(2.0, &[1.0])], None)
+            .unwrap();
+        g.accept(t, 10.0);
+        let t2 = g
+            .validate(&names(&["a"]), vec![wp(1.0, &[0.25])], Some(10.5))
+            .unwrap();
+        g.accept(t2, 10.1);
+        g.sample(10.4);
+        let just_after = g.sample(10.5001).0[0];
+        assert!((just_after - 0.25).abs() < 1e-3, "{just_after}");
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The four nodes over real DDS (loopback, private domain) with the fake HSR: a standing,
 //! sitting and lying receiver each get a hand-over that the fake robot executes to within
-//! 2 cm of the planned position; the recorded bag opens in our reader and in Python rosbags;
+//! 1 cm of the planned position; the recorded bag opens in our reader and in Python rosbags;
 //! no recorded joint state leaves its limits and the hand never exceeds the speed limit.
 
 use hsr_handover::{
@@ -35,8 +35,8 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         vec![Posture::Standing, Posture::Sitting, Posture::Lying]
     );
     assert!(
-        demo::all_completed(&report, &expected, 0.02),
-        "every posture gets one completed hand-over within 2 cm: {:#?}",
+        demo::all_completed(&report, &expected, 0.01),
+        "every posture gets one completed hand-over within 1 cm: {:#?}",
         report.outcomes
     );
 

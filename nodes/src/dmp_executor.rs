@@ -1,27 +1,36 @@
 //! `dmp_executor`: hand-over plan + robot state → limited joint trajectories for the HSR.
 //!
 //! Subscribes to `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`), `/joint_states`
-//! (`sensor_msgs/msg/JointState`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`)
-//! and `/handover/receiver_context`; publishes `trajectory_msgs/msg/JointTrajectory` on
+//! (`sensor_msgs/msg/JointState`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`),
+//! `/handover/receiver_context`, `/handover/cancel` (`std_msgs/msg/String`, the reason) and,
+//! with `use_robot_description`, `/robot_description` (transient-local); publishes `trajectory_msgs/msg/JointTrajectory` on
 //! `/arm_trajectory_controller/joint_trajectory` (and `/omni_base_controller/joint_trajectory`
 //! when the base must move), `/handover/status` (`hsr_handover_msgs/msg/ExecutionStatus`) and
 //! `/handover/markers` (`visualization_msgs/msg/MarkerArray`: planned hand path and hand-over
 //! point). All reliable.
 //!
-//! Semantics: a new plan replaces the running motion (the controller switches from its
-//! current state). Planning is `hsr_handover::executor::plan` (limits, time scaling,
-//! refusals). While moving: stale `/joint_states` (older than `joint_state_timeout`) or a lost
-//! receiver (context unknown or older than `context_timeout`) → the executor sends an empty
-//! trajectory (the controllers hold position) and reports HOLDING with the reason. The motion
-//! is DONE when its time has elapsed and the hand is within `goal_tolerance` of the hand-over
-//! point, FAILED if it is not within `goal_time_tolerance` after that.
+//! Semantics: a new plan replaces the running motion and starts from the running command's
+//! position and velocity at its start time, so the joints do not jump
+//! (`hsr_handover::executor::plan_from`: limits, time scaling, refusals). `command_mode`
+//! `trajectory` sends the whole plan at once; `stream` sends a rolling horizon
+//! (`horizon` seconds ahead, re-sent at `monitor_rate_hz`), so the controllers stop on
+//! their own within `horizon` if the executor goes away. While moving: stale
+//! `/joint_states` (older than `joint_state_timeout`), a lost receiver (context unknown or
+//! older than `context_timeout`), a tracking error above `max_tracking_error` or a cancel
+//! → the executor commands a stop (one point at rest, reached at constant deceleration in
+//! `stop_time`, accepted by any joint_trajectory_controller) and reports HOLDING with the
+//! reason. The motion is DONE when its time has elapsed and the hand is within
+//! `goal_tolerance` of the hand-over point, FAILED if it is not within
+//! `goal_time_tolerance` after that.
 
 use std::pin::pin;
 
 use futures::StreamExt;
 use hsr_handover::{
-    executor::{self, ExecutorConfig, JointPlan},
-    kinematics::{whole_body, HsrKinematics, IkOptions, WholeBody, ARM_JOINTS, BASE_JOINTS},
+    executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
+    kinematics::{
+        whole_body, HsrKinematics, IkOptions, WholeBody, ARM_JOINTS, BASE_JOINTS, WHOLE_BODY_JOINTS,
+    },
     posture::Posture,
 };
 use hsr_handover_msgs::{
@@ -30,7 +39,7 @@ use hsr_handover_msgs::{
     hsr_handover_msgs::{ExecutionStatus, HandoverPlan, ReceiverContext},
     nav_msgs::Odometry,
     sensor_msgs::JointState,
-    std_msgs::{ColorRGBA, Header},
+    std_msgs::{ColorRGBA, Header, String as StringMsg},
     trajectory_msgs::JointTrajectory,
     visualization_msgs::{Marker, MarkerArray},
 };
@@ -82,6 +91,17 @@ pub struct Params {
     pub monitor_rate_hz: f64,
     /// URDF for the kinematics; empty = embedded `urdf/hsrb.urdf`.
     pub urdf_file: String,
+    /// Take the kinematics from the robot's `/robot_description` (plans are refused until
+    /// it has arrived); `urdf_file` is then ignored.
+    pub use_robot_description: bool,
+    /// `trajectory`: send the whole plan at once; `stream`: a rolling horizon.
+    pub command_mode: String,
+    /// Rolling horizon: how far ahead each streamed command reaches (s).
+    pub horizon: f64,
+    /// A stop decelerates to rest in this time (s).
+    pub stop_time: f64,
+    /// Hold if a joint is further than this from its command (m or rad).
+    pub max_tracking_error: f64,
 }
 
 impl Default for Params {
@@ -103,11 +123,33 @@ impl Default for Params {
             goal_time_tolerance: 2.0,
             monitor_rate_hz: 20.0,
             urdf_file: String::new(),
+            use_robot_description: false,
+            command_mode: "trajectory".into(),
+            horizon: 0.5,
+            stop_time: 0.2,
+            max_tracking_error: 0.1,
         }
     }
 }
 
+/// How plans are sent to the controllers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Trajectory,
+    Stream,
+}
+
 impl Params {
+    fn mode(&self) -> Result<Mode, NodeError> {
+        match self.command_mode.as_str() {
+            "trajectory" => Ok(Mode::Trajectory),
+            "stream" => Ok(Mode::Stream),
+            other => Err(NodeError::Config(format!(
+                "command_mode must be \"trajectory\" or \"stream\", got {other:?}"
+            ))),
+        }
+    }
+
     fn config(&self) -> Result<ExecutorConfig, NodeError> {
         let v3 = |name: &str, v: &[f64]| -> Result<Vector3<f64>, NodeError> {
             if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
@@ -129,6 +171,9 @@ impl Params {
             ("joint_state_timeout", self.joint_state_timeout),
             ("goal_tolerance", self.goal_tolerance),
             ("monitor_rate_hz", self.monitor_rate_hz),
+            ("horizon", self.horizon),
+            ("stop_time", self.stop_time),
+            ("max_tracking_error", self.max_tracking_error),
         ] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(NodeError::Config(format!("{n} must be positive, got {v}")));
@@ -174,14 +219,19 @@ struct Motion {
     plan_stamp: Time,
     posture: Posture,
     plan: JointPlan,
+    /// Absolute (wall) start time of the plan.
     started: f64,
     holding: Option<String>,
+    /// Streaming: the plan's last point has been sent.
+    sent_all: bool,
 }
 
 struct Executor {
     log: Logger,
-    kin: HsrKinematics,
+    /// `None` until `/robot_description` has arrived (with `use_robot_description`).
+    kin: Option<HsrKinematics>,
     cfg: ExecutorConfig,
+    mode: Mode,
     p: Params,
     arm_pub: ros2_client::Publisher<JointTrajectory>,
     base_pub: ros2_client::Publisher<JointTrajectory>,
@@ -225,7 +275,8 @@ impl Executor {
         let hand = self
             .state
             .joints()
-            .map(|q| self.kin.hand_pose(&q).translation.vector)
+            .zip(self.kin.as_ref())
+            .map(|(q, k)| k.hand_pose(&q).translation.vector)
             .unwrap_or(Vector3::repeat(f64::NAN));
         if (state, reason.clone()) != self.last_status {
             let name = ExecutionStatus::state_name(state);
@@ -254,17 +305,77 @@ impl Executor {
         }
     }
 
+    /// The command of the running motion at absolute time `t` (position, velocity), if a
+    /// motion is running (not holding).
+    fn commanded_at(&self, t: f64) -> Option<(WholeBody, WholeBody)> {
+        let m = self.motion.as_ref()?;
+        if m.holding.is_some() {
+            return None;
+        }
+        Some(horizon::sample(&m.plan, t - m.started))
+    }
+
+    /// Stops the robot: one point at rest where the current command stops at constant
+    /// deceleration within `stop_time` (the measured joints if nothing is commanded), so any
+    /// joint_trajectory_controller accepts it and decelerates smoothly. The base is only
+    /// commanded if the motion moved it (its commanded pose is then known).
     fn hold(&mut self, reason: String) {
-        let empty = JointTrajectory {
-            header: Header::new("", Time::default()),
-            joint_names: vec![],
-            points: vec![],
+        let now = now_secs();
+        let (Some(kin), Some(m)) = (self.kin.as_ref(), self.motion.as_ref()) else {
+            return;
         };
-        let _ = self.arm_pub.publish(empty.clone());
-        let _ = self.base_pub.publish(empty);
+        if m.holding.is_some() {
+            return;
+        }
+        let uses_base = m.plan.uses_base;
+        let (q, qd) = match self.commanded_at(now) {
+            Some(c) => c,
+            None => match self.state.joints() {
+                Some(q) => (q, WholeBody::zeros()),
+                None => return,
+            },
+        };
+        let stop = horizon::stop_point(kin, &q, &qd, self.p.stop_time);
+        let msg = |names: &[&str], range: std::ops::Range<usize>| JointTrajectory {
+            // zero stamp: start now
+            header: Header::new("", Time::default()),
+            joint_names: names.iter().map(|s| s.to_string()).collect(),
+            points: vec![convert::point_msg(
+                self.p.stop_time,
+                stop.as_slice()[range.clone()].to_vec(),
+                vec![0.0; range.len()],
+            )],
+        };
+        if let Err(e) = self.arm_pub.publish(msg(&ARM_JOINTS, 3..8)) {
+            self.log.error(format!("arm stop publish failed: {e}"));
+        }
+        if uses_base {
+            if let Err(e) = self.base_pub.publish(msg(&BASE_JOINTS, 0..3)) {
+                self.log.error(format!("base stop publish failed: {e}"));
+            }
+        }
         if let Some(m) = self.motion.as_mut() {
             m.holding = Some(reason);
         }
+    }
+
+    fn on_cancel(&mut self, reason: String) {
+        let Some(m) = self.motion.as_ref() else {
+            self.log.info("cancel received with no motion running");
+            return;
+        };
+        let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
+        let reason = format!(
+            "cancelled{}: stopped",
+            if reason.trim().is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", reason.trim())
+            }
+        );
+        self.hold(reason.clone());
+        self.status(ExecutionStatus::HOLDING, reason, stamp, goal, 0.0);
+        self.motion = None;
     }
 
     fn on_plan(&mut self, msg: HandoverPlan) {
@@ -280,14 +391,21 @@ impl Executor {
                 0.0,
             );
         };
+        let Some(kin) = self.kin.clone() else {
+            return fail(
+                self,
+                "no robot model yet (waiting for /robot_description)".into(),
+            );
+        };
         let posture = Posture::from_msg(msg.context.posture).unwrap_or(Posture::Unknown);
         if posture == Posture::Unknown {
             return fail(self, "the plan's receiver posture is unknown".into());
         }
-        let Some(current) = self.state.joints() else {
+        let Some(measured) = self.state.joints() else {
             return fail(self, "no joint state received yet".into());
         };
-        let age = now_secs() - self.state.stamp;
+        let now = now_secs();
+        let age = now - self.state.stamp;
         if age > self.p.joint_state_timeout {
             return fail(
                 self,
@@ -302,32 +420,79 @@ impl Executor {
             Ok(d) => d,
             Err(e) => return fail(self, e),
         };
-        let plan = match executor::plan(&self.kin, &self.cfg, &current, &goal_base, &dmp) {
-            Ok(p) => p,
-            Err(e) => return fail(self, e.to_string()),
+        // A running motion is replaced from its command at the new start time (continuous
+        // position and velocity); otherwise the motion starts at rest where the robot is.
+        let start_at = now + START_DELAY;
+        let start = match (self.commanded_at(start_at), self.motion.as_ref()) {
+            (Some((q, qd)), Some(m)) => MotionStart {
+                q,
+                qd,
+                goal_from: Some(m.plan.goal_odom),
+            },
+            _ => MotionStart::at_rest(measured),
         };
-        let started = self.send(&plan);
+        let plan = match executor::plan_from(&kin, &self.cfg, &start, &goal_base, &dmp) {
+            Ok(p) => p,
+            Err(e) => {
+                // The old motion continues only if it is still a valid command.
+                return fail(self, e.to_string());
+            }
+        };
+        let late = now_secs() - start_at;
+        if late > 0.0 {
+            self.log.warn(format!(
+                "planning took {:.0} ms, {:.0} ms past the start: the first points are skipped",
+                (now_secs() - now) * 1e3,
+                late * 1e3
+            ));
+        }
         self.markers(&plan);
         self.log.info(format!(
-            "moving to ({:.3}, {:.3}, {:.3}) odom for a {posture} receiver: {:.2} s, {} points, base {}, time scale {:.2} ({})",
-            plan.goal_odom.x, plan.goal_odom.y, plan.goal_odom.z, plan.duration(), plan.t.len(), if plan.uses_base { "moves" } else { "still" }, plan.time_scale, plan.limiting
+            "moving to ({:.3}, {:.3}, {:.3}) odom for a {posture} receiver: {:.2} s, {} points, base {}, time scale {:.2} ({}), {}",
+            plan.goal_odom.x, plan.goal_odom.y, plan.goal_odom.z, plan.duration(), plan.t.len(),
+            if plan.uses_base { "moves" } else { "still" }, plan.time_scale, plan.limiting,
+            if start.qd == WholeBody::zeros() { "from rest" } else { "replanned mid-motion" }
         ));
         let goal = plan.goal_odom;
         self.motion = Some(Motion {
             plan_stamp: stamp,
             posture,
             plan,
-            started,
+            started: start_at,
             holding: None,
+            sent_all: false,
         });
+        self.send(start_at);
         self.status(ExecutionStatus::MOVING, "", stamp, goal, 0.0);
     }
 
-    /// Sends the arm and base parts with one common start time a little in the future, so
-    /// both controllers start together and the hand follows the planned path.
-    fn send(&self, plan: &JointPlan) -> f64 {
-        let start = now_secs() + START_DELAY;
-        let header = Header::new("", Time::from_secs_f64(start));
+    /// Sends the running motion's points from `now` on: all of them (`trajectory`) or the
+    /// rolling-horizon window (`stream`). Arm and base share the plan's start time as their
+    /// header stamp, so both controllers follow the same clock and the hand the planned path.
+    fn send(&mut self, now: f64) {
+        let mode = self.mode;
+        let horizon_s = self.p.horizon;
+        let Some(m) = self.motion.as_mut() else {
+            return;
+        };
+        if m.holding.is_some() || m.sent_all {
+            return;
+        }
+        let plan = &m.plan;
+        let n = plan.t.len();
+        // Point 0 is the start state, where the controller's reference is at the start time.
+        let range = match mode {
+            Mode::Trajectory => 1.min(n)..n,
+            Mode::Stream => {
+                let w = horizon::window(plan, now - m.started, horizon_s);
+                w.start.max(1).min(w.end)..w.end
+            }
+        };
+        if range.is_empty() {
+            return;
+        }
+        m.sent_all = range.end == n;
+        let header = Header::new("", Time::from_secs_f64(m.started));
         let mut arm = JointTrajectory {
             header: header.clone(),
             joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(),
@@ -338,7 +503,7 @@ impl Executor {
             joint_names: BASE_JOINTS.iter().map(|s| s.to_string()).collect(),
             points: vec![],
         };
-        for k in 0..plan.t.len() {
+        for k in range {
             let (q, qd) = (&plan.q[k], &plan.qd[k]);
             arm.points.push(convert::point_msg(
                 plan.t[k],
@@ -351,22 +516,42 @@ impl Executor {
                 qd.as_slice()[..3].to_vec(),
             ));
         }
-        // The first point is the current state: JTC starts from where the robot is.
-        if arm.points.len() > 1 {
-            arm.points.remove(0);
-            base.points.remove(0);
-        }
+        let uses_base = plan.uses_base;
         if let Err(e) = self.arm_pub.publish(arm) {
             self.log
                 .error(format!("arm trajectory publish failed: {e}"));
         }
-        if plan.uses_base {
+        if uses_base {
             if let Err(e) = self.base_pub.publish(base) {
                 self.log
                     .error(format!("base trajectory publish failed: {e}"));
             }
         }
-        start
+    }
+
+    /// Largest |command − measurement| over the joints the motion commands, with its joint.
+    fn tracking_error(&self, now: f64) -> Option<(f64, &'static str)> {
+        let m = self.motion.as_ref()?;
+        let (q_cmd, _) = self.commanded_at(now)?;
+        let arm = self.state.arm?;
+        let mut worst = (0.0, "");
+        for (i, v) in arm.iter().enumerate() {
+            let e = (q_cmd[3 + i] - v).abs();
+            if e > worst.0 {
+                worst = (e, WHOLE_BODY_JOINTS[3 + i]);
+            }
+        }
+        if m.plan.uses_base {
+            if let Some(b) = self.state.base {
+                for (i, v) in b.iter().enumerate() {
+                    let e = (q_cmd[i] - v).abs();
+                    if e > worst.0 {
+                        worst = (e, WHOLE_BODY_JOINTS[i]);
+                    }
+                }
+            }
+        }
+        Some(worst)
     }
 
     fn markers(&self, plan: &JointPlan) {
@@ -446,6 +631,10 @@ impl Executor {
             self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
             return;
         }
+        let hold = |s: &mut Executor, reason: String| {
+            s.hold(reason.clone());
+            s.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
+        };
         let age = now - self.state.stamp;
         if age > self.p.joint_state_timeout {
             let reason = format!(
@@ -453,9 +642,7 @@ impl Executor {
                 age * 1e3,
                 self.p.joint_state_timeout * 1e3
             );
-            self.hold(reason.clone());
-            self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
-            return;
+            return hold(self, reason);
         }
         if self.p.context_timeout > 0.0 {
             let (posture, seen) = self.receiver;
@@ -469,13 +656,23 @@ impl Executor {
                         now - seen
                     )
                 };
-                self.hold(reason.clone());
-                self.status(ExecutionStatus::HOLDING, reason, stamp, goal, progress);
-                return;
+                return hold(self, reason);
             }
         }
-        let Some(q) = self.state.joints() else { return };
-        let err = (self.kin.hand_pose(&q).translation.vector - goal).norm();
+        if let Some((err, joint)) = self.tracking_error(now) {
+            if err > self.p.max_tracking_error {
+                let reason = format!(
+                    "tracking error: {joint} is {err:.3} from its command (max {:.3}): holding position",
+                    self.p.max_tracking_error
+                );
+                return hold(self, reason);
+            }
+        }
+        self.send(now);
+        let (Some(q), Some(kin)) = (self.state.joints(), self.kin.as_ref()) else {
+            return;
+        };
+        let err = (kin.hand_pose(&q).translation.vector - goal).norm();
         if now - started >= duration {
             if err <= self.p.goal_tolerance {
                 self.status(
@@ -512,16 +709,46 @@ impl Executor {
             self.status(ExecutionStatus::MOVING, "", stamp, goal, progress);
         }
     }
+
+    fn on_robot_description(&mut self, urdf: &str) {
+        match HsrKinematics::from_urdf_str(urdf) {
+            Ok(k) => {
+                if self.kin.is_none() {
+                    self.log
+                        .info("robot model from /robot_description: plans accepted");
+                } else {
+                    self.log.info("robot model updated from /robot_description");
+                }
+                self.kin = Some(k);
+            }
+            Err(e) => self.log.error(format!(
+                "/robot_description ignored ({} bytes): {e}",
+                urdf.len()
+            )),
+        }
+    }
 }
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
     let cfg = p.config()?;
-    let kin = if p.urdf_file.is_empty() {
-        HsrKinematics::default_model()
+    let mode = p.mode()?;
+    if mode == Mode::Stream && p.horizon < 2.0 / p.monitor_rate_hz {
+        return Err(NodeError::Config(format!(
+            "horizon {} s must cover at least two re-send periods (2 / monitor_rate_hz = {} s)",
+            p.horizon,
+            2.0 / p.monitor_rate_hz
+        )));
+    }
+    let kin = if p.use_robot_description {
+        None
+    } else if p.urdf_file.is_empty() {
+        Some(HsrKinematics::default_model())
     } else {
-        HsrKinematics::from_urdf_file(std::path::Path::new(&p.urdf_file))
-            .map_err(|e| NodeError::Config(format!("urdf_file {}: {e}", p.urdf_file)))?
+        Some(
+            HsrKinematics::from_urdf_file(std::path::Path::new(&p.urdf_file))
+                .map_err(|e| NodeError::Config(format!("urdf_file {}: {e}", p.urdf_file)))?,
+        )
     };
     let plan_sub = node.subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))?;
     let js_sub = node.subscription::<JointState>("/joint_states", qos::reliable(10))?;
@@ -529,10 +756,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         node.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
     let ctx_sub =
         node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    let cancel_sub = node.subscription::<StringMsg>("/handover/cancel", qos::reliable(10))?;
+    let desc_sub = node.subscription::<StringMsg>("/robot_description", qos::latched())?;
     let mut ex = Executor {
         log: node.log.clone(),
         kin,
         cfg,
+        mode,
         arm_pub: node.publisher(
             "/arm_trajectory_controller/joint_trajectory",
             qos::reliable(10),
@@ -547,22 +777,29 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         p: p.clone(),
     };
     ex.log.info(format!(
-        "executing hand-over plans: ee speed limit {:.2} m/s, joint-state timeout {:.0} ms",
+        "executing hand-over plans ({} mode): ee speed limit {:.2} m/s, joint-state timeout {:.0} ms, model {}",
+        p.command_mode,
         p.ee_speed_limit,
-        p.joint_state_timeout * 1e3
+        p.joint_state_timeout * 1e3,
+        if p.use_robot_description { "from /robot_description" } else if p.urdf_file.is_empty() { "embedded urdf/hsrb.urdf" } else { p.urdf_file.as_str() }
     ));
     let mut plans = pin!(plan_sub.async_stream());
     let mut states = pin!(js_sub.async_stream());
     let mut odoms = pin!(odom_sub.async_stream());
     let mut contexts = pin!(ctx_sub.async_stream());
+    let mut cancels = pin!(cancel_sub.async_stream());
+    let mut descriptions = pin!(desc_sub.async_stream());
     let mut tick =
         tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.monitor_rate_hz));
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut bad_state_reported = false;
     loop {
         tokio::select! {
-            Some(m) = plans.next() => match m {
-                Ok((msg, _)) => ex.on_plan(msg),
-                Err(e) => ex.log.warn(format!("undecodable plan ignored: {e}")),
+            // A cancel is served first: it must stop the robot within one control period.
+            biased;
+            Some(m) = cancels.next() => match m {
+                Ok((c, _)) => ex.on_cancel(c.data),
+                Err(e) => ex.log.warn(format!("undecodable cancel ignored: {e}")),
             },
             Some(m) = states.next() => match m {
                 Ok((js, _)) => match arm_from(&js) {
@@ -582,8 +819,17 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 }
                 Err(e) => ex.log.warn(format!("undecodable odometry ignored: {e}")),
             },
+            Some(m) = plans.next() => match m {
+                Ok((msg, _)) => ex.on_plan(msg),
+                Err(e) => ex.log.warn(format!("undecodable plan ignored: {e}")),
+            },
             Some(m) = contexts.next() => if let Ok((c, _)) = m {
                 ex.receiver = (Posture::from_msg(c.posture).unwrap_or(Posture::Unknown), now_secs());
+            },
+            Some(m) = descriptions.next() => match m {
+                Ok((d, _)) if p.use_robot_description => ex.on_robot_description(&d.data),
+                Ok(_) => {}
+                Err(e) => ex.log.warn(format!("undecodable /robot_description ignored: {e}")),
             },
             _ = tick.tick() => ex.monitor(),
         }

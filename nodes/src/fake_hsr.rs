@@ -9,12 +9,15 @@
 //! `state` (`control_msgs/msg/JointTrajectoryControllerState`) and `/robot_description`
 //! (`std_msgs/msg/String`, transient-local). Joints never leave their URDF position limits
 //! and move no faster than their velocity limits.
+//!
+//! Realism (parameters): command latency, first-order tracking lag, Gaussian joint-state
+//! noise and dropped `/joint_states` messages, so tests can exercise an executor's monitoring.
 
 use std::{collections::BTreeMap, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    fake_robot::KinematicJoints,
+    fake_robot::{Delayed, KinematicJoints, Sensor},
     joint_limits,
     kinematics::{ARM_JOINTS, BASE_JOINTS},
     trajectory::{JointLimit, TrajectoryFollower},
@@ -55,6 +58,14 @@ pub struct Params {
     pub tracking_lag: f64,
     /// Base velocity limits for odom_x, odom_y (m/s) and odom_t (rad/s).
     pub base_max_velocity: Vec<f64>,
+    /// Delay between a trajectory's arrival and the controller acting on it (s).
+    pub command_latency: f64,
+    /// Standard deviation of the Gaussian noise on the published joint positions (m or rad).
+    pub joint_state_noise: f64,
+    /// Share of `/joint_states` messages that are dropped, in [0, 1].
+    pub joint_state_drop_rate: f64,
+    /// Seed of the noise and drop generator (runs are reproducible).
+    pub noise_seed: i64,
 }
 
 /// The HSR "holding an object in front of the chest" pose the demo starts from.
@@ -86,6 +97,10 @@ impl Default for Params {
             urdf_file: String::new(),
             tracking_lag: 0.0,
             base_max_velocity: vec![0.2, 0.2, 0.5],
+            command_latency: 0.0,
+            joint_state_noise: 0.0,
+            joint_state_drop_rate: 0.0,
+            noise_seed: 1,
         }
     }
 }
@@ -130,6 +145,16 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     {
         return Err(NodeError::Config(
             "rate_hz must be in (0, 1000], state_rate_hz > 0, base_max_velocity 3 positive numbers"
+                .into(),
+        ));
+    }
+    if !(p.command_latency >= 0.0 && p.command_latency <= 10.0)
+        || !(p.joint_state_noise >= 0.0 && p.joint_state_noise.is_finite())
+        || !(0.0..=1.0).contains(&p.joint_state_drop_rate)
+        || !(p.tracking_lag >= 0.0 && p.tracking_lag.is_finite())
+    {
+        return Err(NodeError::Config(
+            "command_latency must be in [0, 10] s, joint_state_noise and tracking_lag >= 0, joint_state_drop_rate in [0, 1]"
                 .into(),
         ));
     }
@@ -203,19 +228,41 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
     let mut last = now_secs();
     let mut ticks: u64 = 0;
+    let mut inbox: Delayed<(usize, JointTrajectory)> = Delayed::new(p.command_latency);
+    let mut sensor = Sensor::new(
+        p.joint_state_noise,
+        p.joint_state_drop_rate,
+        p.noise_seed as u64,
+    );
     loop {
         tokio::select! {
             _ = tick.tick() => {
                 let now = now_secs();
                 let dt = (now - last).clamp(0.0, 0.1);
                 last = now;
+                // Commands whose latency has passed reach their controller now.
+                while let Some((due, (i, msg))) = inbox.pop_due(now) {
+                    let c = &mut controllers[i];
+                    let points = convert::waypoints(&msg);
+                    match c.follower.validate(&msg.joint_names, points, convert::start_time(&msg.header.stamp)) {
+                        Ok(t) => {
+                            node.log.debug(format!("{}: accepted a trajectory of {} points for {:?}", c.name, msg.points.len(), msg.joint_names));
+                            c.follower.accept(t, due);
+                        }
+                        Err(e) => node.log.error(format!("{}: trajectory rejected, robot holds: {e}", c.name)),
+                    }
+                }
                 for c in controllers.iter_mut() {
                     let reference = c.follower.sample(now).0.to_vec();
                     c.joints.step(&reference, dt);
                 }
                 let stamp = stamp_now();
-                if let Err(e) = js_pub.publish(joint_state(&controllers, &stamp)) {
-                    node.log.warn(format!("joint_states publish failed: {e}"));
+                let mut js = joint_state(&controllers, &stamp);
+                if let Some(noisy) = sensor.observe(&js.position) {
+                    js.position = noisy;
+                    if let Err(e) = js_pub.publish(js) {
+                        node.log.warn(format!("joint_states publish failed: {e}"));
+                    }
                 }
                 let _ = odom_pub.publish(odometry(&controllers[BASE], &stamp));
                 ticks += 1;
@@ -225,22 +272,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     }
                 }
             }
-            Some((i, m)) = commands.next() => {
-                let c = &mut controllers[i];
-                match m {
-                    Ok((msg, _)) => {
-                        let points = convert::waypoints(&msg);
-                        match c.follower.validate(&msg.joint_names, points, convert::start_time(&msg.header.stamp)) {
-                            Ok(t) => {
-                                node.log.debug(format!("{}: accepted a trajectory of {} points for {:?}", c.name, msg.points.len(), msg.joint_names));
-                                c.follower.accept(t, now_secs());
-                            }
-                            Err(e) => node.log.error(format!("{}: trajectory rejected, robot holds: {e}", c.name)),
-                        }
-                    }
-                    Err(e) => node.log.error(format!("{}: undecodable trajectory message ignored: {e}", c.name)),
-                }
-            }
+            Some((i, m)) = commands.next() => match m {
+                Ok((msg, _)) => inbox.push(now_secs(), (i, msg)),
+                Err(e) => node.log.error(format!("{}: undecodable trajectory message ignored: {e}", controllers[i].name)),
+            },
         }
     }
 }

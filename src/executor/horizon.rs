@@ -162,13 +162,24 @@ mod tests {
             &dmp(8.0),
         )
         .unwrap();
-        let t_switch = 0.4 * first.duration();
+        // switch where the hand is fastest
+        let k_fast = (1..first.t.len())
+            .max_by(|&a, &b| {
+                let v = |k: usize| (first.hand[k] - first.hand[k - 1]).norm();
+                v(a).total_cmp(&v(b))
+            })
+            .unwrap();
+        let t_switch = first.t[k_fast];
         let (q, qd) = sample(&first, t_switch);
         assert!(qd.norm() > 0.05, "moving at the switch: {qd}");
         let second = plan_from(
             &kin,
             &cfg,
-            &MotionStart { q, qd },
+            &MotionStart {
+                q,
+                qd,
+                goal_from: Some(first.goal_odom),
+            },
             &Vector3::new(0.40, 0.0, 0.75),
             &dmp(8.0),
         )

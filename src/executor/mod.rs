@@ -145,6 +145,10 @@ impl JointPlan {
 pub struct MotionStart {
     pub q: WholeBody,
     pub qd: WholeBody,
+    /// The goal (in `odom`) the running motion was heading for, if any: the new DMP's
+    /// filtered goal starts there and moves to the new goal at the DMP's goal-filter rate
+    /// (`alpha_g`), a DMP goal change, so the acceleration does not jump either.
+    pub goal_from: Option<Vector3<f64>>,
 }
 
 impl MotionStart {
@@ -152,6 +156,7 @@ impl MotionStart {
         MotionStart {
             q,
             qd: WholeBody::zeros(),
+            goal_from: None,
         }
     }
 }
@@ -186,7 +191,13 @@ pub fn plan_from(
     goal_base: &Vector3<f64>,
     dmp: &PositionDmp,
 ) -> Result<JointPlan, PlanError> {
-    if !start.q.iter().chain(start.qd.iter()).all(|v| v.is_finite()) {
+    if !start
+        .q
+        .iter()
+        .chain(start.qd.iter())
+        .chain(start.goal_from.iter().flat_map(|g| g.iter()))
+        .all(|v| v.is_finite())
+    {
         return Err(PlanError::Invalid(
             "current joint state is not finite".into(),
         ));
@@ -260,6 +271,9 @@ pub fn plan_from(
                 .map_err(|e| PlanError::Dmp(e.to_string()))?;
             let mut state = d.initial_state();
             state.z = v0 * (tau * s);
+            if let Some(g0) = start.goal_from {
+                state.g = g0;
+            }
             let steps = ((tau * s * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
             let mut q = Vec::with_capacity(steps + 1);
             let mut hand = Vec::with_capacity(steps + 1);
@@ -368,10 +382,12 @@ pub fn plan_from(
     for k in 1..n.saturating_sub(1) {
         qd[k] = (q[k + 1] - q[k - 1]) / (2.0 * dt);
     }
-    // Trim the slowly settling tail once the hand is within 3 mm of the goal, and end
-    // exactly at the goal with one more point, timed so no limit is exceeded.
+    // Trim the slowly settling tail once the hand is within 0.5 mm of the goal, and end
+    // exactly at the goal with one more point, timed so that the hand keeps decelerating
+    // smoothly (the cubic from the last velocity to rest over `2 · gap / v` is a linear
+    // deceleration) and no limit is exceeded.
     let mut end = n;
-    while end > 2 && (hand[end - 2] - goal_odom).norm() < 3e-3 {
+    while end > 2 && (hand[end - 2] - goal_odom).norm() < 5e-4 {
         end -= 1;
     }
     let (mut t, mut q, mut qd, mut hand) = (t, q, qd, hand);
@@ -381,7 +397,7 @@ pub fn plan_from(
     hand.truncate(end);
     let last_q = q[end - 1];
     let gap = (hand[end - 1] - goal_odom).norm();
-    if gap > 1e-4 {
+    if gap > 1e-5 {
         let opts = if uses_base { &body_opts } else { &arm_opts };
         let sol = kin
             .ik(&goal_target, &last_q, opts)
@@ -391,7 +407,15 @@ pub fn plan_from(
                 reason: e.to_string(),
             })?;
         check_positions(&limits, &sol.q)?;
+        let v_end = if end >= 2 {
+            (hand[end - 1] - hand[end - 2]).norm() / dt
+        } else {
+            0.0
+        };
         let mut dt_last = (1.5 * gap / (cfg.ee_speed_limit * cfg.velocity_margin)).max(dt);
+        if v_end > 1e-6 {
+            dt_last = dt_last.max((2.0 * gap / v_end).min(0.5));
+        }
         for (j, l) in limits.iter().enumerate() {
             dt_last = dt_last
                 .max(1.5 * (sol.q[j] - last_q[j]).abs() / (l.velocity * cfg.velocity_margin));
@@ -512,8 +536,8 @@ mod tests {
             .zip(p.t.windows(2))
             .map(|(h, t)| (h[1] - h[0]).norm() / (t[1] - t[0]))
             .collect();
-        let n = v.len();
-        for k in 1..n - 1 {
+        // (including the last segment, which ends the motion at the goal)
+        for k in 1..v.len() {
             assert!(
                 (v[k] - v[k - 1]).abs() < 5e-3,
                 "speed jumps at {k}: {} -> {}",

@@ -9,6 +9,7 @@ use tokio::runtime::Runtime;
 pub mod bag;
 pub mod demo;
 pub mod dmp;
+pub mod kinematics;
 
 /// What a command returns: its exit code, or an error message for stderr.
 pub type CmdResult = Result<ExitCode, String>;
@@ -21,6 +22,7 @@ const GROUPS: &[(Commands, Dispatch)] = &[
     (demo::commands, demo::dispatch),
     (dmp::commands, dmp::dispatch),
     (bag::commands, bag::dispatch),
+    (kinematics::commands, kinematics::dispatch),
 ];
 
 pub fn command() -> Command {

@@ -1,0 +1,122 @@
+//! Kinematics benchmarks: FK, Jacobian and one IK solve (warm-started along a path, the
+//! executor's case, and cold from a random seed). Throughput is reported per solve
+//! (criterion's "elem/s" = solves/s), single-threaded.
+//!
+//! `cargo bench -p hsr_handover --bench kinematics`
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use hsr_handover::kinematics::{
+    whole_body, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody, HAND_UP_AXIS,
+};
+use nalgebra::Vector3;
+
+/// splitmix64 in [0, 1)
+fn unit(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn random_config(k: &HsrKinematics, s: &mut u64) -> WholeBody {
+    let l = k.limits();
+    WholeBody::from_fn(|i, _| match i {
+        0 | 1 => 2.0 * unit(s) - 1.0,
+        2 => std::f64::consts::PI * (2.0 * unit(s) - 1.0),
+        _ => l[i].lower + (l[i].upper - l[i].lower) * unit(s),
+    })
+}
+
+fn bench(c: &mut Criterion) {
+    let k = HsrKinematics::default_model();
+    let carry = whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0]);
+    let mut g = c.benchmark_group("kinematics");
+    g.throughput(Throughput::Elements(1));
+
+    let mut s = 1u64;
+    let configs: Vec<WholeBody> = (0..1024).map(|_| random_config(&k, &mut s)).collect();
+    let mut i = 0;
+    g.bench_function("fk hand_palm_link", |b| {
+        b.iter(|| {
+            i = (i + 1) % configs.len();
+            black_box(k.hand_pose(black_box(&configs[i])))
+        })
+    });
+    g.bench_function("jacobian 6x8 (with pose)", |b| {
+        b.iter(|| {
+            i = (i + 1) % configs.len();
+            black_box(k.pose_and_jacobian(black_box(&configs[i])))
+        })
+    });
+
+    // The executor's case: the next point of a hand-over path (1.35 mm further, the hand
+    // at 0.135 m/s and 100 Hz), upright, arm only, from the previous solution; executor
+    // tolerances (10 µm, 1e-4 rad).
+    let exec_opts = IkOptions {
+        lock_base: true,
+        position_tolerance: 1e-5,
+        orientation_tolerance: 1e-4,
+        ..IkOptions::default()
+    };
+    let start = k.hand_pose(&carry).translation.vector;
+    let goal = Vector3::new(0.5, 0.078, 0.8);
+    let steps = ((goal - start).norm() / 1.35e-3).ceil() as usize;
+    let path: Vec<IkTarget> = (1..=steps)
+        .map(|j| IkTarget::upright(start + (goal - start) * (j as f64 / steps as f64)))
+        .collect();
+    let mut q = carry;
+    let mut j = 0;
+    g.bench_function("ik warm-started along a path (arm, upright)", |b| {
+        b.iter(|| {
+            if j == path.len() {
+                j = 0;
+                q = carry;
+            }
+            let sol = k
+                .ik(black_box(&path[j]), &q, &exec_opts)
+                .expect("path is reachable");
+            q = sol.q;
+            j += 1;
+            black_box(sol)
+        })
+    });
+
+    // Cold: a random reachable target (FK of a random configuration) from an unrelated
+    // random seed, whole body, upright, default tolerances (0.1 mm, 1e-3 rad).
+    let cases: Vec<(IkTarget, WholeBody)> = (0..512)
+        .map(|_| {
+            let q = random_config(&k, &mut s);
+            let p = k.hand_pose(&q);
+            let t = IkTarget {
+                position: p.translation.vector,
+                orientation: OrientationGoal::Upright {
+                    axis_world: p.rotation * HAND_UP_AXIS,
+                },
+            };
+            (t, random_config(&k, &mut s))
+        })
+        .collect();
+    let cold = IkOptions::default();
+    let mut n = 0;
+    g.bench_function("ik cold from a random seed (whole body, upright)", |b| {
+        b.iter(|| {
+            n = (n + 1) % cases.len();
+            let (t, seed) = &cases[n];
+            black_box(k.ik(black_box(t), seed, &cold).is_ok())
+        })
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .sample_size(20)
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(3));
+    targets = bench
+}
+criterion_main!(benches);

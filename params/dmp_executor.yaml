@@ -21,3 +21,5 @@ dmp_executor:
     horizon: 0.5              # s ahead each streamed command reaches (re-sent at monitor_rate_hz)
     stop_time: 0.2            # s to decelerate to rest on a stop (hold, cancel)
     max_tracking_error: 0.1   # m or rad between command and measurement -> hold
+    command_interface: topic  # topic: <controller>/joint_trajectory; action: <controller>/follow_joint_trajectory
+    service_mapping: enhanced # action services on DDS: enhanced (rmw_fastrtps), cyclone, basic

@@ -10,6 +10,7 @@ fake_hsr:
     joint_state_noise: 0.0    # std dev of the noise on published joint positions (m or rad)
     joint_state_drop_rate: 0.0  # share of /joint_states messages dropped, [0, 1]
     noise_seed: 1             # seed of the noise/drop generator
+    service_mapping: enhanced # follow_joint_trajectory services: enhanced (rmw_fastrtps), cyclone, basic
     initial_pose:             # holding the object in front of the chest
       odom_x: 0.0
       odom_y: 0.0

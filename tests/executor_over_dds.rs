@@ -2,7 +2,8 @@
 //! a killed joint-state stream makes it hold and report within the timeout; a cancel stops
 //! the robot; a new plan mid-motion changes course without a velocity jump (whole-trajectory
 //! and rolling-horizon modes); streaming with a realistic robot (latency, lag, noise, drops,
-//! model from `/robot_description`) still ends within 1 cm of the hand-over position.
+//! model from `/robot_description`) still ends within 1 cm of the hand-over position, and so
+//! does a hand-over sent as `follow_joint_trajectory` action goals.
 
 use std::{
     pin::pin,
@@ -17,6 +18,7 @@ use hsr_handover::{
 };
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
+    control_msgs::{FollowJointTrajectory, FollowJointTrajectoryGoal},
     geometry_msgs::Point,
     hsr_handover_msgs::{ExecutionStatus, HandoverPlan, ReceiverContext},
     sensor_msgs::JointState,
@@ -460,6 +462,75 @@ async fn streaming_to_a_realistic_robot_reaches_the_handover_point() {
         err * 1e3
     );
     drop(arm);
+    r.robot.abort();
+    r.exec.abort();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn follow_joint_trajectory_actions_execute_a_handover() {
+    let dds = private_domain(15);
+    let r = rig(
+        dds,
+        &[],
+        &["context_timeout:=0.0", "command_interface:=action"],
+    )
+    .await;
+    // The fake HSR's action server rejects a goal naming an unknown joint.
+    let (mut t, _): (RosNode, NoParams) =
+        RosNode::start("action_test", &RosArgs::default(), &dds).unwrap();
+    let client = t
+        .action_client::<FollowJointTrajectory>(
+            "/arm_trajectory_controller/follow_joint_trajectory",
+            ros2_client::ServiceMapping::Enhanced,
+        )
+        .unwrap();
+    // (a request sent before discovery matched the server would be lost)
+    tokio::time::sleep(Duration::from_millis(2000)).await;
+    let mut bad = JointTrajectory {
+        joint_names: vec!["elbow_joint".into()],
+        ..Default::default()
+    };
+    bad.points.push(hsr_handover_nodes::convert::point_msg(
+        0.5,
+        vec![0.3],
+        vec![],
+    ));
+    let (_, resp) = tokio::time::timeout(
+        Duration::from_secs(20),
+        client.async_send_goal(FollowJointTrajectoryGoal {
+            trajectory: bad,
+            ..Default::default()
+        }),
+    )
+    .await
+    .expect("goal response")
+    .expect("goal sent");
+    assert!(!resp.accepted, "a goal with an unknown joint is rejected");
+
+    // The executor sends its plan as a goal; the hand ends at the hand-over position.
+    let kin = HsrKinematics::default_model();
+    let goal = [0.5, 0.078, 0.7];
+    r.plans.publish(plan(goal, 3.0, 2501)).unwrap();
+    wait_for(60.0, "the plan to end", || {
+        failed_or_done(&r.status, 2501).is_some()
+    })
+    .await;
+    let end = failed_or_done(&r.status, 2501).unwrap();
+    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let states = r.states.lock().unwrap().clone();
+    let err = (hand(&kin, &states.last().unwrap().1) - Vector3::from(goal)).norm();
+    println!("action: final hand error {:.2} mm", err * 1e3);
+    assert!(
+        err < 0.01,
+        "hand {:.1} mm from the hand-over position",
+        err * 1e3
+    );
+    assert!(
+        r.arm.lock().unwrap().is_empty(),
+        "nothing was sent on the joint_trajectory topic"
+    );
+    check_motion(&states, 0.1, 0.15 * 1.1);
     r.robot.abort();
     r.exec.abort();
 }

@@ -7,7 +7,10 @@
 //! `/arm_trajectory_controller/joint_trajectory` (and `/omni_base_controller/joint_trajectory`
 //! when the base must move), `/handover/status` (`hsr_handover_msgs/msg/ExecutionStatus`) and
 //! `/handover/markers` (`visualization_msgs/msg/MarkerArray`: planned hand path and hand-over
-//! point). All reliable.
+//! point). All reliable. With `command_interface: action` the trajectories go as goals of
+//! the controllers' `follow_joint_trajectory` actions (`control_msgs/action/FollowJointTrajectory`)
+//! instead; a rejected goal or one that ends in an error fails the motion with the
+//! controller's reason.
 //!
 //! Semantics: a new plan replaces the running motion and starts from the running command's
 //! position and velocity at its start time, so the joints do not jump
@@ -35,6 +38,10 @@ use hsr_handover::{
 };
 use hsr_handover_msgs::{
     builtin_interfaces::{Duration as DurationMsg, Time},
+    control_msgs::{
+        FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
+        FollowJointTrajectoryResult,
+    },
     geometry_msgs::{Pose, Quaternion, Vector3 as V3},
     hsr_handover_msgs::{ExecutionStatus, HandoverPlan, ReceiverContext},
     nav_msgs::Odometry,
@@ -44,6 +51,10 @@ use hsr_handover_msgs::{
     visualization_msgs::{Marker, MarkerArray},
 };
 use nalgebra::Vector3;
+use ros2_client::{
+    action::{ActionClient, GoalId, GoalStatusEnum},
+    RmwRequestId,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::{
@@ -102,6 +113,11 @@ pub struct Params {
     pub stop_time: f64,
     /// Hold if a joint is further than this from its command (m or rad).
     pub max_tracking_error: f64,
+    /// `topic`: the controllers' `joint_trajectory` topics; `action`: their
+    /// `follow_joint_trajectory` actions (control_msgs/action/FollowJointTrajectory).
+    pub command_interface: String,
+    /// DDS mapping of the action services: `enhanced` (rmw_fastrtps), `cyclone`, `basic`.
+    pub service_mapping: String,
 }
 
 impl Default for Params {
@@ -128,6 +144,8 @@ impl Default for Params {
             horizon: 0.5,
             stop_time: 0.2,
             max_tracking_error: 0.1,
+            command_interface: "topic".into(),
+            service_mapping: "enhanced".into(),
         }
     }
 }
@@ -226,8 +244,55 @@ struct Motion {
     sent_all: bool,
 }
 
+/// The two controllers the executor commands.
+#[derive(Debug, Clone, Copy)]
+enum Controller {
+    Arm,
+    Base,
+}
+
+impl Controller {
+    fn name(self) -> &'static str {
+        match self {
+            Controller::Arm => "arm",
+            Controller::Base => "base",
+        }
+    }
+}
+
+type FjtClient = ActionClient<
+    FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult,
+    FollowJointTrajectoryFeedback,
+>;
+
+/// Where the latest goal of a controller is.
+#[derive(Debug, Clone, Copy)]
+enum GoalStage {
+    /// Sent, waiting for accept/reject.
+    Sent(RmwRequestId),
+    /// Accepted, result requested.
+    Running(RmwRequestId),
+}
+
+struct PendingGoal {
+    goal_id: GoalId,
+    stage: GoalStage,
+    /// A stop: its outcome does not fail the motion.
+    is_stop: bool,
+}
+
+/// `command_interface: action`: one controller's `follow_joint_trajectory` client.
+struct ActionLink {
+    client: FjtClient,
+    /// Only the latest goal is followed (each new one preempts the previous one).
+    latest: Option<PendingGoal>,
+}
+
 struct Executor {
     log: Logger,
+    arm_action: Option<ActionLink>,
+    base_action: Option<ActionLink>,
     /// `None` until `/robot_description` has arrived (with `use_robot_description`).
     kin: Option<HsrKinematics>,
     cfg: ExecutorConfig,
@@ -346,16 +411,111 @@ impl Executor {
                 vec![0.0; range.len()],
             )],
         };
-        if let Err(e) = self.arm_pub.publish(msg(&ARM_JOINTS, 3..8)) {
-            self.log.error(format!("arm stop publish failed: {e}"));
-        }
+        let (arm, base) = (msg(&ARM_JOINTS, 3..8), msg(&BASE_JOINTS, 0..3));
+        self.command(Controller::Arm, arm, true);
         if uses_base {
-            if let Err(e) = self.base_pub.publish(msg(&BASE_JOINTS, 0..3)) {
-                self.log.error(format!("base stop publish failed: {e}"));
-            }
+            self.command(Controller::Base, base, true);
         }
         if let Some(m) = self.motion.as_mut() {
             m.holding = Some(reason);
+        }
+    }
+
+    /// Sends a trajectory to a controller: on its `joint_trajectory` topic, or as a
+    /// `follow_joint_trajectory` goal (which preempts the previous one).
+    fn command(&mut self, c: Controller, traj: JointTrajectory, is_stop: bool) {
+        let (link, publisher) = match c {
+            Controller::Arm => (self.arm_action.as_mut(), &self.arm_pub),
+            Controller::Base => (self.base_action.as_mut(), &self.base_pub),
+        };
+        match link {
+            None => {
+                if let Err(e) = publisher.publish(traj) {
+                    self.log
+                        .error(format!("{} trajectory publish failed: {e}", c.name()));
+                }
+            }
+            Some(link) => {
+                let goal = FollowJointTrajectoryGoal {
+                    trajectory: traj,
+                    ..Default::default()
+                };
+                match link.client.send_goal(goal) {
+                    Ok((req, goal_id)) => {
+                        link.latest = Some(PendingGoal {
+                            goal_id,
+                            stage: GoalStage::Sent(req),
+                            is_stop,
+                        })
+                    }
+                    Err(e) => self
+                        .log
+                        .error(format!("{} goal could not be sent: {e:?}", c.name())),
+                }
+            }
+        }
+    }
+
+    /// Follows the latest action goal of each controller: a rejected goal, or one that
+    /// ended in an error, stops the motion with the controller's reason.
+    fn poll_actions(&mut self) {
+        let mut failure = None;
+        for c in [Controller::Arm, Controller::Base] {
+            let link = match c {
+                Controller::Arm => self.arm_action.as_mut(),
+                Controller::Base => self.base_action.as_mut(),
+            };
+            let Some(link) = link else { continue };
+            let Some(g) = link.latest.as_mut() else {
+                continue;
+            };
+            match g.stage {
+                GoalStage::Sent(req) => match link.client.receive_goal_response(req) {
+                    Ok(Some(r)) if r.accepted => match link.client.request_result(g.goal_id) {
+                        Ok(rr) => g.stage = GoalStage::Running(rr),
+                        Err(e) => {
+                            failure = Some(format!("{} result request failed: {e:?}", c.name()))
+                        }
+                    },
+                    Ok(Some(_)) => {
+                        failure = Some(format!(
+                            "the {} controller rejected the goal (see its log)",
+                            c.name()
+                        ));
+                        link.latest = None;
+                    }
+                    Ok(None) => {}
+                    Err(e) => failure = Some(format!("{} goal response: {e:?}", c.name())),
+                },
+                GoalStage::Running(rr) => match link.client.receive_result(rr) {
+                    Ok(Some((status, result))) => {
+                        let is_stop = g.is_stop;
+                        link.latest = None;
+                        if !is_stop && (status != GoalStatusEnum::Succeeded || !result.is_success())
+                        {
+                            failure = Some(format!(
+                                "the {} controller ended the goal {:?}: {} {}",
+                                c.name(),
+                                status,
+                                FollowJointTrajectoryResult::error_code_name(result.error_code),
+                                result.error_string
+                            ));
+                        }
+                    }
+                    Ok(None) => {}
+                    Err(e) => failure = Some(format!("{} goal result: {e:?}", c.name())),
+                },
+            }
+        }
+        if let Some(reason) = failure {
+            let Some(m) = self.motion.as_ref() else {
+                self.log.warn(reason);
+                return;
+            };
+            let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
+            self.hold(reason.clone());
+            self.status(ExecutionStatus::FAILED, reason, stamp, goal, 0.0);
+            self.motion = None;
         }
     }
 
@@ -517,15 +677,9 @@ impl Executor {
             ));
         }
         let uses_base = plan.uses_base;
-        if let Err(e) = self.arm_pub.publish(arm) {
-            self.log
-                .error(format!("arm trajectory publish failed: {e}"));
-        }
+        self.command(Controller::Arm, arm, false);
         if uses_base {
-            if let Err(e) = self.base_pub.publish(base) {
-                self.log
-                    .error(format!("base trajectory publish failed: {e}"));
-            }
+            self.command(Controller::Base, base, false);
         }
     }
 
@@ -620,6 +774,7 @@ impl Executor {
     }
 
     fn monitor(&mut self) {
+        self.poll_actions();
         let now = now_secs();
         let Some(m) = self.motion.as_ref() else {
             return;
@@ -758,8 +913,35 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
     let cancel_sub = node.subscription::<StringMsg>("/handover/cancel", qos::reliable(10))?;
     let desc_sub = node.subscription::<StringMsg>("/robot_description", qos::latched())?;
+    let use_actions = match p.command_interface.as_str() {
+        "topic" => false,
+        "action" => true,
+        other => {
+            return Err(NodeError::Config(format!(
+                "command_interface must be \"topic\" or \"action\", got {other:?}"
+            )))
+        }
+    };
+    let (arm_action, base_action) = if use_actions {
+        let mapping = crate::ros::session::service_mapping(&p.service_mapping)
+            .map_err(|e| NodeError::Config(format!("service_mapping: {e}")))?;
+        let mut link = |name: &str| -> Result<ActionLink, NodeError> {
+            Ok(ActionLink {
+                client: node.action_client::<FollowJointTrajectory>(name, mapping)?,
+                latest: None,
+            })
+        };
+        (
+            Some(link("/arm_trajectory_controller/follow_joint_trajectory")?),
+            Some(link("/omni_base_controller/follow_joint_trajectory")?),
+        )
+    } else {
+        (None, None)
+    };
     let mut ex = Executor {
         log: node.log.clone(),
+        arm_action,
+        base_action,
         kin,
         cfg,
         mode,

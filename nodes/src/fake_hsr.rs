@@ -10,6 +10,12 @@
 //! (`std_msgs/msg/String`, transient-local). Joints never leave their URDF position limits
 //! and move no faster than their velocity limits.
 //!
+//! Each controller also serves `/<controller>/follow_joint_trajectory`
+//! (`control_msgs/action/FollowJointTrajectory`): goals are validated like topic commands
+//! (rejected with the reason logged), preempt each other and topic commands, succeed when
+//! the joints are within 0.01 of the end, abort with GOAL_TOLERANCE_VIOLATED 1 s after
+//! otherwise, and a cancel holds position.
+//!
 //! Realism (parameters): command latency, first-order tracking lag, Gaussian joint-state
 //! noise and dropped `/joint_states` messages, so tests can exercise an executor's monitoring.
 
@@ -23,20 +29,132 @@ use hsr_handover::{
     trajectory::{JointLimit, TrajectoryFollower},
 };
 use hsr_handover_msgs::{
-    control_msgs::JointTrajectoryControllerState,
+    control_msgs::{
+        FollowJointTrajectory, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
+        JointTrajectoryControllerState,
+    },
     geometry_msgs::{Point, Pose, PoseWithCovariance, Twist, TwistWithCovariance, Vector3 as V3},
     nav_msgs::Odometry,
     sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
+use ros2_client::action::{AsyncActionServer, GoalEndStatus, GoalId};
 use serde::{Deserialize, Serialize};
+use tokio::sync::{mpsc, oneshot};
 
 use crate::{
     convert::{self, now_secs, stamp_now},
-    ros::{qos, DdsOptions, RosArgs, RosNode},
+    ros::{qos, DdsOptions, Logger, RosArgs, RosNode},
     NodeError,
 };
+
+/// A trajectory on its way to a controller (through the command latency).
+struct Command {
+    controller: usize,
+    trajectory: JointTrajectory,
+    /// Set for `follow_joint_trajectory` goals: told how the goal ended.
+    done: Option<oneshot::Sender<GoalDone>>,
+}
+
+/// How an action goal ended.
+struct GoalDone {
+    status: GoalEndStatus,
+    result: FollowJointTrajectoryResult,
+}
+
+/// The goal a controller is executing.
+struct ActiveGoal {
+    done: oneshot::Sender<GoalDone>,
+    #[allow(dead_code)]
+    generation: u64,
+    /// When the trajectory's time ran out (the goal tolerance is then checked).
+    ended_at: Option<f64>,
+}
+
+impl ActiveGoal {
+    fn finish(self, status: GoalEndStatus, error_code: i32, error_string: &str) {
+        let _ = self.done.send(GoalDone {
+            status,
+            result: FollowJointTrajectoryResult {
+                error_code,
+                error_string: error_string.to_string(),
+            },
+        });
+    }
+}
+
+/// From an action server task to the control loop.
+enum ActionRequest {
+    /// A new goal: the loop validates it and replies with the receiver of its end.
+    Goal {
+        controller: usize,
+        trajectory: JointTrajectory,
+        reply: oneshot::Sender<Result<oneshot::Receiver<GoalDone>, String>>,
+    },
+    /// Cancel the controller's goal: it holds position.
+    Cancel { controller: usize },
+}
+
+type FjtServer = AsyncActionServer<
+    FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult,
+    hsr_handover_msgs::control_msgs::FollowJointTrajectoryFeedback,
+>;
+
+/// Serves one controller's `follow_joint_trajectory` action: goals are validated by the
+/// control loop (rejected with the reason logged, as joint_trajectory_controller does),
+/// accepted ones end when their trajectory has been executed, is preempted or cancelled.
+async fn serve_actions(
+    server: std::sync::Arc<FjtServer>,
+    controller: usize,
+    tx: mpsc::Sender<ActionRequest>,
+    log: Logger,
+) {
+    loop {
+        tokio::select! {
+            h = server.receive_new_goal() => {
+                let Ok(h) = h else { continue };
+                let Some(goal) = server.get_new_goal(h.clone()) else { continue };
+                let (reply, answer) = oneshot::channel();
+                if tx.send(ActionRequest::Goal { controller, trajectory: goal.trajectory, reply }).await.is_err() {
+                    return;
+                }
+                match answer.await {
+                    Ok(Ok(done)) => {
+                        let Ok(accepted) = server.accept_goal(h).await else { continue };
+                        let Ok(executing) = server.start_executing_goal(accepted).await else { continue };
+                        let s = server.clone();
+                        tokio::spawn(async move {
+                            let d = done.await.unwrap_or(GoalDone {
+                                status: GoalEndStatus::Aborted,
+                                result: FollowJointTrajectoryResult { error_code: FollowJointTrajectoryResult::INVALID_GOAL, error_string: "controller stopped".into() },
+                            });
+                            // The client may never ask for the result (a preempting client
+                            // follows only its latest goal): give up after a while, soon for
+                            // a preempted goal, so waiting goals do not pile up.
+                            let wait = if d.status == GoalEndStatus::Canceled { 1.0 } else { 10.0 };
+                            let _ = tokio::time::timeout(std::time::Duration::from_secs_f64(wait), s.send_result_response(executing, d.status, d.result)).await;
+                        });
+                    }
+                    Ok(Err(reason)) => {
+                        log.debug(format!("goal rejected: {reason}"));
+                        let _ = server.reject_goal(h).await;
+                    }
+                    Err(_) => return,
+                }
+            }
+            c = server.receive_cancel_request() => {
+                let Ok(c) = c else { continue };
+                let ids: Vec<GoalId> = c.goals().collect();
+                let _ = server.respond_to_cancel_requests(&c, ids.iter().copied()).await;
+                if !ids.is_empty() && tx.send(ActionRequest::Cancel { controller }).await.is_err() {
+                    return;
+                }
+            }
+        }
+    }
+}
 
 pub const NAME: &str = "fake_hsr";
 /// The node's params file in `params/`.
@@ -66,6 +184,9 @@ pub struct Params {
     pub joint_state_drop_rate: f64,
     /// Seed of the noise and drop generator (runs are reproducible).
     pub noise_seed: i64,
+    /// DDS mapping of the `follow_joint_trajectory` action services: `enhanced`
+    /// (rmw_fastrtps), `cyclone` (rmw_cyclonedds) or `basic`.
+    pub service_mapping: String,
 }
 
 /// The HSR "holding an object in front of the chest" pose the demo starts from.
@@ -101,6 +222,7 @@ impl Default for Params {
             joint_state_noise: 0.0,
             joint_state_drop_rate: 0.0,
             noise_seed: 1,
+            service_mapping: "enhanced".into(),
         }
     }
 }
@@ -197,6 +319,24 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let desc_pub = node.publisher::<StringMsg>("/robot_description", qos::latched())?;
     let mut state_pubs = Vec::new();
     let mut subs = Vec::new();
+    let mapping = crate::ros::session::service_mapping(&p.service_mapping)
+        .map_err(|e| NodeError::Config(format!("service_mapping: {e}")))?;
+    let (action_tx, mut action_rx) = tokio::sync::mpsc::channel::<ActionRequest>(16);
+    for (i, (name, _)) in CONTROLLERS.iter().enumerate() {
+        let server = node.action_server::<FollowJointTrajectory>(
+            &format!("/{name}/follow_joint_trajectory"),
+            mapping,
+        )?;
+        tokio::spawn(serve_actions(
+            std::sync::Arc::new(AsyncActionServer::new(server)),
+            i,
+            action_tx.clone(),
+            node.log.clone(),
+        ));
+    }
+    drop(action_tx);
+    let mut goals: Vec<Option<ActiveGoal>> = (0..CONTROLLERS.len()).map(|_| None).collect();
+    let mut generation = [0_u64; CONTROLLERS.len()];
     for (name, _) in CONTROLLERS {
         state_pubs.push(node.publisher::<JointTrajectoryControllerState>(
             &format!("/{name}/state"),
@@ -228,7 +368,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
     let mut last = now_secs();
     let mut ticks: u64 = 0;
-    let mut inbox: Delayed<(usize, JointTrajectory)> = Delayed::new(p.command_latency);
+    let mut inbox: Delayed<Command> = Delayed::new(p.command_latency);
     let mut sensor = Sensor::new(
         p.joint_state_noise,
         p.joint_state_drop_rate,
@@ -241,15 +381,44 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let dt = (now - last).clamp(0.0, 0.1);
                 last = now;
                 // Commands whose latency has passed reach their controller now.
-                while let Some((due, (i, msg))) = inbox.pop_due(now) {
+                while let Some((due, cmd)) = inbox.pop_due(now) {
+                    let (i, msg) = (cmd.controller, cmd.trajectory);
                     let c = &mut controllers[i];
                     let points = convert::waypoints(&msg);
                     match c.follower.validate(&msg.joint_names, points, convert::start_time(&msg.header.stamp)) {
                         Ok(t) => {
                             node.log.debug(format!("{}: accepted a trajectory of {} points for {:?}", c.name, msg.points.len(), msg.joint_names));
                             c.follower.accept(t, due);
+                            // a new trajectory (topic or action) preempts the running goal
+                            generation[i] += 1;
+                            if let Some(g) = goals[i].take() {
+                                g.finish(GoalEndStatus::Canceled, 0, "preempted by a new trajectory");
+                            }
+                            if let Some(done) = cmd.done {
+                                goals[i] = Some(ActiveGoal { done, generation: generation[i], ended_at: None });
+                            }
                         }
-                        Err(e) => node.log.error(format!("{}: trajectory rejected, robot holds: {e}", c.name)),
+                        Err(e) => {
+                            node.log.error(format!("{}: trajectory rejected, robot holds: {e}", c.name));
+                            if let Some(done) = cmd.done {
+                                let _ = done.send(GoalDone { status: GoalEndStatus::Aborted, result: FollowJointTrajectoryResult { error_code: FollowJointTrajectoryResult::INVALID_GOAL, error_string: e.to_string() } });
+                            }
+                        }
+                    }
+                }
+                // action goals end when their trajectory has been executed (joints within
+                // 1 cm / 0.01 rad of the end within 1 s) or fail
+                for (i, c) in controllers.iter().enumerate() {
+                    let Some(g) = goals[i].as_mut() else { continue };
+                    if c.follower.is_moving() {
+                        continue;
+                    }
+                    let ended = *g.ended_at.get_or_insert(now);
+                    let err = c.follower.reference().iter().zip(c.joints.positions()).map(|(r, m)| (r - m).abs()).fold(0.0, f64::max);
+                    if err <= 0.01 {
+                        if let Some(g) = goals[i].take() { g.finish(GoalEndStatus::Succeeded, FollowJointTrajectoryResult::SUCCESSFUL, ""); }
+                    } else if now - ended > 1.0 {
+                        if let Some(g) = goals[i].take() { g.finish(GoalEndStatus::Aborted, FollowJointTrajectoryResult::GOAL_TOLERANCE_VIOLATED, &format!("a joint is {err:.3} from the goal 1 s after the trajectory ended")); }
                     }
                 }
                 for c in controllers.iter_mut() {
@@ -272,8 +441,44 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     }
                 }
             }
+            Some(req) = action_rx.recv() => match req {
+                ActionRequest::Goal { controller, trajectory, reply } => {
+                    let c = &controllers[controller];
+                    let checked = if trajectory.points.is_empty() {
+                        Err("the goal's trajectory is empty".to_string())
+                    } else {
+                        c.follower
+                            .validate(&trajectory.joint_names, convert::waypoints(&trajectory), convert::start_time(&trajectory.header.stamp))
+                            .map(|_| ())
+                            .map_err(|e| e.to_string())
+                    };
+                    match checked {
+                        Ok(()) => {
+                            let (done_tx, done_rx) = tokio::sync::oneshot::channel();
+                            inbox.push(now_secs(), Command { controller, trajectory, done: Some(done_tx) });
+                            let _ = reply.send(Ok(done_rx));
+                        }
+                        Err(e) => {
+                            node.log.error(format!("{}: follow_joint_trajectory goal rejected: {e}", c.name));
+                            let _ = reply.send(Err(e));
+                        }
+                    }
+                }
+                ActionRequest::Cancel { controller } => {
+                    let c = &mut controllers[controller];
+                    let now = now_secs();
+                    if let Ok(hold) = c.follower.validate(&[], vec![], None) {
+                        c.follower.accept(hold, now);
+                    }
+                    generation[controller] += 1;
+                    if let Some(g) = goals[controller].take() {
+                        g.finish(GoalEndStatus::Canceled, FollowJointTrajectoryResult::SUCCESSFUL, "cancelled: holding position");
+                    }
+                    node.log.info(format!("{}: goal cancelled, holding position", c.name));
+                }
+            },
             Some((i, m)) = commands.next() => match m {
-                Ok((msg, _)) => inbox.push(now_secs(), (i, msg)),
+                Ok((msg, _)) => inbox.push(now_secs(), Command { controller: i, trajectory: msg, done: None }),
                 Err(e) => node.log.error(format!("{}: undecodable trajectory message ignored: {e}", controllers[i].name)),
             },
         }

@@ -1,6 +1,7 @@
 //! The suite's QoS profiles, explicit on every topic (ros2-client's defaults are not rclcpp's).
 
 use ros2_client::{
+    action::{ActionClientQosPolicies, ActionServerQosPolicies},
     qos::{Durability, History, Reliability, WhenFull},
     QosProfile,
 };
@@ -27,4 +28,27 @@ pub const fn sensor() -> QosProfile {
 /// Latched (transient-local, reliable, keep-last 1): `/robot_description`, last plan.
 pub const fn latched() -> QosProfile {
     reliable(1).durability(Durability::TransientLocal)
+}
+
+/// rclcpp's action client QoS: goal/result/cancel services and feedback reliable,
+/// volatile, depth 10; status transient-local, depth 1.
+pub fn action_client() -> ActionClientQosPolicies {
+    ActionClientQosPolicies {
+        goal_service: reliable(10),
+        result_service: reliable(10),
+        cancel_service: reliable(10),
+        feedback_subscription: reliable(10),
+        status_subscription: latched(),
+    }
+}
+
+/// rclcpp's action server QoS (as [`action_client`]).
+pub fn action_server() -> ActionServerQosPolicies {
+    ActionServerQosPolicies {
+        goal_service: reliable(10),
+        result_service: reliable(10),
+        cancel_service: reliable(10),
+        feedback_publisher: reliable(10),
+        status_publisher: latched(),
+    }
 }

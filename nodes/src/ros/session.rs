@@ -2,10 +2,12 @@
 
 use std::{collections::HashMap, net::Ipv4Addr};
 
-use hsr_handover_msgs::RosMessage;
+use hsr_handover_msgs::{RosAction, RosMessage};
 use ros2_client::{
+    action::{ActionClient, ActionServer},
     dds::{Publisher, Subscription},
-    Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile,
+    ActionTypeName, Context, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile,
+    ServiceMapping,
 };
 use serde::{de::DeserializeOwned, Serialize};
 
@@ -232,6 +234,77 @@ impl RosNode {
             .map_err(|e| SessionError::Create {
                 what: "subscription",
                 topic: self.resolve(topic),
+                reason: e.to_string(),
+            })
+    }
+}
+
+/// How ROS 2 services (and so actions) map onto DDS topics: `enhanced` (rmw_fastrtps, the
+/// Humble default), `cyclone` (rmw_cyclonedds) or `basic`.
+pub fn service_mapping(name: &str) -> Result<ServiceMapping, String> {
+    match name {
+        "enhanced" => Ok(ServiceMapping::Enhanced),
+        "cyclone" => Ok(ServiceMapping::Cyclone),
+        "basic" => Ok(ServiceMapping::Basic),
+        other => Err(format!(
+            "service mapping must be \"enhanced\", \"cyclone\" or \"basic\", got {other:?}"
+        )),
+    }
+}
+
+impl RosNode {
+    fn action_name(&self, name: &str) -> Result<(Name, String), SessionError> {
+        let resolved = self.resolve(name);
+        let n = Name::parse(&resolved).map_err(|e| SessionError::TopicName {
+            name: resolved.clone(),
+            reason: e.to_string(),
+        })?;
+        Ok((n, resolved))
+    }
+
+    /// An action client with rclcpp's action QoS (services and feedback reliable, volatile,
+    /// depth 10; status transient-local, depth 1).
+    #[allow(clippy::type_complexity)]
+    pub fn action_client<A: RosAction>(
+        &mut self,
+        name: &str,
+        mapping: ServiceMapping,
+    ) -> Result<ActionClient<A::Goal, A::Result, A::Feedback>, SessionError>
+    where
+        A::Goal: ros2_client::Message + 'static,
+        A::Result: ros2_client::Message + 'static,
+        A::Feedback: ros2_client::Message + 'static,
+    {
+        let (n, resolved) = self.action_name(name)?;
+        let q = super::qos::action_client();
+        self.node
+            .create_action_client(mapping, &n, &ActionTypeName::new(A::PACKAGE, A::NAME), q)
+            .map_err(|e| SessionError::Create {
+                what: "action client",
+                topic: resolved,
+                reason: e.to_string(),
+            })
+    }
+
+    /// An action server with rclcpp's action QoS.
+    #[allow(clippy::type_complexity)]
+    pub fn action_server<A: RosAction>(
+        &mut self,
+        name: &str,
+        mapping: ServiceMapping,
+    ) -> Result<ActionServer<A::Goal, A::Result, A::Feedback>, SessionError>
+    where
+        A::Goal: ros2_client::Message + 'static,
+        A::Result: ros2_client::Message + 'static,
+        A::Feedback: ros2_client::Message + 'static,
+    {
+        let (n, resolved) = self.action_name(name)?;
+        let q = super::qos::action_server();
+        self.node
+            .create_action_server(mapping, &n, &ActionTypeName::new(A::PACKAGE, A::NAME), q)
+            .map_err(|e| SessionError::Create {
+                what: "action server",
+                topic: resolved,
                 reason: e.to_string(),
             })
     }

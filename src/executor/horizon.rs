@@ -13,7 +13,7 @@ pub fn sample(plan: &JointPlan, t: f64) -> (WholeBody, WholeBody) {
     if n == 0 {
         return (WholeBody::zeros(), WholeBody::zeros());
     }
-    if !(t > plan.t[0]) {
+    if t.is_nan() || t <= plan.t[0] {
         return (plan.q[0], plan.qd[0]);
     }
     if t >= plan.t[n - 1] {

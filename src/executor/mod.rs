@@ -210,7 +210,7 @@ pub fn plan_from(
             "dt, ee_speed_limit and velocity_margin must be positive".into(),
         ));
     }
-    if !(cfg.max_time_scale >= 1.0) {
+    if cfg.max_time_scale.is_nan() || cfg.max_time_scale < 1.0 {
         return Err(PlanError::Invalid(
             "max_time_scale must be at least 1".into(),
         ));

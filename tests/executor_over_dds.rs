@@ -506,6 +506,43 @@ async fn follow_joint_trajectory_actions_execute_a_handover() {
     .expect("goal response")
     .expect("goal sent");
     assert!(!resp.accepted, "a goal with an unknown joint is rejected");
+    // ... and executes a valid one, with feedback and a SUCCESSFUL result
+    let small = JointTrajectory {
+        joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(),
+        points: vec![hsr_handover_nodes::convert::point_msg(
+            0.5,
+            vec![0.06, -0.7, 0.0, -0.87, 0.0],
+            vec![0.0; 5],
+        )],
+        ..Default::default()
+    };
+    let (goal_id, resp) = client
+        .async_send_goal(FollowJointTrajectoryGoal {
+            trajectory: small,
+            ..Default::default()
+        })
+        .await
+        .expect("goal sent");
+    assert!(resp.accepted);
+    let feedback = tokio::time::timeout(
+        Duration::from_secs(5),
+        pin!(client.feedback_stream(goal_id)).next(),
+    )
+    .await
+    .expect("feedback while the goal runs")
+    .expect("a feedback message")
+    .expect("decodes");
+    assert_eq!(feedback.joint_names.len(), 5);
+    let (status, result) = tokio::time::timeout(
+        Duration::from_secs(10),
+        client.async_request_result(goal_id),
+    )
+    .await
+    .expect("a result")
+    .expect("result received");
+    assert_eq!(status, ros2_client::action::GoalStatusEnum::Succeeded);
+    assert!(result.is_success(), "{result:?}");
+    tokio::time::sleep(Duration::from_millis(500)).await;
 
     // The executor sends its plan as a goal; the hand ends at the hand-over position.
     let kin = HsrKinematics::default_model();

@@ -135,6 +135,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
             peak = peak.max((w[4].2 - w[0].2).norm() / dt);
         }
     }
+    println!("peak measured hand speed {peak:.3} m/s (limit 0.15 m/s)");
     assert!(peak <= 0.15 * 1.1, "hand speed peaked at {peak:.3} m/s");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -12,7 +12,8 @@
 //!
 //! Each controller also serves `/<controller>/follow_joint_trajectory`
 //! (`control_msgs/action/FollowJointTrajectory`): goals are validated like topic commands
-//! (rejected with the reason logged), preempt each other and topic commands, succeed when
+//! (rejected with the reason logged), publish feedback (desired, actual, error at the
+//! `state_rate_hz`), preempt each other and topic commands, succeed when
 //! the joints are within 0.01 of the end, abort with GOAL_TOLERANCE_VIOLATED 1 s after
 //! otherwise, and a cancel holds position.
 //!
@@ -30,8 +31,8 @@ use hsr_handover::{
 };
 use hsr_handover_msgs::{
     control_msgs::{
-        FollowJointTrajectory, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
-        JointTrajectoryControllerState,
+        FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
+        FollowJointTrajectoryResult, JointTrajectoryControllerState,
     },
     geometry_msgs::{Point, Pose, PoseWithCovariance, Twist, TwistWithCovariance, Vector3 as V3},
     nav_msgs::Odometry,
@@ -99,7 +100,7 @@ enum ActionRequest {
 type FjtServer = AsyncActionServer<
     FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
-    hsr_handover_msgs::control_msgs::FollowJointTrajectoryFeedback,
+    FollowJointTrajectoryFeedback,
 >;
 
 /// Serves one controller's `follow_joint_trajectory` action: goals are validated by the
@@ -109,6 +110,7 @@ async fn serve_actions(
     server: std::sync::Arc<FjtServer>,
     controller: usize,
     tx: mpsc::Sender<ActionRequest>,
+    feedback: tokio::sync::watch::Receiver<FollowJointTrajectoryFeedback>,
     log: Logger,
 ) {
     loop {
@@ -125,11 +127,27 @@ async fn serve_actions(
                         let Ok(accepted) = server.accept_goal(h).await else { continue };
                         let Ok(executing) = server.start_executing_goal(accepted).await else { continue };
                         let s = server.clone();
+                        let mut fb = feedback.clone();
                         tokio::spawn(async move {
-                            let d = done.await.unwrap_or(GoalDone {
+                            let stopped = || GoalDone {
                                 status: GoalEndStatus::Aborted,
                                 result: FollowJointTrajectoryResult { error_code: FollowJointTrajectoryResult::INVALID_GOAL, error_string: "controller stopped".into() },
-                            });
+                            };
+                            // feedback (desired, actual, error) while the goal runs
+                            let mut done = done;
+                            fb.mark_unchanged();
+                            let d = loop {
+                                tokio::select! {
+                                    d = &mut done => break d.unwrap_or_else(|_| stopped()),
+                                    ch = fb.changed() => {
+                                        if ch.is_err() {
+                                            break stopped();
+                                        }
+                                        let f = fb.borrow_and_update().clone();
+                                        let _ = s.publish_feedback(executing.clone(), f).await;
+                                    }
+                                }
+                            };
                             // The client may never ask for the result (a preempting client
                             // follows only its latest goal): give up after a while, soon for
                             // a preempted goal, so waiting goals do not pile up.
@@ -322,15 +340,19 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mapping = crate::ros::session::service_mapping(&p.service_mapping)
         .map_err(|e| NodeError::Config(format!("service_mapping: {e}")))?;
     let (action_tx, mut action_rx) = tokio::sync::mpsc::channel::<ActionRequest>(16);
+    let mut feedback_txs = Vec::new();
     for (i, (name, _)) in CONTROLLERS.iter().enumerate() {
         let server = node.action_server::<FollowJointTrajectory>(
             &format!("/{name}/follow_joint_trajectory"),
             mapping,
         )?;
+        let (fb_tx, fb_rx) = tokio::sync::watch::channel(FollowJointTrajectoryFeedback::default());
+        feedback_txs.push(fb_tx);
         tokio::spawn(serve_actions(
             std::sync::Arc::new(AsyncActionServer::new(server)),
             i,
             action_tx.clone(),
+            fb_rx,
             node.log.clone(),
         ));
     }
@@ -436,8 +458,18 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let _ = odom_pub.publish(odometry(&controllers[BASE], &stamp));
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {
-                    for (c, pubr) in controllers.iter().zip(&state_pubs) {
-                        let _ = pubr.publish(controller_state(c, &stamp));
+                    for ((c, pubr), fb) in controllers.iter().zip(&state_pubs).zip(&feedback_txs) {
+                        let st = controller_state(c, &stamp);
+                        // the same state is the feedback of a running action goal
+                        fb.send_replace(FollowJointTrajectoryFeedback {
+                            header: st.header.clone(),
+                            joint_names: st.joint_names.clone(),
+                            desired: st.reference.clone(),
+                            actual: st.feedback.clone(),
+                            error: st.error.clone(),
+                            ..Default::default()
+                        });
+                        let _ = pubr.publish(st);
                     }
                 }
             }

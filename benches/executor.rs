@@ -1,0 +1,78 @@
+//! Planning latency of the executor: a hand-over plan (the learned DMP of
+//! `params/handover_dmp.yaml`, integrated at 100 Hz, every point through IK, limits and
+//! time scaling) from rest, and a replan from the running command mid-motion. This is the
+//! executor's share of the context → command latency.
+//!
+//! `cargo bench -p hsr_handover --bench executor`
+
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hsr_handover::{
+    dmp::CartesianDmp,
+    executor::{horizon, plan, plan_from, ExecutorConfig, MotionStart},
+    kinematics::{whole_body, HsrKinematics},
+};
+use nalgebra::Vector3;
+
+fn bench(c: &mut Criterion) {
+    let kin = HsrKinematics::default_model();
+    let cfg = ExecutorConfig::default();
+    let (dmp, _) = CartesianDmp::load_yaml(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/params/handover_dmp.yaml"
+    ))
+    .expect("params/handover_dmp.yaml loads");
+    let dmp = dmp.position().clone();
+    let carry = whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0]);
+    let standing = Vector3::new(0.4, 0.078, 1.0);
+    let sitting = Vector3::new(0.5, 0.078, 0.7);
+    let lying = Vector3::new(0.7, 0.078, 0.7);
+    let mut g = c.benchmark_group("executor plan");
+    for (name, goal) in [
+        ("standing", standing),
+        ("sitting", sitting),
+        ("lying", lying),
+    ] {
+        let p = plan(&kin, &cfg, &carry, &goal, &dmp).expect("plans");
+        eprintln!(
+            "{name}: {} points, {:.2} s, time scale {:.2} ({}), base {}",
+            p.t.len(),
+            p.duration(),
+            p.time_scale,
+            p.limiting,
+            p.uses_base
+        );
+        g.bench_function(format!("from rest, {name}"), |b| {
+            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), &dmp).is_ok()))
+        });
+    }
+    // replan: standing → sitting at the fastest point of the standing motion
+    let first = plan(&kin, &cfg, &carry, &standing, &dmp).expect("plans");
+    let k = (1..first.t.len())
+        .max_by(|&a, &b| {
+            let v = |k: usize| (first.hand[k] - first.hand[k - 1]).norm();
+            v(a).total_cmp(&v(b))
+        })
+        .unwrap_or(1);
+    let (q, qd) = horizon::sample(&first, first.t[k]);
+    let start = MotionStart {
+        q,
+        qd,
+        goal_from: Some(first.goal_odom),
+    };
+    g.bench_function("replan mid-motion, standing -> sitting", |b| {
+        b.iter(|| black_box(plan_from(&kin, &cfg, &start, black_box(&sitting), &dmp).is_ok()))
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .sample_size(10)
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(3));
+    targets = bench
+}
+criterion_main!(benches);

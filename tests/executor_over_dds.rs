@@ -53,11 +53,15 @@ where
     log
 }
 
+/// `name:=value` parameters, and `-r from:=to` for items starting with `-r `.
 fn ros_args(params: &[&str]) -> RosArgs {
     let mut a = vec!["--ros-args".to_string()];
     for p in params {
-        a.push("-p".into());
-        a.push(p.to_string());
+        match p.strip_prefix("-r ") {
+            Some(_) => a.push("-r".into()),
+            None => a.push("-p".into()),
+        }
+        a.push(p.trim_start_matches("-r ").to_string());
     }
     RosArgs::parse(a).expect("test ros args parse")
 }
@@ -568,6 +572,42 @@ async fn follow_joint_trajectory_actions_execute_a_handover() {
         "nothing was sent on the joint_trajectory topic"
     );
     check_motion(&states, 0.1, 0.15 * 1.1);
+    r.robot.abort();
+    r.exec.abort();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_plan_that_moves_the_base_is_refused_without_odometry() {
+    // the executor listens for odometry where nobody publishes it
+    let r = rig(
+        private_domain(16),
+        &[],
+        &[
+            "context_timeout:=0.0",
+            "-r /omni_base_controller/wheel_odom:=/nowhere/wheel_odom",
+        ],
+    )
+    .await;
+    // lying receiver: 0.7 m out needs the base
+    r.plans.publish(plan([0.7, 0.078, 0.7], 3.0, 2601)).unwrap();
+    wait_for(20.0, "a refusal", || {
+        failed_or_done(&r.status, 2601).is_some()
+    })
+    .await;
+    let end = failed_or_done(&r.status, 2601).unwrap();
+    assert_eq!(end.state, ExecutionStatus::FAILED);
+    assert!(end.reason.contains("odometry"), "{}", end.reason);
+    assert!(r.arm.lock().unwrap().is_empty(), "nothing was commanded");
+    // an arm-only hand-over still works
+    r.plans
+        .publish(plan([0.45, 0.078, 0.9], 3.0, 2602))
+        .unwrap();
+    wait_for(60.0, "the arm-only plan to end", || {
+        failed_or_done(&r.status, 2602).is_some()
+    })
+    .await;
+    let end = failed_or_done(&r.status, 2602).unwrap();
+    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
     r.robot.abort();
     r.exec.abort();
 }

@@ -19,7 +19,8 @@
 //! (`horizon` seconds ahead, re-sent at `monitor_rate_hz`), so the controllers stop on
 //! their own within `horizon` if the executor goes away. While moving: stale
 //! `/joint_states` (older than `joint_state_timeout`), a lost receiver (context unknown or
-//! older than `context_timeout`), a tracking error above `max_tracking_error` or a cancel
+//! older than `context_timeout`), stale odometry while the base moves, a tracking error
+//! above `max_tracking_error` or a cancel
 //! → the executor commands a stop (one point at rest, reached at constant deceleration in
 //! `stop_time`, accepted by any joint_trajectory_controller) and reports HOLDING with the
 //! reason. The motion is DONE when its time has elapsed and the hand is within
@@ -224,6 +225,8 @@ struct RobotState {
     base: Option<[f64; 3]>,
     /// Wall time of the last complete joint state.
     stamp: f64,
+    /// Wall time of the last odometry (the base pose).
+    odom_stamp: f64,
 }
 
 impl RobotState {
@@ -598,6 +601,22 @@ impl Executor {
                 return fail(self, e.to_string());
             }
         };
+        // A plan that moves the base needs to know where the base is: without fresh
+        // odometry its joint trajectory would start from a made-up pose.
+        let odom_age = now_secs() - self.state.odom_stamp;
+        if plan.uses_base && (self.state.base.is_none() || odom_age > self.p.joint_state_timeout) {
+            return fail(
+                self,
+                format!(
+                    "the hand-over point needs the base to move, but there is no fresh odometry on /omni_base_controller/wheel_odom ({})",
+                    if self.state.base.is_none() {
+                        "none received".to_string()
+                    } else {
+                        format!("{:.0} ms old", odom_age * 1e3)
+                    }
+                ),
+            );
+        }
         let late = now_secs() - start_at;
         if late > 0.0 {
             self.log.warn(format!(
@@ -814,6 +833,16 @@ impl Executor {
                 return hold(self, reason);
             }
         }
+        let uses_base = self.motion.as_ref().is_some_and(|m| m.plan.uses_base);
+        let odom_age = now - self.state.odom_stamp;
+        if uses_base && odom_age > self.p.joint_state_timeout {
+            let reason = format!(
+                "odometry stale ({:.0} ms > {:.0} ms) while the base moves: holding position",
+                odom_age * 1e3,
+                self.p.joint_state_timeout * 1e3
+            );
+            return hold(self, reason);
+        }
         if let Some((err, joint)) = self.tracking_error(now) {
             if err > self.p.max_tracking_error {
                 let reason = format!(
@@ -995,7 +1024,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Ok((o, _)) => {
                     let p = &o.pose.pose;
                     match convert::yaw_of(&p.orientation) {
-                        Some(yaw) if p.position.x.is_finite() && p.position.y.is_finite() => ex.state.base = Some([p.position.x, p.position.y, yaw]),
+                        Some(yaw) if p.position.x.is_finite() && p.position.y.is_finite() => { ex.state.base = Some([p.position.x, p.position.y, yaw]); ex.state.odom_stamp = now_secs(); }
                         _ => ex.log.warn("odometry with a non-finite pose ignored"),
                     }
                 }

@@ -51,7 +51,9 @@ fn bench(c: &mut Criterion) {
     let first = plan(&kin, &cfg, &carry, &standing, &dmp).expect("plans");
     let k = (1..first.t.len())
         .max_by(|&a, &b| {
-            let v = |k: usize| (first.hand[k] - first.hand[k - 1]).norm();
+            let v = |k: usize| {
+                (first.hand[k] - first.hand[k - 1]).norm() / (first.t[k] - first.t[k - 1])
+            };
             v(a).total_cmp(&v(b))
         })
         .unwrap_or(1);

@@ -81,6 +81,7 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
         "hsr_handover_msgs/msg/ExecutionStatus",
         QosKind::Reliable,
     ),
+    ("/handover/cancel", "std_msgs/msg/String", QosKind::Reliable),
     (
         "/handover/markers",
         "visualization_msgs/msg/MarkerArray",

@@ -165,7 +165,9 @@ mod tests {
         // switch where the hand is fastest
         let k_fast = (1..first.t.len())
             .max_by(|&a, &b| {
-                let v = |k: usize| (first.hand[k] - first.hand[k - 1]).norm();
+                let v = |k: usize| {
+                    (first.hand[k] - first.hand[k - 1]).norm() / (first.t[k] - first.t[k - 1])
+                };
                 v(a).total_cmp(&v(b))
             })
             .unwrap();

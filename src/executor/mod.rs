@@ -382,12 +382,12 @@ pub fn plan_from(
     for k in 1..n.saturating_sub(1) {
         qd[k] = (q[k + 1] - q[k - 1]) / (2.0 * dt);
     }
-    // Trim the slowly settling tail once the hand is within 0.5 mm of the goal, and end
+    // Trim the slowly settling tail once the hand is within 2 mm of the goal, and end
     // exactly at the goal with one more point, timed so that the hand keeps decelerating
     // smoothly (the cubic from the last velocity to rest over `2 · gap / v` is a linear
     // deceleration) and no limit is exceeded.
     let mut end = n;
-    while end > 2 && (hand[end - 2] - goal_odom).norm() < 5e-4 {
+    while end > 2 && (hand[end - 2] - goal_odom).norm() < 2e-3 {
         end -= 1;
     }
     let (mut t, mut q, mut qd, mut hand) = (t, q, qd, hand);
@@ -414,7 +414,7 @@ pub fn plan_from(
         };
         let mut dt_last = (1.5 * gap / (cfg.ee_speed_limit * cfg.velocity_margin)).max(dt);
         if v_end > 1e-6 {
-            dt_last = dt_last.max((2.0 * gap / v_end).min(0.5));
+            dt_last = dt_last.max((2.0 * gap / v_end).min(1.0));
         }
         for (j, l) in limits.iter().enumerate() {
             dt_last = dt_last

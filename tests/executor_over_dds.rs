@@ -611,3 +611,45 @@ async fn a_plan_that_moves_the_base_is_refused_without_odometry() {
     r.robot.abort();
     r.exec.abort();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_plan_right_after_a_cancel_starts_from_the_stopping_motion() {
+    let r = rig(private_domain(17), &[], &["context_timeout:=0.0"]).await;
+    let kin = HsrKinematics::default_model();
+    r.plans
+        .publish(plan([0.42, 0.078, 1.0], 3.0, 2701))
+        .unwrap();
+    wait_for(10.0, "MOVING", || {
+        status_of(&r.status, 2701, ExecutionStatus::MOVING).is_some()
+    })
+    .await;
+    tokio::time::sleep(Duration::from_millis(2000)).await;
+    r.cancel
+        .publish(StringMsg {
+            data: "test".into(),
+        })
+        .unwrap();
+    // while the arm still decelerates
+    tokio::time::sleep(Duration::from_millis(60)).await;
+    let goal = [0.5, 0.078, 0.7];
+    r.plans.publish(plan(goal, 3.0, 2702)).unwrap();
+    wait_for(60.0, "the new plan to end", || {
+        failed_or_done(&r.status, 2702).is_some()
+    })
+    .await;
+    let end = failed_or_done(&r.status, 2702).unwrap();
+    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
+    assert!(status_of(&r.status, 2701, ExecutionStatus::HOLDING).is_some());
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let states = r.states.lock().unwrap().clone();
+    let (_, jump) = check_motion(&states, 0.1, 0.15 * 1.1);
+    let err = (hand(&kin, &states.last().unwrap().1) - Vector3::from(goal)).norm();
+    println!(
+        "cancel then replan: largest velocity change per joint state {:.1} % of the limit, final error {:.2} mm",
+        jump * 100.0,
+        err * 1e3
+    );
+    assert!(err < 0.01);
+    r.robot.abort();
+    r.exec.abort();
+}

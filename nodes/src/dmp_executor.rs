@@ -68,6 +68,9 @@ pub const NAME: &str = "dmp_executor";
 
 /// Lead time of a trajectory's start (s): arm and base controllers start it together.
 const START_DELAY: f64 = 0.1;
+/// How long after a stop has ended a new plan still starts from the stopping point (the
+/// controller's hold position) rather than from the measured joints (s).
+const STOP_MEMORY: f64 = 1.0;
 /// The node's params file in `params/`.
 pub const PARAMS_FILE: &str = "dmp_executor";
 
@@ -309,6 +312,8 @@ struct Executor {
     motion: Option<Motion>,
     last_status: (u8, String),
     receiver: (Posture, f64),
+    /// The last stop commanded (its start time and its motion).
+    stop: Option<(f64, JointPlan)>,
 }
 
 fn arm_from(js: &JointState) -> Result<Option<[f64; 5]>, String> {
@@ -375,12 +380,16 @@ impl Executor {
 
     /// The command of the running motion at absolute time `t` (position, velocity), if a
     /// motion is running (not holding).
+    ///
+    /// After a stop, the stop's command (decelerating, then at rest at the stopping point,
+    /// where the controller holds) for a while, so a plan right after a stop starts where
+    /// the controller's reference is, too.
     fn commanded_at(&self, t: f64) -> Option<(WholeBody, WholeBody)> {
-        let m = self.motion.as_ref()?;
-        if m.holding.is_some() {
-            return None;
+        if let Some(m) = self.motion.as_ref().filter(|m| m.holding.is_none()) {
+            return Some(horizon::sample(&m.plan, t - m.started));
         }
-        Some(horizon::sample(&m.plan, t - m.started))
+        let (started, stop) = self.stop.as_ref()?;
+        (t - started <= stop.duration() + STOP_MEMORY).then(|| horizon::sample(stop, t - started))
     }
 
     /// Stops the robot: one point at rest where the current command stops at constant
@@ -404,6 +413,23 @@ impl Executor {
             },
         };
         let stop = horizon::stop_point(kin, &q, &qd, self.p.stop_time);
+        // what the controller will do: decelerate linearly to `stop` in stop_time
+        self.stop = Some((
+            now,
+            JointPlan {
+                t: vec![0.0, self.p.stop_time],
+                q: vec![q, stop],
+                qd: vec![qd, WholeBody::zeros()],
+                hand: vec![
+                    kin.hand_pose(&q).translation.vector,
+                    kin.hand_pose(&stop).translation.vector,
+                ],
+                goal_odom: m.plan.goal_odom,
+                uses_base,
+                time_scale: 1.0,
+                limiting: "stop".into(),
+            },
+        ));
         let msg = |names: &[&str], range: std::ops::Range<usize>| JointTrajectory {
             // zero stamp: start now
             header: Header::new("", Time::default()),
@@ -586,13 +612,25 @@ impl Executor {
         // A running motion is replaced from its command at the new start time (continuous
         // position and velocity); otherwise the motion starts at rest where the robot is.
         let start_at = now + START_DELAY;
-        let start = match (self.commanded_at(start_at), self.motion.as_ref()) {
-            (Some((q, qd)), Some(m)) => MotionStart {
+        let running_goal = self
+            .motion
+            .as_ref()
+            .filter(|m| m.holding.is_none())
+            .map(|m| m.plan.goal_odom);
+        // (only if the robot is where it was commanded to be)
+        let tracking = |q: &WholeBody| {
+            (3..8)
+                .map(|i| (q[i] - measured[i]).abs())
+                .fold(0.0, f64::max)
+                <= self.p.max_tracking_error
+        };
+        let start = match self.commanded_at(start_at).filter(|(q, _)| tracking(q)) {
+            Some((q, qd)) => MotionStart {
                 q,
                 qd,
-                goal_from: Some(m.plan.goal_odom),
+                goal_from: running_goal,
             },
-            _ => MotionStart::at_rest(measured),
+            None => MotionStart::at_rest(measured),
         };
         let plan = match executor::plan_from(&kin, &self.cfg, &start, &goal_base, &dmp) {
             Ok(p) => p,
@@ -633,6 +671,7 @@ impl Executor {
             if start.qd == WholeBody::zeros() { "from rest" } else { "replanned mid-motion" }
         ));
         let goal = plan.goal_odom;
+        self.stop = None;
         self.motion = Some(Motion {
             plan_stamp: stamp,
             posture,
@@ -985,6 +1024,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         motion: None,
         last_status: (u8::MAX, String::new()),
         receiver: (Posture::Unknown, f64::NEG_INFINITY),
+        stop: None,
         p: p.clone(),
     };
     ex.log.info(format!(

@@ -9,6 +9,7 @@ use tokio::runtime::Runtime;
 pub mod bag;
 pub mod demo;
 pub mod dmp;
+pub mod kinematics;
 pub mod train;
 
 /// What a command returns: its exit code, or an error message for stderr.
@@ -23,6 +24,7 @@ const GROUPS: &[(Commands, Dispatch)] = &[
     (dmp::commands, dmp::dispatch),
     (bag::commands, bag::dispatch),
     (train::commands, train::dispatch),
+    (kinematics::commands, kinematics::dispatch),
 ];
 
 pub fn command() -> Command {

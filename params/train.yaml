@@ -29,12 +29,9 @@ robot:
   # fake_hsr's initial pose (holding the object in front of the chest):
   # odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll, wrist_flex, wrist_roll
   start_pose: [0.0, 0.0, 0.0, 0.05, -0.7, 0.0, -0.87, 0.0]
-  # IK position tolerance of the rehearsed executor (null = the executor's default). 0.1 mm:
-  # the executor on main uses 1 mm, whose residual jitter reads as ~0.2 m/s of hand
-  # "speed" at 100 Hz and slows every plan down ~1.45x for the 0.15 m/s limit (noise, not
-  # the motion); the exec branch tightens its IK (1e-5) for that reason. Once it is merged,
-  # null here predicts exactly what dmp_executor does.
-  ik_position_tolerance: 1.0e-4
+  # IK position tolerance of the rehearsed executor (m; null = dmp_executor's own default,
+  # so the rehearsal predicts exactly what the executor does).
+  ik_position_tolerance: null
   path_dt: 0.02               # s, Cartesian path sampling for PWTD / DLJ / clearance
 contexts:
   receiver_x: [0.9, 1.2]      # m, base_footprint, uniform
@@ -43,7 +40,7 @@ contexts:
   training_receiver: [1.0, 0.078]   # spec §2's training receiver
 targets:
   # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration in s
-  standing: {reach: 0.6, height: 1.0, duration: 13.0}
+  standing: {reach: 0.6, height: 1.0, duration: 15.5}
   sitting: {reach: 0.5, height: 0.7, duration: 9.0}
   lying: {reach: 0.3, height: 0.7, duration: 8.0}
   fragility_extra_duration: 9.0     # s added at fragility 1 (fragile/full object, frail receiver)

@@ -363,8 +363,8 @@ pub fn stand_sit_lie() -> Scenario {
     };
     Scenario {
         name: "receiver_stand_sit_lie".into(),
-        description: "One receiver 1 m in front of the robot: stands (0-15 s), sits down (transition 15-16.5 s), sits (16.5-31.5 s), lies down (31.5-33 s), lies (33-45 s). One hand-over per posture.".into(),
-        spans: vec![span(0.0, 15.0, "standing"), span(15.0, 16.5, "transition"), span(16.5, 31.5, "sitting"), span(31.5, 33.0, "transition"), span(33.0, 45.0, "lying")],
+        description: "One receiver 1 m in front of the robot: stands (0-20 s), sits down (transition 20-21.5 s), sits (21.5-36.5 s), lies down (36.5-38 s), lies (38-50 s). One hand-over per posture (each span is longer than its hand-over at the 0.15 m/s hand speed limit).".into(),
+        spans: vec![span(0.0, 20.0, "standing"), span(20.0, 21.5, "transition"), span(21.5, 36.5, "sitting"), span(36.5, 38.0, "transition"), span(38.0, 50.0, "lying")],
         receiver: [1.0, 0.078],
         receiver_velocity: [0.0, 0.0],
         rate_hz: 15.0,

@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 5
   storage_identifier: mcap
   duration:
-    nanoseconds: 44933333333
+    nanoseconds: 49933333333
   starting_time:
     nanoseconds_since_epoch: 1760000000000000000
-  message_count: 1320
+  message_count: 1468
   topics_with_message_count:
   - topic_metadata:
       name: /person_detections
@@ -27,7 +27,7 @@ rosbag2_bagfile_information:
             sec: 2147483647
             nsec: 4294967295
           avoid_ros_namespace_conventions: false
-    message_count: 660
+    message_count: 734
   - topic_metadata:
       name: /person_detections_3d
       type: vision_msgs/msg/Detection3DArray
@@ -48,7 +48,7 @@ rosbag2_bagfile_information:
             sec: 2147483647
             nsec: 4294967295
           avoid_ros_namespace_conventions: false
-    message_count: 660
+    message_count: 734
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -58,5 +58,5 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 1760000000000000000
     duration:
-      nanoseconds: 44933333333
-    message_count: 1320
+      nanoseconds: 49933333333
+    message_count: 1468

@@ -1,20 +1,20 @@
 name: receiver_stand_sit_lie
-description: 'One receiver 1 m in front of the robot: stands (0-15 s), sits down (transition 15-16.5 s), sits (16.5-31.5 s), lies down (31.5-33 s), lies (33-45 s). One hand-over per posture.'
+description: 'One receiver 1 m in front of the robot: stands (0-20 s), sits down (transition 20-21.5 s), sits (21.5-36.5 s), lies down (36.5-38 s), lies (38-50 s). One hand-over per posture (each span is longer than its hand-over at the 0.15 m/s hand speed limit).'
 spans:
 - start: 0.0
-  end: 15.0
+  end: 20.0
   label: standing
-- start: 15.0
-  end: 16.5
+- start: 20.0
+  end: 21.5
   label: transition
-- start: 16.5
-  end: 31.5
+- start: 21.5
+  end: 36.5
   label: sitting
-- start: 31.5
-  end: 33.0
+- start: 36.5
+  end: 38.0
   label: transition
-- start: 33.0
-  end: 45.0
+- start: 38.0
+  end: 50.0
   label: lying
 receiver:
 - 1.0

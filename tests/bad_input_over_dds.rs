@@ -8,14 +8,13 @@ use futures::StreamExt;
 use hsr_handover_msgs::{
     hsr_handover_msgs::{ExecutionStatus, HandoverPlan, ReceiverContext},
     sensor_msgs::JointState,
-    std_msgs::Header,
     trajectory_msgs::JointTrajectory,
 };
 use hsr_handover_nodes::{
     convert, dmp_executor, fake_hsr,
     ros::{params::NoParams, qos, RosArgs, RosNode},
 };
-use hsr_handover_tests::{private_domain, within};
+use hsr_handover_tests::{private_domain, straight_plan, within};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn malformed_plans_are_refused_and_nothing_is_commanded() {
@@ -55,30 +54,7 @@ async fn malformed_plans_are_refused_and_nothing_is_commanded() {
     // The executor must also see the joint states before a plan can be judged on its content.
     tokio::time::sleep(std::time::Duration::from_millis(1000)).await;
 
-    let standing = ReceiverContext {
-        posture: ReceiverContext::POSTURE_STANDING,
-        confidence: 1.0,
-        ..Default::default()
-    };
-    let good = HandoverPlan {
-        header: Header::new("base_footprint", convert::stamp_now()),
-        context: standing,
-        goal: hsr_handover_msgs::geometry_msgs::Point {
-            x: 0.4,
-            y: 0.078,
-            z: 1.0,
-        },
-        tau: 2.0,
-        num_dims: 3,
-        num_basis: 2,
-        weights: vec![0.0; 6],
-        alpha_z: 25.0,
-        beta_z: 6.25,
-        alpha_x: 4.6,
-        basis_overlap: 0.5,
-        alpha_g: 12.5,
-        ..Default::default()
-    };
+    let good = straight_plan([0.4, 0.078, 1.0], 2.0, convert::stamp_now());
     let cases: Vec<(HandoverPlan, &str)> = vec![
         (
             HandoverPlan {

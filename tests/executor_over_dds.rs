@@ -19,10 +19,9 @@ use hsr_handover::{
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
     control_msgs::{FollowJointTrajectory, FollowJointTrajectoryGoal},
-    geometry_msgs::Point,
-    hsr_handover_msgs::{ExecutionStatus, HandoverPlan, ReceiverContext},
+    hsr_handover_msgs::{ExecutionStatus, HandoverPlan},
     sensor_msgs::JointState,
-    std_msgs::{Header, String as StringMsg},
+    std_msgs::String as StringMsg,
     trajectory_msgs::JointTrajectory,
 };
 use hsr_handover_nodes::{
@@ -30,7 +29,7 @@ use hsr_handover_nodes::{
     dmp_executor, fake_hsr,
     ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode},
 };
-use hsr_handover_tests::private_domain;
+use hsr_handover_tests::{private_domain, straight_plan};
 use nalgebra::Vector3;
 
 type Log<T> = Arc<Mutex<Vec<(f64, T)>>>;
@@ -68,35 +67,14 @@ fn ros_args(params: &[&str]) -> RosArgs {
 
 /// A plan for a standing receiver to `goal` (base_footprint) with a straight-line DMP.
 fn plan(goal: [f64; 3], tau: f64, stamp_sec: i32) -> HandoverPlan {
-    HandoverPlan {
-        header: Header::new(
-            "base_footprint",
-            Time {
-                sec: stamp_sec,
-                nanosec: 0,
-            },
-        ),
-        context: ReceiverContext {
-            posture: ReceiverContext::POSTURE_STANDING,
-            confidence: 1.0,
-            ..Default::default()
-        },
-        goal: Point {
-            x: goal[0],
-            y: goal[1],
-            z: goal[2],
-        },
+    straight_plan(
+        goal,
         tau,
-        num_dims: 3,
-        num_basis: 2,
-        weights: vec![0.0; 6],
-        alpha_z: 25.0,
-        beta_z: 6.25,
-        alpha_x: 4.6,
-        basis_overlap: 0.5,
-        alpha_g: 12.5,
-        ..Default::default()
-    }
+        Time {
+            sec: stamp_sec,
+            nanosec: 0,
+        },
+    )
 }
 
 struct Rig {

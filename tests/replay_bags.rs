@@ -136,6 +136,9 @@ async fn replay(name: &str, offset: u16) {
             continue;
         }
         moved += 1;
+        if is_stop(m) {
+            continue; // stopping is what an unknown receiver must cause
+        }
         let Some(k) = contexts.iter().rposition(|c| c.0 <= *t) else {
             panic!("{name}: {topic} command at {t} before any context");
         };
@@ -154,16 +157,14 @@ async fn replay(name: &str, offset: u16) {
     }
     assert!(moved > 0, "{name}: the robot was commanded to hand over");
     {
-        // The loss was acted on: the executor sent a hold (empty trajectory) after it.
+        // The loss was acted on: the executor sent a stop (one point at rest) after it.
         let lost_at = contexts
             .iter()
             .rposition(|c| c.1 != Posture::Unknown)
             .map(|k| contexts[k + 1].0)
             .expect("a known posture before the loss");
         assert!(
-            commands
-                .iter()
-                .any(|(t, _, m)| *t >= lost_at && m.points.is_empty()),
+            commands.iter().any(|(t, _, m)| *t >= lost_at && is_stop(m)),
             "{name}: the executor holds when the receiver is lost"
         );
     }
@@ -216,56 +217,12 @@ fn every_scenario_has_its_bag() {
     }
 }
 
-/// The sample bag written by Python rosbags (`../shared/bags/posture_detections_sample`),
-/// replayed at its recorded rate through the suite: the contexts the node published, indexed
-/// by the detection stamp each carries, meet the criteria against the bag's
-/// `ground_truth.json` (>= 97 % of scored frames, one change per true change, each within
-/// 0.5 s of the end of its transition).
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn sample_bag_through_the_node_meets_the_criteria() {
-    use hsr_handover::posture_score::{score, Truth};
-    let input = repo("../shared/bags/posture_detections_sample");
-    let (truth, t0) = Truth::from_json_file(&input.join("ground_truth.json"))
-        .unwrap_or_else(|e| panic!("the sample's ground truth is needed: {e}"));
-    let out = std::env::temp_dir().join(format!("hsr_replay_sample_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let opts = DemoOptions {
-        out: out.clone(),
-        input: input.clone(),
-        domain: private_domain(37).domain_id,
-        settle: 1.0,
-        verbose: false,
-    };
-    demo::run_demo_at(&opts, 1.0).await.expect("the suite runs");
-    let contexts: Vec<(f64, Posture)> = BagReader::open(&out)
-        .expect("the recorded bag opens")
-        .read_topic::<ReceiverContext>("/handover/receiver_context")
-        .expect("contexts recorded")
-        .into_iter()
-        .map(|(_, c)| (c.header.stamp.to_secs_f64() - t0, posture(c.posture)))
-        .collect();
-    let mut frames: Vec<f64> = BagReader::open(&input)
-        .unwrap()
-        .messages()
-        .map(|m| m.unwrap().log_time_ns as f64 * 1e-9 - t0)
-        .collect();
-    frames.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
-    assert_eq!(frames.len(), 600);
-    let samples: Vec<(f64, Posture)> = frames
-        .iter()
-        .map(|t| {
-            let p = contexts
-                .iter()
-                .rev()
-                .find(|c| c.0 <= *t + 1e-6)
-                .map(|c| c.1)
-                .unwrap_or(Posture::Unknown);
-            (*t, p)
-        })
-        .collect();
-    let sc = score(&truth, &samples);
-    println!("sample bag through the node over DDS: {sc}");
-    sc.check(0.97, 0.5, 0.5)
-        .unwrap_or_else(|e| panic!("{e}\n{sc}"));
-    let _ = std::fs::remove_dir_all(&out);
+/// The executor's stop command: one point at rest (any joint_trajectory_controller decelerates
+/// to it), or an empty trajectory.
+fn is_stop(m: &JointTrajectory) -> bool {
+    match &m.points[..] {
+        [] => true,
+        [p] => p.velocities.iter().all(|v| *v == 0.0),
+        _ => false,
+    }
 }

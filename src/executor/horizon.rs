@@ -68,30 +68,11 @@ pub fn stop_point(kin: &HsrKinematics, q: &WholeBody, qd: &WholeBody, stop_time:
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{
-        dmp::PositionDmp,
-        executor::{plan, plan_from, ExecutorConfig, MotionStart},
-        kinematics::whole_body,
+    use crate::executor::{
+        fixtures::{carry, dmp},
+        plan, plan_from, ExecutorConfig, MotionStart,
     };
-    use nalgebra::{DMatrix, Vector3};
-
-    fn carry() -> WholeBody {
-        whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0])
-    }
-
-    fn dmp(tau: f64) -> PositionDmp {
-        PositionDmp::new(
-            crate::dmp::DmpParams {
-                num_basis: 10,
-                ..Default::default()
-            },
-            tau,
-            Vector3::zeros(),
-            Vector3::new(0.1, 0.0, 0.0),
-            DMatrix::zeros(3, 10),
-        )
-        .unwrap()
-    }
+    use nalgebra::Vector3;
 
     #[test]
     fn sample_hits_the_points_and_is_continuous() {

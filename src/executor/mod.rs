@@ -489,17 +489,20 @@ fn slerp_dir(a: &Vector3<f64>, b: &Vector3<f64>, s: f64) -> Vector3<f64> {
     nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_unchecked(axis), angle * s) * a
 }
 
+/// Fixtures shared by the executor's tests (here and in `horizon`).
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod fixtures {
+    use super::{PositionDmp, WholeBody};
     use crate::kinematics::whole_body;
-    use nalgebra::DMatrix;
+    use nalgebra::{DMatrix, Vector3};
 
-    fn carry() -> WholeBody {
+    /// fake_hsr's initial pose: holding the object in front of the chest.
+    pub(crate) fn carry() -> WholeBody {
         whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0])
     }
 
-    fn dmp(tau: f64) -> PositionDmp {
+    /// A straight 10 cm DMP (no shape) with time constant `tau`.
+    pub(crate) fn dmp(tau: f64) -> PositionDmp {
         PositionDmp::new(
             crate::dmp::DmpParams {
                 num_basis: 10,
@@ -512,6 +515,12 @@ mod tests {
         )
         .unwrap()
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixtures::{carry, dmp};
+    use super::*;
 
     #[test]
     fn fast_plans_are_slowed_down_to_the_limits_and_are_smooth() {

@@ -23,3 +23,40 @@ pub fn repo(path: &str) -> std::path::PathBuf {
         .join("..")
         .join(path)
 }
+
+/// A plan with no shape (two zero weights per dimension) to `goal` for a standing receiver:
+/// the executor's input in tests that are about the executor, not the policy.
+pub fn straight_plan(
+    goal: [f64; 3],
+    tau: f64,
+    stamp: hsr_handover_msgs::builtin_interfaces::Time,
+) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
+    use hsr_handover_msgs::{
+        geometry_msgs::Point,
+        hsr_handover_msgs::{HandoverPlan, ReceiverContext},
+        std_msgs::Header,
+    };
+    HandoverPlan {
+        header: Header::new("base_footprint", stamp),
+        context: ReceiverContext {
+            posture: ReceiverContext::POSTURE_STANDING,
+            confidence: 1.0,
+            ..Default::default()
+        },
+        goal: Point {
+            x: goal[0],
+            y: goal[1],
+            z: goal[2],
+        },
+        tau,
+        num_dims: 3,
+        num_basis: 2,
+        weights: vec![0.0; 6],
+        alpha_z: 25.0,
+        beta_z: 6.25,
+        alpha_x: 4.6,
+        basis_overlap: 0.5,
+        alpha_g: 12.5,
+        ..Default::default()
+    }
+}

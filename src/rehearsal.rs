@@ -202,40 +202,4 @@ mod tests {
         assert!(m.rollout(&[0.4, 0.078, f64::NAN, 6.0, 0.0], true).is_err());
         assert!(m.rollout(&[0.4, 0.078, 1.0], true).is_err());
     }
-
-    #[test]
-    #[ignore]
-    fn print_geometry() {
-        let mut m = model();
-        if let Ok(t) = std::env::var("IK_TOL") {
-            m.executor.ik.position_tolerance = t.parse().unwrap();
-        }
-        println!("start hand {}", m.start_hand());
-        for (g, tau) in [
-            ([0.4, 0.078, 1.0], 1.3),
-            ([0.4, 0.078, 1.0], 6.0),
-            ([0.5, 0.078, 0.7], 6.0),
-            ([0.7, 0.078, 0.7], 6.0),
-            ([0.5, 0.078, 0.7], 9.0),
-            ([0.5, 0.078, 0.7], 4.0),
-            ([0.7, 0.078, 0.7], 4.0),
-            ([0.4, 0.078, 1.0], 9.0),
-        ] {
-            let t0 = std::time::Instant::now();
-            let r = m.rollout(&[g[0], g[1], g[2], tau, 0.0], true).unwrap();
-            let zmax = r.path.iter().map(|p| p.z).fold(f64::MIN, f64::max);
-            println!(
-                "goal {g:?} tau {tau}: nominal peak {:.3} m/s, duration {:?}, peak {:?}, scale {:?}, base {:?}, refused {:?}, zmax {zmax:.3}, dlj {:.2} ({:.1} ms)",
-                r.nominal_peak_speed, r.duration, r.peak_speed, r.time_scale, r.uses_base, r.refused,
-                r.dlj, t0.elapsed().as_secs_f64() * 1e3
-            );
-            let n = r.path.len();
-            for k in (0..n).step_by(n / 10) {
-                println!(
-                    "   {:.3} {:.3} {:.3}",
-                    r.path[k].x, r.path[k].y, r.path[k].z
-                );
-            }
-        }
-    }
 }

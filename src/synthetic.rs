@@ -198,38 +198,4 @@ mod tests {
             }
         }
     }
-
-    /// Exploration aid: `SYN_EPS=1 SYN_N=40 SYN_REUSE=2 SYN_PRIOR=0 cargo test --release
-    /// -p hsr_handover --lib synthetic::tests::sweep -- --ignored --nocapture`.
-    #[test]
-    #[ignore]
-    fn sweep() {
-        let env = |k: &str, d: f64| {
-            std::env::var(k)
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(d)
-        };
-        let mut opts = SyntheticOptions::default();
-        opts.creps.epsilon = env("SYN_EPS", opts.creps.epsilon);
-        opts.creps.reuse_iterations = env("SYN_REUSE", opts.creps.reuse_iterations as f64) as usize;
-        opts.creps.covariance_prior = env("SYN_PRIOR", opts.creps.covariance_prior);
-        opts.creps.ridge = env("SYN_RIDGE", opts.creps.ridge);
-        opts.samples_per_update = env("SYN_N", opts.samples_per_update as f64) as usize;
-        println!("{opts:?}");
-        for dim in [3, 10] {
-            let r: Vec<Option<usize>> = (0..10)
-                .map(|seed| run(dim, seed, &opts).unwrap().rollouts_to_mark)
-                .collect();
-            let ok: Vec<usize> = r.iter().flatten().copied().collect();
-            let mut s = ok.clone();
-            s.sort();
-            println!(
-                "d={dim}: {}/10, median {:?}, {:?}",
-                ok.len(),
-                s.get(s.len() / 2),
-                r
-            );
-        }
-    }
 }

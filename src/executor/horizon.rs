@@ -69,8 +69,8 @@ pub fn stop_point(kin: &HsrKinematics, q: &WholeBody, qd: &WholeBody, stop_time:
 mod tests {
     use super::*;
     use crate::executor::{
-        fixtures::{carry, dmp},
-        plan, plan_from, ExecutorConfig, MotionStart,
+        fixtures::{carry, dmp, front_plan},
+        plan_from, ExecutorConfig, MotionStart,
     };
     use nalgebra::Vector3;
 
@@ -78,14 +78,7 @@ mod tests {
     fn sample_hits_the_points_and_is_continuous() {
         let kin = HsrKinematics::default_model();
         let cfg = ExecutorConfig::default();
-        let p = plan(
-            &kin,
-            &cfg,
-            &carry(),
-            &Vector3::new(0.45, 0.078, 0.9),
-            &dmp(8.0),
-        )
-        .unwrap();
+        let p = front_plan(&cfg, 8.0).unwrap();
         for k in [0, 1, p.t.len() / 2, p.t.len() - 1] {
             let (q, qd) = sample(&p, p.t[k]);
             assert!((q - p.q[k]).norm() < 1e-12, "point {k}");
@@ -113,16 +106,8 @@ mod tests {
 
     #[test]
     fn window_covers_the_horizon() {
-        let kin = HsrKinematics::default_model();
         let cfg = ExecutorConfig::default();
-        let p = plan(
-            &kin,
-            &cfg,
-            &carry(),
-            &Vector3::new(0.45, 0.078, 0.9),
-            &dmp(8.0),
-        )
-        .unwrap();
+        let p = front_plan(&cfg, 8.0).unwrap();
         let w = window(&p, 0.503, 0.5);
         assert!(p.t[w.start] <= 0.503 && p.t[w.start + 1] > 0.503);
         assert!(p.t[w.end - 1] > 1.003 && p.t[w.end - 2] <= 1.003);
@@ -135,14 +120,7 @@ mod tests {
     fn replan_mid_motion_keeps_the_velocity_continuous() {
         let kin = HsrKinematics::default_model();
         let cfg = ExecutorConfig::default();
-        let first = plan(
-            &kin,
-            &cfg,
-            &carry(),
-            &Vector3::new(0.45, 0.078, 0.9),
-            &dmp(8.0),
-        )
-        .unwrap();
+        let first = front_plan(&cfg, 8.0).unwrap();
         // switch where the hand is fastest
         let k_fast = (1..first.t.len())
             .max_by(|&a, &b| {

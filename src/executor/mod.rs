@@ -501,6 +501,18 @@ pub(crate) mod fixtures {
         whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0])
     }
 
+    /// A hand-over point in front of the robot, reachable by the arm alone.
+    pub(crate) const FRONT: [f64; 3] = [0.45, 0.078, 0.9];
+
+    /// The plan from [`carry`] to [`FRONT`] along [`dmp`]`(tau)` with the default model.
+    pub(crate) fn front_plan(
+        cfg: &super::ExecutorConfig,
+        tau: f64,
+    ) -> Result<super::JointPlan, super::PlanError> {
+        let kin = crate::kinematics::HsrKinematics::default_model();
+        super::plan(&kin, cfg, &carry(), &Vector3::from(FRONT), &dmp(tau))
+    }
+
     /// A straight 10 cm DMP (no shape) with time constant `tau`.
     pub(crate) fn dmp(tau: f64) -> PositionDmp {
         PositionDmp::new(
@@ -519,22 +531,14 @@ pub(crate) mod fixtures {
 
 #[cfg(test)]
 mod tests {
-    use super::fixtures::{carry, dmp};
+    use super::fixtures::{carry, dmp, front_plan, FRONT};
     use super::*;
 
     #[test]
     fn fast_plans_are_slowed_down_to_the_limits_and_are_smooth() {
-        let kin = HsrKinematics::default_model();
         let cfg = ExecutorConfig::default();
         // tau = 1 s for ~0.3 m is far too fast: it must be slowed down, not refused
-        let p = plan(
-            &kin,
-            &cfg,
-            &carry(),
-            &Vector3::new(0.45, 0.078, 0.9),
-            &dmp(1.0),
-        )
-        .unwrap();
+        let p = front_plan(&cfg, 1.0).unwrap();
         assert!(p.time_scale > 1.5, "{}", p.time_scale);
         assert_eq!(p.limiting, "end-effector speed");
         assert!(p.peak_speed() <= cfg.ee_speed_limit * cfg.velocity_margin * 1.001);
@@ -576,20 +580,14 @@ mod tests {
             max_time_scale: 1.2,
             ..cfg.clone()
         };
-        match plan(
-            &kin,
-            &strict,
-            &carry(),
-            &Vector3::new(0.45, 0.078, 0.9),
-            &dmp(1.0),
-        ) {
+        match plan(&kin, &strict, &carry(), &Vector3::from(FRONT), &dmp(1.0)) {
             Err(PlanError::TooSlow { limit, .. }) => assert_eq!(limit, "end-effector speed"),
             other => panic!("expected a too-slow refusal, got {other:?}"),
         }
         let mut nan = carry();
         nan[4] = f64::NAN;
         assert!(matches!(
-            plan(&kin, &cfg, &nan, &Vector3::new(0.45, 0.078, 0.9), &dmp(4.0)),
+            plan(&kin, &cfg, &nan, &Vector3::from(FRONT), &dmp(4.0)),
             Err(PlanError::Invalid(_))
         ));
     }

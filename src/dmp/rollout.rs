@@ -43,6 +43,16 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// An empty position trajectory with room for `n` samples.
+    pub fn with_capacity(n: usize) -> Self {
+        Trajectory {
+            t: Vec::with_capacity(n),
+            pos: Vec::with_capacity(n),
+            vel: Vec::with_capacity(n),
+            acc: Vec::with_capacity(n),
+            ..Default::default()
+        }
+    }
     /// Number of samples.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -111,27 +121,8 @@ impl PositionDmp {
 
     /// Roll-out over `duration` seconds (may exceed `tau`: the DMP then settles at `g`).
     pub fn rollout_for(&self, dt: f64, duration: f64) -> Result<Trajectory> {
-        let n = num_steps(duration, dt)?;
-        let mut tr = Trajectory {
-            t: Vec::with_capacity(n + 1),
-            pos: Vec::with_capacity(n + 1),
-            vel: Vec::with_capacity(n + 1),
-            acc: Vec::with_capacity(n + 1),
-            ..Default::default()
-        };
-        let mut s = self.initial_state();
-        let mut f = self.forcing(s.x);
-        let it = 1.0 / self.tau;
-        for k in 0..=n {
-            tr.t.push(k as f64 * dt);
-            tr.pos.push(s.y);
-            tr.vel.push(s.z * it);
-            tr.acc.push(self.dz(&s.y, &s.z, &s.g, s.x, &f) * it);
-            if k < n {
-                f = self.step_with(&mut s, dt, 0.0, f);
-            }
-        }
-        Ok(tr)
+        let mut one = self.rollout_goals(&[self.g], dt, duration)?;
+        Ok(one.pop().unwrap_or_default())
     }
 }
 
@@ -168,13 +159,7 @@ impl PositionDmp {
         Ok(goals
             .iter()
             .map(|goal| {
-                let mut tr = Trajectory {
-                    t: Vec::with_capacity(n + 1),
-                    pos: Vec::with_capacity(n + 1),
-                    vel: Vec::with_capacity(n + 1),
-                    acc: Vec::with_capacity(n + 1),
-                    ..Default::default()
-                };
+                let mut tr = Trajectory::with_capacity(n + 1);
                 let (mut y, mut z, mut g) = (self.y0, Vector3::zeros(), *goal);
                 for k in 0..=n {
                     let (xk, fk) = schedule.get(k).map_or((x, f0), |(pl, f)| (pl.x[0], f[0]));
@@ -267,13 +252,10 @@ impl CartesianDmp {
             b.then(|| Vec::with_capacity(n))
         }
         let mut tr = Trajectory {
-            t: Vec::with_capacity(n + 1),
-            pos: Vec::with_capacity(n + 1),
-            vel: Vec::with_capacity(n + 1),
-            acc: Vec::with_capacity(n + 1),
             rot: cap(has_rot, n + 1),
             ang_vel: cap(has_rot, n + 1),
             ang_acc: cap(has_rot, n + 1),
+            ..Trajectory::with_capacity(n + 1)
         };
         let mut s: DmpState = self.initial_state();
         let (mut fp, mut fr) = self.forcing_pair(s.x);

@@ -63,10 +63,10 @@ pub struct Targets {
     pub counter: CounterGeometry,
 }
 
-/// Weights `w_k` of the cost terms.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// One value per cost term: the weights `w_k` (config) and the costs of a roll-out share it.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RewardWeights {
+pub struct PerTerm {
     pub position: f64,
     pub shape: f64,
     pub jerk: f64,
@@ -76,17 +76,25 @@ pub struct RewardWeights {
     pub refused: f64,
 }
 
-/// The cost terms of one roll-out (before weighting).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
-pub struct RewardTerms {
-    pub position: f64,
-    pub shape: f64,
-    pub jerk: f64,
-    pub clearance: f64,
-    pub duration: f64,
-    pub speed_limit: f64,
-    pub refused: f64,
+impl PerTerm {
+    fn values(&self) -> [f64; 7] {
+        [
+            self.position,
+            self.shape,
+            self.jerk,
+            self.clearance,
+            self.duration,
+            self.speed_limit,
+            self.refused,
+        ]
+    }
 }
+
+/// Weights `w_k` of the cost terms.
+pub type RewardWeights = PerTerm;
+
+/// The cost terms of one roll-out (before weighting).
+pub type RewardTerms = PerTerm;
 
 impl Targets {
     pub fn for_posture(&self, p: Posture) -> Option<&PostureTarget> {
@@ -150,30 +158,21 @@ impl Targets {
 
 impl RewardWeights {
     pub fn validate(&self) -> Result<(), String> {
-        let all = [
-            self.position,
-            self.shape,
-            self.jerk,
-            self.clearance,
-            self.duration,
-            self.speed_limit,
-            self.refused,
-        ];
-        if all.iter().all(|w| w.is_finite() && *w >= 0.0) {
+        if self.values().iter().all(|w| w.is_finite() && *w >= 0.0) {
             Ok(())
         } else {
             Err(format!("reward weights must be finite and >= 0: {self:?}"))
         }
     }
 
+    /// `R = -sum_k w_k c_k`.
     pub fn total(&self, t: &RewardTerms) -> f64 {
-        -(self.position * t.position
-            + self.shape * t.shape
-            + self.jerk * t.jerk
-            + self.clearance * t.clearance
-            + self.duration * t.duration
-            + self.speed_limit * t.speed_limit
-            + self.refused * t.refused)
+        -self
+            .values()
+            .iter()
+            .zip(t.values())
+            .map(|(w, c)| w * c)
+            .sum::<f64>()
     }
 }
 

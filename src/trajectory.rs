@@ -229,10 +229,15 @@ impl TrajectoryFollower {
     }
 
     /// Queues a validated trajectory at time `now`. An empty one cancels (hold).
+    ///
+    /// The reference is first brought to `now` (a queued trajectory whose start time has
+    /// passed takes over at its start, as if it had been sampled then); the new trajectory
+    /// then replaces any queued one.
     pub fn accept(&mut self, traj: Trajectory, now: f64) {
+        self.sample(now);
+        self.pending = None;
         if traj.points.is_empty() {
             self.active = None;
-            self.pending = None;
             self.vel.iter_mut().for_each(|v| *v = 0.0);
             return;
         }
@@ -245,7 +250,6 @@ impl TrajectoryFollower {
         };
         if start <= now {
             // The new trajectory starts from the reference *now*, not from the last sample.
-            self.advance(now);
             self.activate(active, now);
         } else {
             self.pending = Some(active);
@@ -497,6 +501,36 @@ mod tests {
         g.sample(10.4);
         let just_after = g.sample(10.5001).0[0];
         assert!((just_after - 0.25).abs() < 1e-3, "{just_after}");
+    }
+
+    #[test]
+    fn a_resend_after_a_queued_start_continues_the_queued_trajectory() {
+        // A streaming executor queues a replacement starting at 10.5, then re-sends it; the
+        // re-send arrives at 10.52, before anything sampled the follower after 10.5. The
+        // reference must be the one the queued trajectory gives, not the old one's at 10.52
+        // relabelled as 10.5 (which jumps the velocity).
+        let old = || vec![wp(2.0, &[1.0])];
+        let new = || vec![wp(0.6, &[0.3]), wp(1.0, &[0.2])];
+        let mut f = TrajectoryFollower::new(limits(), &[0.0, 0.0]);
+        let mut g = f.clone();
+        for x in [&mut f, &mut g] {
+            let t = x.validate(&names(&["a"]), old(), Some(10.0)).unwrap();
+            x.accept(t, 10.0);
+            x.sample(10.4);
+            let t = x.validate(&names(&["a"]), new(), Some(10.5)).unwrap();
+            x.accept(t, 10.45);
+        }
+        // f is sampled between the start and the re-send, g is not
+        f.sample(10.51);
+        for x in [&mut f, &mut g] {
+            let t = x.validate(&names(&["a"]), new(), Some(10.5)).unwrap();
+            x.accept(t, 10.52);
+        }
+        for t in [10.53, 10.6, 10.9] {
+            let (a, b) = (f.sample(t).0[0], g.sample(t).0[0]);
+            assert!((a - b).abs() < 1e-12, "at {t}: {a} vs {b}");
+        }
+        assert!(!g.is_moving() || g.pending.is_none());
     }
 
     #[test]

@@ -1,0 +1,182 @@
+//! Receiver context → arm command latency over loopback DDS, through the real nodes: a
+//! `handover_policy`, a `dmp_executor` (whole-trajectory mode) and a `fake_hsr` run
+//! in-process on a private domain. The harness publishes a `ReceiverContext` that alternates
+//! between a standing and a sitting receiver, so each one calls for a new plan, and measures
+//! from publishing it to receiving (a) the `/handover/plan` that carries it and (b) the
+//! arm's `JointTrajectory` that executes it (policy mean → DMP roll-out → IK at every point →
+//! limits → command, the robot moving, so every plan after the first replaces a running
+//! motion). Prints median and p99 of both; criterion reports the mean of (b).
+//! Run: `cargo bench -p hsr_handover_tests --bench context_to_command`.
+
+use std::{
+    sync::{Arc, Mutex},
+    time::{Duration, Instant},
+};
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use futures::StreamExt;
+use hsr_handover_msgs::{
+    builtin_interfaces::Time,
+    geometry_msgs::Point,
+    hsr_handover_msgs::{HandoverPlan, ReceiverContext},
+    std_msgs::Header,
+    trajectory_msgs::JointTrajectory,
+};
+use hsr_handover_nodes::{
+    dmp_executor, fake_hsr, handover_policy,
+    ros::{params::NoParams, qos, RosArgs, RosNode},
+};
+use hsr_handover_tests::private_domain;
+
+fn percentiles(mut v: Vec<f64>) -> (f64, f64) {
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[(v.len() * 99 / 100).min(v.len() - 1)])
+}
+
+fn args(params: &[(&str, &str)]) -> RosArgs {
+    let mut a = RosArgs::default();
+    for (k, v) in params {
+        a.params.push((k.to_string(), v.to_string()));
+    }
+    a
+}
+
+fn context(posture: u8, stamp_ns: i64) -> ReceiverContext {
+    ReceiverContext {
+        header: Header::new("base_footprint", Time::from_nanos(stamp_ns)),
+        posture,
+        confidence: 1.0,
+        receiver_position: Point {
+            x: 1.0,
+            y: 0.078,
+            z: 0.0,
+        },
+        ..Default::default()
+    }
+}
+
+/// What one context produced: (context → plan, context → arm command).
+type Sample = (Duration, Duration);
+
+fn bench(c: &mut Criterion) {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(4)
+        .enable_all()
+        .build()
+        .unwrap();
+    let dds = private_domain(41);
+    let _guard = rt.enter();
+    let robot = rt.spawn(fake_hsr::run(RosArgs::default(), dds));
+    // The contexts come only on a change here, not at the estimator's rate: no staleness hold.
+    let exec = rt.spawn(dmp_executor::run(
+        args(&[("context_timeout", "0.0"), ("command_mode", "trajectory")]),
+        dds,
+    ));
+    let policy = rt.spawn(handover_policy::run(RosArgs::default(), dds));
+    let (mut harness, _): (RosNode, NoParams) =
+        RosNode::start("context_to_command_bench", &RosArgs::default(), &dds).unwrap();
+    let contexts = harness
+        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
+        .unwrap();
+    let plans = harness
+        .subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))
+        .unwrap();
+    let arm = harness
+        .subscription::<JointTrajectory>(
+            "/arm_trajectory_controller/joint_trajectory",
+            qos::reliable(10),
+        )
+        .unwrap();
+    let plans = Arc::new(tokio::sync::Mutex::new(Box::pin(plans.async_stream())));
+    let arm = Arc::new(tokio::sync::Mutex::new(Box::pin(arm.async_stream())));
+    let samples: Arc<Mutex<Vec<Sample>>> = Arc::default();
+    let mut stamp_ns: i64 = 1_000_000_000;
+    let mut posture = ReceiverContext::POSTURE_STANDING;
+
+    // One context change: publish it, wait for its plan and then for the arm command.
+    let mut change = |rt: &tokio::runtime::Runtime| -> Option<Sample> {
+        posture = if posture == ReceiverContext::POSTURE_STANDING {
+            ReceiverContext::POSTURE_SITTING
+        } else {
+            ReceiverContext::POSTURE_STANDING
+        };
+        stamp_ns += 500_000_000;
+        let msg = context(posture, stamp_ns);
+        let stamp = msg.header.stamp;
+        let out = rt.block_on(async {
+            let (mut plans, mut arm) = (plans.lock().await, arm.lock().await);
+            // anything the previous iteration left (e.g. a stop) is not this context's
+            while let Some(Some(_)) = futures::FutureExt::now_or_never(arm.next()) {}
+            let sent = Instant::now();
+            contexts.publish(msg).ok()?;
+            let to_plan = tokio::time::timeout(Duration::from_secs(5), async {
+                while let Some(m) = plans.next().await {
+                    if matches!(m, Ok((ref p, _)) if p.context.header.stamp == stamp) {
+                        return Some(sent.elapsed());
+                    }
+                }
+                None
+            })
+            .await
+            .ok()??;
+            let to_command = tokio::time::timeout(Duration::from_secs(5), async {
+                while let Some(m) = arm.next().await {
+                    if matches!(m, Ok((ref t, _)) if t.points.len() > 1) {
+                        return Some(sent.elapsed());
+                    }
+                }
+                None
+            })
+            .await
+            .ok()??;
+            Some((to_plan, to_command))
+        });
+        // the robot moves a while before the next change replaces the motion
+        std::thread::sleep(Duration::from_millis(150));
+        if let Some(s) = out {
+            samples.lock().unwrap().push(s);
+        }
+        out
+    };
+    // Discovery and the first plans.
+    std::thread::sleep(Duration::from_secs(3));
+    for _ in 0..3 {
+        change(&rt).expect("a context becomes an arm command (are the nodes up?)");
+    }
+    samples.lock().unwrap().clear();
+    let mut g = c.benchmark_group("handover_over_dds");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(20));
+    g.bench_function("context_to_arm_command", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                total += change(&rt).expect("every context change is executed").1;
+            }
+            total
+        })
+    });
+    g.finish();
+    let v = samples.lock().unwrap().clone();
+    let (plan_med, plan_p99) = percentiles(v.iter().map(|s| s.0.as_secs_f64()).collect());
+    let (cmd_med, cmd_p99) = percentiles(v.iter().map(|s| s.1.as_secs_f64()).collect());
+    println!(
+        "context -> plan over loopback DDS, {} changes: median {:.3} ms, p99 {:.3} ms",
+        v.len(),
+        plan_med * 1e3,
+        plan_p99 * 1e3
+    );
+    println!(
+        "context -> arm command over loopback DDS, {} changes: median {:.3} ms, p99 {:.3} ms",
+        v.len(),
+        cmd_med * 1e3,
+        cmd_p99 * 1e3
+    );
+    for t in [robot, exec, policy] {
+        t.abort();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

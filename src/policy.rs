@@ -162,6 +162,23 @@ pub struct PolicyFile {
     pub provenance: Option<serde_yaml::Value>,
 }
 
+/// The smallest time constant a plan may have (s); below it the DMP is refused.
+pub const MIN_TAU: f64 = 0.05;
+
+/// `omega` moved onto the parameter domain of the motion: a `tau` at or below [`MIN_TAU`]
+/// becomes `2 MIN_TAU` (every other output has no bound). For exploration draws in training,
+/// which a Gaussian can put anywhere; a plan's own `omega` is checked, never projected.
+pub fn project_to_domain(names: &[String], omega: &[f64]) -> Vec<f64> {
+    names
+        .iter()
+        .zip(omega)
+        .map(|(n, &v)| match parse_output(n) {
+            Some(Output::Tau) if v <= MIN_TAU => 2.0 * MIN_TAU,
+            _ => v,
+        })
+        .collect()
+}
+
 /// One output of `omega`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Output {
@@ -419,11 +436,11 @@ fn motion_from(
         match *o {
             Output::Goal(d) => goal[d] = *v,
             Output::Tau => {
-                if *v <= 0.05 {
+                if *v <= MIN_TAU {
                     return Err(PolicyError::Output {
                         name: name.clone(),
                         value: *v,
-                        reason: "tau must be > 0.05 s".into(),
+                        reason: format!("tau must be > {MIN_TAU} s"),
                     });
                 }
                 tau = Some(*v)
@@ -612,5 +629,21 @@ mod tests {
         );
         assert_eq!(f.feature_label(4).as_deref(), Some("receiver_y"));
         assert_eq!(f.feature_label(19), None);
+    }
+    #[test]
+    fn only_an_out_of_domain_tau_is_projected() {
+        let names: Vec<String> = ["goal_z", "tau", "dw_z_10-25"].map(String::from).to_vec();
+        assert_eq!(
+            project_to_domain(&names, &[-0.3, -0.02, -0.01]),
+            [-0.3, 2.0 * MIN_TAU, -0.01]
+        );
+        assert_eq!(
+            project_to_domain(&names, &[0.7, 4.0, 0.02]),
+            [0.7, 4.0, 0.02]
+        );
+        // the projected draw is a valid motion; the draw itself is not
+        assert!(motion_from_omega(&names, &[0.7, -0.02, 0.0]).is_err());
+        let p = project_to_domain(&names, &[0.7, -0.02, 0.0]);
+        assert!(motion_from_omega(&names, &p).is_ok());
     }
 }

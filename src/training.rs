@@ -273,6 +273,10 @@ pub struct Evaluation {
     pub reward: f64,
     pub target_position: Vector3<f64>,
     pub target_duration: f64,
+    /// `omega` is outside the motion's parameter domain (e.g. `tau <= 0`): the policy node
+    /// refuses such a plan. Rehearsed at the domain's edge and scored as refused, so a wide
+    /// exploration draw (or an early mean) still says which way to go.
+    pub out_of_domain: bool,
 }
 
 impl Evaluation {
@@ -374,12 +378,18 @@ impl Trainer {
         c: &ReceiverContext,
         omega: &DVector<f64>,
     ) -> Result<Evaluation, TrainError> {
+        let feasible =
+            crate::policy::project_to_domain(&self.config.policy.outputs, omega.as_slice());
+        let out_of_domain = feasible != omega.as_slice();
         let rollout = self
             .model
-            .rollout(omega.as_slice(), true)
+            .rollout(&feasible, true)
             .map_err(|e| TrainError::Rehearsal(e.to_string()))?;
-        let t = terms(&self.config.targets, c, &rollout)
+        let mut t = terms(&self.config.targets, c, &rollout)
             .ok_or_else(|| TrainError::Invalid("unknown posture is never planned for".into()))?;
+        if out_of_domain {
+            t.refused = 1.0;
+        }
         let target_position = self.config.targets.position(c).unwrap_or_default();
         let target_duration = self.config.targets.duration(c).unwrap_or_default();
         Ok(Evaluation {
@@ -390,6 +400,7 @@ impl Trainer {
             terms: t,
             target_position,
             target_duration,
+            out_of_domain,
         })
     }
 
@@ -570,9 +581,15 @@ pub struct Generalisation {
     pub contexts: usize,
     pub max_position_error: f64,
     pub mean_position_error: f64,
-    /// Largest `|T - T*| / T*`.
+    /// Largest `|T - T'| / T'`, `T' = max(T*, T_min)`: the context's target duration `T*`,
+    /// or, when the target is faster than the planned path can be executed within the
+    /// end-effector speed limit, that fastest execution `T_min` (the executor slows such a
+    /// plan down to the limit; no policy can be both on target and within the limit).
     pub max_duration_error: f64,
     pub mean_duration_error: f64,
+    /// Contexts whose target `T*` is below `T_min`, and their largest `(T - T*) / T*`.
+    pub speed_limited: usize,
+    pub max_speed_limited_excess: f64,
     /// Contexts the executor refused.
     pub refused: usize,
 }
@@ -633,14 +650,24 @@ impl Trainer {
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         let pos: Vec<f64> = evals.iter().map(|e| e.position_error()).collect();
-        let dur: Vec<f64> = evals
-            .iter()
-            .filter_map(|e| {
-                e.rollout
-                    .duration
-                    .map(|d| (d - e.target_duration).abs() / e.target_duration)
-            })
-            .collect();
+        let allowed = self.model.executor.ee_speed_limit * self.model.executor.velocity_margin;
+        let mut dur = Vec::new();
+        let mut limited = Vec::new();
+        for e in &evals {
+            let r = &e.rollout;
+            let (Some(d), Some(peak), Some(scale)) = (r.duration, r.peak_speed, r.time_scale)
+            else {
+                continue;
+            };
+            // Uniform time scaling: the plan at the speed limit. Already there if the
+            // executor slowed it down (by the hand speed or a joint's velocity limit).
+            let fastest = if scale > 1.0 { d } else { d * peak / allowed };
+            let target = e.target_duration.max(fastest);
+            dur.push((d - target).abs() / target);
+            if fastest > e.target_duration {
+                limited.push((d - e.target_duration) / e.target_duration);
+            }
+        }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
         Ok(Generalisation {
             contexts: n,
@@ -648,7 +675,12 @@ impl Trainer {
             mean_position_error: mean(&pos),
             max_duration_error: dur.iter().copied().fold(0.0, f64::max),
             mean_duration_error: mean(&dur),
-            refused: evals.iter().filter(|e| e.rollout.refused.is_some()).count(),
+            speed_limited: limited.len(),
+            max_speed_limited_excess: limited.iter().copied().fold(0.0, f64::max),
+            refused: evals
+                .iter()
+                .filter(|e| e.rollout.refused.is_some() || e.out_of_domain)
+                .count(),
         })
     }
 
@@ -777,6 +809,37 @@ mod tests {
         );
         pi.features = FeatureMap::Affine;
         assert!(pi.mask().is_err());
+    }
+
+    #[test]
+    fn an_out_of_domain_omega_is_scored_as_refused_not_an_error() {
+        let t = Trainer::new(config(), dmp()).unwrap();
+        let c = t.eval_contexts()[0];
+        let mut omega = DVector::from_vec(t.config.policy.initial_mean.clone());
+        let ok = t.evaluate(&c, &omega).unwrap();
+        assert!(!ok.out_of_domain);
+        let tau = t
+            .config
+            .policy
+            .outputs
+            .iter()
+            .position(|o| o == "tau")
+            .unwrap();
+        omega[tau] = -1.0;
+        let bad = t.evaluate(&c, &omega).unwrap();
+        assert!(bad.out_of_domain);
+        assert_eq!(bad.terms.refused, 1.0);
+        assert_eq!(
+            bad.omega[tau], -1.0,
+            "the draw itself is what the learner sees"
+        );
+        // the same rehearsal as the motion at the domain's edge (there, the executor
+        // refuses it too: far too fast for the limits), never better than the valid draw
+        omega[tau] = 2.0 * crate::policy::MIN_TAU;
+        let edge = t.evaluate(&c, &omega).unwrap();
+        assert!(!edge.out_of_domain);
+        assert_eq!(edge.rollout.path, bad.rollout.path);
+        assert!(bad.reward <= edge.reward && bad.reward < ok.reward);
     }
 
     #[test]

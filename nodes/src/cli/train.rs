@@ -283,11 +283,14 @@ fn train(a: &ArgMatches) -> CmdResult {
             e.rollout.peak_speed.unwrap_or(f64::NAN),
             clearance,
             e.rollout.pwtd * 100.0,
-            e.rollout
-                .refused
-                .as_ref()
-                .map(|r| format!("  REFUSED: {r}"))
-                .unwrap_or_default()
+            match (&e.rollout.refused, e.out_of_domain) {
+                (Some(r), _) => format!("  REFUSED: {r}"),
+                (None, true) => format!(
+                    "  REFUSED: omega {:?} outside the motion's domain",
+                    e.omega.as_slice()
+                ),
+                (None, false) => String::new(),
+            }
         );
     }
     println!(
@@ -298,6 +301,11 @@ fn train(a: &ArgMatches) -> CmdResult {
         general.mean_duration_error * 100.0,
         general.max_duration_error * 100.0,
         general.refused
+    );
+    println!(
+        "  (duration error vs. the target, or vs. the fastest the speed limit allows when the target is faster: {} contexts, up to {:.1} % over their target)",
+        general.speed_limited,
+        general.max_speed_limited_excess * 100.0
     );
     for c in &contrast {
         println!(

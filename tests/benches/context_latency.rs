@@ -21,7 +21,7 @@ use hsr_handover_nodes::{
     context_estimator,
     ros::{params::NoParams, qos, RosArgs, RosNode},
 };
-use hsr_handover_tests::private_domain;
+use hsr_handover_tests::{median_and_p99, private_domain};
 
 /// One frame of each posture from the generator (3-D boxes).
 fn templates() -> HashMap<Posture, Detection3DArray> {
@@ -36,11 +36,6 @@ fn templates() -> HashMap<Posture, Detection3DArray> {
         }
     }
     out
-}
-
-fn percentiles(mut v: Vec<f64>) -> (f64, f64) {
-    v.sort_by(f64::total_cmp);
-    (v[v.len() / 2], v[(v.len() * 99 / 100).min(v.len() - 1)])
 }
 
 fn bench(c: &mut Criterion) {
@@ -138,7 +133,7 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
     let v = samples.lock().unwrap().clone();
-    let (med, p99) = percentiles(v.clone());
+    let (med, p99) = median_and_p99(v.clone());
     println!(
         "detection -> context change over loopback DDS, {} changes: median {:.3} ms, p99 {:.3} ms",
         v.len(),

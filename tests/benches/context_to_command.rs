@@ -26,12 +26,7 @@ use hsr_handover_nodes::{
     dmp_executor, fake_hsr, handover_policy,
     ros::{params::NoParams, qos, RosArgs, RosNode},
 };
-use hsr_handover_tests::private_domain;
-
-fn percentiles(mut v: Vec<f64>) -> (f64, f64) {
-    v.sort_by(f64::total_cmp);
-    (v[v.len() / 2], v[(v.len() * 99 / 100).min(v.len() - 1)])
-}
+use hsr_handover_tests::{median_and_p99, private_domain};
 
 fn args(params: &[(&str, &str)]) -> RosArgs {
     let mut a = RosArgs::default();
@@ -159,8 +154,8 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
     let v = samples.lock().unwrap().clone();
-    let (plan_med, plan_p99) = percentiles(v.iter().map(|s| s.0.as_secs_f64()).collect());
-    let (cmd_med, cmd_p99) = percentiles(v.iter().map(|s| s.1.as_secs_f64()).collect());
+    let (plan_med, plan_p99) = median_and_p99(v.iter().map(|s| s.0.as_secs_f64()).collect());
+    let (cmd_med, cmd_p99) = median_and_p99(v.iter().map(|s| s.1.as_secs_f64()).collect());
     println!(
         "context -> plan over loopback DDS, {} changes: median {:.3} ms, p99 {:.3} ms",
         v.len(),

@@ -17,6 +17,13 @@ pub async fn within<T>(secs: f64, what: &str, f: impl Future<Output = T>) -> T {
     }
 }
 
+/// Median and 99th percentile of latency samples (the benches' summary line).
+pub fn median_and_p99(mut v: Vec<f64>) -> (f64, f64) {
+    assert!(!v.is_empty(), "no latency samples");
+    v.sort_by(f64::total_cmp);
+    (v[v.len() / 2], v[(v.len() * 99 / 100).min(v.len() - 1)])
+}
+
 /// Path in the repository.
 pub fn repo(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -630,6 +630,7 @@ mod tests {
         assert_eq!(f.feature_label(4).as_deref(), Some("receiver_y"));
         assert_eq!(f.feature_label(19), None);
     }
+
     #[test]
     fn only_an_out_of_domain_tau_is_projected() {
         let names: Vec<String> = ["goal_z", "tau", "dw_z_10-25"].map(String::from).to_vec();

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
-    context_estimation::{ContextEstimator, EstimatorParams},
-    scenario,
+    perception::estimation::{ContextEstimator, EstimatorParams},
+    perception::scenario,
 };
 
 fn frames() -> Vec<scenario::Frame> {

@@ -5,10 +5,10 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hsr_handover::{
-    creps::{Creps, CrepsConfig, GaussianPolicy, Sample},
-    scenario::Rng,
-    synthetic::SyntheticProblem,
-    training::{TrainConfig, Trainer},
+    learning::creps::{Creps, CrepsConfig, GaussianPolicy, Sample},
+    learning::synthetic::SyntheticProblem,
+    learning::training::{TrainConfig, Trainer},
+    perception::scenario::Rng,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -64,12 +64,13 @@ fn update(c: &mut Criterion) {
 
 fn rehearsal(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let cfg = TrainConfig::load(&root.join("params/train.yaml")).unwrap();
-    let dmp = hsr_handover::dmp::CartesianDmp::load_yaml(root.join("params/handover_dmp.yaml"))
-        .unwrap()
-        .0
-        .position()
-        .clone();
+    let cfg = TrainConfig::load(&root.join("params/training/train.yaml")).unwrap();
+    let dmp =
+        hsr_handover::skill::dmp::CartesianDmp::load_yaml(root.join("params/models/handover_dmp.yaml"))
+            .unwrap()
+            .0
+            .position()
+            .clone();
     let trainer = Trainer::new(cfg.clone(), dmp).unwrap();
     let ctx = trainer.eval_contexts()[1];
     let omega = DVector::from_vec(cfg.policy.initial_mean.clone());

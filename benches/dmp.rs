@@ -8,12 +8,12 @@ use std::{hint::black_box, path::Path};
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
-    demonstration::{learn_from_bag, DemoLearnOptions},
-    dmp::{CartesianDmp, DmpParams, LearnOptions},
+    skill::demonstration::{learn_from_bag, DemoLearnOptions},
+    skill::dmp::{CartesianDmp, DmpParams, LearnOptions},
 };
 use nalgebra::Vector3;
 
-fn kth() -> hsr_handover::demonstration::LearnedDemo {
+fn kth() -> hsr_handover::skill::demonstration::LearnedDemo {
     let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bags/kth_handover_demo");
     learn_from_bag(&bag, &DemoLearnOptions::default())
         .unwrap_or_else(|e| panic!("the KTH demonstration at {}: {e}", bag.display()))

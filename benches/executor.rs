@@ -1,5 +1,5 @@
 //! Planning latency of the executor: a hand-over plan (the learned DMP of
-//! `params/handover_dmp.yaml`, integrated at 100 Hz, every point through IK, limits and
+//! `params/models/handover_dmp.yaml`, integrated at 100 Hz, every point through IK, limits and
 //! time scaling) from rest, and a replan from the running command mid-motion. This is the
 //! executor's share of the context → command latency.
 //!
@@ -9,9 +9,9 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
-    dmp::CartesianDmp,
-    executor::{horizon, plan, plan_from, ExecutorConfig, MotionStart},
-    kinematics::{whole_body, HsrKinematics},
+    motion::executor::{horizon, plan, plan_from, ExecutorConfig, MotionStart},
+    motion::kinematics::{whole_body, HsrKinematics},
+    skill::dmp::CartesianDmp,
 };
 use nalgebra::Vector3;
 
@@ -20,9 +20,9 @@ fn bench(c: &mut Criterion) {
     let cfg = ExecutorConfig::default();
     let (dmp, _) = CartesianDmp::load_yaml(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/params/handover_dmp.yaml"
+        "/params/models/handover_dmp.yaml"
     ))
-    .expect("params/handover_dmp.yaml loads");
+    .expect("params/models/handover_dmp.yaml loads");
     let dmp = dmp.position().clone();
     let carry = whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0]);
     let standing = Vector3::new(0.4, 0.078, 1.0);

@@ -7,7 +7,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use hsr_handover::kinematics::{
+use hsr_handover::motion::kinematics::{
     whole_body, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody, HAND_UP_AXIS,
 };
 use nalgebra::Vector3;

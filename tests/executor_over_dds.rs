@@ -13,8 +13,8 @@ use std::{
 
 use futures::StreamExt;
 use hsr_handover::{
-    joint_limits,
-    kinematics::{whole_body, HsrKinematics, ARM_JOINTS, DEFAULT_URDF},
+    motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS, DEFAULT_URDF},
+    motion::limits,
 };
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
@@ -168,7 +168,7 @@ fn hand(kin: &HsrKinematics, js: &JointState) -> Vector3<f64> {
 /// the hand (FK, base still) no faster than `speed` over 50 ms windows. Returns the peak hand
 /// speed and the largest relative velocity change.
 fn check_motion(states: &[(f64, JointState)], max_jump: f64, speed: f64) -> (f64, f64) {
-    let limits = joint_limits::from_urdf(DEFAULT_URDF).unwrap();
+    let limits = limits::from_urdf(DEFAULT_URDF).unwrap();
     let kin = HsrKinematics::default_model();
     let mut worst_jump: f64 = 0.0;
     for w in states.windows(2) {

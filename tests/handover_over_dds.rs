@@ -4,10 +4,10 @@
 //! no recorded joint state leaves its limits and the hand never exceeds the speed limit.
 
 use hsr_handover::{
-    bag::BagReader,
-    joint_limits,
-    kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
-    posture::Posture,
+    io::bag::BagReader,
+    motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
+    motion::limits,
+    perception::posture::Posture,
 };
 use hsr_handover_msgs::{nav_msgs::Odometry, sensor_msgs::JointState};
 use hsr_handover_nodes::demo::{self, DemoOptions};
@@ -70,7 +70,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
     );
 
     // Limits on everything the fake robot did.
-    let limits = joint_limits::from_urdf(hsr_handover::kinematics::DEFAULT_URDF).unwrap();
+    let limits = limits::from_urdf(hsr_handover::motion::kinematics::DEFAULT_URDF).unwrap();
     let states = bag.read_topic::<JointState>("/joint_states").unwrap();
     let odom = bag
         .read_topic::<Odometry>("/omni_base_controller/wheel_odom")

@@ -9,9 +9,9 @@
 //!   detections stop).
 
 use hsr_handover::{
-    bag::BagReader,
-    posture::Posture,
-    scenario::{self, Scenario},
+    io::bag::BagReader,
+    perception::posture::Posture,
+    perception::scenario::{self, Scenario},
 };
 use hsr_handover_msgs::{
     hsr_handover_msgs::{HandoverPlan, ReceiverContext},

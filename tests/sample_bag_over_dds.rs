@@ -3,7 +3,7 @@
 //! `ground_truth.json`. Its own test binary: the estimator filters on the node's clock, so
 //! this replay is not run next to the other replays (which would share the two cores).
 
-use hsr_handover::{bag::BagReader, posture::Posture};
+use hsr_handover::{io::bag::BagReader, perception::posture::Posture};
 use hsr_handover_msgs::hsr_handover_msgs::ReceiverContext;
 use hsr_handover_nodes::demo::{self, DemoOptions};
 use hsr_handover_tests::{private_domain, repo};
@@ -19,7 +19,7 @@ fn posture(v: u8) -> Posture {
 /// 0.5 s of the end of its transition).
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn sample_bag_through_the_node_meets_the_criteria() {
-    use hsr_handover::posture_score::{score, Truth};
+    use hsr_handover::perception::scoring::{score, Truth};
     let input = repo("../shared/bags/posture_detections_sample");
     let (truth, t0) = Truth::from_json_file(&input.join("ground_truth.json"))
         .unwrap_or_else(|e| panic!("the sample's ground truth is needed: {e}"));

@@ -7,7 +7,7 @@ use std::{
 };
 
 use futures::StreamExt;
-use hsr_handover::bag::{cdr_decode, BagReader, BagWriter, QosProfileDesc};
+use hsr_handover::io::bag::{cdr_decode, BagReader, BagWriter, QosProfileDesc};
 use hsr_handover_msgs::RosMessage;
 use serde::{de::DeserializeOwned, Serialize};
 
@@ -21,7 +21,7 @@ use crate::{
 #[derive(Debug, thiserror::Error)]
 pub enum BagToolError {
     #[error(transparent)]
-    Bag(#[from] hsr_handover::bag::BagError),
+    Bag(#[from] hsr_handover::io::bag::BagError),
     #[error(transparent)]
     Session(#[from] SessionError),
     #[error("topic {topic}: type {type_name} is not one the suite knows")]

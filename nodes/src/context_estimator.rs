@@ -5,7 +5,7 @@
 //! (`/person_detections_3d`, `vision_msgs/msg/Detection3DArray` in `robot_frame`); publishes
 //! `context_topic` (`/handover/receiver_context`, `hsr_handover_msgs/msg/ReceiverContext`,
 //! reliable) on every posture change and at `publish_rate_hz`, stamped with the detection it
-//! came from. The estimation itself is `hsr_handover::context_estimation` (receiver choice
+//! came from. The estimation itself is `hsr_handover::perception::estimation` (receiver choice
 //! and id tracking, censored/occluded box evidence, hysteresis in kappa and time, unknown when
 //! stale or when the sources disagree); this node only moves messages and time into it.
 
@@ -13,13 +13,13 @@ use std::{pin::pin, time::Instant};
 
 use futures::StreamExt;
 use hsr_handover::{
-    context::CONTEXT_LABELS,
-    context_estimation::{
+    perception::estimation::{
         CameraParams, ContextEstimator, Estimate, EstimatorParams, EvidenceParams, FilterParams,
         Status,
     },
-    posture::{Posture, PostureThresholds},
-    receiver_tracker::TrackingParams,
+    perception::posture::{Posture, PostureThresholds},
+    perception::tracker::TrackingParams,
+    policy::context::CONTEXT_LABELS,
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -39,7 +39,7 @@ pub const NAME: &str = "context_estimator";
 pub const PARAMS_FILE: &str = "context_estimator";
 
 /// Parameters (`params/context_estimator.yaml`); the estimator's are documented in
-/// `hsr_handover::context_estimation`.
+/// `hsr_handover::perception::estimation`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {

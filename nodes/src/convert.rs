@@ -1,6 +1,6 @@
 //! Conversions between ROS messages and the library's plain types.
 
-use hsr_handover::trajectory::Waypoint;
+use hsr_handover::robot::controller::Waypoint;
 use hsr_handover_msgs::{
     builtin_interfaces::{Duration, Time},
     geometry_msgs::{Point, Quaternion},
@@ -89,7 +89,7 @@ pub fn yaw_of(q: &Quaternion) -> Option<f64> {
 
 /// The plan message for a DMP made for `context`.
 pub fn plan_msg(
-    dmp: &hsr_handover::dmp::PositionDmp,
+    dmp: &hsr_handover::skill::dmp::PositionDmp,
     context: hsr_handover_msgs::hsr_handover_msgs::ReceiverContext,
     header: hsr_handover_msgs::std_msgs::Header,
 ) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
@@ -120,8 +120,8 @@ pub fn plan_msg(
 /// The DMP a plan message describes, validated (dimensions, finiteness, tau).
 pub fn dmp_from_plan(
     plan: &hsr_handover_msgs::hsr_handover_msgs::HandoverPlan,
-) -> Result<hsr_handover::dmp::PositionDmp, String> {
-    use hsr_handover::dmp::{DmpParams, PositionDmp};
+) -> Result<hsr_handover::skill::dmp::PositionDmp, String> {
+    use hsr_handover::skill::dmp::{DmpParams, PositionDmp};
     if plan.num_dims != 3 {
         return Err(format!(
             "num_dims is {}, this executor runs 3-D position DMPs",

@@ -16,8 +16,8 @@ use std::{
 
 use futures::StreamExt;
 use hsr_handover::{
-    kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
-    posture::Posture,
+    motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
+    perception::posture::Posture,
 };
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
@@ -313,7 +313,7 @@ pub fn expected_postures(bag: &Path) -> Vec<Posture> {
     let Ok(text) = std::fs::read_to_string(bag.join("scenario.yaml")) else {
         return vec![];
     };
-    let Ok(s) = serde_yaml::from_str::<hsr_handover::scenario::Scenario>(&text) else {
+    let Ok(s) = serde_yaml::from_str::<hsr_handover::perception::scenario::Scenario>(&text) else {
         return vec![];
     };
     let mut out: Vec<Posture> = Vec::new();

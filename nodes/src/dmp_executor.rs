@@ -14,7 +14,7 @@
 //!
 //! Semantics: a new plan replaces the running motion and starts from the running command's
 //! position and velocity at its start time, so the joints do not jump
-//! (`hsr_handover::executor::plan_from`: limits, time scaling, refusals). `command_mode`
+//! (`hsr_handover::motion::executor::plan_from`: limits, time scaling, refusals). `command_mode`
 //! `trajectory` sends the whole plan at once; `stream` sends a rolling horizon
 //! (`horizon` seconds ahead, re-sent at `monitor_rate_hz`), so the controllers stop on
 //! their own within `horizon` if the executor goes away. While moving: stale
@@ -31,11 +31,11 @@ use std::pin::pin;
 
 use futures::StreamExt;
 use hsr_handover::{
-    executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
-    kinematics::{
+    motion::executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
+    motion::kinematics::{
         whole_body, HsrKinematics, IkOptions, WholeBody, ARM_JOINTS, BASE_JOINTS, WHOLE_BODY_JOINTS,
     },
-    posture::Posture,
+    perception::posture::Posture,
 };
 use hsr_handover_msgs::{
     builtin_interfaces::{Duration as DurationMsg, Time},

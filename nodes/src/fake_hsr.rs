@@ -4,7 +4,7 @@
 //! `/arm_trajectory_controller/joint_trajectory`, `/head_trajectory_controller/joint_trajectory`,
 //! `/gripper_controller/joint_trajectory` and `/omni_base_controller/joint_trajectory`
 //! (`trajectory_msgs/msg/JointTrajectory`, joint_trajectory_controller semantics, see
-//! `hsr_handover::trajectory`), and publishes `/joint_states` (`sensor_msgs/msg/JointState`,
+//! `hsr_handover::robot::controller`), and publishes `/joint_states` (`sensor_msgs/msg/JointState`,
 //! 100 Hz), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`), each controller's
 //! `state` (`control_msgs/msg/JointTrajectoryControllerState`) and `/robot_description`
 //! (`std_msgs/msg/String`, transient-local). Joints never leave their URDF position limits
@@ -24,10 +24,10 @@ use std::{collections::BTreeMap, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    fake_robot::{Delayed, KinematicJoints, Sensor},
-    joint_limits,
-    kinematics::{ARM_JOINTS, BASE_JOINTS},
-    trajectory::{JointLimit, TrajectoryFollower},
+    motion::kinematics::{ARM_JOINTS, BASE_JOINTS},
+    motion::limits,
+    robot::controller::{JointLimit, TrajectoryFollower},
+    robot::joints::{Delayed, KinematicJoints, Sensor},
 };
 use hsr_handover_msgs::{
     control_msgs::{
@@ -299,13 +299,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         ));
     }
     let urdf_text = if p.urdf_file.is_empty() {
-        hsr_handover::kinematics::DEFAULT_URDF.to_string()
+        hsr_handover::motion::kinematics::DEFAULT_URDF.to_string()
     } else {
         std::fs::read_to_string(&p.urdf_file)
             .map_err(|e| NodeError::Config(format!("cannot read urdf_file {}: {e}", p.urdf_file)))?
     };
     let urdf_limits =
-        joint_limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
+        limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
     for name in p.initial_pose.keys() {
         if !is_controlled(name) {
             return Err(NodeError::Config(format!(

@@ -4,14 +4,15 @@
 //! publishes `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, reliable) whenever the
 //! context calls for a new motion: the posture changed, the receiver moved more than
 //! `replan_distance`, or fragility/counter changed. The plan is the policy's mean
-//! `a + A phi(c)` applied to the demonstrated DMP (`hsr_handover::policy`). Unknown postures,
+//! `a + A phi(c)` applied to the demonstrated DMP (`hsr_handover::policy::upper_level`). Unknown postures,
 //! low confidence and malformed contexts are never planned for (logged once per change).
 
 use std::{path::PathBuf, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    context::ReceiverContext as Ctx, dmp::PositionDmp, policy::LinearPolicy, posture::Posture,
+    perception::posture::Posture, policy::context::ReceiverContext as Ctx,
+    policy::upper_level::LinearPolicy, skill::dmp::PositionDmp,
 };
 use hsr_handover_msgs::{hsr_handover_msgs::ReceiverContext, std_msgs::Header};
 use nalgebra::Vector2;
@@ -25,13 +26,13 @@ use crate::{
 
 pub const NAME: &str = "handover_policy";
 /// The node's params file in `params/`.
-pub const PARAMS_FILE: &str = "handover_policy_node";
+pub const PARAMS_FILE: &str = "handover_policy";
 
-/// Parameters (`params/handover_policy_node.yaml`).
+/// Parameters (`params/handover_policy.yaml`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// Policy file (`policy.rs` format); empty = the suite's default `params/handover_policy.yaml`.
+    /// Policy file (`policy.rs` format); empty = the suite's default `params/models/handover_policy.yaml`.
     pub policy_file: String,
     /// Re-plan when the receiver moved more than this (m).
     pub replan_distance: f64,
@@ -53,14 +54,14 @@ impl Default for Params {
 pub fn default_policy_path() -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../params/handover_policy.yaml"
+        "/../params/models/handover_policy.yaml"
     ))
 }
 
 /// Loads the policy and its DMP.
 pub fn load_policy(path: &std::path::Path) -> Result<(LinearPolicy, PositionDmp), NodeError> {
     let policy = LinearPolicy::load(path).map_err(|e| NodeError::Config(e.to_string()))?;
-    let dmp = hsr_handover::dmp::CartesianDmp::load_yaml(&policy.dmp_path)
+    let dmp = hsr_handover::skill::dmp::CartesianDmp::load_yaml(&policy.dmp_path)
         .map(|(d, _)| d.position().clone())
         .map_err(|e| {
             NodeError::Config(format!(

@@ -1,7 +1,7 @@
 //! Every topic the suite publishes or consumes, with its type and QoS (one table, used by
 //! the recorder, the player and the docs).
 
-use hsr_handover::bag::QosProfileDesc;
+use hsr_handover::io::bag::QosProfileDesc;
 use ros2_client::QosProfile;
 
 use crate::ros::qos;

@@ -5,7 +5,7 @@
 
 use std::process::Command;
 
-use hsr_handover::bag::{BagReader, QosProfileDesc};
+use hsr_handover::io::bag::{BagReader, QosProfileDesc};
 
 const DOMAIN: &str = "167";
 

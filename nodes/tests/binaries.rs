@@ -107,6 +107,6 @@ fn params_files_are_valid_and_show_the_defaults() {
     use hsr_handover_nodes::*;
     defaults_match::<fake_hsr::Params>("fake_hsr.yaml", fake_hsr::NAME);
     defaults_match::<context_estimator::Params>("context_estimator.yaml", context_estimator::NAME);
-    defaults_match::<handover_policy::Params>("handover_policy_node.yaml", handover_policy::NAME);
+    defaults_match::<handover_policy::Params>("handover_policy.yaml", handover_policy::NAME);
     defaults_match::<dmp_executor::Params>("dmp_executor.yaml", dmp_executor::NAME);
 }

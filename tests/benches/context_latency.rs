@@ -13,7 +13,7 @@ use std::{
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use futures::StreamExt;
-use hsr_handover::{posture::Posture, scenario};
+use hsr_handover::{perception::posture::Posture, perception::scenario};
 use hsr_handover_msgs::{
     builtin_interfaces::Time, hsr_handover_msgs::ReceiverContext, vision_msgs::Detection3DArray,
 };

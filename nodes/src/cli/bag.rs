@@ -58,7 +58,7 @@ pub fn dispatch(name: &str, b: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
 
 fn info(a: &ArgMatches) -> CmdResult {
     let bag = a.get_one::<PathBuf>("bag").ok_or("no bag")?;
-    let i = hsr_handover::bag::info(bag).map_err(|e| e.to_string())?;
+    let i = hsr_handover::io::bag::info(bag).map_err(|e| e.to_string())?;
     println!("{i}");
     Ok(ExitCode::SUCCESS)
 }
@@ -197,7 +197,7 @@ async fn record(a: &ArgMatches) -> CmdResult {
 }
 
 fn synth(a: &ArgMatches) -> CmdResult {
-    use hsr_handover::scenario;
+    use hsr_handover::perception::scenario;
     if a.get_flag("list") {
         for n in scenario::NAMES {
             let s = scenario::by_name(n).ok_or("scenario table")?;

@@ -79,8 +79,8 @@ pub fn dispatch(name: &str, a: &ArgMatches, _rt: &Runtime) -> Option<CmdResult> 
 
 fn learn_dmp(a: &ArgMatches) -> CmdResult {
     use hsr_handover::{
-        demonstration::{learn_from_bag, DemoLearnOptions},
-        dmp::{DmpInfo, Provenance},
+        skill::demonstration::{learn_from_bag, DemoLearnOptions},
+        skill::dmp::{DmpInfo, Provenance},
     };
     let bag = a.get_one::<PathBuf>("bag").ok_or("no bag")?;
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
@@ -209,7 +209,7 @@ fn read_goals(path: &std::path::Path) -> Result<Vec<nalgebra::Vector3<f64>>, Str
 }
 
 fn rollout(a: &ArgMatches) -> CmdResult {
-    use hsr_handover::dmp::CartesianDmp;
+    use hsr_handover::skill::dmp::CartesianDmp;
     let file = a.get_one::<PathBuf>("dmp").ok_or("no DMP")?;
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
     let mut start_rot = None;

@@ -4,7 +4,7 @@
 use std::{path::PathBuf, process::ExitCode};
 
 use clap::{value_parser, Arg, ArgAction, ArgMatches, Command};
-use hsr_handover::kinematics::{
+use hsr_handover::motion::kinematics::{
     HsrKinematics, IkError, IkOptions, IkTarget, OrientationGoal, WholeBody, WHOLE_BODY_JOINTS,
 };
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
@@ -168,8 +168,8 @@ fn fk(a: &ArgMatches) -> CmdResult {
         a.get_one::<String>("joints").ok_or("no --joints")?,
         &mut q,
     )?;
-    let arm = hsr_handover::kinematics::arm_of(&q);
-    let up = kin.hand_pose(&q).rotation * hsr_handover::kinematics::HAND_UP_AXIS;
+    let arm = hsr_handover::motion::kinematics::arm_of(&q);
+    let up = kin.hand_pose(&q).rotation * hsr_handover::motion::kinematics::HAND_UP_AXIS;
     print(&json!({
         "joints": joints_json(&q),
         "hand_palm_link": {
@@ -193,7 +193,9 @@ fn ik(a: &ArgMatches) -> CmdResult {
         parse_joints(&kin, from, &mut seed)?;
     }
     // target in base_footprint of the seed's base pose → odom
-    let base = hsr_handover::kinematics::base_pose(&hsr_handover::kinematics::base_of(&seed));
+    let base = hsr_handover::motion::kinematics::base_pose(
+        &hsr_handover::motion::kinematics::base_of(&seed),
+    );
     let position = match t.len() {
         3 | 6 => {
             base.transform_point(&Vector3::new(t[0], t[1], t[2]).into())

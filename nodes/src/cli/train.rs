@@ -9,10 +9,10 @@ use std::{
 
 use clap::{value_parser, Arg, ArgAction, ArgMatches, Command};
 use hsr_handover::{
-    context::ReceiverContext,
-    posture::Posture,
-    synthetic,
-    training::{curve_csv, curve_figure, Progress, TrainConfig, Trainer},
+    learning::synthetic,
+    learning::training::{curve_csv, curve_figure, Progress, TrainConfig, Trainer},
+    perception::posture::Posture,
+    policy::context::ReceiverContext,
 };
 use nalgebra::Vector2;
 use tokio::runtime::Runtime;
@@ -169,7 +169,7 @@ fn train(a: &ArgMatches) -> CmdResult {
     if let Some(seed) = a.get_one::<u64>("seed") {
         cfg.seed = *seed;
     }
-    let dmp = hsr_handover::dmp::CartesianDmp::load_yaml(dmp_path)
+    let dmp = hsr_handover::skill::dmp::CartesianDmp::load_yaml(dmp_path)
         .map(|(d, _)| d.position().clone())
         .map_err(|e| format!("DMP {}: {e}", dmp_path.display()))?;
     let curve_path = a

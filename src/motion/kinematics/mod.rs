@@ -1,0 +1,645 @@
+//! HSR-B kinematics: forward kinematics, geometric Jacobian and whole-body IK.
+//!
+//! Pure nalgebra + urdf-rs; no DDS.
+//!
+//! # Joint order and frames
+//!
+//! The *whole-body* vector [`WholeBody`] (`nalgebra::SVector<f64, 8>`) is, in this order
+//! ([`WHOLE_BODY_JOINTS`]):
+//!
+//! | index | joint | unit | meaning |
+//! |---|---|---|---|
+//! | 0 | `odom_x` | m | base_footprint x in `odom` |
+//! | 1 | `odom_y` | m | base_footprint y in `odom` |
+//! | 2 | `odom_t` | rad | base_footprint yaw in `odom` (about odom z) |
+//! | 3 | `arm_lift_joint` | m | prismatic |
+//! | 4 | `arm_flex_joint` | rad | |
+//! | 5 | `arm_roll_joint` | rad | |
+//! | 6 | `wrist_flex_joint` | rad | |
+//! | 7 | `wrist_roll_joint` | rad | |
+//!
+//! `odom_x/odom_y/odom_t` are the omni base controller's virtual joints (the planar pose
+//! of `base_footprint` in `odom`); they are not in the URDF. The arm part is read from
+//! the URDF. `base_link` coincides with `base_footprint` (fixed joint, identity).
+//!
+//! * [`HsrKinematics::hand_pose_in_base`]: `hand_palm_link` in `base_footprint`.
+//! * [`HsrKinematics::hand_pose`]: `hand_palm_link` in `odom`
+//!   = `Trans(x, y, 0) · Rz(t) · hand_pose_in_base`.
+//! * [`HsrKinematics::jacobian`]: geometric Jacobian of `hand_palm_link`'s origin, rows
+//!   `[v; ω]` (linear then angular velocity), both expressed in `odom`, columns in
+//!   [`WHOLE_BODY_JOINTS`] order.
+//!
+//! `hand_palm_link` axes: +z is the approach direction (out of the palm between the
+//! fingers), the fingers close along ±y (they rotate about x), so an object held in the
+//! gripper has its long/"up" axis along **+x** ([`HAND_UP_AXIS`]). At the all-zero pose the
+//! hand points at the ceiling (+z up) and its +x points backwards (base −x); at the HSR's
+//! usual carrying pose (`arm_flex = 0`, `wrist_flex = −π/2`) +x points straight up.
+
+mod chain;
+mod ik;
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Isometry3, Matrix6x5, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
+
+pub use ik::{IkError, IkOptions, IkSolution, IkTarget, OrientationGoal};
+
+/// Base virtual joints (not in the URDF), whole-body indices 0..3.
+pub const BASE_JOINTS: [&str; 3] = ["odom_x", "odom_y", "odom_t"];
+/// Arm joints in chain order, whole-body indices 3..8 (this is also the order of the
+/// `arm_trajectory_controller`).
+pub const ARM_JOINTS: [&str; 5] = [
+    "arm_lift_joint",
+    "arm_flex_joint",
+    "arm_roll_joint",
+    "wrist_flex_joint",
+    "wrist_roll_joint",
+];
+/// All joints of [`WholeBody`], in order.
+pub const WHOLE_BODY_JOINTS: [&str; 8] = [
+    "odom_x",
+    "odom_y",
+    "odom_t",
+    "arm_lift_joint",
+    "arm_flex_joint",
+    "arm_roll_joint",
+    "wrist_flex_joint",
+    "wrist_roll_joint",
+];
+/// Root frame of the URDF chain (the robot's base frame).
+pub const BASE_FRAME: &str = "base_footprint";
+/// The end effector frame.
+pub const HAND_FRAME: &str = "hand_palm_link";
+/// The axis of `hand_palm_link` (in hand coordinates) that is "up" for an object held in
+/// the gripper (see the module docs): used by [`OrientationGoal::Upright`].
+pub const HAND_UP_AXIS: Vector3<f64> = Vector3::new(1.0, 0.0, 0.0);
+/// Index of the first arm joint in [`WholeBody`].
+pub const ARM_OFFSET: usize = 3;
+
+/// Whole-body joint vector, order [`WHOLE_BODY_JOINTS`].
+pub type WholeBody = SVector<f64, 8>;
+/// Whole-body geometric Jacobian (6 × 8), rows `[v; ω]` in `odom`.
+pub type Matrix6x8 = SMatrix<f64, 6, 8>;
+
+/// Default velocity limits of the base virtual joints: 0.2 m/s, 0.2 m/s, 0.5 rad/s.
+pub const DEFAULT_BASE_VELOCITY: [f64; 3] = [0.2, 0.2, 0.5];
+/// Velocity cap of the HSR's ros2_control configuration for revolute arm joints (rad/s).
+pub const DEFAULT_REVOLUTE_VELOCITY_CAP: f64 = 1.0;
+
+/// Builds a whole-body vector from base pose and arm joints.
+pub fn whole_body(base: [f64; 3], arm: [f64; 5]) -> WholeBody {
+    WholeBody::from_iterator(base.into_iter().chain(arm))
+}
+
+/// The arm part (`arm_lift_joint..wrist_roll_joint`) of a whole-body vector.
+pub fn arm_of(q: &WholeBody) -> [f64; 5] {
+    [q[3], q[4], q[5], q[6], q[7]]
+}
+
+/// The base part (`odom_x, odom_y, odom_t`) of a whole-body vector.
+pub fn base_of(q: &WholeBody) -> [f64; 3] {
+    [q[0], q[1], q[2]]
+}
+
+/// Pose of `base_footprint` in `odom` for base virtual joints `(x, y, yaw)`.
+pub fn base_pose(base: &[f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(base[0], base[1], 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), base[2]),
+    )
+}
+
+/// A joint axis in some frame: (unit direction, a point on the axis).
+type JointAxis = (Vector3<f64>, Vector3<f64>);
+
+/// Limits of one whole-body joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimit {
+    pub name: &'static str,
+    /// Position limits (m or rad); ±inf for the base joints.
+    pub lower: f64,
+    pub upper: f64,
+    /// Effective velocity limit to plan with (m/s or rad/s): the URDF value, capped at the
+    /// ros2_control cap for revolute arm joints; the configured value for base joints.
+    pub velocity: f64,
+    /// Velocity limit written in the URDF (`None` for the base joints, not in the URDF).
+    pub urdf_velocity: Option<f64>,
+    /// Effort limit from the URDF (`None` for the base joints).
+    pub effort: Option<f64>,
+}
+
+impl JointLimit {
+    /// `true` if `q` lies within `[lower, upper]` (`tol` of slack).
+    pub fn contains(&self, q: f64, tol: f64) -> bool {
+        q >= self.lower - tol && q <= self.upper + tol
+    }
+}
+
+/// Errors while building the kinematic model.
+#[derive(Debug, thiserror::Error)]
+pub enum KinematicsError {
+    #[error("cannot read URDF file {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot parse URDF: {0}")]
+    Urdf(#[from] urdf_rs::UrdfError),
+    #[error("URDF has no link {0:?}")]
+    MissingLink(String),
+    #[error("no usable chain base_footprint → hand_palm_link: {0}")]
+    NoChain(String),
+    #[error("URDF joint {joint:?}: {reason}")]
+    BadJoint { joint: String, reason: String },
+    #[error("invalid configuration: {0}")]
+    InvalidConfig(String),
+}
+
+/// HSR-B kinematic model: the URDF arm chain plus the planar base.
+///
+/// Cheap to clone; FK and Jacobian do not allocate.
+#[derive(Debug, Clone)]
+pub struct HsrKinematics {
+    chain: chain::Chain,
+    base_velocity: [f64; 3],
+    revolute_velocity_cap: f64,
+}
+
+impl HsrKinematics {
+    /// Builds the model from URDF text (the project's `urdf/hsrb.urdf`, the official
+    /// `hsrb4s.urdf`, or `/robot_description`). Mesh references are never resolved.
+    ///
+    /// # Errors
+    /// [`KinematicsError`] if the text is not a URDF or has no usable
+    /// `base_footprint → hand_palm_link` chain with the five [`ARM_JOINTS`].
+    pub fn from_urdf_str(urdf: &str) -> Result<Self, KinematicsError> {
+        let robot = urdf_rs::read_from_string(urdf)?;
+        Self::from_robot(&robot)
+    }
+
+    /// Builds the model from a URDF file.
+    ///
+    /// # Errors
+    /// [`KinematicsError::Io`] if the file cannot be read, else as [`Self::from_urdf_str`].
+    pub fn from_urdf_file(path: &Path) -> Result<Self, KinematicsError> {
+        let text = std::fs::read_to_string(path).map_err(|source| KinematicsError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_urdf_str(&text)
+    }
+
+    /// Builds the model from an already parsed URDF.
+    ///
+    /// # Errors
+    /// As [`Self::from_urdf_str`].
+    pub fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, KinematicsError> {
+        Ok(Self {
+            chain: chain::extract(robot)?,
+            base_velocity: DEFAULT_BASE_VELOCITY,
+            revolute_velocity_cap: DEFAULT_REVOLUTE_VELOCITY_CAP,
+        })
+    }
+
+    /// The project's own model, `urdf/hsrb.urdf`, compiled in ([`DEFAULT_URDF`]).
+    ///
+    /// # Panics
+    /// Only if the compiled-in `urdf/hsrb.urdf` were invalid — a build defect that the
+    /// unit tests rule out; no run-time input can trigger it.
+    pub fn default_model() -> Self {
+        Self::from_urdf_str(DEFAULT_URDF)
+            .unwrap_or_else(|e| panic!("the compiled-in urdf/hsrb.urdf is invalid: {e}"))
+    }
+
+    /// Sets the velocity limits of the base virtual joints (m/s, m/s, rad/s).
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidConfig`] unless all three are positive and finite.
+    pub fn with_base_velocity_limits(mut self, v: [f64; 3]) -> Result<Self, KinematicsError> {
+        if v.iter().any(|x| !x.is_finite() || *x <= 0.0) {
+            return Err(KinematicsError::InvalidConfig(format!(
+                "base velocity limits must be positive and finite, got {v:?}"
+            )));
+        }
+        self.base_velocity = v;
+        Ok(self)
+    }
+
+    /// Sets the velocity cap applied to revolute arm joints (rad/s; default 1.0).
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidConfig`] unless the cap is positive.
+    pub fn with_revolute_velocity_cap(mut self, cap: f64) -> Result<Self, KinematicsError> {
+        if cap.is_nan() || cap <= 0.0 {
+            return Err(KinematicsError::InvalidConfig(format!(
+                "velocity cap must be positive, got {cap}"
+            )));
+        }
+        self.revolute_velocity_cap = cap;
+        Ok(self)
+    }
+
+    /// Limits of all eight whole-body joints, in [`WHOLE_BODY_JOINTS`] order.
+    pub fn limits(&self) -> [JointLimit; 8] {
+        std::array::from_fn(|i| {
+            if i < ARM_OFFSET {
+                JointLimit {
+                    name: BASE_JOINTS[i],
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    velocity: self.base_velocity[i],
+                    urdf_velocity: None,
+                    effort: None,
+                }
+            } else {
+                let j = &self.chain.joints[i - ARM_OFFSET];
+                let velocity = match j.motion {
+                    chain::Motion::Revolute => j.velocity.min(self.revolute_velocity_cap),
+                    chain::Motion::Prismatic => j.velocity,
+                };
+                JointLimit {
+                    name: ARM_JOINTS[i - ARM_OFFSET],
+                    lower: j.lower,
+                    upper: j.upper,
+                    velocity,
+                    urdf_velocity: Some(j.velocity),
+                    effort: Some(j.effort),
+                }
+            }
+        })
+    }
+
+    /// Position bounds `(lower, upper)` of the whole-body joints.
+    pub fn position_bounds(&self) -> (WholeBody, WholeBody) {
+        let l = self.limits();
+        (
+            WholeBody::from_fn(|i, _| l[i].lower),
+            WholeBody::from_fn(|i, _| l[i].upper),
+        )
+    }
+
+    /// `q` clamped into the position limits.
+    pub fn clamp_to_limits(&self, q: &WholeBody) -> WholeBody {
+        let (lo, hi) = self.position_bounds();
+        WholeBody::from_fn(|i, _| q[i].clamp(lo[i], hi[i]))
+    }
+
+    /// `true` if every joint of `q` is finite and within its limits (`tol` of slack).
+    pub fn within_limits(&self, q: &WholeBody, tol: f64) -> bool {
+        let l = self.limits();
+        q.iter()
+            .zip(l.iter())
+            .all(|(v, lim)| v.is_finite() && lim.contains(*v, tol))
+    }
+
+    /// `hand_palm_link` in `base_footprint` for arm joints in [`ARM_JOINTS`] order.
+    pub fn hand_pose_in_base(&self, arm: &[f64; 5]) -> Isometry3<f64> {
+        let mut t = Isometry3::identity();
+        for (j, &q) in self.chain.joints.iter().zip(arm) {
+            t = t * j.pre * j.motion_transform(q);
+        }
+        t * self.chain.tip
+    }
+
+    /// `hand_palm_link` in `odom` for a whole-body configuration.
+    pub fn hand_pose(&self, q: &WholeBody) -> Isometry3<f64> {
+        base_pose(&base_of(q)) * self.hand_pose_in_base(&arm_of(q))
+    }
+
+    /// Hand pose in `base_footprint` and, per arm joint, its axis (unit) and a point on it,
+    /// both in `base_footprint`.
+    fn arm_frames(&self, arm: &[f64; 5]) -> (Isometry3<f64>, [JointAxis; 5]) {
+        let mut t = Isometry3::identity();
+        let mut axes = [(Vector3::zeros(), Vector3::zeros()); 5];
+        for ((j, &q), out) in self.chain.joints.iter().zip(arm).zip(axes.iter_mut()) {
+            t *= j.pre;
+            *out = (t.rotation * j.axis.into_inner(), t.translation.vector);
+            t *= j.motion_transform(q);
+        }
+        (t * self.chain.tip, axes)
+    }
+
+    /// Geometric Jacobian (6 × 5) of `hand_palm_link` w.r.t. the arm joints, rows `[v; ω]`
+    /// expressed in `base_footprint`.
+    pub fn arm_jacobian(&self, arm: &[f64; 5]) -> Matrix6x5<f64> {
+        let (hand, axes) = self.arm_frames(arm);
+        let p = hand.translation.vector;
+        let mut jac = Matrix6x5::zeros();
+        for (i, (a, o)) in axes.iter().enumerate() {
+            self.fill_column(&mut jac.column_mut(i), i, a, o, &p);
+        }
+        jac
+    }
+
+    fn fill_column<S>(
+        &self,
+        col: &mut nalgebra::Matrix<f64, nalgebra::U6, nalgebra::U1, S>,
+        i: usize,
+        a: &Vector3<f64>,
+        o: &Vector3<f64>,
+        p: &Vector3<f64>,
+    ) where
+        S: nalgebra::StorageMut<f64, nalgebra::U6, nalgebra::U1>,
+    {
+        match self.chain.joints[i].motion {
+            chain::Motion::Prismatic => {
+                col.fixed_rows_mut::<3>(0).copy_from(a);
+                col.fixed_rows_mut::<3>(3).fill(0.0);
+            }
+            chain::Motion::Revolute => {
+                col.fixed_rows_mut::<3>(0).copy_from(&a.cross(&(p - o)));
+                col.fixed_rows_mut::<3>(3).copy_from(a);
+            }
+        }
+    }
+
+    /// A conservative reach test: `false` only if no arm configuration within the limits
+    /// (base locked at `base` when `Some`, free planar base otherwise) can put the hand at
+    /// `p` (in `odom`). Uses the chain read from the URDF: whatever the joints after
+    /// `arm_lift_joint` do, the hand stays within the sum of their link offsets of the
+    /// `arm_flex_joint` origin, which slides on a segment as the lift moves.
+    pub fn may_reach(&self, p: &Vector3<f64>, base: Option<&[f64; 3]>) -> bool {
+        let j = &self.chain.joints;
+        let flex_origin = |lift: f64| {
+            (j[0].pre * j[0].motion_transform(lift) * j[1].pre)
+                .translation
+                .vector
+        };
+        let (a, b) = (flex_origin(j[0].lower), flex_origin(j[0].upper));
+        let radius: f64 = j[2..]
+            .iter()
+            .map(|jj| jj.pre.translation.vector.norm())
+            .sum::<f64>()
+            + self.chain.tip.translation.vector.norm();
+        let margin = 1e-6 + 1e-9 * radius;
+        match base {
+            Some(base) => {
+                let pb = base_pose(base).inverse_transform_point(&nalgebra::Point3::from(*p));
+                let ab = b - a;
+                let t = if ab.norm_squared() > 0.0 {
+                    ((pb.coords - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (pb.coords - (a + ab * t)).norm() <= radius + margin
+            }
+            None => {
+                // the planar base moves in x, y and yaw: only the height is bounded
+                p.z >= a.z.min(b.z) - radius - margin && p.z <= a.z.max(b.z) + radius + margin
+            }
+        }
+    }
+
+    /// Singular values (descending) of the 6 × 5 arm Jacobian ([`Self::arm_jacobian`]):
+    /// the smallest one measures how close the arm is to a singularity (the original
+    /// executor hands motion to the base below 0.12). NaN for non-finite input.
+    pub fn arm_singular_values(&self, arm: &[f64; 5]) -> nalgebra::Vector5<f64> {
+        if !arm.iter().all(|v| v.is_finite()) {
+            return nalgebra::Vector5::repeat(f64::NAN);
+        }
+        self.arm_jacobian(arm).svd(false, false).singular_values
+    }
+
+    /// Hand pose in `odom` and the whole-body geometric Jacobian at `q`.
+    pub fn pose_and_jacobian(&self, q: &WholeBody) -> (Isometry3<f64>, Matrix6x8) {
+        let base = base_pose(&base_of(q));
+        let (hand_b, axes) = self.arm_frames(&arm_of(q));
+        let hand = base * hand_b;
+        let p = hand.translation.vector;
+        let mut jac = Matrix6x8::zeros();
+        jac[(0, 0)] = 1.0;
+        jac[(1, 1)] = 1.0;
+        // yaw about odom z through the base origin (x, y, 0)
+        jac[(0, 2)] = -(p.y - q[1]);
+        jac[(1, 2)] = p.x - q[0];
+        jac[(5, 2)] = 1.0;
+        for (i, (a, o)) in axes.iter().enumerate() {
+            let a_w = base.rotation * a;
+            let o_w = base * nalgebra::Point3::from(*o);
+            self.fill_column(
+                &mut jac.column_mut(ARM_OFFSET + i),
+                i,
+                &a_w,
+                &o_w.coords,
+                &p,
+            );
+        }
+        (hand, jac)
+    }
+
+    /// Geometric Jacobian (6 × 8) of `hand_palm_link` in `odom` w.r.t. all whole-body joints.
+    pub fn jacobian(&self, q: &WholeBody) -> Matrix6x8 {
+        self.pose_and_jacobian(q).1
+    }
+}
+
+/// The project's URDF, compiled in.
+pub const DEFAULT_URDF: &str = include_str!("../../../urdf/hsrb.urdf");
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) const OFFICIAL_URDF: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/reference/hsrb_description/hsrb4s.urdf"
+    );
+
+    /// The official model; fails the test (does not skip) if the reference is missing.
+    pub(crate) fn official() -> HsrKinematics {
+        let path = Path::new(OFFICIAL_URDF);
+        assert!(
+            path.is_file(),
+            "reference URDF missing: {} (the tests need ../shared/reference)",
+            path.display()
+        );
+        match HsrKinematics::from_urdf_file(path) {
+            Ok(k) => k,
+            Err(e) => panic!("official URDF did not load: {e}"),
+        }
+    }
+
+    /// splitmix64: tiny deterministic PRNG for the tests.
+    pub(crate) struct Rng(u64);
+    impl Rng {
+        pub(crate) fn new(seed: u64) -> Self {
+            Self(seed)
+        }
+        pub(crate) fn next_u64(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        /// uniform in [0, 1)
+        pub(crate) fn unit(&mut self) -> f64 {
+            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        }
+        pub(crate) fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.unit()
+        }
+        /// random whole-body configuration within limits, base in ±`base_xy` m, ±π rad
+        pub(crate) fn config(&mut self, k: &HsrKinematics, base_xy: f64) -> WholeBody {
+            let l = k.limits();
+            WholeBody::from_fn(|i, _| match i {
+                0 | 1 => self.range(-base_xy, base_xy),
+                2 => self.range(-std::f64::consts::PI, std::f64::consts::PI),
+                _ => self.range(l[i].lower, l[i].upper),
+            })
+        }
+    }
+
+    fn rot_dist(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
+        a.rotation.angle_to(&b.rotation)
+    }
+
+    #[test]
+    fn zero_pose_matches_spec() {
+        for k in [HsrKinematics::default_model(), official()] {
+            let t = k.hand_pose_in_base(&[0.0; 5]);
+            let p = t.translation.vector;
+            assert!(
+                (p - Vector3::new(0.158, 0.078, 0.8255)).norm() < 1e-6,
+                "{p}"
+            );
+            let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+            assert!(t.rotation.angle_to(&rz) < 1e-6);
+            // the whole-body pose at the odom origin is the same
+            let q = WholeBody::zeros();
+            assert!((k.hand_pose(&q).translation.vector - p).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn official_urdf_loads_and_limits_match_spec() {
+        let text = std::fs::read_to_string(OFFICIAL_URDF)
+            .unwrap_or_else(|e| panic!("reference URDF missing ({OFFICIAL_URDF}): {e}"));
+        let robot = urdf_rs::read_from_string(&text).expect("official URDF parses");
+        // 47 <joint> elements (62 `<joint` tags counting transmission/plugin references)
+        assert_eq!(robot.joints.len(), 47);
+        let ours = HsrKinematics::default_model();
+        let theirs = official();
+        assert_eq!(ours.limits(), theirs.limits());
+        let l = ours.limits();
+        let names: Vec<&str> = l.iter().map(|j| j.name).collect();
+        assert_eq!(names, WHOLE_BODY_JOINTS);
+        let expect = [
+            (0.0, 0.69, 0.2, 0.2),
+            (-2.62, 0.0, 1.2, 1.0),
+            (-2.09, 3.84, 2.0, 1.0),
+            (-1.92, 1.22, 1.5, 1.0),
+            (-1.92, 3.67, 1.5, 1.0),
+        ];
+        for (lim, (lo, hi, urdf_v, v)) in l[ARM_OFFSET..].iter().zip(expect) {
+            assert_eq!((lim.lower, lim.upper), (lo, hi), "{}", lim.name);
+            assert_eq!(lim.urdf_velocity, Some(urdf_v), "{}", lim.name);
+            assert_eq!(lim.velocity, v, "{}", lim.name);
+        }
+        assert_eq!(l[0].velocity, 0.2);
+        assert_eq!(l[2].velocity, 0.5);
+        assert!(l[0].lower.is_infinite() && l[2].upper.is_infinite());
+        assert_eq!(l[ARM_OFFSET].effort, Some(300.0));
+    }
+
+    #[test]
+    fn fk_matches_official_urdf() {
+        let ours = HsrKinematics::default_model();
+        let theirs = official();
+        let mut rng = Rng::new(0x5EED_0001);
+        for _ in 0..1000 {
+            let q = rng.config(&ours, 2.0);
+            let a = ours.hand_pose(&q);
+            let b = theirs.hand_pose(&q);
+            let dp = (a.translation.vector - b.translation.vector).norm();
+            assert!(dp < 1e-9, "position differs by {dp} at {q}");
+            assert!(rot_dist(&a, &b) < 1e-9, "rotation differs at {q}");
+            let ab = ours.hand_pose_in_base(&arm_of(&q));
+            let bb = theirs.hand_pose_in_base(&arm_of(&q));
+            assert!((ab.translation.vector - bb.translation.vector).norm() < 1e-9);
+            assert!(rot_dist(&ab, &bb) < 1e-9);
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let k = HsrKinematics::default_model();
+        let mut rng = Rng::new(7);
+        let h = 1e-6;
+        for _ in 0..200 {
+            let q = rng.config(&k, 1.0);
+            let (pose, jac) = k.pose_and_jacobian(&q);
+            assert!((pose.translation.vector - k.hand_pose(&q).translation.vector).norm() < 1e-12);
+            assert_eq!(jac, k.jacobian(&q));
+            for c in 0..8 {
+                let mut qp = q;
+                let mut qm = q;
+                qp[c] += h;
+                qm[c] -= h;
+                let (tp, tm) = (k.hand_pose(&qp), k.hand_pose(&qm));
+                let v = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
+                let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+                let jv = jac.fixed_view::<3, 1>(0, c).into_owned();
+                let jw = jac.fixed_view::<3, 1>(3, c).into_owned();
+                assert!((v - jv).norm() < 1e-6, "linear column {c}: {v} vs {jv}");
+                assert!((w - jw).norm() < 1e-6, "angular column {c}: {w} vs {jw}");
+            }
+            // the arm Jacobian is the same thing in base_footprint
+            let ja = k.arm_jacobian(&arm_of(&q));
+            let r = base_pose(&base_of(&q)).rotation.to_rotation_matrix();
+            for c in 0..5 {
+                let col = jac.column(ARM_OFFSET + c);
+                let v = r * ja.fixed_view::<3, 1>(0, c).into_owned();
+                let w = r * ja.fixed_view::<3, 1>(3, c).into_owned();
+                assert!((v - col.fixed_rows::<3>(0)).norm() < 1e-12);
+                assert!((w - col.fixed_rows::<3>(3)).norm() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn hand_up_axis_is_up_in_carry_pose() {
+        let k = HsrKinematics::default_model();
+        let t = k.hand_pose_in_base(&[0.2, 0.0, 0.0, -std::f64::consts::FRAC_PI_2, 0.0]);
+        let up = t.rotation * HAND_UP_AXIS;
+        assert!((up - Vector3::z()).norm() < 1e-9, "{up}");
+        let approach = t.rotation * Vector3::z();
+        assert!((approach - Vector3::x()).norm() < 1e-9, "{approach}");
+    }
+
+    #[test]
+    fn arm_singular_values_behave() {
+        let k = HsrKinematics::default_model();
+        let sv = k.arm_singular_values(&[0.2, -0.5, 0.0, -1.0, 0.0]);
+        assert!(sv[4] > 0.0 && sv[0] >= sv[4]);
+        // wrist_flex = 0 lines up arm_roll and wrist_roll: singular
+        let sv0 = k.arm_singular_values(&[0.2, -0.5, 0.0, 0.0, 0.0]);
+        assert!(sv0[4] < 1e-9, "{sv0}");
+        assert!(k.arm_singular_values(&[f64::NAN, 0.0, 0.0, 0.0, 0.0])[0].is_nan());
+    }
+
+    #[test]
+    fn bad_urdf_is_an_error_not_a_panic() {
+        assert!(HsrKinematics::from_urdf_str("not xml").is_err());
+        assert!(matches!(
+            HsrKinematics::from_urdf_str(
+                r#"<robot name="x"><link name="base_footprint"/></robot>"#
+            ),
+            Err(KinematicsError::MissingLink(_))
+        ));
+        // chain without the arm joints
+        let text = r#"<robot name="x"><link name="base_footprint"/><link name="hand_palm_link"/>
+            <joint name="j" type="fixed"><parent link="base_footprint"/><child link="hand_palm_link"/></joint></robot>"#;
+        assert!(matches!(
+            HsrKinematics::from_urdf_str(text),
+            Err(KinematicsError::NoChain(_))
+        ));
+        assert!(matches!(
+            HsrKinematics::from_urdf_file(Path::new("/nonexistent/hsrb.urdf")),
+            Err(KinematicsError::Io { .. })
+        ));
+        assert!(HsrKinematics::default_model()
+            .with_base_velocity_limits([0.2, f64::NAN, 0.5])
+            .is_err());
+    }
+}

@@ -1,0 +1,1219 @@
+//! The receiver-context estimator as a pure state machine: person detections and time in,
+//! posture, confidence and receiver position out. The `context_estimator` node is a thin
+//! adapter over it, and tests feed it recorded bags at their recorded times.
+//!
+//! Per frame and source (image boxes, 3-D boxes in the robot frame):
+//! 1. **Receiver**: the configured class above `min_score`, valid boxes only; the receiver is
+//!    chosen and followed by [`crate::perception::tracker`] (nearest in 3-D, largest/most central
+//!    in 2-D, followed by id). With both sources the 3-D track defines the receiver (it gives
+//!    the position a hand-over needs); an image box with the 3-D receiver's id is taken as
+//!    the same person.
+//! 2. **Evidence**: `kappa = height / width` (3-D: height over the larger horizontal extent)
+//!    gives a soft vote over standing / sitting / lying / implausible: the probability that
+//!    the true ratio lies in each class interval (spec §2 thresholds) under log-normal noise
+//!    `kappa_noise`. The interval of the posture currently reported is widened by
+//!    `kappa_hysteresis` (hysteresis in kappa). An image box touching the image border is
+//!    *censored*: cut at the top or bottom its true ratio is at least the observed one, cut
+//!    at a side at most — it votes only among the postures consistent with that, with weight
+//!    `truncated_weight`. A box that suddenly shrinks by more than `occlusion_drop` against
+//!    the receiver's median size over the last `size_window` s is taken as occluded and
+//!    votes with `occluded_weight`. Votes are weighted by the detection score.
+//! 3. **Filtering** (hysteresis in time): votes are averaged with exponential forgetting
+//!    (`time_constant`, weighted by the time each frame covers, so the result does not
+//!    depend on the frame rate). The reported posture changes to another when that one has
+//!    at least `switch_support` of the recent evidence and `switch_margin` more than the
+//!    current one, continuously for `switch_dwell` s. Confidence = the share of recent
+//!    evidence that supports the reported posture.
+//! 4. **Unknown** when the receiver has not been seen for `stale_timeout` s (lost), or when
+//!    the 2-D and 3-D sources each confidently report different postures for
+//!    `disagreement_timeout` s.
+
+use std::collections::VecDeque;
+
+use hsr_handover_msgs::{
+    builtin_interfaces::Time,
+    vision_msgs::{Detection2DArray, Detection3DArray, ObjectHypothesisWithPose},
+};
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    perception::posture::{Posture, PostureThresholds},
+    perception::tracker::{Choice, Person2d, Person3d, ReceiverTracker, TrackingParams},
+};
+
+/// Temporal filter and decision parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FilterParams {
+    /// Forgetting time constant of the evidence average (s).
+    pub time_constant: f64,
+    /// Share of the recent evidence a new posture needs.
+    pub switch_support: f64,
+    /// ...and its lead over the reported posture.
+    pub switch_margin: f64,
+    /// ...held for this long (s) before it is reported.
+    pub switch_dwell: f64,
+    /// Relative widening of the reported posture's kappa interval (hysteresis in kappa).
+    pub kappa_hysteresis: f64,
+    /// Relative (log-normal) noise of a measured kappa, for the soft class votes.
+    pub kappa_noise: f64,
+    /// Seconds without seeing the receiver before it counts as lost (posture unknown).
+    pub stale_timeout: f64,
+    /// Seconds of confident 2-D/3-D disagreement before the posture becomes unknown.
+    pub disagreement_timeout: f64,
+}
+
+impl Default for FilterParams {
+    fn default() -> Self {
+        FilterParams {
+            time_constant: 0.3,
+            switch_support: 0.6,
+            switch_margin: 0.2,
+            switch_dwell: 0.1,
+            kappa_hysteresis: 0.04,
+            kappa_noise: 0.05,
+            stale_timeout: 1.0,
+            disagreement_timeout: 1.0,
+        }
+    }
+}
+
+/// How much a frame's box counts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvidenceParams {
+    /// Weight of an image box cut by the image border.
+    pub truncated_weight: f64,
+    /// A box side this close to the image border (px) counts as cut by it.
+    pub border_margin: f64,
+    /// Relative sudden shrink (of height or width) that marks a box as occluded.
+    pub occlusion_drop: f64,
+    /// Weight of an occluded box.
+    pub occluded_weight: f64,
+    /// Window of the receiver's reference (median) box size (s).
+    pub size_window: f64,
+}
+
+impl Default for EvidenceParams {
+    fn default() -> Self {
+        EvidenceParams {
+            truncated_weight: 0.5,
+            border_margin: 2.0,
+            occlusion_drop: 0.25,
+            occluded_weight: 0.2,
+            size_window: 0.5,
+        }
+    }
+}
+
+/// The camera of the image boxes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraParams {
+    /// Image size (px), for border truncation and centrality; 0 = unknown (no truncation check).
+    pub image_width: f64,
+    pub image_height: f64,
+    /// Expected `header.frame_id` of the image detections; empty = any.
+    pub frame: String,
+}
+
+impl Default for CameraParams {
+    fn default() -> Self {
+        // The HSR's head RGB-D camera (Xtion) at its default resolution.
+        CameraParams {
+            image_width: 640.0,
+            image_height: 480.0,
+            frame: String::new(),
+        }
+    }
+}
+
+/// All estimator parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EstimatorParams {
+    /// Only detections with a hypothesis of this class count.
+    pub class_id: String,
+    /// Minimum hypothesis score.
+    pub min_score: f64,
+    pub use_2d: bool,
+    pub use_3d: bool,
+    /// Frame the 3-D detections must be in (the receiver position's frame); empty = any.
+    pub robot_frame: String,
+    pub thresholds: PostureThresholds,
+    pub filter: FilterParams,
+    pub evidence: EvidenceParams,
+    pub camera: CameraParams,
+    pub tracking: TrackingParams,
+}
+
+impl Default for EstimatorParams {
+    fn default() -> Self {
+        EstimatorParams {
+            class_id: "person".into(),
+            min_score: 0.3,
+            use_2d: true,
+            use_3d: true,
+            robot_frame: "base_footprint".into(),
+            thresholds: PostureThresholds::default(),
+            filter: FilterParams::default(),
+            evidence: EvidenceParams::default(),
+            camera: CameraParams::default(),
+            tracking: TrackingParams::default(),
+        }
+    }
+}
+
+/// A parameter set that cannot work.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid estimator parameter {name}: {reason}")]
+pub struct ParamError {
+    pub name: &'static str,
+    pub reason: String,
+}
+
+impl EstimatorParams {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let bad = |name: &'static str, reason: &str| {
+            Err(ParamError {
+                name,
+                reason: reason.into(),
+            })
+        };
+        let th = &self.thresholds;
+        let f = &self.filter;
+        let e = &self.evidence;
+        let c = &self.camera;
+        let tr = &self.tracking;
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        let unit = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
+        if !(self.use_2d || self.use_3d) {
+            return bad("use_2d/use_3d", "at least one source must be used");
+        }
+        if !(self.min_score.is_finite()) {
+            return bad("min_score", "must be finite");
+        }
+        if !(pos(th.lying_below)
+            && th.lying_below < th.standing_from
+            && th.standing_from < th.max_ratio
+            && th.max_ratio.is_finite())
+        {
+            return bad(
+                "thresholds",
+                "need 0 < lying_below < standing_from < max_ratio",
+            );
+        }
+        if !pos(f.time_constant) {
+            return bad("filter.time_constant", "must be > 0");
+        }
+        if !(f.switch_support > 0.5 && f.switch_support <= 1.0) {
+            return bad("filter.switch_support", "must be in (0.5, 1]");
+        }
+        if !(unit(f.switch_margin)) {
+            return bad("filter.switch_margin", "must be in [0, 1]");
+        }
+        if !(f.switch_dwell.is_finite() && f.switch_dwell >= 0.0) {
+            return bad("filter.switch_dwell", "must be ≥ 0");
+        }
+        if !(f.kappa_hysteresis.is_finite() && (0.0..0.5).contains(&f.kappa_hysteresis)) {
+            return bad("filter.kappa_hysteresis", "must be in [0, 0.5)");
+        }
+        if !pos(f.kappa_noise) {
+            return bad("filter.kappa_noise", "must be > 0");
+        }
+        if !pos(f.stale_timeout) {
+            return bad("filter.stale_timeout", "must be > 0");
+        }
+        if !pos(f.disagreement_timeout) {
+            return bad("filter.disagreement_timeout", "must be > 0");
+        }
+        if !(unit(e.truncated_weight) && unit(e.occluded_weight)) {
+            return bad("evidence.*_weight", "must be in [0, 1]");
+        }
+        if !(e.border_margin.is_finite() && e.border_margin >= 0.0) {
+            return bad("evidence.border_margin", "must be ≥ 0");
+        }
+        if !(e.occlusion_drop > 0.0 && e.occlusion_drop < 1.0) {
+            return bad("evidence.occlusion_drop", "must be in (0, 1)");
+        }
+        if !pos(e.size_window) {
+            return bad("evidence.size_window", "must be > 0");
+        }
+        if !(c.image_width.is_finite()
+            && c.image_width >= 0.0
+            && c.image_height.is_finite()
+            && c.image_height >= 0.0)
+        {
+            return bad("camera.image_width/height", "must be ≥ 0 (0 = unknown)");
+        }
+        if !(tr.reacquire_after.is_finite() && tr.reacquire_after >= 0.0) {
+            return bad("tracking.reacquire_after", "must be ≥ 0");
+        }
+        if !(pos(tr.association_gate) && pos(tr.max_receiver_distance) && unit(tr.min_iou)) {
+            return bad(
+                "tracking",
+                "association_gate > 0, max_receiver_distance > 0, min_iou in [0, 1]",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Why a message was ignored (the estimator is unchanged).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InputError {
+    #[error("time {0} is not finite")]
+    Time(f64),
+    #[error("{kind} detections in frame {got:?}, expected {expected:?}")]
+    Frame {
+        kind: &'static str,
+        got: String,
+        expected: String,
+    },
+    #[error("{0} detections are not used (use_{0} is false)")]
+    Disabled(&'static str),
+}
+
+/// What the estimator currently knows about the receiver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Nobody seen yet, or the receiver was lost (not seen for `stale_timeout`).
+    NoReceiver,
+    /// A receiver is tracked but the evidence does not yet support a posture.
+    Acquiring,
+    /// A receiver is tracked and its posture known.
+    Tracking,
+    /// The 2-D and 3-D sources disagree: posture unknown.
+    Disagreement,
+}
+
+/// The estimate after an update.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    pub posture: Posture,
+    /// Share of the recent evidence supporting `posture` (0 when unknown).
+    pub confidence: f64,
+    /// Receiver box centre in the robot frame (3-D source only).
+    pub position: Option<[f64; 3]>,
+    /// Stamp of the detection message the estimate came from.
+    pub stamp: Time,
+    pub receiver_id: Option<String>,
+    pub status: Status,
+}
+
+/// Result of one update.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Update {
+    pub estimate: Estimate,
+    /// The posture (or status) changed with this update.
+    pub changed: bool,
+}
+
+/// Where a box was cut by the image border.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Censor {
+    /// Full box: kappa as measured.
+    None,
+    /// Cut at the top/bottom: true kappa ≥ measured.
+    AtLeast,
+    /// Cut at a side: true kappa ≤ measured.
+    AtMost,
+    /// Cut both ways: no posture information.
+    Both,
+}
+
+/// Vote order: standing, sitting, lying (Posture::KNOWN), implausible.
+type Vote = [f64; 4];
+const IMPLAUSIBLE: usize = 3;
+
+fn phi(x: f64) -> f64 {
+    0.5 * (1.0 + erf(x / std::f64::consts::SQRT_2))
+}
+
+/// Abramowitz–Stegun 7.1.26 (|error| < 1.5e-7), enough for soft votes.
+fn erf(x: f64) -> f64 {
+    let s = x.signum();
+    let x = x.abs();
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let y = 1.0
+        - (((((1.061_405_429 * t - 1.453_152_027) * t) + 1.421_413_741) * t - 0.284_496_736) * t
+            + 0.254_829_592)
+            * t
+            * (-x * x).exp();
+    s * y
+}
+
+/// Class intervals `[lo, hi)` of kappa for standing, sitting, lying, implausible, with the
+/// reported posture's interval widened by `h`.
+fn intervals(th: &PostureThresholds, current: Posture, h: f64) -> [(f64, f64); 4] {
+    let (mut ls, mut ss, mut mx) = (th.lying_below, th.standing_from, th.max_ratio);
+    let g = 1.0 + h;
+    match current {
+        Posture::Lying => ls *= g,
+        Posture::Sitting => {
+            ls /= g;
+            ss *= g;
+        }
+        Posture::Standing => {
+            ss /= g;
+            mx *= g;
+        }
+        Posture::Unknown => {}
+    }
+    [(ss, mx), (ls, ss), (0.0, ls), (mx, f64::INFINITY)]
+}
+
+/// Soft vote of one kappa measurement; `None` if it carries no posture information.
+fn vote(kappa: f64, censor: Censor, iv: &[(f64, f64); 4], sigma: f64) -> Option<Vote> {
+    if !(kappa.is_finite() && kappa > 0.0) || censor == Censor::Both {
+        return None;
+    }
+    let z = |bound: f64| {
+        if bound <= 0.0 {
+            f64::NEG_INFINITY
+        } else if bound.is_infinite() {
+            f64::INFINITY
+        } else {
+            (bound.ln() - kappa.ln()) / sigma
+        }
+    };
+    let mut v = [0.0; 4];
+    match censor {
+        Censor::None => {
+            for (i, (lo, hi)) in iv.iter().enumerate() {
+                v[i] = (phi(z(*hi)) - phi(z(*lo))).max(0.0);
+            }
+        }
+        // Consistent classes: those whose interval reaches above (below) the measurement.
+        // A cut box says nothing about being implausible.
+        Censor::AtLeast => {
+            for i in 0..3 {
+                v[i] = phi(z(iv[i].1));
+            }
+        }
+        Censor::AtMost => {
+            for i in 0..3 {
+                v[i] = 1.0 - phi(z(iv[i].0));
+            }
+        }
+        Censor::Both => unreachable!("handled above"),
+    }
+    let sum: f64 = v.iter().sum();
+    if sum.is_nan() || sum <= 1e-9 {
+        return None;
+    }
+    Some(v.map(|x| x / sum))
+}
+
+/// Exponentially forgetting weighted average of votes.
+#[derive(Debug, Clone, Default)]
+struct Evidence {
+    num: Vote,
+    den: f64,
+    t: f64,
+}
+
+impl Evidence {
+    fn decay_to(&mut self, t: f64, tau: f64) {
+        if self.den > 0.0 && t > self.t {
+            let k = (-(t - self.t) / tau).exp();
+            self.num.iter_mut().for_each(|x| *x *= k);
+            self.den *= k;
+        }
+        self.t = self.t.max(t);
+    }
+    fn add(&mut self, t: f64, tau: f64, v: &Vote, w: f64) {
+        self.decay_to(t, tau);
+        for (n, x) in self.num.iter_mut().zip(v) {
+            *n += w * x;
+        }
+        self.den += w;
+    }
+    fn share(&self, i: usize) -> f64 {
+        if self.den > 1e-12 {
+            self.num[i] / self.den
+        } else {
+            0.0
+        }
+    }
+    /// The known posture with the largest share, and that share.
+    fn leader(&self) -> (Posture, f64) {
+        let mut best = (Posture::Unknown, 0.0);
+        for (i, p) in Posture::KNOWN.iter().enumerate() {
+            if self.share(i) > best.1 {
+                best = (*p, self.share(i));
+            }
+        }
+        best
+    }
+    fn clear(&mut self) {
+        *self = Evidence::default();
+    }
+}
+
+fn index_of(p: Posture) -> usize {
+    p.index().unwrap_or(IMPLAUSIBLE)
+}
+
+/// Longest time one frame's evidence stands for (a frame after a gap counts as at most this).
+const MAX_FRAME_SPAN: f64 = 0.2;
+/// Time the first frame of a source stands for.
+const FIRST_FRAME_SPAN: f64 = 0.05;
+
+/// Per-source state: frame timing, the receiver's recent sizes, the source's own evidence.
+#[derive(Debug, Clone)]
+struct Source {
+    last_frame: f64,
+    sizes: VecDeque<(f64, [f64; 2])>,
+    evidence: Evidence,
+    last_obs: f64,
+}
+
+impl Source {
+    fn new() -> Source {
+        Source {
+            last_frame: f64::NEG_INFINITY,
+            sizes: VecDeque::new(),
+            evidence: Evidence::default(),
+            last_obs: f64::NEG_INFINITY,
+        }
+    }
+
+    fn span(&mut self, t: f64) -> f64 {
+        let s = if self.last_frame.is_finite() {
+            (t - self.last_frame).clamp(0.0, MAX_FRAME_SPAN)
+        } else {
+            FIRST_FRAME_SPAN
+        };
+        self.last_frame = self.last_frame.max(t);
+        s
+    }
+
+    /// Whether `[width, height]` is a sudden shrink against the median of the window; then
+    /// records it.
+    fn occluded(
+        &mut self,
+        t: f64,
+        size: [f64; 2],
+        e: &EvidenceParams,
+        truncated: [bool; 2],
+    ) -> bool {
+        while self
+            .sizes
+            .front()
+            .is_some_and(|(ts, _)| t - ts > e.size_window)
+        {
+            self.sizes.pop_front();
+        }
+        let mut occluded = false;
+        if self.sizes.len() >= 3 {
+            for k in 0..2 {
+                if truncated[k] {
+                    continue;
+                }
+                let mut v: Vec<f64> = self.sizes.iter().map(|(_, s)| s[k]).collect();
+                v.sort_by(f64::total_cmp);
+                let median = v[v.len() / 2];
+                if size[k] < (1.0 - e.occlusion_drop) * median {
+                    occluded = true;
+                }
+            }
+        }
+        self.sizes.push_back((t, size));
+        occluded
+    }
+
+    fn reset_receiver(&mut self) {
+        self.sizes.clear();
+        self.evidence.clear();
+    }
+}
+
+/// One source's measurement of the receiver.
+struct Observation {
+    kappa: f64,
+    censor: Censor,
+    weight: f64,
+}
+
+/// The estimator.
+#[derive(Debug, Clone)]
+pub struct ContextEstimator {
+    p: EstimatorParams,
+    tracker2: ReceiverTracker<Person2d>,
+    tracker3: ReceiverTracker<Person3d>,
+    s2: Source,
+    s3: Source,
+    fused: Evidence,
+    reported: Posture,
+    status: Status,
+    pending: Option<(Posture, f64)>,
+    disagree_since: Option<f64>,
+    position: Option<[f64; 3]>,
+    stamp: Time,
+    now: f64,
+}
+
+fn has_class(results: &[ObjectHypothesisWithPose], class: &str, min_score: f64) -> Option<f64> {
+    results
+        .iter()
+        .filter(|h| {
+            h.hypothesis.class_id == class
+                && h.hypothesis.score.is_finite()
+                && h.hypothesis.score >= min_score
+        })
+        .map(|h| h.hypothesis.score)
+        .max_by(f64::total_cmp)
+}
+
+impl ContextEstimator {
+    pub fn new(p: EstimatorParams) -> Result<ContextEstimator, ParamError> {
+        p.validate()?;
+        Ok(ContextEstimator {
+            tracker2: ReceiverTracker::new(p.tracking.reacquire_after),
+            tracker3: ReceiverTracker::new(p.tracking.reacquire_after),
+            p,
+            s2: Source::new(),
+            s3: Source::new(),
+            fused: Evidence::default(),
+            reported: Posture::Unknown,
+            status: Status::NoReceiver,
+            pending: None,
+            disagree_since: None,
+            position: None,
+            stamp: Time::default(),
+            now: f64::NEG_INFINITY,
+        })
+    }
+
+    pub fn params(&self) -> &EstimatorParams {
+        &self.p
+    }
+
+    /// The 2-D person candidates of a message.
+    pub fn candidates_2d(&self, msg: &Detection2DArray) -> Vec<Person2d> {
+        let c = &self.p.camera;
+        msg.detections
+            .iter()
+            .filter_map(|d| {
+                let score = has_class(&d.results, &self.p.class_id, self.p.min_score)?;
+                let b = &d.bbox;
+                let vals = [b.center.position.x, b.center.position.y, b.size_x, b.size_y];
+                if !(vals.iter().all(|v| v.is_finite()) && b.size_x > 0.0 && b.size_y > 0.0) {
+                    return None;
+                }
+                Some(Person2d {
+                    id: d.id.clone(),
+                    score,
+                    center: [b.center.position.x, b.center.position.y],
+                    size: [b.size_x, b.size_y],
+                    image: [c.image_width, c.image_height],
+                    min_iou: self.p.tracking.min_iou,
+                })
+            })
+            .collect()
+    }
+
+    /// The 3-D person candidates of a message (within `max_receiver_distance`).
+    pub fn candidates_3d(&self, msg: &Detection3DArray) -> Vec<Person3d> {
+        msg.detections
+            .iter()
+            .filter_map(|d| {
+                let score = has_class(&d.results, &self.p.class_id, self.p.min_score)?;
+                let c = &d.bbox.center.position;
+                let s = &d.bbox.size;
+                let vals = [c.x, c.y, c.z, s.x, s.y, s.z];
+                if !(vals.iter().all(|v| v.is_finite()) && s.x > 0.0 && s.y > 0.0 && s.z > 0.0) {
+                    return None;
+                }
+                if c.x.hypot(c.y) > self.p.tracking.max_receiver_distance {
+                    return None;
+                }
+                Some(Person3d {
+                    id: d.id.clone(),
+                    score,
+                    center: [c.x, c.y, c.z],
+                    size: [s.x, s.y, s.z],
+                    gate: self.p.tracking.association_gate,
+                })
+            })
+            .collect()
+    }
+
+    fn check_time(&self, t: f64) -> Result<f64, InputError> {
+        if !t.is_finite() {
+            return Err(InputError::Time(t));
+        }
+        // Time never runs backwards inside the estimator.
+        Ok(t.max(self.now))
+    }
+
+    /// The receiver is present: seen by the source that defines it within `stale_timeout`.
+    fn present(&self, t: f64) -> bool {
+        let seen = if self.p.use_3d {
+            self.tracker3.last_seen()
+        } else {
+            self.tracker2.last_seen()
+        };
+        t - seen <= self.p.filter.stale_timeout
+    }
+
+    /// A 2-D detection array received at time `t` (s, any monotonic clock).
+    pub fn update_2d(&mut self, t: f64, msg: &Detection2DArray) -> Result<Update, InputError> {
+        if !self.p.use_2d {
+            return Err(InputError::Disabled("2d"));
+        }
+        let t = self.check_time(t)?;
+        if !self.p.camera.frame.is_empty() && msg.header.frame_id != self.p.camera.frame {
+            return Err(InputError::Frame {
+                kind: "2-D",
+                got: msg.header.frame_id.clone(),
+                expected: self.p.camera.frame.clone(),
+            });
+        }
+        let cands = self.candidates_2d(msg);
+        let span = self.s2.span(t);
+        // With 3-D in use, the receiver is the 3-D track's person: an image box with its id.
+        let shared = self
+            .p
+            .use_3d
+            .then(|| self.tracker3.current().map(|c| c.id.clone()))
+            .flatten()
+            .filter(|id| !id.is_empty())
+            .and_then(|id| cands.iter().position(|c| c.id == id));
+        let choice = match shared {
+            Some(i) => {
+                let was = self.tracker2.current().map(|c| c.id.clone());
+                self.tracker2.reset();
+                let _ = self.tracker2.update(t, &cands[i..=i]);
+                if was.as_deref() == Some(cands[i].id.as_str()) {
+                    Choice::Tracked(i)
+                } else {
+                    Choice::Acquired(i)
+                }
+            }
+            None => self.tracker2.update(t, &cands),
+        };
+        if let Choice::Acquired(_) = choice {
+            self.s2.reset_receiver();
+        }
+        let obs = choice.index().and_then(|i| {
+            // With 3-D in use, 2-D evidence counts only while the 3-D receiver is present.
+            if self.p.use_3d && !self.present(t) {
+                return None;
+            }
+            self.s2.last_obs = t;
+            Some(self.observe_2d(t, &cands[i]))
+        });
+        self.stamp = msg.header.stamp;
+        Ok(self.step(t, obs.map(|o| (o, span, false))))
+    }
+
+    /// A 3-D detection array received at time `t` (s).
+    pub fn update_3d(&mut self, t: f64, msg: &Detection3DArray) -> Result<Update, InputError> {
+        if !self.p.use_3d {
+            return Err(InputError::Disabled("3d"));
+        }
+        let t = self.check_time(t)?;
+        if !self.p.robot_frame.is_empty() && msg.header.frame_id != self.p.robot_frame {
+            return Err(InputError::Frame {
+                kind: "3-D",
+                got: msg.header.frame_id.clone(),
+                expected: self.p.robot_frame.clone(),
+            });
+        }
+        let cands = self.candidates_3d(msg);
+        let span = self.s3.span(t);
+        let choice = self.tracker3.update(t, &cands);
+        if let Choice::Acquired(_) = choice {
+            // A different person: nothing of the previous receiver's evidence applies.
+            self.s3.reset_receiver();
+            self.s2.reset_receiver();
+            self.fused.clear();
+            self.pending = None;
+            if self.reported != Posture::Unknown {
+                self.reported = Posture::Unknown;
+            }
+        }
+        let obs = choice.index().map(|i| {
+            let c = &cands[i];
+            self.position = Some(c.center);
+            self.s3.last_obs = t;
+            let size = [c.size[0].max(c.size[1]), c.size[2]];
+            let occluded = self.s3.occluded(t, size, &self.p.evidence, [false, false]);
+            let w = c.score.clamp(0.0, 1.0)
+                * if occluded {
+                    self.p.evidence.occluded_weight
+                } else {
+                    1.0
+                };
+            Observation {
+                kappa: size[1] / size[0],
+                censor: Censor::None,
+                weight: w,
+            }
+        });
+        self.stamp = msg.header.stamp;
+        Ok(self.step(t, obs.map(|o| (o, span, true))))
+    }
+
+    fn observe_2d(&mut self, t: f64, c: &Person2d) -> Observation {
+        let e = self.p.evidence;
+        let [u0, v0, u1, v1] = c.corners();
+        let (w, h) = (self.p.camera.image_width, self.p.camera.image_height);
+        let cut_side = w > 0.0 && (u0 <= e.border_margin || u1 >= w - e.border_margin);
+        let cut_vert = h > 0.0 && (v0 <= e.border_margin || v1 >= h - e.border_margin);
+        let censor = match (cut_side, cut_vert) {
+            (false, false) => Censor::None,
+            (false, true) => Censor::AtLeast,
+            (true, false) => Censor::AtMost,
+            (true, true) => Censor::Both,
+        };
+        let occluded = self.s2.occluded(t, c.size, &e, [cut_side, cut_vert]);
+        let mut weight = c.score.clamp(0.0, 1.0);
+        if censor != Censor::None {
+            weight *= e.truncated_weight;
+        }
+        if occluded {
+            weight *= e.occluded_weight;
+        }
+        Observation {
+            kappa: c.size[1] / c.size[0],
+            censor,
+            weight,
+        }
+    }
+
+    /// Time passes without a message (for staleness and periodic publication).
+    pub fn tick(&mut self, t: f64) -> Result<Update, InputError> {
+        let t = self.check_time(t)?;
+        Ok(self.step(t, None))
+    }
+
+    fn step(&mut self, t: f64, obs: Option<(Observation, f64, bool)>) -> Update {
+        self.now = t;
+        let before = (self.reported, self.status);
+        let f = self.p.filter;
+        if let Some((o, span, is_3d)) = obs {
+            let iv = intervals(&self.p.thresholds, self.reported, f.kappa_hysteresis);
+            if let Some(v) = vote(o.kappa, o.censor, &iv, f.kappa_noise) {
+                let w = o.weight * span;
+                if w > 0.0 {
+                    self.fused.add(t, f.time_constant, &v, w);
+                    let src = if is_3d { &mut self.s3 } else { &mut self.s2 };
+                    src.evidence.add(t, f.time_constant, &v, w);
+                }
+            }
+        }
+        self.fused.decay_to(t, f.time_constant);
+        self.s2.evidence.decay_to(t, f.time_constant);
+        self.s3.evidence.decay_to(t, f.time_constant);
+
+        if !self.present(t) {
+            if self.status != Status::NoReceiver {
+                self.fused.clear();
+                self.s2.reset_receiver();
+                self.s3.reset_receiver();
+                self.tracker2.reset();
+                self.tracker3.reset();
+                self.position = None;
+            }
+            self.reported = Posture::Unknown;
+            self.status = Status::NoReceiver;
+            self.pending = None;
+            self.disagree_since = None;
+        } else {
+            // Disagreement between fresh, confident sources.
+            let fresh = |s: &Source| t - s.last_obs <= f.stale_timeout;
+            let (l2, c2) = self.s2.evidence.leader();
+            let (l3, c3) = self.s3.evidence.leader();
+            let disagree = self.p.use_2d
+                && self.p.use_3d
+                && fresh(&self.s2)
+                && fresh(&self.s3)
+                && c2 >= f.switch_support
+                && c3 >= f.switch_support
+                && l2 != l3;
+            if disagree {
+                let since = *self.disagree_since.get_or_insert(t);
+                if t - since >= f.disagreement_timeout {
+                    self.reported = Posture::Unknown;
+                    self.status = Status::Disagreement;
+                    self.pending = None;
+                }
+            } else {
+                self.disagree_since = None;
+                if self.status == Status::Disagreement || self.status == Status::NoReceiver {
+                    self.status = Status::Acquiring;
+                }
+            }
+            if self.status != Status::Disagreement {
+                self.decide(t);
+            }
+        }
+        let changed = before != (self.reported, self.status);
+        Update {
+            estimate: self.estimate(),
+            changed,
+        }
+    }
+
+    /// The switching rule (hysteresis in time).
+    fn decide(&mut self, t: f64) {
+        let f = self.p.filter;
+        let cur = self.fused.share(index_of(self.reported));
+        let mut best: Option<(Posture, f64)> = None;
+        for (i, p) in Posture::KNOWN
+            .iter()
+            .copied()
+            .chain([Posture::Unknown])
+            .enumerate()
+        {
+            if p == self.reported {
+                continue;
+            }
+            let s = self.fused.share(i);
+            if s >= f.switch_support && s - cur >= f.switch_margin && best.is_none_or(|b| s > b.1) {
+                best = Some((p, s));
+            }
+        }
+        match best {
+            Some((p, _)) => {
+                let since = match self.pending {
+                    Some((q, since)) if q == p => since,
+                    _ => t,
+                };
+                self.pending = Some((p, since));
+                if t - since >= f.switch_dwell {
+                    self.reported = p;
+                    self.pending = None;
+                }
+            }
+            None => self.pending = None,
+        }
+        self.status = if self.reported == Posture::Unknown {
+            Status::Acquiring
+        } else {
+            Status::Tracking
+        };
+    }
+
+    /// The current estimate.
+    pub fn estimate(&self) -> Estimate {
+        let confidence = if self.reported == Posture::Unknown {
+            0.0
+        } else {
+            self.fused.share(index_of(self.reported))
+        };
+        let receiver_id = if self.p.use_3d {
+            self.tracker3.current().map(|c| c.id.clone())
+        } else {
+            self.tracker2.current().map(|c| c.id.clone())
+        };
+        Estimate {
+            posture: self.reported,
+            confidence,
+            position: if self.p.use_3d { self.position } else { None },
+            stamp: self.stamp,
+            receiver_id,
+            status: self.status,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsr_handover_msgs::{
+        geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Vector3},
+        std_msgs::Header,
+        vision_msgs::{
+            BoundingBox2D, BoundingBox3D, Detection2D, Detection3D, ObjectHypothesis, Point2D,
+            Pose2D,
+        },
+    };
+
+    fn hyp(class: &str, score: f64) -> Vec<ObjectHypothesisWithPose> {
+        vec![ObjectHypothesisWithPose {
+            hypothesis: ObjectHypothesis {
+                class_id: class.into(),
+                score,
+            },
+            pose: PoseWithCovariance::default(),
+        }]
+    }
+
+    fn d3(id: &str, x: f64, y: f64, size: [f64; 3]) -> Detection3D {
+        Detection3D {
+            header: Header::default(),
+            results: hyp("person", 0.9),
+            bbox: BoundingBox3D {
+                center: Pose {
+                    position: Point {
+                        x,
+                        y,
+                        z: size[2] / 2.0,
+                    },
+                    orientation: Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        w: 1.0,
+                    },
+                },
+                size: Vector3 {
+                    x: size[0],
+                    y: size[1],
+                    z: size[2],
+                },
+            },
+            id: id.into(),
+        }
+    }
+
+    fn arr3(t: f64, dets: Vec<Detection3D>) -> Detection3DArray {
+        Detection3DArray {
+            header: Header::new("base_footprint", Time::from_secs_f64(t)),
+            detections: dets,
+        }
+    }
+
+    fn d2(id: &str, u: f64, v: f64, w: f64, h: f64) -> Detection2D {
+        Detection2D {
+            header: Header::default(),
+            results: hyp("person", 0.9),
+            bbox: BoundingBox2D {
+                center: Pose2D {
+                    position: Point2D { x: u, y: v },
+                    theta: 0.0,
+                },
+                size_x: w,
+                size_y: h,
+            },
+            id: id.into(),
+        }
+    }
+
+    fn arr2(t: f64, dets: Vec<Detection2D>) -> Detection2DArray {
+        Detection2DArray {
+            header: Header::new("camera", Time::from_secs_f64(t)),
+            detections: dets,
+        }
+    }
+
+    const STAND: [f64; 3] = [0.35, 0.55, 1.7];
+    const SIT: [f64; 3] = [0.35, 0.85, 1.2];
+    const LIE: [f64; 3] = [1.8, 0.6, 0.55];
+
+    fn only_3d() -> ContextEstimator {
+        ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            ..EstimatorParams::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn votes_are_soft_censored_and_hysteretic() {
+        let th = PostureThresholds::default();
+        let iv = intervals(&th, Posture::Unknown, 0.0);
+        let v = vote(3.0, Censor::None, &iv, 0.06).unwrap();
+        assert!(v[0] > 0.99);
+        // At the boundary: half and half.
+        let v = vote(1.65, Censor::None, &iv, 0.06).unwrap();
+        assert!((v[0] - 0.5).abs() < 1e-6 && (v[1] - 0.5).abs() < 1e-6);
+        // Cut at the top at kappa 2.4: only standing is consistent.
+        let v = vote(2.4, Censor::AtLeast, &iv, 0.06).unwrap();
+        assert!(v[0] > 0.99);
+        // Cut at the top at kappa 1.4: sitting or standing, never lying.
+        let v = vote(1.4, Censor::AtLeast, &iv, 0.06).unwrap();
+        assert!(v[2] < 1e-6 && v[0] > 0.4 && v[1] > 0.4);
+        // Cut at a side at kappa 0.3: only lying.
+        let v = vote(0.3, Censor::AtMost, &iv, 0.06).unwrap();
+        assert!(v[2] > 0.99);
+        assert_eq!(vote(1.0, Censor::Both, &iv, 0.06), None);
+        assert_eq!(vote(f64::NAN, Censor::None, &iv, 0.06), None);
+        // A sliver is implausible.
+        assert!(vote(9.0, Censor::None, &iv, 0.06).unwrap()[IMPLAUSIBLE] > 0.99);
+        // Hysteresis: sitting keeps kappa 1.75 as sitting, standing keeps 1.55 as standing.
+        let sit = intervals(&th, Posture::Sitting, 0.1);
+        assert!(vote(1.75, Censor::None, &sit, 0.06).unwrap()[1] > 0.6);
+        let stand = intervals(&th, Posture::Standing, 0.1);
+        assert!(vote(1.55, Censor::None, &stand, 0.06).unwrap()[0] > 0.6);
+    }
+
+    #[test]
+    fn posture_follows_a_real_change_but_not_single_glitches() {
+        let mut e = only_3d();
+        let dt = 1.0 / 15.0;
+        let mut t = 0.0;
+        let run = |e: &mut ContextEstimator, n: usize, size: [f64; 3], t: &mut f64| {
+            let mut out = vec![];
+            for _ in 0..n {
+                out.push(
+                    e.update_3d(*t, &arr3(*t, vec![d3("1", 1.2, 0.0, size)]))
+                        .unwrap(),
+                );
+                *t += dt;
+            }
+            out
+        };
+        let first = run(&mut e, 15, STAND, &mut t);
+        let at = first
+            .iter()
+            .position(|u| u.estimate.posture == Posture::Standing)
+            .unwrap();
+        assert!(at <= 3, "standing after {at} frames");
+        assert!(first.last().unwrap().estimate.confidence > 0.95);
+        // One glitch frame (an occluded, squat box), a dropped frame, then standing again.
+        let g = run(&mut e, 1, [0.35, 0.55, 0.8], &mut t);
+        assert_eq!(g[0].estimate.posture, Posture::Standing);
+        t += dt;
+        let after = run(&mut e, 5, STAND, &mut t);
+        assert!(after
+            .iter()
+            .all(|u| u.estimate.posture == Posture::Standing && !u.changed));
+        // Sits down over 1 s: sitting within half a second of the end, and a single change.
+        let mut changes = vec![];
+        for k in 0..=15 {
+            let a = k as f64 / 15.0;
+            let size = [0, 1, 2].map(|i| STAND[i] + a * (SIT[i] - STAND[i]));
+            changes.extend(
+                run(&mut e, 1, size, &mut t)
+                    .into_iter()
+                    .filter(|u| u.changed),
+            );
+        }
+        let sit = run(&mut e, 15, SIT, &mut t);
+        let at = sit.iter().position(|u| u.changed);
+        changes.extend(sit.iter().filter(|u| u.changed).cloned());
+        assert_eq!(changes.len(), 1, "{changes:?}");
+        assert!(
+            at.is_none_or(|n| n as f64 * dt <= 0.5),
+            "after {at:?} frames"
+        );
+        assert_eq!(sit.last().unwrap().estimate.posture, Posture::Sitting);
+        // An instantaneous jump in box size looks like an occlusion at first, but a size
+        // that stays is accepted within a second.
+        let lie = run(&mut e, 15, LIE, &mut t);
+        assert_eq!(lie.iter().filter(|u| u.changed).count(), 1);
+        assert_eq!(lie.last().unwrap().estimate.posture, Posture::Lying);
+        assert_eq!(lie.last().unwrap().estimate.position.unwrap()[0], 1.2);
+    }
+
+    #[test]
+    fn stale_detections_make_the_receiver_lost_and_nan_changes_nothing() {
+        let mut e = only_3d();
+        for k in 0..10 {
+            let t = k as f64 * 0.1;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, STAND)]))
+                .unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Standing);
+        // Bad input: refused, nothing changes.
+        let before = e.estimate();
+        assert!(e.update_3d(f64::NAN, &arr3(1.0, vec![])).is_err());
+        let wrong_frame = Detection3DArray {
+            header: Header::new("map", Time::from_secs_f64(1.0)),
+            detections: vec![d3("1", 1.0, 0.0, LIE)],
+        };
+        assert!(matches!(
+            e.update_3d(1.0, &wrong_frame),
+            Err(InputError::Frame { .. })
+        ));
+        let nan_box = arr3(1.0, vec![d3("1", f64::NAN, 0.0, LIE)]);
+        e.update_3d(1.0, &nan_box).unwrap();
+        assert_eq!(e.estimate().posture, before.posture);
+        // Empty frames for longer than stale_timeout: lost.
+        let u = e.tick(1.5).unwrap();
+        assert_eq!(u.estimate.posture, Posture::Standing);
+        let u = e.update_3d(2.1, &arr3(2.1, vec![])).unwrap();
+        assert!(u.changed);
+        assert_eq!(u.estimate.posture, Posture::Unknown);
+        assert_eq!(u.estimate.status, Status::NoReceiver);
+        assert_eq!(u.estimate.position, None);
+    }
+
+    #[test]
+    fn a_bystander_is_not_the_receiver_and_a_far_one_never() {
+        let mut e = only_3d();
+        let dt = 1.0 / 15.0;
+        for k in 0..15 {
+            let t = k as f64 * dt;
+            e.update_3d(
+                t,
+                &arr3(t, vec![d3("1", 1.2, 0.0, SIT), d3("2", 1.6, 0.8, STAND)]),
+            )
+            .unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Sitting);
+        assert_eq!(e.estimate().receiver_id.as_deref(), Some("1"));
+        // The receiver is missing for two frames while the bystander stays: still sitting.
+        for k in 15..17 {
+            let t = k as f64 * dt;
+            let u = e
+                .update_3d(t, &arr3(t, vec![d3("2", 1.0, 0.5, STAND)]))
+                .unwrap();
+            assert_eq!(u.estimate.posture, Posture::Sitting);
+        }
+        // A person 4 m away is never a receiver.
+        let mut e = only_3d();
+        for k in 0..30 {
+            let t = k as f64 * dt;
+            e.update_3d(t, &arr3(t, vec![d3("9", 4.0, 0.0, STAND)]))
+                .unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Unknown);
+    }
+
+    #[test]
+    fn sources_that_disagree_give_unknown() {
+        let mut e = ContextEstimator::new(EstimatorParams::default()).unwrap();
+        let dt = 1.0 / 15.0;
+        let mut seen_unknown_after_known = false;
+        let mut known = false;
+        for k in 0..60 {
+            let t = k as f64 * dt;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.2, 0.0, STAND)]))
+                .unwrap();
+            // The image says lying (a wide, low, full box) for the same id.
+            let u = e
+                .update_2d(t, &arr2(t, vec![d2("1", 320.0, 300.0, 300.0, 100.0)]))
+                .unwrap();
+            known |= u.estimate.posture != Posture::Unknown;
+            if k > 30 && u.estimate.posture == Posture::Unknown {
+                assert_eq!(u.estimate.status, Status::Disagreement);
+                seen_unknown_after_known = true;
+            }
+        }
+        assert!(seen_unknown_after_known, "known at some point: {known}");
+    }
+
+    #[test]
+    fn truncated_image_boxes_still_give_the_posture() {
+        // A standing person close to the camera, feet out of view: the box is cut at the
+        // bottom, its measured kappa 2.0 is a lower bound.
+        let mut e = ContextEstimator::new(EstimatorParams {
+            use_3d: false,
+            ..EstimatorParams::default()
+        })
+        .unwrap();
+        for k in 0..15 {
+            let t = k as f64 / 15.0;
+            e.update_2d(t, &arr2(t, vec![d2("", 320.0, 300.0, 180.0, 360.0)]))
+                .unwrap();
+        }
+        let est = e.estimate();
+        assert_eq!(est.posture, Posture::Standing);
+        assert_eq!(est.position, None);
+        // Bad parameters are refused with their name.
+        let err = ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            use_3d: false,
+            ..EstimatorParams::default()
+        })
+        .unwrap_err();
+        assert_eq!(err.name, "use_2d/use_3d");
+    }
+}

@@ -1,0 +1,689 @@
+//! Synthetic person detections for a scripted receiver (the suite's own test scenarios).
+//!
+//! A scenario is a timeline of postures with transitions between them. For each frame it
+//! produces the `vision_msgs` detections a head camera and a 3-D person detector would give:
+//! a `Detection3DArray` in the robot frame (box size from the posture's body dimensions,
+//! centre at the receiver) and a `Detection2DArray` from a pinhole projection of that box,
+//! both with seeded noise, optional clutter (a chair, a far-away bystander) and dropouts.
+//! `handover bag synth` writes them to a rosbag2 bag with the expected outcome beside it.
+
+use hsr_handover_msgs::{
+    builtin_interfaces::Time,
+    geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Vector3 as V3},
+    std_msgs::Header,
+    vision_msgs::{
+        BoundingBox2D, BoundingBox3D, Detection2D, Detection2DArray, Detection3D, Detection3DArray,
+        ObjectHypothesis, ObjectHypothesisWithPose, Point2D, Pose2D,
+    },
+};
+use serde::{Deserialize, Serialize};
+
+use crate::perception::posture::Posture;
+
+/// One span of the timeline. `posture: None` = transition (dimensions blend linearly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Span {
+    pub start: f64,
+    pub end: f64,
+    /// `standing`, `sitting`, `lying`, `transition` or `absent` (nobody in view).
+    pub label: String,
+}
+
+/// Scenario description (also written next to the bag as `expected.yaml`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub spans: Vec<Span>,
+    /// Receiver position in the robot frame (m) at t = 0, and its velocity (m/s).
+    pub receiver: [f64; 2],
+    #[serde(default)]
+    pub receiver_velocity: [f64; 2],
+    /// Detection rate (Hz).
+    pub rate_hz: f64,
+    /// Relative size noise (1 sigma).
+    pub noise: f64,
+    /// Probability that a frame is dropped.
+    #[serde(default)]
+    pub dropout: f64,
+    /// Add a chair and a distant bystander.
+    #[serde(default)]
+    pub clutter: bool,
+    pub seed: u64,
+    /// Bag start time (ns since epoch).
+    pub start_ns: u64,
+    /// Probability that a frame's receiver box is partly occluded (lower 30-50 % of the body
+    /// hidden, in both the image and the 3-D box).
+    #[serde(default)]
+    pub occlusion: f64,
+    /// Other people in view.
+    #[serde(default)]
+    pub bystanders: Vec<Bystander>,
+    /// What the suite must do with this bag (replay tests compare against it).
+    #[serde(default)]
+    pub expected: Option<Expected>,
+}
+
+/// Another person in view (never the receiver).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bystander {
+    /// Detection id.
+    pub id: String,
+    /// `standing`, `sitting` or `lying`.
+    pub label: String,
+    /// Position (m, robot frame) at `from`, and velocity (m/s).
+    pub position: [f64; 2],
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    /// In view from..until (s).
+    pub from: f64,
+    pub until: f64,
+}
+
+/// The expected outcome of replaying a scenario through the suite.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expected {
+    /// Postures published by context_estimator, in order, repeats merged (`unknown` when
+    /// the receiver is lost), leading unknowns (before the first detection) not counted.
+    pub postures: Vec<Posture>,
+    /// Postures of the plans handover_policy publishes, in order, repeats merged.
+    pub plans: Vec<Posture>,
+    /// At least this many plans (a moving receiver is re-planned for).
+    #[serde(default = "one")]
+    pub min_plans: usize,
+    /// Replay rate at which the outcome holds (the hand-over motions run in real time).
+    pub replay_rate: f64,
+    /// Seconds to keep the suite running after the replay.
+    pub settle: f64,
+}
+
+fn one() -> usize {
+    1
+}
+
+/// Body box (depth x, width y, height z) in metres and centre height for a posture.
+fn body(label: &str) -> Option<[f64; 4]> {
+    match label {
+        "standing" => Some([0.35, 0.55, 1.70, 0.85]),
+        "sitting" => Some([0.35, 0.85, 1.20, 0.62]),
+        "lying" => Some([1.80, 0.60, 0.55, 0.55]),
+        _ => None,
+    }
+}
+
+/// Deterministic PRNG (splitmix64) with a Gaussian helper.
+#[derive(Debug, Clone)]
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box–Muller).
+    pub fn normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Pinhole model of the synthetic head camera (640 x 480, wide angle).
+const IMAGE: [f64; 2] = [640.0, 480.0];
+const FOCAL: f64 = 250.0;
+const CAMERA_HEIGHT: f64 = 1.0;
+
+/// One generated frame.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    pub t_ns: u64,
+    pub d2: Detection2DArray,
+    pub d3: Detection3DArray,
+}
+
+impl Scenario {
+    /// The ground-truth label at time `t` (s from start).
+    pub fn label_at(&self, t: f64) -> &str {
+        self.spans
+            .iter()
+            .find(|s| t >= s.start && t < s.end)
+            .map(|s| s.label.as_str())
+            .unwrap_or("absent")
+    }
+
+    /// Ground-truth posture for scoring (`None` in transitions).
+    pub fn posture_at(&self, t: f64) -> Option<Posture> {
+        match self.label_at(t) {
+            "transition" => None,
+            "absent" => Some(Posture::Unknown),
+            l => l.parse().ok(),
+        }
+    }
+
+    pub fn duration(&self) -> f64 {
+        self.spans.iter().map(|s| s.end).fold(0.0, f64::max)
+    }
+
+    /// Body box at `t`, blending through transitions.
+    fn body_at(&self, t: f64) -> Option<[f64; 4]> {
+        let i = self.spans.iter().position(|s| t >= s.start && t < s.end)?;
+        let s = &self.spans[i];
+        if s.label != "transition" {
+            return body(&s.label);
+        }
+        let before = i.checked_sub(1).and_then(|j| body(&self.spans[j].label))?;
+        let after = self.spans.get(i + 1).and_then(|n| body(&n.label))?;
+        let a = ((t - s.start) / (s.end - s.start)).clamp(0.0, 1.0);
+        let mut out = [0.0; 4];
+        for k in 0..4 {
+            out[k] = before[k] + a * (after[k] - before[k]);
+        }
+        Some(out)
+    }
+
+    /// All frames of the scenario.
+    pub fn frames(&self) -> Vec<Frame> {
+        let mut rng = Rng::new(self.seed);
+        // Occlusions draw from their own stream, so older scenarios keep their frames.
+        let mut rng_extra = Rng::new(self.seed ^ 0x0CC1_0DED);
+        let n = (self.duration() * self.rate_hz).floor() as usize;
+        let mut out = Vec::with_capacity(n);
+        for k in 0..n {
+            let t = k as f64 / self.rate_hz;
+            if rng.uniform() < self.dropout {
+                continue;
+            }
+            let t_ns = self.start_ns + (t * 1e9).round() as u64;
+            let stamp = Time::from_nanos(t_ns as i64);
+            let mut d2 = Detection2DArray {
+                header: Header::new("head_rgbd_sensor_rgb_frame", stamp),
+                detections: vec![],
+            };
+            let mut d3 = Detection3DArray {
+                header: Header::new("base_footprint", stamp),
+                detections: vec![],
+            };
+            if let Some(b) = self.body_at(t) {
+                let noisy = |v: f64, rng: &mut Rng| v * (1.0 + self.noise * rng.normal());
+                let size = [
+                    noisy(b[0], &mut rng),
+                    noisy(b[1], &mut rng),
+                    noisy(b[2], &mut rng),
+                ];
+                let mut pos = [
+                    self.receiver[0] + self.receiver_velocity[0] * t + 0.01 * rng.normal(),
+                    self.receiver[1] + self.receiver_velocity[1] * t + 0.01 * rng.normal(),
+                    b[3],
+                ];
+                let score = 0.75 + 0.2 * rng.uniform();
+                let mut size = size;
+                if self.occlusion > 0.0 && rng_extra.uniform() < self.occlusion {
+                    // The lower part of the body hidden (a table, another person).
+                    let hidden = (0.3 + 0.2 * rng_extra.uniform()) * size[2];
+                    size[2] -= hidden;
+                    pos[2] += hidden / 2.0;
+                }
+                d3.detections.push(det3("1", "person", score, pos, size));
+                d2.detections.push(det2("1", "person", score, pos, size));
+            }
+            for by in &self.bystanders {
+                if t < by.from || t >= by.until {
+                    continue;
+                }
+                let Some(bb) = body(&by.label) else { continue };
+                let dt = t - by.from;
+                let pos = [
+                    by.position[0] + by.velocity[0] * dt,
+                    by.position[1] + by.velocity[1] * dt,
+                    bb[3],
+                ];
+                let size = [bb[0], bb[1], bb[2]];
+                d3.detections.push(det3(&by.id, "person", 0.85, pos, size));
+                d2.detections.push(det2(&by.id, "person", 0.85, pos, size));
+            }
+            if self.clutter {
+                d3.detections.push(det3(
+                    "2",
+                    "person",
+                    0.8,
+                    [3.5, -1.0, 0.87],
+                    [0.35, 0.5, 1.75],
+                ));
+                d2.detections.push(det2(
+                    "2",
+                    "person",
+                    0.8,
+                    [3.5, -1.0, 0.87],
+                    [0.35, 0.5, 1.75],
+                ));
+                d2.detections
+                    .push(det2("7", "chair", 0.7, [1.2, 0.8, 0.45], [0.5, 0.5, 0.9]));
+            }
+            out.push(Frame { t_ns, d2, d3 });
+        }
+        out
+    }
+}
+
+fn hypothesis(class: &str, score: f64) -> Vec<ObjectHypothesisWithPose> {
+    vec![ObjectHypothesisWithPose {
+        hypothesis: ObjectHypothesis {
+            class_id: class.into(),
+            score,
+        },
+        pose: PoseWithCovariance::default(),
+    }]
+}
+
+fn det3(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Detection3D {
+    Detection3D {
+        header: Header::default(),
+        results: hypothesis(class, score),
+        bbox: BoundingBox3D {
+            center: Pose {
+                position: Point {
+                    x: pos[0],
+                    y: pos[1],
+                    z: pos[2],
+                },
+                orientation: Quaternion {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.0,
+                    w: 1.0,
+                },
+            },
+            size: V3 {
+                x: size[0],
+                y: size[1],
+                z: size[2],
+            },
+        },
+        id: id.into(),
+    }
+}
+
+/// Projects a robot-frame box into the synthetic camera (looking along +x), clipped to the image.
+fn det2(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Detection2D {
+    let depth = (pos[0] - size[0] / 2.0).max(0.3);
+    let u = |y: f64| IMAGE[0] / 2.0 - FOCAL * y / depth;
+    let v = |z: f64| IMAGE[1] / 2.0 - FOCAL * (z - CAMERA_HEIGHT) / depth;
+    let (u0, u1) = (
+        u(pos[1] + size[1] / 2.0).clamp(0.0, IMAGE[0]),
+        u(pos[1] - size[1] / 2.0).clamp(0.0, IMAGE[0]),
+    );
+    let (v0, v1) = (
+        v(pos[2] + size[2] / 2.0).clamp(0.0, IMAGE[1]),
+        v(pos[2] - size[2] / 2.0).clamp(0.0, IMAGE[1]),
+    );
+    // A box lying along x shows its length in the image only partly (seen end-on): use its
+    // larger horizontal extent, as a camera looking at a bed from the side would.
+    let w = if size[0] > size[1] {
+        (FOCAL * size[0] / depth).min(IMAGE[0])
+    } else {
+        u1 - u0
+    };
+    Detection2D {
+        header: Header::default(),
+        results: hypothesis(class, score),
+        bbox: BoundingBox2D {
+            center: Pose2D {
+                position: Point2D {
+                    x: (u0 + u1) / 2.0,
+                    y: (v0 + v1) / 2.0,
+                },
+                theta: 0.0,
+            },
+            size_x: w,
+            size_y: v1 - v0,
+        },
+        id: id.into(),
+    }
+}
+
+/// The scenario `handover demo` plays: a receiver who stands, then sits, then lies.
+pub fn stand_sit_lie() -> Scenario {
+    let span = |start: f64, end: f64, label: &str| Span {
+        start,
+        end,
+        label: label.into(),
+    };
+    Scenario {
+        name: "receiver_stand_sit_lie".into(),
+        description: "One receiver 1 m in front of the robot: stands (0-20 s), sits down (transition 20-21.5 s), sits (21.5-36.5 s), lies down (36.5-38 s), lies (38-50 s). One hand-over per posture (each span is longer than its hand-over at the 0.15 m/s hand speed limit).".into(),
+        spans: vec![span(0.0, 20.0, "standing"), span(20.0, 21.5, "transition"), span(21.5, 36.5, "sitting"), span(36.5, 38.0, "transition"), span(38.0, 50.0, "lying")],
+        receiver: [1.0, 0.078],
+        receiver_velocity: [0.0, 0.0],
+        rate_hz: 15.0,
+        noise: 0.03,
+        dropout: 0.02,
+        clutter: false,
+        seed: 7,
+        start_ns: 1_760_000_000_000_000_000,
+        occlusion: 0.0,
+        bystanders: vec![],
+        expected: Some(Expected {
+            postures: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
+            plans: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
+            min_plans: 3,
+            replay_rate: 1.0,
+            settle: 25.0,
+        }),
+    }
+}
+
+fn span(start: f64, end: f64, label: &str) -> Span {
+    Span {
+        start,
+        end,
+        label: label.into(),
+    }
+}
+
+/// A scenario with the common camera settings (15 Hz, noise, dropped frames, occlusions).
+fn base(
+    name: &str,
+    description: &str,
+    spans: Vec<Span>,
+    receiver: [f64; 2],
+    seed: u64,
+    expected: Expected,
+) -> Scenario {
+    Scenario {
+        name: name.into(),
+        description: description.into(),
+        spans,
+        receiver,
+        receiver_velocity: [0.0, 0.0],
+        rate_hz: 15.0,
+        noise: 0.05,
+        dropout: 0.03,
+        clutter: false,
+        seed,
+        start_ns: 1_760_000_000_000_000_000,
+        occlusion: 0.03,
+        bystanders: vec![],
+        expected: Some(expected),
+    }
+}
+
+fn expect(postures: &[Posture], plans: &[Posture], replay_rate: f64, settle: f64) -> Expected {
+    Expected {
+        postures: postures.to_vec(),
+        plans: plans.to_vec(),
+        min_plans: 1,
+        replay_rate,
+        settle,
+    }
+}
+
+/// The names [`by_name`] knows (the bags in `bags/`).
+pub const NAMES: &[&str] = &[
+    "receiver_stand_sit_lie",
+    "receiver_standing",
+    "receiver_sitting",
+    "receiver_lying",
+    "posture_change_during_handover",
+    "receiver_moving",
+    "receiver_lost",
+    "detections_with_clutter",
+];
+
+/// The suite's scenario of that name (see [`NAMES`]).
+pub fn by_name(name: &str) -> Option<Scenario> {
+    use Posture::*;
+    let s = match name {
+        "receiver_stand_sit_lie" | "stand-sit-lie" => stand_sit_lie(),
+        "receiver_standing" => base(
+            name,
+            "A receiver standing 1.1 m in front of the robot for 10 s (image boxes cut by the frame, occlusions, dropped frames). One hand-over for a standing receiver.",
+            vec![span(0.0, 10.0, "standing")],
+            [1.1, 0.1],
+            11,
+            expect(&[Standing], &[Standing], 2.0, 2.0),
+        ),
+        "receiver_sitting" => base(
+            name,
+            "A receiver sitting 1.0 m in front of the robot for 10 s. One hand-over for a sitting receiver.",
+            vec![span(0.0, 10.0, "sitting")],
+            [1.0, 0.0],
+            12,
+            expect(&[Sitting], &[Sitting], 2.0, 2.0),
+        ),
+        "receiver_lying" => base(
+            name,
+            "A receiver lying (bed) 1.3 m in front of the robot for 10 s. One hand-over for a lying receiver.",
+            vec![span(0.0, 10.0, "lying")],
+            [1.3, 0.078],
+            13,
+            expect(&[Lying], &[Lying], 2.0, 2.0),
+        ),
+        "posture_change_during_handover" => base(
+            name,
+            "The receiver stands (0-4 s), sits down while the robot is handing over (transition 4-5.5 s) and sits (5.5-14 s): the standing hand-over is replaced by a sitting one.",
+            vec![span(0.0, 4.0, "standing"), span(4.0, 5.5, "transition"), span(5.5, 14.0, "sitting")],
+            [1.0, 0.078],
+            14,
+            expect(&[Standing, Sitting], &[Standing, Sitting], 1.0, 2.0),
+        ),
+        "receiver_moving" => {
+            let mut s = base(
+                name,
+                "A standing receiver walks towards the robot from (1.8, 0.4) m to about (1.1, 0.05) m over 12 s: the hand-over is re-planned as they move.",
+                vec![span(0.0, 12.0, "standing")],
+                [1.8, 0.4],
+                15,
+                Expected {
+                    min_plans: 3,
+                    ..expect(&[Standing], &[Standing], 1.0, 2.0)
+                },
+            );
+            s.receiver_velocity = [-0.06, -0.03];
+            s
+        }
+        "receiver_lost" => {
+            let mut s = base(
+                name,
+                "The receiver stands (0-4 s), then walks out of view mid-hand-over (nobody there from 4 s; a bystander 3.6 m away stays in view). The suite may take its stale timeout (1 s: the transition span 4-5 s) to call the receiver lost; then the posture is unknown and the arm holds.",
+                vec![span(0.0, 4.0, "standing"), span(4.0, 5.0, "transition"), span(5.0, 10.0, "absent")],
+                [1.0, 0.078],
+                16,
+                expect(&[Standing, Unknown], &[Standing], 1.0, 1.0),
+            );
+            s.clutter = true;
+            s
+        }
+        "detections_with_clutter" => {
+            let mut s = base(
+                name,
+                "A sitting receiver 1.2 m away with a standing bystander at (1.9, 0.9) m, a passer-by walking between them and the robot (3-6 s), a chair, more occlusions and dropped frames: the receiver stays the one sitting.",
+                vec![span(0.0, 8.0, "sitting")],
+                [1.2, -0.1],
+                17,
+                expect(&[Sitting], &[Sitting], 2.0, 2.0),
+            );
+            s.clutter = true;
+            s.occlusion = 0.08;
+            s.dropout = 0.06;
+            s.bystanders = vec![
+                Bystander {
+                    id: "4".into(),
+                    label: "standing".into(),
+                    position: [1.9, 0.9],
+                    velocity: [0.0, 0.0],
+                    from: 0.0,
+                    until: 8.0,
+                },
+                Bystander {
+                    id: "5".into(),
+                    label: "standing".into(),
+                    position: [0.8, 1.5],
+                    velocity: [0.0, -1.0],
+                    from: 3.0,
+                    until: 6.0,
+                },
+            ];
+            s
+        }
+        _ => return None,
+    };
+    Some(s)
+}
+
+/// Writes a scenario as a rosbag2 bag (`/person_detections`, `/person_detections_3d`,
+/// best-effort like a camera driver) with `scenario.yaml` (the expected outcome) beside it.
+pub fn write_bag(s: &Scenario, dir: &std::path::Path) -> Result<(), crate::io::bag::BagError> {
+    use crate::io::bag::{BagWriter, QosProfileDesc};
+    let mut w = BagWriter::create(dir)?;
+    let sensor = QosProfileDesc {
+        reliable: false,
+        transient_local: false,
+        depth: 5,
+    };
+    let t2 = w.add_topic::<Detection2DArray>("/person_detections", &sensor)?;
+    let t3 = w.add_topic::<Detection3DArray>("/person_detections_3d", &sensor)?;
+    for f in s.frames() {
+        w.write(t2, f.t_ns, &f.d2)?;
+        w.write(t3, f.t_ns, &f.d3)?;
+    }
+    w.finish()?;
+    let path = dir.join("scenario.yaml");
+    let yaml = serde_yaml::to_string(s).map_err(|e| crate::io::bag::BagError::Io {
+        path: path.clone(),
+        source: std::io::Error::other(e.to_string()),
+    })?;
+    std::fs::write(&path, yaml).map_err(|source| crate::io::bag::BagError::Io { path, source })?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::perception::posture::{classify_box, PostureThresholds};
+
+    #[test]
+    fn generated_boxes_classify_as_their_posture_in_2d_and_3d() {
+        let s = stand_sit_lie();
+        let th = PostureThresholds::default();
+        let mut ok = 0;
+        let mut scored = 0;
+        for f in s.frames() {
+            let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
+            let Some(truth) = s.posture_at(t) else {
+                continue;
+            };
+            let b3 = &f.d3.detections[0].bbox.size;
+            let b2 = &f.d2.detections[0].bbox;
+            scored += 2;
+            ok += (classify_box(b3.z, b3.x.max(b3.y), &th) == truth) as usize;
+            ok += (classify_box(b2.size_y, b2.size_x, &th) == truth) as usize;
+        }
+        assert!(ok as f64 / scored as f64 > 0.97, "{ok}/{scored}");
+    }
+
+    #[test]
+    fn every_named_scenario_has_an_expected_outcome_the_estimator_meets() {
+        use crate::{
+            perception::estimation::{ContextEstimator, EstimatorParams},
+            perception::scoring::{score, Truth},
+        };
+        for name in NAMES {
+            let s = by_name(name).unwrap();
+            let e = s.expected.clone().unwrap();
+            assert!(e.replay_rate > 0.0 && !e.postures.is_empty(), "{name}");
+            // The estimator fed the frames at their times reports the expected sequence.
+            let mut est = ContextEstimator::new(EstimatorParams::default()).unwrap();
+            let mut samples = vec![];
+            for f in s.frames() {
+                let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
+                est.update_2d(t, &f.d2).unwrap();
+                samples.push((t, est.update_3d(t, &f.d3).unwrap().estimate.posture));
+            }
+            let mut seq: Vec<Posture> = vec![];
+            for (_, p) in &samples {
+                if seq.last() != Some(p) && !(seq.is_empty() && *p == Posture::Unknown) {
+                    seq.push(*p);
+                }
+            }
+            // The bag ends while the receiver is lost: time runs on.
+            if s.spans.last().is_some_and(|l| l.label == "absent") {
+                let end = s.duration();
+                let p = est.tick(end).unwrap().estimate.posture;
+                if seq.last() != Some(&p) {
+                    seq.push(p);
+                }
+            }
+            assert_eq!(seq, e.postures, "{name}");
+            let truth = Truth::from_spans(&s.spans).unwrap();
+            let sc = score(&truth, &samples);
+            println!("{name}: {sc}");
+            sc.check(0.97, 0.5, 0.5)
+                .unwrap_or_else(|err| panic!("{name}: {err}"));
+        }
+        assert!(by_name("nope").is_none());
+    }
+
+    /// Nothing in the estimator is tied to one camera rate or noise level: the stand/sit/lie
+    /// timeline at 10 and 30 Hz, with low and high box noise, 10 % dropped frames, 10 %
+    /// occluded boxes, bystanders and a passer-by: >= 97 % of scored frames, one change per
+    /// true change.
+    #[test]
+    fn estimator_generalises_over_rates_noise_and_clutter() {
+        use crate::{
+            perception::estimation::{ContextEstimator, EstimatorParams},
+            perception::scoring::{score, Truth},
+        };
+        let clutter = by_name("detections_with_clutter").unwrap().bystanders;
+        for (rate_hz, noise, seed) in [
+            (10.0, 0.03, 1),
+            (10.0, 0.08, 2),
+            (30.0, 0.03, 3),
+            (30.0, 0.08, 4),
+        ] {
+            let s = Scenario {
+                rate_hz,
+                noise,
+                seed,
+                dropout: 0.1,
+                occlusion: 0.1,
+                clutter: true,
+                bystanders: clutter.clone(),
+                ..stand_sit_lie()
+            };
+            let mut est = ContextEstimator::new(EstimatorParams::default()).unwrap();
+            let mut samples = vec![];
+            for f in s.frames() {
+                let t = (f.t_ns - s.start_ns) as f64 * 1e-9;
+                est.update_2d(t, &f.d2).unwrap();
+                samples.push((t, est.update_3d(t, &f.d3).unwrap().estimate.posture));
+            }
+            let sc = score(&Truth::from_spans(&s.spans).unwrap(), &samples);
+            println!("{rate_hz} Hz, noise {noise}: {sc}");
+            // Noisier, sparser evidence takes longer to be sure of: up to 1 s here (the
+            // sample bag's 0.5 s is met with its own noise and rate, see posture_score).
+            sc.check(0.97, 1.0, 1.0)
+                .unwrap_or_else(|e| panic!("{rate_hz} Hz, noise {noise}: {e}"));
+        }
+    }
+
+    #[test]
+    fn same_seed_same_frames() {
+        let a = stand_sit_lie().frames();
+        let b = stand_sit_lie().frames();
+        assert_eq!(a.len(), b.len());
+        assert_eq!(a[10].d3, b[10].d3);
+    }
+}

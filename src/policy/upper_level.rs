@@ -1,0 +1,650 @@
+//! The upper-level hand-over policy: context `c` → DMP meta-parameters `omega`.
+//!
+//! `omega = a + A phi(c)` (the mean of the linear-Gaussian policy `N(a + A phi(c), Sigma)`
+//! that C-REPS trains; at run time the mean is used). The policy file names the feature map
+//! and what each entry of `omega` means, so one file format serves a hand-set policy and a
+//! trained one:
+//!
+//! ```yaml
+//! frame: base_footprint
+//! features: posture_affine      # phi(c) = [standing, sitting, lying, receiver_x, receiver_y, fragility, counter]
+//! outputs: [goal_x, goal_y, goal_z, tau]
+//! a: [0, 0, 0, 0]
+//! A: [[...7 numbers...], ...]   # one row per output
+//! dmp: handover_dmp.yaml        # the demonstrated motion (relative to this file)
+//! ```
+//! Output names: `goal_x|y|z` (m, in `frame`), `tau` (s), `dw_<x|y|z>_<i>` (offset
+//! added to the DMP's shape weight `i` of that dimension) and `dw_<x|y|z>_<i>-<j>` (the
+//! same offset added to weights `i..=j`: a broad change of the shape, e.g. a lift).
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    policy::context::{ContextError, ReceiverContext, CONTEXT_DIM, CONTEXT_LABELS},
+    skill::dmp::PositionDmp,
+};
+
+/// Feature maps `phi(c)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FeatureMap {
+    /// `[standing, sitting, lying]`.
+    PostureOnehot,
+    /// `[standing, sitting, lying, receiver_x, receiver_y, fragility, counter]` = `c` itself
+    /// (the one-hot part already acts as a per-posture constant).
+    PostureAffine,
+    /// `[1, c...]`.
+    Affine,
+    /// `[1, c..., upper triangle of c c^T]` over the continuous entries, plus one-hot.
+    Quadratic,
+    /// `c` itself followed by `onehot * receiver_x, onehot * receiver_y, onehot *
+    /// fragility, onehot * counter` (19): shared and per-posture slopes, so that e.g. the
+    /// counter can change the lying motion without changing the standing one. Meant with a
+    /// structure (`depends_on` in the training config) that picks the ones each output uses.
+    PostureInteraction,
+}
+
+impl FeatureMap {
+    pub fn dim(self) -> usize {
+        match self {
+            FeatureMap::PostureOnehot => 3,
+            FeatureMap::PostureAffine => CONTEXT_DIM,
+            FeatureMap::Affine => CONTEXT_DIM + 1,
+            FeatureMap::Quadratic => CONTEXT_DIM + 1 + 4 * 5 / 2,
+            FeatureMap::PostureInteraction => CONTEXT_DIM + 3 * (CONTEXT_DIM - 3),
+        }
+    }
+
+    /// Name of feature `f`: its context label (`standing`, …, `counter`), or
+    /// `<posture>*<label>` for an interaction; `None` for the maps with a constant or
+    /// product features (affine, quadratic) and out of range.
+    pub fn feature_label(self, f: usize) -> Option<String> {
+        if f >= self.dim() {
+            return None;
+        }
+        match self {
+            FeatureMap::PostureOnehot | FeatureMap::PostureAffine => {
+                Some(CONTEXT_LABELS[f].to_string())
+            }
+            FeatureMap::PostureInteraction if f < CONTEXT_DIM => {
+                Some(CONTEXT_LABELS[f].to_string())
+            }
+            FeatureMap::PostureInteraction => {
+                let k = 3 + (f - CONTEXT_DIM) / 3;
+                let h = (f - CONTEXT_DIM) % 3;
+                Some(format!("{}*{}", CONTEXT_LABELS[h], CONTEXT_LABELS[k]))
+            }
+            FeatureMap::Affine | FeatureMap::Quadratic => None,
+        }
+    }
+
+    /// `phi(c)` for a context vector.
+    pub fn phi(self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
+        match self {
+            FeatureMap::PostureOnehot => DVector::from_column_slice(&c[..3]),
+            FeatureMap::PostureAffine => DVector::from_column_slice(c),
+            FeatureMap::Affine => {
+                let mut v = DVector::zeros(CONTEXT_DIM + 1);
+                v[0] = 1.0;
+                v.rows_mut(1, CONTEXT_DIM).copy_from_slice(c);
+                v
+            }
+            FeatureMap::Quadratic => {
+                let mut v = Vec::with_capacity(self.dim());
+                v.push(1.0);
+                v.extend_from_slice(c);
+                let cont = &c[3..];
+                for i in 0..cont.len() {
+                    for j in i..cont.len() {
+                        v.push(cont[i] * cont[j]);
+                    }
+                }
+                DVector::from_vec(v)
+            }
+            FeatureMap::PostureInteraction => {
+                let mut v = Vec::with_capacity(self.dim());
+                v.extend_from_slice(c);
+                for k in 3..CONTEXT_DIM {
+                    v.extend(c[..3].iter().map(|h| h * c[k]));
+                }
+                DVector::from_vec(v)
+            }
+        }
+    }
+}
+
+/// What a policy file can say wrong, or a context it cannot serve.
+#[derive(Debug, thiserror::Error)]
+pub enum PolicyError {
+    #[error("cannot read policy {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("policy {path} is not valid: {source}")]
+    Parse {
+        path: String,
+        source: serde_yaml::Error,
+    },
+    #[error("policy is inconsistent: {0}")]
+    Invalid(String),
+    #[error("context cannot be planned for: {0}")]
+    Context(#[from] ContextError),
+    #[error("policy output {name} = {value} is out of range: {reason}")]
+    Output {
+        name: String,
+        value: f64,
+        reason: String,
+    },
+}
+
+/// On-disk form of a linear policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyFile {
+    /// Frame of the goal outputs.
+    pub frame: String,
+    pub features: FeatureMap,
+    pub outputs: Vec<String>,
+    pub a: Vec<f64>,
+    #[serde(rename = "A")]
+    pub a_matrix: Vec<Vec<f64>>,
+    /// Exploration covariance (row-major, outputs x outputs), if trained.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<Vec<Vec<f64>>>,
+    /// The DMP file this policy parameterises, relative to the policy file.
+    pub dmp: PathBuf,
+    /// Free-form provenance (how it was made, roll-outs, seed...).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<serde_yaml::Value>,
+}
+
+/// The smallest time constant a plan may have (s); below it the DMP is refused.
+pub const MIN_TAU: f64 = 0.05;
+
+/// `omega` moved onto the parameter domain of the motion: a `tau` at or below [`MIN_TAU`]
+/// becomes `2 MIN_TAU` (every other output has no bound). For exploration draws in training,
+/// which a Gaussian can put anywhere; a plan's own `omega` is checked, never projected.
+pub fn project_to_domain(names: &[String], omega: &[f64]) -> Vec<f64> {
+    names
+        .iter()
+        .zip(omega)
+        .map(|(n, &v)| match parse_output(n) {
+            Some(Output::Tau) if v <= MIN_TAU => 2.0 * MIN_TAU,
+            _ => v,
+        })
+        .collect()
+}
+
+/// One output of `omega`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Output {
+    Goal(usize),
+    Tau,
+    WeightOffset {
+        dim: usize,
+        first: usize,
+        last: usize,
+    },
+}
+
+fn parse_output(name: &str) -> Option<Output> {
+    let dim = |s: &str| match s {
+        "x" => Some(0),
+        "y" => Some(1),
+        "z" => Some(2),
+        _ => None,
+    };
+    if let Some(d) = name.strip_prefix("goal_") {
+        return dim(d).map(Output::Goal);
+    }
+    if name == "tau" {
+        return Some(Output::Tau);
+    }
+    let rest = name.strip_prefix("dw_")?;
+    let (d, i) = rest.split_once('_')?;
+    let (first, last) = match i.split_once('-') {
+        Some((a, b)) => (a.parse().ok()?, b.parse().ok()?),
+        None => {
+            let k = i.parse().ok()?;
+            (k, k)
+        }
+    };
+    if first > last {
+        return None;
+    }
+    Some(Output::WeightOffset {
+        dim: dim(d)?,
+        first,
+        last,
+    })
+}
+
+/// The DMP meta-parameters for one context.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotionParams {
+    /// Hand-over position (m, in the policy frame).
+    pub goal: Vector3<f64>,
+    /// DMP time constant (s).
+    pub tau: Option<f64>,
+    /// Offsets to the DMP shape weights `(dim, basis, offset)`.
+    pub weight_offsets: Vec<(usize, usize, f64)>,
+}
+
+/// A loaded, validated linear policy.
+#[derive(Debug, Clone)]
+pub struct LinearPolicy {
+    pub file: PolicyFile,
+    /// Absolute path of the DMP file.
+    pub dmp_path: PathBuf,
+    outputs: Vec<Output>,
+    a: DVector<f64>,
+    a_matrix: DMatrix<f64>,
+}
+
+impl LinearPolicy {
+    pub fn load(path: &Path) -> Result<LinearPolicy, PolicyError> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PolicyError::Read {
+            path: p.clone(),
+            source,
+        })?;
+        let file: PolicyFile =
+            serde_yaml::from_str(&text).map_err(|source| PolicyError::Parse { path: p, source })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        LinearPolicy::from_file(file, base)
+    }
+
+    /// Validates a policy; `base_dir` resolves the relative DMP path.
+    pub fn from_file(file: PolicyFile, base_dir: &Path) -> Result<LinearPolicy, PolicyError> {
+        let n = file.outputs.len();
+        let m = file.features.dim();
+        let outputs = file
+            .outputs
+            .iter()
+            .map(|o| {
+                parse_output(o).ok_or_else(|| {
+                    PolicyError::Invalid(format!(
+                        "unknown output {o:?} (goal_x|y|z, tau, dw_<x|y|z>_<i>)"
+                    ))
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        for d in 0..3 {
+            if !outputs.contains(&Output::Goal(d)) {
+                return Err(PolicyError::Invalid(format!(
+                    "outputs lack goal_{}",
+                    ["x", "y", "z"][d]
+                )));
+            }
+        }
+        if file.a.len() != n {
+            return Err(PolicyError::Invalid(format!(
+                "a has {} entries for {n} outputs",
+                file.a.len()
+            )));
+        }
+        if file.a_matrix.len() != n || file.a_matrix.iter().any(|r| r.len() != m) {
+            return Err(PolicyError::Invalid(format!(
+                "A must be {n} x {m} ({:?} features)",
+                file.features
+            )));
+        }
+        let flat: Vec<f64> = file.a_matrix.iter().flatten().copied().collect();
+        if file.a.iter().chain(flat.iter()).any(|v| !v.is_finite()) {
+            return Err(PolicyError::Invalid(
+                "a or A contains NaN or infinity".into(),
+            ));
+        }
+        let a = DVector::from_column_slice(&file.a);
+        let a_matrix = DMatrix::from_row_slice(n, m, &flat);
+        let dmp_path = if file.dmp.is_absolute() {
+            file.dmp.clone()
+        } else {
+            base_dir.join(&file.dmp)
+        };
+        Ok(LinearPolicy {
+            file,
+            dmp_path,
+            outputs,
+            a,
+            a_matrix,
+        })
+    }
+
+    /// The DMP for a context: the demonstrated motion `dmp` with the policy's goal, tau and
+    /// weight offsets applied (its start stays the nominal one; the executor moves it to
+    /// the measured hand).
+    pub fn dmp_for(
+        &self,
+        dmp: &PositionDmp,
+        ctx: &ReceiverContext,
+    ) -> Result<PositionDmp, PolicyError> {
+        apply_motion(dmp, &self.motion(ctx)?)
+    }
+
+    /// `a + A phi(c)` for a context vector.
+    pub fn omega(&self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
+        &self.a + &self.a_matrix * self.file.features.phi(c)
+    }
+
+    /// The mean motion parameters for a context. Unknown postures and bad outputs are errors.
+    pub fn motion(&self, ctx: &ReceiverContext) -> Result<MotionParams, PolicyError> {
+        let c = ctx.vector()?;
+        let omega = self.omega(&c);
+        motion_from(&self.outputs, &self.file.outputs, omega.as_slice())
+    }
+
+    /// The plan for a context (what `handover plan` prints and the policy node publishes).
+    pub fn plan(&self, dmp: &PositionDmp, ctx: &ReceiverContext) -> Result<Plan, PolicyError> {
+        let motion = self.motion(ctx)?;
+        let dmp = apply_motion(dmp, &motion)?;
+        Ok(Plan {
+            context: *ctx,
+            motion,
+            dmp,
+        })
+    }
+}
+
+/// A planned hand-over: the context, the policy's motion parameters and the DMP they give.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub context: ReceiverContext,
+    pub motion: MotionParams,
+    pub dmp: PositionDmp,
+}
+
+impl Plan {
+    /// JSON summary: context, goal, tau, and the shape weights (offsets and the per-dimension
+    /// norm of the weights).
+    pub fn to_json(&self, frame: &str) -> serde_json::Value {
+        let w = self.dmp.weights();
+        let norms: Vec<f64> = (0..3).map(|d| w.row(d).norm()).collect();
+        // Offsets as runs of consecutive basis functions with the same value (one per
+        // `dw_<d>_<i>-<j>` output).
+        let mut runs: Vec<(usize, usize, usize, f64)> = Vec::new();
+        for &(d, i, v) in &self.motion.weight_offsets {
+            match runs.last_mut() {
+                Some(r) if r.0 == d && r.2 + 1 == i && r.3 == v => r.2 = i,
+                _ => runs.push((d, i, i, v)),
+            }
+        }
+        let offsets: Vec<serde_json::Value> = runs
+            .iter()
+            .map(|(d, first, last, v)| {
+                let dim = ["x", "y", "z"][*d];
+                serde_json::json!({"dim": dim, "basis": [first, last], "offset": v})
+            })
+            .collect();
+        serde_json::json!({
+            "frame": frame,
+            "context": {
+                "posture": self.context.posture.name(),
+                "receiver": [self.context.receiver.x, self.context.receiver.y],
+                "fragility": self.context.fragility,
+                "counter": self.context.counter,
+            },
+            "goal": [self.motion.goal.x, self.motion.goal.y, self.motion.goal.z],
+            "tau": self.dmp.tau(),
+            "weights": {
+                "num_basis": w.ncols(),
+                "norm_xyz": norms,
+                "offsets": offsets,
+            }
+        })
+    }
+}
+
+/// Motion parameters from an `omega` vector laid out as `names` (policy output names).
+pub fn motion_from_omega(names: &[String], omega: &[f64]) -> Result<MotionParams, PolicyError> {
+    let outputs = names
+        .iter()
+        .map(|o| {
+            parse_output(o).ok_or_else(|| PolicyError::Invalid(format!("unknown output {o:?}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if omega.len() != names.len() {
+        return Err(PolicyError::Invalid(format!(
+            "omega has {} entries for {} outputs",
+            omega.len(),
+            names.len()
+        )));
+    }
+    motion_from(&outputs, names, omega)
+}
+
+fn motion_from(
+    outputs: &[Output],
+    names: &[String],
+    omega: &[f64],
+) -> Result<MotionParams, PolicyError> {
+    let mut goal = Vector3::zeros();
+    let mut tau = None;
+    let mut weight_offsets = Vec::new();
+    for (o, (v, name)) in outputs.iter().zip(omega.iter().zip(names)) {
+        if !v.is_finite() {
+            return Err(PolicyError::Output {
+                name: name.clone(),
+                value: *v,
+                reason: "not finite".into(),
+            });
+        }
+        match *o {
+            Output::Goal(d) => goal[d] = *v,
+            Output::Tau => {
+                if *v <= MIN_TAU {
+                    return Err(PolicyError::Output {
+                        name: name.clone(),
+                        value: *v,
+                        reason: format!("tau must be > {MIN_TAU} s"),
+                    });
+                }
+                tau = Some(*v)
+            }
+            Output::WeightOffset { dim, first, last } => {
+                weight_offsets.extend((first..=last).map(|basis| (dim, basis, *v)))
+            }
+        }
+    }
+    Ok(MotionParams {
+        goal,
+        tau,
+        weight_offsets,
+    })
+}
+
+/// The demonstrated DMP with goal, tau and weight offsets applied.
+pub fn apply_motion(dmp: &PositionDmp, m: &MotionParams) -> Result<PositionDmp, PolicyError> {
+    let mut out = dmp.clone();
+    let bad = |name: &str, e: crate::skill::dmp::DmpError| PolicyError::Output {
+        name: name.into(),
+        value: f64::NAN,
+        reason: e.to_string(),
+    };
+    out.set_goal(m.goal).map_err(|e| bad("goal", e))?;
+    if let Some(tau) = m.tau {
+        out.set_tau(tau).map_err(|e| bad("tau", e))?;
+    }
+    if !m.weight_offsets.is_empty() {
+        let mut w = out.weights().clone();
+        for (d, i, v) in &m.weight_offsets {
+            if *i >= w.ncols() {
+                return Err(PolicyError::Invalid(format!(
+                    "weight offset for basis {i} but the DMP has {}",
+                    w.ncols()
+                )));
+            }
+            w[(*d, *i)] += v;
+        }
+        out.set_weights(w).map_err(|e| bad("weights", e))?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::perception::posture::Posture;
+    use nalgebra::Vector2;
+
+    fn default_policy() -> LinearPolicy {
+        LinearPolicy::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("params/models/handover_policy.yaml"),
+        )
+        .unwrap()
+    }
+
+    /// The shipped policy is trained (`handover train`, params/training/train.yaml): within 1 cm of
+    /// spec §2's targets at the training receiver.
+    #[test]
+    fn shipped_policy_gives_the_spec_targets_at_the_training_receiver() {
+        let p = default_policy();
+        let r = Vector2::new(1.0, 0.078);
+        for (posture, target) in [
+            (Posture::Standing, [0.4, 0.078, 1.0]),
+            (Posture::Sitting, [0.5, 0.078, 0.7]),
+            (Posture::Lying, [0.7, 0.078, 0.7]),
+        ] {
+            let m = p
+                .motion(&ReceiverContext {
+                    posture,
+                    receiver: r,
+                    fragility: 0.0,
+                    counter: false,
+                })
+                .unwrap();
+            assert!(
+                (m.goal - Vector3::from(target)).norm() < 0.01,
+                "{posture}: {:?}",
+                m.goal
+            );
+            assert!(m.tau.unwrap() > 0.5);
+        }
+        let unknown = ReceiverContext {
+            posture: Posture::Unknown,
+            receiver: r,
+            fragility: 0.0,
+            counter: false,
+        };
+        assert!(matches!(
+            p.motion(&unknown),
+            Err(PolicyError::Context(ContextError::UnknownPosture))
+        ));
+    }
+
+    #[test]
+    fn fragile_objects_are_handed_over_slower() {
+        let p = default_policy();
+        let ctx = ReceiverContext {
+            posture: Posture::Standing,
+            receiver: Vector2::new(1.0, 0.078),
+            fragility: 0.0,
+            counter: false,
+        };
+        let t0 = p.motion(&ctx).unwrap().tau.unwrap();
+        let t1 = p
+            .motion(&ReceiverContext {
+                fragility: 1.0,
+                ..ctx
+            })
+            .unwrap()
+            .tau
+            .unwrap();
+        assert!(t1 > 1.4 * t0);
+    }
+
+    #[test]
+    fn inconsistent_files_are_rejected() {
+        let file = PolicyFile {
+            frame: "base_footprint".into(),
+            features: FeatureMap::PostureOnehot,
+            outputs: vec!["goal_x".into(), "goal_y".into()],
+            a: vec![0.0, 0.0],
+            a_matrix: vec![vec![0.0; 3], vec![0.0; 3]],
+            sigma: None,
+            dmp: "x.yaml".into(),
+            provenance: None,
+        };
+        assert!(matches!(
+            LinearPolicy::from_file(file.clone(), Path::new(".")),
+            Err(PolicyError::Invalid(_))
+        ));
+        let mut f2 = file;
+        f2.outputs.push("goal_z".into());
+        f2.a.push(0.0);
+        f2.a_matrix.push(vec![f64::NAN, 0.0, 0.0]);
+        assert!(matches!(
+            LinearPolicy::from_file(f2, Path::new(".")),
+            Err(PolicyError::Invalid(_))
+        ));
+    }
+
+    #[test]
+    fn weight_offset_ranges_cover_every_basis_in_them() {
+        let names = vec![
+            "goal_x".into(),
+            "goal_y".into(),
+            "goal_z".into(),
+            "dw_z_3-5".into(),
+        ];
+        let m = motion_from_omega(&names, &[0.1, 0.2, 0.3, 0.5]).unwrap();
+        assert_eq!(
+            m.weight_offsets,
+            vec![(2, 3, 0.5), (2, 4, 0.5), (2, 5, 0.5)]
+        );
+        let bad = vec![
+            "goal_x".into(),
+            "goal_y".into(),
+            "goal_z".into(),
+            "dw_z_5-3".into(),
+        ];
+        assert!(motion_from_omega(&bad, &[0.0; 4]).is_err());
+    }
+
+    #[test]
+    fn quadratic_features_have_the_declared_dimension() {
+        let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0];
+        for f in [
+            FeatureMap::PostureOnehot,
+            FeatureMap::PostureAffine,
+            FeatureMap::Affine,
+            FeatureMap::Quadratic,
+            FeatureMap::PostureInteraction,
+        ] {
+            assert_eq!(f.phi(&c).len(), f.dim());
+        }
+        let f = FeatureMap::PostureInteraction;
+        let phi = f.phi(&c);
+        // c itself, then standing's own copy of every continuous entry, the others zero
+        assert_eq!(phi.as_slice()[..7], c);
+        assert_eq!(phi.as_slice()[7..10], [1.0, 0.0, 0.0]);
+        assert_eq!(phi[7 + 3 * 2], 0.5);
+        assert_eq!(
+            f.feature_label(7 + 3 * 3 + 2).as_deref(),
+            Some("lying*counter")
+        );
+        assert_eq!(f.feature_label(4).as_deref(), Some("receiver_y"));
+        assert_eq!(f.feature_label(19), None);
+    }
+
+    #[test]
+    fn only_an_out_of_domain_tau_is_projected() {
+        let names: Vec<String> = ["goal_z", "tau", "dw_z_10-25"].map(String::from).to_vec();
+        assert_eq!(
+            project_to_domain(&names, &[-0.3, -0.02, -0.01]),
+            [-0.3, 2.0 * MIN_TAU, -0.01]
+        );
+        assert_eq!(
+            project_to_domain(&names, &[0.7, 4.0, 0.02]),
+            [0.7, 4.0, 0.02]
+        );
+        // the projected draw is a valid motion; the draw itself is not
+        assert!(motion_from_omega(&names, &[0.7, -0.02, 0.0]).is_err());
+        let p = project_to_domain(&names, &[0.7, -0.02, 0.0]);
+        assert!(motion_from_omega(&names, &p).is_ok());
+    }
+}

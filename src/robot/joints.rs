@@ -1,0 +1,214 @@
+//! The kinematic fake robot's joints: the measured state follows the controller's reference
+//! within the joint velocity limits, with an optional first-order tracking lag, and never
+//! leaves the position limits. Plus the realism a test needs to exercise an executor's
+//! monitoring: command latency ([`Delayed`]) and joint-state noise and drops ([`Sensor`]).
+
+use std::collections::VecDeque;
+
+use crate::robot::controller::{clamp_into, JointLimit};
+
+/// Measured joints of a kinematic robot.
+#[derive(Debug, Clone)]
+pub struct KinematicJoints {
+    limits: Vec<JointLimit>,
+    pos: Vec<f64>,
+    vel: Vec<f64>,
+    /// First-order lag time constant (s); 0 = the reference is tracked exactly (rate-limited).
+    lag: f64,
+}
+
+impl KinematicJoints {
+    pub fn new(limits: Vec<JointLimit>, initial: &[f64], lag: f64) -> KinematicJoints {
+        let pos = clamp_into(&limits, initial);
+        let n = limits.len();
+        KinematicJoints {
+            limits,
+            pos,
+            vel: vec![0.0; n],
+            lag: lag.max(0.0),
+        }
+    }
+
+    /// Moves toward `reference` for `dt` seconds.
+    pub fn step(&mut self, reference: &[f64], dt: f64) {
+        if dt <= 0.0 || !dt.is_finite() {
+            return;
+        }
+        for (i, l) in self.limits.iter().enumerate() {
+            let target = reference.get(i).copied().unwrap_or(self.pos[i]);
+            let target = if target.is_finite() {
+                target.clamp(l.lower, l.upper)
+            } else {
+                self.pos[i]
+            };
+            let gain = if self.lag > 0.0 {
+                1.0 - (-dt / self.lag).exp()
+            } else {
+                1.0
+            };
+            let max_step = l.velocity * dt;
+            let delta = ((target - self.pos[i]) * gain).clamp(-max_step, max_step);
+            let new = (self.pos[i] + delta).clamp(l.lower, l.upper);
+            self.vel[i] = (new - self.pos[i]) / dt;
+            self.pos[i] = new;
+        }
+    }
+
+    pub fn positions(&self) -> &[f64] {
+        &self.pos
+    }
+    pub fn velocities(&self) -> &[f64] {
+        &self.vel
+    }
+}
+
+/// Items (commands) that take effect `latency` seconds after they arrive, in order.
+#[derive(Debug, Clone)]
+pub struct Delayed<T> {
+    latency: f64,
+    queue: VecDeque<(f64, T)>,
+}
+
+impl<T> Delayed<T> {
+    /// A negative or non-finite latency counts as 0.
+    pub fn new(latency: f64) -> Delayed<T> {
+        Delayed {
+            latency: if latency.is_finite() {
+                latency.max(0.0)
+            } else {
+                0.0
+            },
+            queue: VecDeque::new(),
+        }
+    }
+    /// `item` arrived at time `now`.
+    pub fn push(&mut self, now: f64, item: T) {
+        self.queue.push_back((now + self.latency, item));
+    }
+    /// The next item due at `now`, with the time it became due.
+    pub fn pop_due(&mut self, now: f64) -> Option<(f64, T)> {
+        if self.queue.front().is_some_and(|(due, _)| *due <= now) {
+            self.queue.pop_front()
+        } else {
+            None
+        }
+    }
+}
+
+/// A joint-state sensor: Gaussian noise on the positions and randomly dropped messages,
+/// from a seeded generator (runs are reproducible).
+#[derive(Debug, Clone)]
+pub struct Sensor {
+    noise_std: f64,
+    drop_rate: f64,
+    rng: u64,
+}
+
+impl Sensor {
+    /// `noise_std` (m or rad) ≥ 0, `drop_rate` in [0, 1]; out-of-range values are clamped.
+    pub fn new(noise_std: f64, drop_rate: f64, seed: u64) -> Sensor {
+        let clean = |v: f64, hi: f64| if v.is_finite() { v.clamp(0.0, hi) } else { 0.0 };
+        Sensor {
+            noise_std: clean(noise_std, f64::MAX),
+            drop_rate: clean(drop_rate, 1.0),
+            rng: seed,
+        }
+    }
+
+    fn unit(&mut self) -> f64 {
+        // splitmix64
+        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        // Box–Muller
+        let u1 = self.unit().max(1e-300);
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    }
+
+    /// What the sensor reports for `positions`: `None` if this message is dropped.
+    pub fn observe(&mut self, positions: &[f64]) -> Option<Vec<f64>> {
+        if self.drop_rate > 0.0 && self.unit() < self.drop_rate {
+            return None;
+        }
+        if self.noise_std == 0.0 {
+            return Some(positions.to_vec());
+        }
+        Some(
+            positions
+                .iter()
+                .map(|p| p + self.noise_std * self.gaussian())
+                .collect(),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn commands_wait_for_their_latency_in_order() {
+        let mut d = Delayed::new(0.05);
+        d.push(1.0, "a");
+        d.push(1.01, "b");
+        assert!(d.pop_due(1.04).is_none());
+        assert_eq!(d.pop_due(1.05).map(|x| x.1), Some("a"));
+        assert!(d.pop_due(1.055).is_none());
+        assert_eq!(d.pop_due(2.0).map(|x| x.1), Some("b"));
+        let mut now = Delayed::new(f64::NAN);
+        now.push(3.0, 1);
+        assert_eq!(now.pop_due(3.0), Some((3.0, 1)));
+    }
+
+    #[test]
+    fn sensor_noise_and_drops_have_the_configured_statistics() {
+        let mut s = Sensor::new(0.01, 0.2, 42);
+        let n = 20000;
+        let (mut dropped, mut sum, mut sum2, mut kept) = (0, 0.0, 0.0, 0.0);
+        for _ in 0..n {
+            match s.observe(&[1.0]) {
+                None => dropped += 1,
+                Some(v) => {
+                    let e = v[0] - 1.0;
+                    sum += e;
+                    sum2 += e * e;
+                    kept += 1.0;
+                }
+            }
+        }
+        let rate = dropped as f64 / n as f64;
+        assert!((rate - 0.2).abs() < 0.015, "drop rate {rate}");
+        let mean = sum / kept;
+        let std = (sum2 / kept - mean * mean).sqrt();
+        assert!(
+            mean.abs() < 5e-4 && (std - 0.01).abs() < 5e-4,
+            "{mean} {std}"
+        );
+        let mut ideal = Sensor::new(0.0, 0.0, 1);
+        assert_eq!(ideal.observe(&[0.5, 0.25]), Some(vec![0.5, 0.25]));
+    }
+
+    #[test]
+    fn respects_velocity_and_position_limits() {
+        let l = vec![JointLimit {
+            name: "a".into(),
+            lower: 0.0,
+            upper: 0.69,
+            velocity: 0.2,
+        }];
+        let mut j = KinematicJoints::new(l, &[0.0], 0.0);
+        j.step(&[1.0], 0.01);
+        assert!((j.positions()[0] - 0.002).abs() < 1e-12);
+        for _ in 0..1000 {
+            j.step(&[1.0], 0.01);
+            assert!(j.velocities()[0] <= 0.2 + 1e-12);
+        }
+        assert_eq!(j.positions()[0], 0.69);
+    }
+}

@@ -8,7 +8,7 @@ use hsr_handover::{
     learning::creps::{Creps, CrepsConfig, GaussianPolicy, Sample},
     learning::synthetic::SyntheticProblem,
     learning::training::{TrainConfig, Trainer},
-    perception::scenario::Rng,
+    rng::Rng,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -65,12 +65,13 @@ fn update(c: &mut Criterion) {
 fn rehearsal(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let cfg = TrainConfig::load(&root.join("params/training/train.yaml")).unwrap();
-    let dmp =
-        hsr_handover::skill::dmp::CartesianDmp::load_yaml(root.join("params/models/handover_dmp.yaml"))
-            .unwrap()
-            .0
-            .position()
-            .clone();
+    let dmp = hsr_handover::skill::dmp::CartesianDmp::load_yaml(
+        root.join("params/models/handover_dmp.yaml"),
+    )
+    .unwrap()
+    .0
+    .position()
+    .clone();
     let trainer = Trainer::new(cfg.clone(), dmp).unwrap();
     let ctx = trainer.eval_contexts()[1];
     let omega = DVector::from_vec(cfg.policy.initial_mean.clone());

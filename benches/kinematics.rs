@@ -12,32 +12,16 @@ use hsr_handover::motion::kinematics::{
 };
 use nalgebra::Vector3;
 
-/// splitmix64 in [0, 1)
-fn unit(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
-fn random_config(k: &HsrKinematics, s: &mut u64) -> WholeBody {
-    let l = k.limits();
-    WholeBody::from_fn(|i, _| match i {
-        0 | 1 => 2.0 * unit(s) - 1.0,
-        2 => std::f64::consts::PI * (2.0 * unit(s) - 1.0),
-        _ => l[i].lower + (l[i].upper - l[i].lower) * unit(s),
-    })
-}
-
 fn bench(c: &mut Criterion) {
     let k = HsrKinematics::default_model();
     let carry = whole_body([0.0; 3], [0.05, -0.7, 0.0, -0.87, 0.0]);
     let mut g = c.benchmark_group("kinematics");
     g.throughput(Throughput::Elements(1));
 
-    let mut s = 1u64;
-    let configs: Vec<WholeBody> = (0..1024).map(|_| random_config(&k, &mut s)).collect();
+    let mut s = hsr_handover::rng::Rng::from_state(1);
+    let configs: Vec<WholeBody> = (0..1024)
+        .map(|_| k.random_configuration(&mut s, 1.0))
+        .collect();
     let mut i = 0;
     g.bench_function("fk hand_palm_link", |b| {
         b.iter(|| {
@@ -88,7 +72,7 @@ fn bench(c: &mut Criterion) {
     // random seed, whole body, upright, default tolerances (0.1 mm, 1e-3 rad).
     let cases: Vec<(IkTarget, WholeBody)> = (0..512)
         .map(|_| {
-            let q = random_config(&k, &mut s);
+            let q = k.random_configuration(&mut s, 1.0);
             let p = k.hand_pose(&q);
             let t = IkTarget {
                 position: p.translation.vector,
@@ -96,7 +80,7 @@ fn bench(c: &mut Criterion) {
                     axis_world: p.rotation * HAND_UP_AXIS,
                 },
             };
-            (t, random_config(&k, &mut s))
+            (t, k.random_configuration(&mut s, 1.0))
         })
         .collect();
     let cold = IkOptions::default();

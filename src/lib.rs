@@ -19,5 +19,6 @@ pub mod learning;
 pub mod motion;
 pub mod perception;
 pub mod policy;
+pub mod rng;
 pub mod robot;
 pub mod skill;

@@ -4,7 +4,7 @@
 Problem (src/synthetic.rs): R(w, s) = -|w - M s - b|^2, s ~ U[-1, 1]^2, w in d dims,
 M_ij ~ N(0, 1), b_i ~ N(0, 0.25); policy starts at N(0, I) with affine features [1, s].
 M, b and the 100 test contexts are rebuilt here bit for bit from the seed with the
-project's generator (splitmix64 + Box-Muller, src/scenario.rs), and checked against the
+project's generator (splitmix64 + Box-Muller, src/rng.rs), and checked against the
 initial reward the Rust binary prints. Score: roll-outs until the mean policy's average
 test reward reaches 1 % of its initial value (checked after every update), and the
 median wall time of one update.
@@ -40,7 +40,7 @@ MARK = 0.01
 
 
 class Rng:
-    """splitmix64 with Box-Muller, as src/scenario.rs."""
+    """splitmix64 with Box-Muller, as src/rng.rs."""
 
     def __init__(self, seed):
         self.state = (seed ^ 0x9E3779B97F4A7C15) & MASK

@@ -26,7 +26,8 @@ use futures::StreamExt;
 use hsr_handover::{
     motion::kinematics::{ARM_JOINTS, BASE_JOINTS},
     motion::limits,
-    robot::controller::{JointLimit, TrajectoryFollower},
+    motion::limits::JointLimit,
+    robot::controller::TrajectoryFollower,
     robot::joints::{Delayed, KinematicJoints, Sensor},
 };
 use hsr_handover_msgs::{
@@ -261,12 +262,7 @@ fn limits_from(
         .iter()
         .enumerate()
         .map(|(i, n)| match *n {
-            "odom_x" | "odom_y" | "odom_t" => Ok(JointLimit {
-                name: n.to_string(),
-                lower: f64::NEG_INFINITY,
-                upper: f64::INFINITY,
-                velocity: base_vel[i],
-            }),
+            "odom_x" | "odom_y" | "odom_t" => Ok(JointLimit::unbounded(n, base_vel[i])),
             _ => urdf
                 .get(*n)
                 .cloned()

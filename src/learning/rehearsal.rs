@@ -156,7 +156,8 @@ mod tests {
 
     pub(crate) fn model() -> RehearsalModel {
         let dmp = crate::skill::dmp::CartesianDmp::load_yaml(
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("params/models/handover_dmp.yaml"),
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("params/models/handover_dmp.yaml"),
         )
         .unwrap()
         .0

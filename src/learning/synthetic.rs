@@ -10,7 +10,7 @@
 //! every update; the count is the number of roll-outs used until then.
 //!
 //! Everything derives from the seed through [`Rng`] (splitmix64 + Box–Muller, spelled out
-//! in `scenario.rs` so that `benches/peers/creps_bolero.py` rebuilds the same `M`, `b` and
+//! in `rng.rs` so that `benches/peers/creps_bolero.py` rebuilds the same `M`, `b` and
 //! test contexts bit for bit): one generator `Rng::new(seed)` draws `M` row by row, then
 //! `b`, then the test contexts (`s1, s2` each `2u - 1`); the training stream is
 //! `Rng::new(seed ^ 0x5EED_0F_C0DE)`.
@@ -21,7 +21,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::{
     learning::creps::{Creps, CrepsConfig, CrepsError, GaussianPolicy, Sample},
-    perception::scenario::Rng,
+    rng::Rng,
 };
 
 /// Number of test contexts.

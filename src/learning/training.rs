@@ -22,9 +22,9 @@ use crate::{
     motion::executor::ExecutorConfig,
     motion::kinematics::{HsrKinematics, WholeBody},
     perception::posture::Posture,
-    perception::scenario::Rng,
     policy::context::{ReceiverContext, CONTEXT_DIM},
     policy::upper_level::{FeatureMap, PolicyFile},
+    rng::Rng,
     skill::dmp::PositionDmp,
 };
 
@@ -745,7 +745,8 @@ mod tests {
     use super::*;
 
     pub(crate) fn config() -> TrainConfig {
-        TrainConfig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("params/training/train.yaml")).unwrap()
+        TrainConfig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("params/training/train.yaml"))
+            .unwrap()
     }
 
     fn dmp() -> PositionDmp {

@@ -1,12 +1,74 @@
-//! Joint limits of every actuated URDF joint, as the controllers enforce them.
+//! Joint limits: the one joint-limit type the planner, the IK and the fake robot's
+//! controllers share, and the limits of every actuated URDF joint as the HSR's controllers
+//! enforce them.
 
 use std::collections::BTreeMap;
 
-use crate::robot::controller::JointLimit;
-
-/// The HSR's ros2_control config caps arm and head joints at this velocity (rad/s or m/s is
-/// left to the URDF for prismatic joints).
+/// The HSR's ros2_control config caps revolute arm and head joints at this velocity
+/// (rad/s); prismatic joints keep their URDF velocity.
 pub const CONTROLLER_VELOCITY_CAP: f64 = 1.0;
+
+/// Position and velocity limits of one joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointLimit {
+    pub name: String,
+    /// Position limits (m or rad); ±inf for the base's virtual joints.
+    pub lower: f64,
+    pub upper: f64,
+    /// Velocity limit to plan and move with (m/s or rad/s): the URDF value, capped at
+    /// [`CONTROLLER_VELOCITY_CAP`] for revolute joints; the configured value for the base.
+    pub velocity: f64,
+    /// Velocity limit written in the URDF (`None` for joints not in the URDF).
+    pub urdf_velocity: Option<f64>,
+    /// Effort limit from the URDF (`None` for joints not in the URDF).
+    pub effort: Option<f64>,
+}
+
+impl JointLimit {
+    /// A joint that is not in a URDF (tests, configured joints).
+    pub fn new(name: &str, lower: f64, upper: f64, velocity: f64) -> JointLimit {
+        JointLimit {
+            name: name.to_string(),
+            lower,
+            upper,
+            velocity,
+            urdf_velocity: None,
+            effort: None,
+        }
+    }
+
+    /// A joint without position limits (the omni base's virtual joints).
+    pub fn unbounded(name: &str, velocity: f64) -> JointLimit {
+        JointLimit {
+            name: name.to_string(),
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            velocity,
+            urdf_velocity: None,
+            effort: None,
+        }
+    }
+
+    /// `true` if `q` lies within `[lower, upper]` (`tol` of slack).
+    pub fn contains(&self, q: f64, tol: f64) -> bool {
+        q >= self.lower - tol && q <= self.upper + tol
+    }
+}
+
+/// `initial` (missing entries = 0) clamped into `limits`, one value per limit.
+pub fn clamp_into(limits: &[JointLimit], initial: &[f64]) -> Vec<f64> {
+    limits
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            initial
+                .get(i)
+                .copied()
+                .unwrap_or(0.0)
+                .clamp(l.lower, l.upper)
+        })
+        .collect()
+}
 
 /// Why limits could not be read.
 #[derive(Debug, thiserror::Error)]
@@ -54,6 +116,8 @@ pub fn from_urdf(urdf: &str) -> Result<BTreeMap<String, JointLimit>, LimitsError
                 lower: l.lower,
                 upper: l.upper,
                 velocity,
+                urdf_velocity: Some(l.velocity),
+                effort: Some(l.effort),
             },
         );
     }

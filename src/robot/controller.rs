@@ -12,32 +12,7 @@
 //!   lengths that do not match, NaN/inf values, non-increasing `time_from_start`, positions
 //!   outside the joint limits.
 
-use serde::{Deserialize, Serialize};
-
-/// Position and velocity limits of one joint.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct JointLimit {
-    pub name: String,
-    pub lower: f64,
-    pub upper: f64,
-    /// Maximum |velocity| (units/s).
-    pub velocity: f64,
-}
-
-/// `initial` (missing entries = 0) clamped into `limits`, one value per limit.
-pub fn clamp_into(limits: &[JointLimit], initial: &[f64]) -> Vec<f64> {
-    limits
-        .iter()
-        .enumerate()
-        .map(|(i, l)| {
-            initial
-                .get(i)
-                .copied()
-                .unwrap_or(0.0)
-                .clamp(l.lower, l.upper)
-        })
-        .collect()
-}
+use crate::motion::limits::{clamp_into, JointLimit};
 
 /// One waypoint, `t` seconds after the trajectory's start.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -386,18 +361,8 @@ mod tests {
 
     fn limits() -> Vec<JointLimit> {
         vec![
-            JointLimit {
-                name: "a".into(),
-                lower: -1.0,
-                upper: 1.0,
-                velocity: 1.0,
-            },
-            JointLimit {
-                name: "b".into(),
-                lower: 0.0,
-                upper: 0.5,
-                velocity: 0.2,
-            },
+            JointLimit::new("a", -1.0, 1.0, 1.0),
+            JointLimit::new("b", 0.0, 0.5, 0.2),
         ]
     }
     fn wp(t: f64, p: &[f64]) -> Waypoint {

@@ -5,7 +5,10 @@
 
 use std::collections::VecDeque;
 
-use crate::robot::controller::{clamp_into, JointLimit};
+use crate::{
+    motion::limits::{clamp_into, JointLimit},
+    rng::Rng,
+};
 
 /// Measured joints of a kinematic robot.
 #[derive(Debug, Clone)]
@@ -101,7 +104,7 @@ impl<T> Delayed<T> {
 pub struct Sensor {
     noise_std: f64,
     drop_rate: f64,
-    rng: u64,
+    rng: Rng,
 }
 
 impl Sensor {
@@ -111,29 +114,13 @@ impl Sensor {
         Sensor {
             noise_std: clean(noise_std, f64::MAX),
             drop_rate: clean(drop_rate, 1.0),
-            rng: seed,
+            rng: Rng::from_state(seed),
         }
-    }
-
-    fn unit(&mut self) -> f64 {
-        // splitmix64
-        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.rng;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn gaussian(&mut self) -> f64 {
-        // Box–Muller
-        let u1 = self.unit().max(1e-300);
-        let u2 = self.unit();
-        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 
     /// What the sensor reports for `positions`: `None` if this message is dropped.
     pub fn observe(&mut self, positions: &[f64]) -> Option<Vec<f64>> {
-        if self.drop_rate > 0.0 && self.unit() < self.drop_rate {
+        if self.drop_rate > 0.0 && self.rng.uniform() < self.drop_rate {
             return None;
         }
         if self.noise_std == 0.0 {
@@ -142,7 +129,7 @@ impl Sensor {
         Some(
             positions
                 .iter()
-                .map(|p| p + self.noise_std * self.gaussian())
+                .map(|p| p + self.noise_std * self.rng.normal())
                 .collect(),
         )
     }
@@ -196,12 +183,7 @@ mod tests {
 
     #[test]
     fn respects_velocity_and_position_limits() {
-        let l = vec![JointLimit {
-            name: "a".into(),
-            lower: 0.0,
-            upper: 0.69,
-            velocity: 0.2,
-        }];
+        let l = vec![JointLimit::new("a", 0.0, 0.69, 0.2)];
         let mut j = KinematicJoints::new(l, &[0.0], 0.0);
         j.step(&[1.0], 0.01);
         assert!((j.positions()[0] - 0.002).abs() < 1e-12);

@@ -1,9 +1,7 @@
 //! CDR payloads: the 4-byte encapsulation header and the XCDR1 body.
 
-
 use serde::de::DeserializeOwned;
 use serde::Serialize;
-
 
 /// Encapsulation header of a little-endian CDR payload (what ROS 2 writes).
 pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];

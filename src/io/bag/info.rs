@@ -3,9 +3,8 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-
-use super::*;
 use super::reader::*;
+use super::*;
 
 /// What `ros2 bag info` shows about a bag.
 #[derive(Clone, Debug, PartialEq, Eq)]

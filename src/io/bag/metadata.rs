@@ -1,8 +1,6 @@
 //! `metadata.yaml` (rosbag2 bagfile information).
 
-
 use serde::{Deserialize, Serialize};
-
 
 #[derive(Serialize, Deserialize)]
 pub(super) struct MetadataFile {

@@ -1,7 +1,5 @@
 //! The QoS a bag records for a topic (`offered_qos_profiles`).
 
-
-
 use super::*;
 
 /// The QoS a topic was offered with, as far as a bag records it.

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use hsr_handover_msgs::RosMessage;
 use serde::de::DeserializeOwned;
 
-use super::*;
 use super::cdr::*;
+use super::*;
 
 /// The MCAP magic at the start (and end) of every MCAP file.
 pub(super) const MCAP_MAGIC: &[u8] = mcap::MAGIC;
@@ -116,7 +116,9 @@ pub(super) fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BagError +
     }
 }
 
-pub(super) fn read_metadata(dir: &Path) -> Result<Option<(Vec<PathBuf>, MetadataTopics)>, BagError> {
+pub(super) fn read_metadata(
+    dir: &Path,
+) -> Result<Option<(Vec<PathBuf>, MetadataTopics)>, BagError> {
     let meta_path = dir.join("metadata.yaml");
     if !meta_path.is_file() {
         return Ok(None);

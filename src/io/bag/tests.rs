@@ -1,8 +1,6 @@
-
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use hsr_handover_msgs::RosMessage;
 use super::*;
 use super::{cdr::*, info::*, qos::*, reader::*, writer::*};
 use hsr_handover_msgs::builtin_interfaces::Time;
@@ -14,6 +12,7 @@ use hsr_handover_msgs::std_msgs::{self, Header};
 use hsr_handover_msgs::trajectory_msgs::JointTrajectoryPoint;
 use hsr_handover_msgs::vision_msgs::Detection2DArray;
 use hsr_handover_msgs::visualization_msgs::{Marker, MarkerArray};
+use hsr_handover_msgs::RosMessage;
 
 const KTH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

@@ -306,7 +306,7 @@ impl Dual<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::perception::scenario::Rng;
+    use crate::rng::Rng;
 
     fn problem(n: usize, m: usize, seed: u64) -> (DMatrix<f64>, DVector<f64>, DVector<f64>) {
         let mut rng = Rng::new(seed);

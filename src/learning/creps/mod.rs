@@ -34,7 +34,7 @@ use std::collections::VecDeque;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::perception::scenario::Rng;
+use crate::rng::Rng;
 
 pub use dual::{Dual, DualSolution};
 

@@ -89,7 +89,7 @@ mod tests {
     #[test]
     fn recovers_an_exact_linear_map_and_its_noise() {
         let n = 200;
-        let mut rng = crate::perception::scenario::Rng::new(5);
+        let mut rng = crate::rng::Rng::new(5);
         let phi = DMatrix::from_fn(n, 2, |_, j| if j == 0 { 1.0 } else { rng.normal() });
         let b_true = DMatrix::from_row_slice(2, 1, &[0.5, -2.0]);
         let omega = &phi * &b_true;

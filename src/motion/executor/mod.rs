@@ -23,9 +23,10 @@ use nalgebra::Vector3;
 
 use crate::{
     motion::kinematics::{
-        base_of, base_pose, HsrKinematics, IkOptions, IkTarget, JointLimit, OrientationGoal,
-        WholeBody, WHOLE_BODY_JOINTS,
+        base_of, base_pose, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody,
+        WHOLE_BODY_JOINTS,
     },
+    motion::limits::JointLimit,
     skill::dmp::PositionDmp,
 };
 

@@ -340,16 +340,6 @@ fn wrist_flipped(seed: &WholeBody, lo: &WholeBody, hi: &WholeBody) -> WholeBody 
     q
 }
 
-/// Deterministic perturbation source for restarts (splitmix64).
-fn splitmix(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
 impl HsrKinematics {
     fn validate_target(&self, target: &IkTarget, opts: &IkOptions) -> Result<Goal, IkError> {
         if !target.position.iter().all(|v| v.is_finite()) {
@@ -461,7 +451,7 @@ impl HsrKinematics {
         let (lo, hi) = self.position_bounds();
         let mut iterations = 0;
         let mut best: Option<Attempt> = None;
-        let mut rng_state = 0x00C0_FFEE_u64;
+        let mut rng = crate::rng::Rng::from_state(0x00C0_FFEE);
         // restarts cannot help a target that is out of reach: one attempt for `best`
         let reachable = self.may_reach(
             &target.position,
@@ -478,7 +468,7 @@ impl HsrKinematics {
                         if i < ARM_OFFSET {
                             seed[i]
                         } else {
-                            lo[i] + (hi[i] - lo[i]) * splitmix(&mut rng_state)
+                            rng.range(lo[i], hi[i])
                         }
                     })
                 }
@@ -784,9 +774,10 @@ fn dls_step(
 
 #[cfg(test)]
 mod tests {
-    use super::super::tests::{official, Rng};
+    use super::super::tests::official;
     use super::super::{arm_of, base_of, whole_body};
     use super::*;
+    use crate::rng::Rng;
 
     fn check_within(k: &HsrKinematics, q: &WholeBody) {
         assert!(k.within_limits(q, 1e-12), "outside limits: {q}");
@@ -795,7 +786,7 @@ mod tests {
     /// Round trip: FK of random configurations, solved from an independent random seed.
     fn round_trip(mode: &str, lock_base: bool, n: usize, seed: u64) -> (usize, usize) {
         let k = HsrKinematics::default_model();
-        let mut rng = Rng::new(seed);
+        let mut rng = Rng::from_state(seed);
         let opts = IkOptions {
             lock_base,
             ..IkOptions::default()
@@ -803,8 +794,8 @@ mod tests {
         let mut ok = 0;
         let mut iters = 0;
         for _ in 0..n {
-            let q_true = rng.config(&k, 1.0);
-            let mut q_seed = rng.config(&k, 1.0);
+            let q_true = k.random_configuration(&mut rng, 1.0);
+            let mut q_seed = k.random_configuration(&mut rng, 1.0);
             if lock_base {
                 // arm-only: the target must be reachable from the seed's base pose
                 for i in 0..3 {
@@ -930,9 +921,9 @@ mod tests {
     fn solution_stays_close_to_seed() {
         // a target 1 cm from the current hand position: the solution is a small motion
         let k = HsrKinematics::default_model();
-        let mut rng = Rng::new(99);
+        let mut rng = Rng::from_state(99);
         for _ in 0..100 {
-            let seed = rng.config(&k, 1.0);
+            let seed = k.random_configuration(&mut rng, 1.0);
             let pose = k.hand_pose(&seed);
             let target = IkTarget::pose(&Isometry3::from_parts(
                 (pose.translation.vector + Vector3::new(0.01, 0.0, 0.0)).into(),
@@ -967,9 +958,9 @@ mod tests {
     #[test]
     fn reach_bound_is_conservative() {
         let k = HsrKinematics::default_model();
-        let mut rng = Rng::new(5);
+        let mut rng = Rng::from_state(5);
         for _ in 0..2000 {
-            let q = rng.config(&k, 2.0);
+            let q = k.random_configuration(&mut rng, 2.0);
             let p = k.hand_pose(&q).translation.vector;
             assert!(k.may_reach(&p, None));
             assert!(k.may_reach(&p, Some(&base_of(&q))));

@@ -44,6 +44,8 @@ use nalgebra::{Isometry3, Matrix6x5, SMatrix, SVector, Translation3, UnitQuatern
 
 pub use ik::{IkError, IkOptions, IkSolution, IkTarget, OrientationGoal};
 
+use crate::motion::limits::{JointLimit, CONTROLLER_VELOCITY_CAP};
+
 /// Base virtual joints (not in the URDF), whole-body indices 0..3.
 pub const BASE_JOINTS: [&str; 3] = ["odom_x", "odom_y", "odom_t"];
 /// Arm joints in chain order, whole-body indices 3..8 (this is also the order of the
@@ -83,8 +85,6 @@ pub type Matrix6x8 = SMatrix<f64, 6, 8>;
 
 /// Default velocity limits of the base virtual joints: 0.2 m/s, 0.2 m/s, 0.5 rad/s.
 pub const DEFAULT_BASE_VELOCITY: [f64; 3] = [0.2, 0.2, 0.5];
-/// Velocity cap of the HSR's ros2_control configuration for revolute arm joints (rad/s).
-pub const DEFAULT_REVOLUTE_VELOCITY_CAP: f64 = 1.0;
 
 /// Builds a whole-body vector from base pose and arm joints.
 pub fn whole_body(base: [f64; 3], arm: [f64; 5]) -> WholeBody {
@@ -111,29 +111,6 @@ pub fn base_pose(base: &[f64; 3]) -> Isometry3<f64> {
 
 /// A joint axis in some frame: (unit direction, a point on the axis).
 type JointAxis = (Vector3<f64>, Vector3<f64>);
-
-/// Limits of one whole-body joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointLimit {
-    pub name: &'static str,
-    /// Position limits (m or rad); ±inf for the base joints.
-    pub lower: f64,
-    pub upper: f64,
-    /// Effective velocity limit to plan with (m/s or rad/s): the URDF value, capped at the
-    /// ros2_control cap for revolute arm joints; the configured value for base joints.
-    pub velocity: f64,
-    /// Velocity limit written in the URDF (`None` for the base joints, not in the URDF).
-    pub urdf_velocity: Option<f64>,
-    /// Effort limit from the URDF (`None` for the base joints).
-    pub effort: Option<f64>,
-}
-
-impl JointLimit {
-    /// `true` if `q` lies within `[lower, upper]` (`tol` of slack).
-    pub fn contains(&self, q: f64, tol: f64) -> bool {
-        q >= self.lower - tol && q <= self.upper + tol
-    }
-}
 
 /// Errors while building the kinematic model.
 #[derive(Debug, thiserror::Error)]
@@ -163,6 +140,8 @@ pub struct HsrKinematics {
     chain: chain::Chain,
     base_velocity: [f64; 3],
     revolute_velocity_cap: f64,
+    /// Derived from the three above (kept in step by the constructors and setters).
+    limits: [JointLimit; 8],
 }
 
 impl HsrKinematics {
@@ -194,10 +173,13 @@ impl HsrKinematics {
     /// # Errors
     /// As [`Self::from_urdf_str`].
     pub fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, KinematicsError> {
+        let chain = chain::extract(robot)?;
+        let limits = Self::compute_limits(&chain, DEFAULT_BASE_VELOCITY, CONTROLLER_VELOCITY_CAP);
         Ok(Self {
-            chain: chain::extract(robot)?,
+            chain,
             base_velocity: DEFAULT_BASE_VELOCITY,
-            revolute_velocity_cap: DEFAULT_REVOLUTE_VELOCITY_CAP,
+            revolute_velocity_cap: CONTROLLER_VELOCITY_CAP,
+            limits,
         })
     }
 
@@ -222,6 +204,7 @@ impl HsrKinematics {
             )));
         }
         self.base_velocity = v;
+        self.limits = Self::compute_limits(&self.chain, v, self.revolute_velocity_cap);
         Ok(self)
     }
 
@@ -236,29 +219,32 @@ impl HsrKinematics {
             )));
         }
         self.revolute_velocity_cap = cap;
+        self.limits = Self::compute_limits(&self.chain, self.base_velocity, cap);
         Ok(self)
     }
 
     /// Limits of all eight whole-body joints, in [`WHOLE_BODY_JOINTS`] order.
-    pub fn limits(&self) -> [JointLimit; 8] {
+    pub fn limits(&self) -> &[JointLimit; 8] {
+        &self.limits
+    }
+
+    /// The whole-body limits from the chain, the base velocities and the revolute cap.
+    fn compute_limits(
+        chain: &chain::Chain,
+        base_velocity: [f64; 3],
+        revolute_velocity_cap: f64,
+    ) -> [JointLimit; 8] {
         std::array::from_fn(|i| {
             if i < ARM_OFFSET {
-                JointLimit {
-                    name: BASE_JOINTS[i],
-                    lower: f64::NEG_INFINITY,
-                    upper: f64::INFINITY,
-                    velocity: self.base_velocity[i],
-                    urdf_velocity: None,
-                    effort: None,
-                }
+                JointLimit::unbounded(BASE_JOINTS[i], base_velocity[i])
             } else {
-                let j = &self.chain.joints[i - ARM_OFFSET];
+                let j = &chain.joints[i - ARM_OFFSET];
                 let velocity = match j.motion {
-                    chain::Motion::Revolute => j.velocity.min(self.revolute_velocity_cap),
+                    chain::Motion::Revolute => j.velocity.min(revolute_velocity_cap),
                     chain::Motion::Prismatic => j.velocity,
                 };
                 JointLimit {
-                    name: ARM_JOINTS[i - ARM_OFFSET],
+                    name: ARM_JOINTS[i - ARM_OFFSET].to_string(),
                     lower: j.lower,
                     upper: j.upper,
                     velocity,
@@ -266,6 +252,17 @@ impl HsrKinematics {
                     effort: Some(j.effort),
                 }
             }
+        })
+    }
+
+    /// A uniformly random whole-body configuration: arm joints within their position
+    /// limits, base x and y in `[-base_xy, base_xy]` m, yaw in `[-π, π)` (tests, benchmarks).
+    pub fn random_configuration(&self, rng: &mut crate::rng::Rng, base_xy: f64) -> WholeBody {
+        let l = self.limits();
+        WholeBody::from_fn(|i, _| match i {
+            0 | 1 => rng.range(-base_xy, base_xy),
+            2 => rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+            _ => rng.range(l[i].lower, l[i].upper),
         })
     }
 
@@ -459,37 +456,6 @@ pub(crate) mod tests {
         }
     }
 
-    /// splitmix64: tiny deterministic PRNG for the tests.
-    pub(crate) struct Rng(u64);
-    impl Rng {
-        pub(crate) fn new(seed: u64) -> Self {
-            Self(seed)
-        }
-        pub(crate) fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        /// uniform in [0, 1)
-        pub(crate) fn unit(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-        }
-        pub(crate) fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.unit()
-        }
-        /// random whole-body configuration within limits, base in ±`base_xy` m, ±π rad
-        pub(crate) fn config(&mut self, k: &HsrKinematics, base_xy: f64) -> WholeBody {
-            let l = k.limits();
-            WholeBody::from_fn(|i, _| match i {
-                0 | 1 => self.range(-base_xy, base_xy),
-                2 => self.range(-std::f64::consts::PI, std::f64::consts::PI),
-                _ => self.range(l[i].lower, l[i].upper),
-            })
-        }
-    }
-
     fn rot_dist(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
         a.rotation.angle_to(&b.rotation)
     }
@@ -522,7 +488,7 @@ pub(crate) mod tests {
         let theirs = official();
         assert_eq!(ours.limits(), theirs.limits());
         let l = ours.limits();
-        let names: Vec<&str> = l.iter().map(|j| j.name).collect();
+        let names: Vec<&str> = l.iter().map(|j| j.name.as_str()).collect();
         assert_eq!(names, WHOLE_BODY_JOINTS);
         let expect = [
             (0.0, 0.69, 0.2, 0.2),
@@ -546,9 +512,9 @@ pub(crate) mod tests {
     fn fk_matches_official_urdf() {
         let ours = HsrKinematics::default_model();
         let theirs = official();
-        let mut rng = Rng::new(0x5EED_0001);
+        let mut rng = crate::rng::Rng::from_state(0x5EED_0001);
         for _ in 0..1000 {
-            let q = rng.config(&ours, 2.0);
+            let q = ours.random_configuration(&mut rng, 2.0);
             let a = ours.hand_pose(&q);
             let b = theirs.hand_pose(&q);
             let dp = (a.translation.vector - b.translation.vector).norm();
@@ -564,10 +530,10 @@ pub(crate) mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let k = HsrKinematics::default_model();
-        let mut rng = Rng::new(7);
+        let mut rng = crate::rng::Rng::from_state(7);
         let h = 1e-6;
         for _ in 0..200 {
-            let q = rng.config(&k, 1.0);
+            let q = k.random_configuration(&mut rng, 1.0);
             let (pose, jac) = k.pose_and_jacobian(&q);
             assert!((pose.translation.vector - k.hand_pose(&q).translation.vector).norm() < 1e-12);
             assert_eq!(jac, k.jacobian(&q));

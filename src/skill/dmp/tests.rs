@@ -9,22 +9,6 @@ use super::*;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
-/// Tiny deterministic PRNG (xorshift64*) with Gaussian samples (Box–Muller).
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let v = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        ((v >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn gauss(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
 /// Minimum-jerk profile s(σ) and its first two derivatives w.r.t. σ.
 fn mj(s: f64) -> (f64, f64, f64) {
     (
@@ -660,7 +644,7 @@ fn yaml_round_trip_and_validation() {
 #[test]
 fn noisy_mocap_demo_through_preprocessing() {
     // 120 Hz mocap: rest 0.5 s, motion 1.5 s, rest 0.5 s; 2 mm noise; duplicated frames
-    let mut rng = Rng(0x1234_5678_9abc_def1);
+    let mut rng = crate::rng::Rng::new(0x1234_5678_9abc_def1);
     let dt = 1.0 / 120.0;
     let (mut t, mut p, mut q) = (vec![], vec![], vec![]);
     let mut truth = vec![];
@@ -669,7 +653,7 @@ fn noisy_mocap_demo_through_preprocessing() {
         let tm = (tk - 0.5).clamp(0.0, 1.5);
         let (pk, _, _) = demo_point(tm, 1.5);
         truth.push((tk, pk));
-        let noise = Vector3::new(rng.gauss(), rng.gauss(), rng.gauss()) * 0.002;
+        let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.002;
         let mut pn = pk + noise;
         let mut qn = demo_rot(tm, 1.5);
         if k % 17 == 5 && k > 0 {

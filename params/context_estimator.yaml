@@ -1,5 +1,5 @@
 # context_estimator: person detections -> receiver context (defaults shown).
-# The method is documented in src/context_estimation.rs.
+# The method is documented in src/perception/estimation.rs.
 context_estimator:
   ros__parameters:
     detections_2d_topic: /person_detections      # vision_msgs/msg/Detection2DArray
@@ -10,10 +10,11 @@ context_estimator:
     use_2d: true
     use_3d: true              # with 3-D, the 3-D track defines the receiver (and its position)
     robot_frame: base_footprint   # frame of the 3-D detections and the receiver position
-    thresholds:               # kappa = height / width (spec §2)
-      lying_below: 0.6
-      standing_from: 1.65
-      max_ratio: 5.0
+    thresholds:               # kappa = height / width (spec §2): each posture from its value
+      standing: 1.65          # up to the next higher one
+      sitting: 0.6
+      lying: 0.0
+      max_ratio: 5.0          # above: implausible for a whole person (unknown)
     filter:
       time_constant: 0.3      # s, forgetting of the evidence average
       switch_support: 0.6     # share of recent evidence a new posture needs...

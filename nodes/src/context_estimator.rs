@@ -19,7 +19,7 @@ use hsr_handover::{
     },
     perception::posture::{Posture, PostureThresholds},
     perception::tracker::TrackingParams,
-    policy::context::CONTEXT_LABELS,
+    policy::context::{HandoverContext, CONTEXT_LABELS},
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -218,16 +218,17 @@ fn log_change(node: &RosNode, before: Option<&Estimate>, now: &Estimate, p: &Par
 /// The published message for an estimate.
 pub fn context_msg(p: &Params, e: &Estimate) -> ReceiverContext {
     let pos = e.position.unwrap_or([f64::NAN; 3]);
-    let mut context = Vec::new();
-    if let Some(i) = e.posture.index() {
-        let mut c = vec![0.0; CONTEXT_LABELS.len()];
-        c[i] = 1.0;
-        c[3] = pos[0];
-        c[4] = pos[1];
-        c[5] = p.fragility;
-        c[6] = if p.counter_present { 1.0 } else { 0.0 };
-        context = c;
+    // the policy's context vector (empty when it cannot be planned for: unknown posture,
+    // no receiver position)
+    let context = HandoverContext {
+        posture: e.posture,
+        receiver: nalgebra::Vector2::new(pos[0], pos[1]),
+        fragility: p.fragility,
+        counter: p.counter_present,
     }
+    .vector()
+    .map(|c| c.to_vec())
+    .unwrap_or_default();
     let confidence = if e.posture == Posture::Unknown {
         0.0
     } else {

@@ -11,7 +11,7 @@ use std::{path::PathBuf, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    perception::posture::Posture, policy::context::ReceiverContext as Ctx,
+    perception::posture::Posture, policy::context::HandoverContext,
     policy::upper_level::LinearPolicy, skill::dmp::PositionDmp,
 };
 use hsr_handover_msgs::{hsr_handover_msgs::ReceiverContext, std_msgs::Header};
@@ -74,7 +74,7 @@ pub fn load_policy(path: &std::path::Path) -> Result<(LinearPolicy, PositionDmp)
 }
 
 /// Why a context message cannot be planned for.
-fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<Ctx, String> {
+fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<HandoverContext, String> {
     let posture = Posture::from_msg(msg.posture)
         .ok_or_else(|| format!("posture value {} is not a known constant", msg.posture))?;
     if posture == Posture::Unknown {
@@ -86,7 +86,7 @@ fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<Ctx, String>
             msg.confidence, min_confidence
         ));
     }
-    let ctx = Ctx {
+    let ctx = HandoverContext {
         posture,
         receiver: Vector2::new(msg.receiver_position.x, msg.receiver_position.y),
         fragility: msg.fragility,
@@ -96,7 +96,7 @@ fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<Ctx, String>
     Ok(ctx)
 }
 
-fn needs_replan(last: &Option<Ctx>, new: &Ctx, distance: f64) -> bool {
+fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance: f64) -> bool {
     match last {
         None => true,
         Some(l) => {
@@ -129,7 +129,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         dmp.params().num_basis
     ));
 
-    let mut last_planned: Option<Ctx> = None;
+    let mut last_planned: Option<HandoverContext> = None;
     let mut last_refusal = String::new();
     let mut stream = pin!(sub.async_stream());
     while let Some(m) = stream.next().await {

@@ -24,7 +24,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    learning::rehearsal::Rollout, perception::posture::Posture, policy::context::ReceiverContext,
+    learning::rehearsal::Rollout, perception::posture::Posture, policy::context::HandoverContext,
 };
 
 /// Preferred position and duration for one posture.
@@ -55,11 +55,12 @@ pub struct CounterGeometry {
 
 /// What each context should get.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Targets {
-    pub standing: PostureTarget,
-    pub sitting: PostureTarget,
-    pub lying: PostureTarget,
+    /// One target per posture class, keyed by its name (`standing: {reach, height,
+    /// duration}`, …); [`Targets::validate`] checks that every class of
+    /// [`POSTURES`](crate::perception::posture::POSTURES) has one and nothing else is there.
+    #[serde(flatten)]
+    pub postures: std::collections::BTreeMap<String, PostureTarget>,
     /// Extra duration at fragility 1 (s).
     pub fragility_extra_duration: f64,
     pub counter: CounterGeometry,
@@ -100,28 +101,23 @@ pub type RewardTerms = PerTerm;
 
 impl Targets {
     pub fn for_posture(&self, p: Posture) -> Option<&PostureTarget> {
-        match p {
-            Posture::Standing => Some(&self.standing),
-            Posture::Sitting => Some(&self.sitting),
-            Posture::Lying => Some(&self.lying),
-            Posture::Unknown => None,
-        }
+        p.class().and_then(|c| self.postures.get(c.name))
     }
 
     /// Preferred hand-over position (base_footprint, m); `None` for an unknown posture.
-    pub fn position(&self, c: &ReceiverContext) -> Option<Vector3<f64>> {
+    pub fn position(&self, c: &HandoverContext) -> Option<Vector3<f64>> {
         let t = self.for_posture(c.posture)?;
         Some(Vector3::new(c.receiver.x - t.reach, c.receiver.y, t.height))
     }
 
     /// Target duration (s).
-    pub fn duration(&self, c: &ReceiverContext) -> Option<f64> {
+    pub fn duration(&self, c: &HandoverContext) -> Option<f64> {
         let t = self.for_posture(c.posture)?;
         Some(t.duration + c.fragility * self.fragility_extra_duration)
     }
 
     /// Deepest penetration (m) of the path into the counter box grown by the clearance.
-    pub fn counter_penetration(&self, c: &ReceiverContext, path: &[Vector3<f64>]) -> f64 {
+    pub fn counter_penetration(&self, c: &HandoverContext, path: &[Vector3<f64>]) -> f64 {
         if !c.counter {
             return 0.0;
         }
@@ -135,13 +131,25 @@ impl Targets {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        for (n, t) in [
-            ("standing", &self.standing),
-            ("sitting", &self.sitting),
-            ("lying", &self.lying),
-        ] {
+        for n in self.postures.keys() {
+            if n.parse::<Posture>()
+                .ok()
+                .and_then(Posture::class)
+                .map(|c| c.name)
+                != Some(n)
+            {
+                return Err(format!(
+                    "targets.{n}: not a posture class nor a target setting (postures: {})",
+                    Posture::KNOWN.map(Posture::name).join(", ")
+                ));
+            }
+        }
+        for p in Posture::KNOWN {
+            let Some(t) = self.for_posture(p) else {
+                return Err(format!("targets: no target for the {p} receiver"));
+            };
             if !(t.reach.is_finite() && t.height.is_finite() && t.duration > 0.0) {
-                return Err(format!("targets.{n}: reach/height finite, duration > 0"));
+                return Err(format!("targets.{p}: reach/height finite, duration > 0"));
             }
         }
         let g = &self.counter;
@@ -179,7 +187,7 @@ impl RewardWeights {
 }
 
 /// The cost terms of a roll-out in a context; `None` for an unknown posture.
-pub fn terms(targets: &Targets, c: &ReceiverContext, r: &Rollout) -> Option<RewardTerms> {
+pub fn terms(targets: &Targets, c: &HandoverContext, r: &Rollout) -> Option<RewardTerms> {
     let p_star = targets.position(c)?;
     let t_star = targets.duration(c)?;
     let hand = r.final_hand.unwrap_or(r.goal);
@@ -223,9 +231,14 @@ mod tests {
             duration,
         };
         Targets {
-            standing: t(0.6, 1.0, 14.0),
-            sitting: t(0.5, 0.7, 11.0),
-            lying: t(0.3, 0.7, 12.0),
+            postures: [
+                ("standing", t(0.6, 1.0, 14.0)),
+                ("sitting", t(0.5, 0.7, 11.0)),
+                ("lying", t(0.3, 0.7, 12.0)),
+            ]
+            .into_iter()
+            .map(|(n, t)| (n.to_string(), t))
+            .collect(),
             fragility_extra_duration: 8.0,
             counter: CounterGeometry {
                 near: 0.45,
@@ -239,7 +252,7 @@ mod tests {
     #[test]
     fn spec_targets_at_the_training_receiver() {
         let t = targets();
-        let c = |posture| ReceiverContext {
+        let c = |posture| HandoverContext {
             posture,
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
@@ -258,7 +271,7 @@ mod tests {
                 < 1e-12
         );
         assert!(t.position(&c(Posture::Unknown)).is_none());
-        let fragile = ReceiverContext {
+        let fragile = HandoverContext {
             fragility: 1.0,
             ..c(Posture::Sitting)
         };
@@ -268,7 +281,7 @@ mod tests {
     #[test]
     fn counter_penetration_only_with_a_counter_and_inside_its_span() {
         let t = targets();
-        let mut c = ReceiverContext {
+        let mut c = HandoverContext {
             posture: Posture::Lying,
             receiver: Vector2::new(1.0, 0.0),
             fragility: 0.0,

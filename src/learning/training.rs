@@ -22,7 +22,7 @@ use crate::{
     motion::executor::ExecutorConfig,
     motion::kinematics::{HsrKinematics, WholeBody},
     perception::posture::Posture,
-    policy::context::{ReceiverContext, CONTEXT_DIM},
+    policy::context::{HandoverContext, CONTEXT_DIM, NUM_POSTURES},
     policy::upper_level::{FeatureMap, PolicyFile},
     rng::Rng,
     skill::dmp::PositionDmp,
@@ -99,14 +99,14 @@ impl PolicySetup {
                         return Err(TrainError::Invalid(format!(
                             "policy.depends_on: {d:?} is not a feature of {:?} (posture, {}, posture*<entry>)",
                             self.features,
-                            crate::policy::context::CONTEXT_LABELS[3..].join(", ")
+                            crate::policy::context::CONTEXT_LABELS[NUM_POSTURES..].join(", ")
                         )));
                     }
                     labels
                         .iter()
                         .map(|l| {
-                            let onehot =
-                                crate::policy::context::CONTEXT_LABELS[..3].contains(&l.as_str());
+                            let onehot = crate::policy::context::CONTEXT_LABELS[..NUM_POSTURES]
+                                .contains(&l.as_str());
                             let per_posture = l
                                 .split_once('*')
                                 .map(|(_, e)| deps.iter().any(|d| *d == format!("posture*{e}")))
@@ -235,10 +235,10 @@ pub struct Progress {
     pub iterations: usize,
     pub rollouts: usize,
     pub update: UpdateInfo,
-    /// Reward of the mean policy at the evaluation contexts (standing, sitting, lying).
-    pub eval_rewards: [f64; 3],
+    /// Reward of the mean policy at the evaluation contexts (one per posture, [`Posture::KNOWN`] order).
+    pub eval_rewards: [f64; NUM_POSTURES],
     /// Position error of the mean policy there (m).
-    pub eval_errors: [f64; 3],
+    pub eval_errors: [f64; NUM_POSTURES],
 }
 
 /// One row of the learning curve.
@@ -246,8 +246,8 @@ pub struct Progress {
 pub struct CurvePoint {
     pub rollouts: usize,
     pub mean_reward: f64,
-    pub eval_rewards: [f64; 3],
-    pub eval_errors: [f64; 3],
+    pub eval_rewards: [f64; NUM_POSTURES],
+    pub eval_errors: [f64; NUM_POSTURES],
     pub kl: f64,
     pub eta: f64,
 }
@@ -270,7 +270,7 @@ pub struct Trainer {
 /// One evaluated context.
 #[derive(Debug, Clone)]
 pub struct Evaluation {
-    pub context: ReceiverContext,
+    pub context: HandoverContext,
     pub omega: DVector<f64>,
     pub rollout: Rollout,
     pub terms: RewardTerms,
@@ -329,7 +329,7 @@ impl Trainer {
                 FeatureMap::PostureOnehot
                 | FeatureMap::PostureAffine
                 | FeatureMap::PostureInteraction => {
-                    for j in 0..3 {
+                    for j in 0..NUM_POSTURES {
                         gain[(i, j)] = p.initial_mean[i];
                     }
                 }
@@ -343,14 +343,14 @@ impl Trainer {
     }
 
     /// A context drawn from the training distribution.
-    pub fn draw_context(&self, rng: &mut Rng) -> ReceiverContext {
+    pub fn draw_context(&self, rng: &mut Rng) -> HandoverContext {
         let c = &self.config.contexts;
         let u = |rng: &mut Rng, r: [f64; 2]| r[0] + (r[1] - r[0]) * rng.uniform();
-        let posture = Posture::KNOWN[(rng.next_u64() % 3) as usize];
+        let posture = Posture::KNOWN[(rng.next_u64() % NUM_POSTURES as u64) as usize];
         let receiver = Vector2::new(u(rng, c.receiver_x), u(rng, c.receiver_y));
         let fragility = rng.uniform();
         let counter = rng.uniform() < c.counter_probability;
-        ReceiverContext {
+        HandoverContext {
             posture,
             receiver,
             fragility,
@@ -359,9 +359,9 @@ impl Trainer {
     }
 
     /// The evaluation contexts: the training receiver, fragility 0, no counter.
-    pub fn eval_contexts(&self) -> [ReceiverContext; 3] {
+    pub fn eval_contexts(&self) -> [HandoverContext; NUM_POSTURES] {
         let r = self.config.contexts.training_receiver;
-        Posture::KNOWN.map(|posture| ReceiverContext {
+        Posture::KNOWN.map(|posture| HandoverContext {
             posture,
             receiver: Vector2::new(r[0], r[1]),
             fragility: 0.0,
@@ -369,7 +369,7 @@ impl Trainer {
         })
     }
 
-    pub fn phi(&self, c: &ReceiverContext) -> Result<DVector<f64>, TrainError> {
+    pub fn phi(&self, c: &HandoverContext) -> Result<DVector<f64>, TrainError> {
         let v: [f64; CONTEXT_DIM] = c
             .vector()
             .map_err(|e| TrainError::Invalid(format!("context: {e}")))?;
@@ -379,7 +379,7 @@ impl Trainer {
     /// Rehearses `omega` in context `c` and scores it.
     pub fn evaluate(
         &self,
-        c: &ReceiverContext,
+        c: &HandoverContext,
         omega: &DVector<f64>,
     ) -> Result<Evaluation, TrainError> {
         let feasible = crate::policy::upper_level::project_to_domain(
@@ -414,7 +414,7 @@ impl Trainer {
     pub fn evaluate_mean(
         &self,
         policy: &GaussianPolicy,
-        c: &ReceiverContext,
+        c: &HandoverContext,
     ) -> Result<Evaluation, TrainError> {
         let omega = policy.mean(&self.phi(c)?);
         self.evaluate(c, &omega)
@@ -423,7 +423,7 @@ impl Trainer {
     /// Evaluates many `(context, omega)` pairs on `threads` threads, in order.
     pub fn evaluate_all(
         &self,
-        jobs: &[(ReceiverContext, DVector<f64>)],
+        jobs: &[(HandoverContext, DVector<f64>)],
     ) -> Vec<Result<Evaluation, TrainError>> {
         let threads = self.config.threads.min(jobs.len()).max(1);
         let chunk = jobs.len().div_ceil(threads);
@@ -463,7 +463,7 @@ impl Trainer {
         let mut rollouts = 0;
         let mut eval_rollouts = 0;
         for k in 0..cfg.iterations {
-            let jobs: Vec<(ReceiverContext, DVector<f64>)> = (0..cfg.samples_per_iteration)
+            let jobs: Vec<(HandoverContext, DVector<f64>)> = (0..cfg.samples_per_iteration)
                 .map(|j| {
                     let mut rng = Rng::new(sample_seed(cfg.seed, k, j));
                     let c = self.draw_context(&mut rng);
@@ -483,14 +483,14 @@ impl Trainer {
             }
             rollouts += samples.len();
             let update = learner.update(samples)?;
-            let evals: Vec<(ReceiverContext, DVector<f64>)> = eval
+            let evals: Vec<(HandoverContext, DVector<f64>)> = eval
                 .iter()
                 .map(|c| Ok((*c, learner.policy().mean(&self.phi(c)?))))
                 .collect::<Result<_, TrainError>>()?;
             let ev = self.evaluate_all(&evals);
             eval_rollouts += ev.len();
-            let mut eval_rewards = [0.0; 3];
-            let mut eval_errors = [0.0; 3];
+            let mut eval_rewards = [0.0; NUM_POSTURES];
+            let mut eval_errors = [0.0; NUM_POSTURES];
             for (i, e) in ev.into_iter().enumerate() {
                 let e = e?;
                 eval_rewards[i] = e.reward;
@@ -562,9 +562,12 @@ pub fn curve_figure(curve: &[CurvePoint]) -> crate::io::plot::Figure {
         "reward",
     );
     let mut error = Panel::new("hand-over position error", "roll-outs", "error (cm)");
-    for (i, name) in ["standing", "sitting", "lying"].iter().enumerate() {
-        reward = reward.with(Series::line(*name, per(&|p| p.eval_rewards[i])));
-        error = error.with(Series::line(*name, per(&|p| p.eval_errors[i] * 100.0)));
+    for (i, posture) in Posture::KNOWN.iter().enumerate() {
+        reward = reward.with(Series::line(posture.name(), per(&|p| p.eval_rewards[i])));
+        error = error.with(Series::line(
+            posture.name(),
+            per(&|p| p.eval_errors[i] * 100.0),
+        ));
     }
     let samples = Panel::new("training roll-outs", "roll-outs", "mean reward")
         .with(Series::line("all contexts", per(&|p| p.mean_reward)));
@@ -618,7 +621,7 @@ impl Trainer {
         let mut labels = Vec::new();
         for c in self.eval_contexts() {
             for (f, counter) in [(0.0, false), (1.0, false), (0.0, true)] {
-                let ctx = ReceiverContext {
+                let ctx = HandoverContext {
                     fragility: f,
                     counter,
                     ..c
@@ -700,7 +703,7 @@ impl Trainer {
             let e0 = self.evaluate_mean(policy, &c)?;
             let e1 = self.evaluate_mean(
                 policy,
-                &ReceiverContext {
+                &HandoverContext {
                     fragility: 1.0,
                     ..c
                 },

@@ -37,7 +37,7 @@ use hsr_handover_msgs::{
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    perception::posture::{Posture, PostureThresholds},
+    perception::posture::{Posture, PostureThresholds, NUM_POSTURES},
     perception::tracker::{Choice, Person2d, Person3d, ReceiverTracker, TrackingParams},
 };
 
@@ -193,15 +193,8 @@ impl EstimatorParams {
         if !(self.min_score.is_finite()) {
             return bad("min_score", "must be finite");
         }
-        if !(pos(th.lying_below)
-            && th.lying_below < th.standing_from
-            && th.standing_from < th.max_ratio
-            && th.max_ratio.is_finite())
-        {
-            return bad(
-                "thresholds",
-                "need 0 < lying_below < standing_from < max_ratio",
-            );
+        if let Err(e) = th.validate() {
+            return bad("thresholds", &e);
         }
         if !pos(f.time_constant) {
             return bad("filter.time_constant", "must be > 0");
@@ -323,9 +316,9 @@ enum Censor {
     Both,
 }
 
-/// Vote order: standing, sitting, lying (Posture::KNOWN), implausible.
-type Vote = [f64; 4];
-const IMPLAUSIBLE: usize = 3;
+/// Vote order: the postures of [`Posture::KNOWN`], then implausible.
+type Vote = [f64; NUM_POSTURES + 1];
+const IMPLAUSIBLE: usize = NUM_POSTURES;
 
 fn phi(x: f64) -> f64 {
     0.5 * (1.0 + erf(x / std::f64::consts::SQRT_2))
@@ -344,28 +337,13 @@ fn erf(x: f64) -> f64 {
     s * y
 }
 
-/// Class intervals `[lo, hi)` of kappa for standing, sitting, lying, implausible, with the
-/// reported posture's interval widened by `h`.
-fn intervals(th: &PostureThresholds, current: Posture, h: f64) -> [(f64, f64); 4] {
-    let (mut ls, mut ss, mut mx) = (th.lying_below, th.standing_from, th.max_ratio);
-    let g = 1.0 + h;
-    match current {
-        Posture::Lying => ls *= g,
-        Posture::Sitting => {
-            ls /= g;
-            ss *= g;
-        }
-        Posture::Standing => {
-            ss /= g;
-            mx *= g;
-        }
-        Posture::Unknown => {}
-    }
-    [(ss, mx), (ls, ss), (0.0, ls), (mx, f64::INFINITY)]
-}
-
 /// Soft vote of one kappa measurement; `None` if it carries no posture information.
-fn vote(kappa: f64, censor: Censor, iv: &[(f64, f64); 4], sigma: f64) -> Option<Vote> {
+fn vote(
+    kappa: f64,
+    censor: Censor,
+    iv: &[(f64, f64); NUM_POSTURES + 1],
+    sigma: f64,
+) -> Option<Vote> {
     if !(kappa.is_finite() && kappa > 0.0) || censor == Censor::Both {
         return None;
     }
@@ -378,7 +356,7 @@ fn vote(kappa: f64, censor: Censor, iv: &[(f64, f64); 4], sigma: f64) -> Option<
             (bound.ln() - kappa.ln()) / sigma
         }
     };
-    let mut v = [0.0; 4];
+    let mut v = [0.0; NUM_POSTURES + 1];
     match censor {
         Censor::None => {
             for (i, (lo, hi)) in iv.iter().enumerate() {
@@ -388,12 +366,12 @@ fn vote(kappa: f64, censor: Censor, iv: &[(f64, f64); 4], sigma: f64) -> Option<
         // Consistent classes: those whose interval reaches above (below) the measurement.
         // A cut box says nothing about being implausible.
         Censor::AtLeast => {
-            for i in 0..3 {
+            for i in 0..NUM_POSTURES {
                 v[i] = phi(z(iv[i].1));
             }
         }
         Censor::AtMost => {
-            for i in 0..3 {
+            for i in 0..NUM_POSTURES {
                 v[i] = 1.0 - phi(z(iv[i].0));
             }
         }
@@ -796,7 +774,10 @@ impl ContextEstimator {
         let before = (self.reported, self.status);
         let f = self.p.filter;
         if let Some((o, span, is_3d)) = obs {
-            let iv = intervals(&self.p.thresholds, self.reported, f.kappa_hysteresis);
+            let iv = self
+                .p
+                .thresholds
+                .intervals(self.reported, f.kappa_hysteresis);
             if let Some(v) = vote(o.kappa, o.censor, &iv, f.kappa_noise) {
                 let w = o.weight * span;
                 if w > 0.0 {
@@ -1017,7 +998,7 @@ mod tests {
     #[test]
     fn votes_are_soft_censored_and_hysteretic() {
         let th = PostureThresholds::default();
-        let iv = intervals(&th, Posture::Unknown, 0.0);
+        let iv = th.intervals(Posture::Unknown, 0.0);
         let v = vote(3.0, Censor::None, &iv, 0.06).unwrap();
         assert!(v[0] > 0.99);
         // At the boundary: half and half.
@@ -1037,9 +1018,9 @@ mod tests {
         // A sliver is implausible.
         assert!(vote(9.0, Censor::None, &iv, 0.06).unwrap()[IMPLAUSIBLE] > 0.99);
         // Hysteresis: sitting keeps kappa 1.75 as sitting, standing keeps 1.55 as standing.
-        let sit = intervals(&th, Posture::Sitting, 0.1);
+        let sit = th.intervals(Posture::Sitting, 0.1);
         assert!(vote(1.75, Censor::None, &sit, 0.06).unwrap()[1] > 0.6);
-        let stand = intervals(&th, Posture::Standing, 0.1);
+        let stand = th.intervals(Posture::Standing, 0.1);
         assert!(vote(1.55, Censor::None, &stand, 0.06).unwrap()[0] > 0.6);
     }
 

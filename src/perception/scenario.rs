@@ -18,7 +18,10 @@ use hsr_handover_msgs::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::{perception::posture::Posture, rng::Rng};
+use crate::{
+    perception::posture::{Posture, POSTURES},
+    rng::Rng,
+};
 
 /// One span of the timeline. `posture: None` = transition (dimensions blend linearly).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -104,14 +107,9 @@ fn one() -> usize {
     1
 }
 
-/// Body box (depth x, width y, height z) in metres and centre height for a posture.
+/// Body box (depth x, width y, height z) in metres and centre height for a posture label.
 fn body(label: &str) -> Option<[f64; 4]> {
-    match label {
-        "standing" => Some([0.35, 0.55, 1.70, 0.85]),
-        "sitting" => Some([0.35, 0.85, 1.20, 0.62]),
-        "lying" => Some([1.80, 0.60, 0.55, 0.55]),
-        _ => None,
-    }
+    POSTURES.iter().find(|c| c.name == label).map(|c| c.body)
 }
 
 /// Pinhole model of the synthetic head camera (640 x 480, wide angle).

@@ -1,41 +1,57 @@
 //! The receiver context: what the policy conditions the hand-over on.
 //!
-//! Context vector `c` (7 entries, this order; `ReceiverContext.context` carries it, with
-//! `context_labels`):
+//! Context vector `c` (this order; `hsr_handover_msgs/ReceiverContext.context` carries it, with
+//! `context_labels`): one entry per posture class of
+//! [`POSTURES`](crate::perception::posture::POSTURES), then four more:
 //!
 //! | index | label        | meaning                                                         |
 //! |-------|--------------|-----------------------------------------------------------------|
 //! | 0     | `standing`   | 1 if the receiver stands, else 0                                 |
 //! | 1     | `sitting`    | 1 if the receiver sits, else 0                                   |
 //! | 2     | `lying`      | 1 if the receiver lies (bed), else 0                             |
-//! | 3     | `receiver_x` | receiver position in `base_footprint`, forward (m)              |
-//! | 4     | `receiver_y` | receiver position in `base_footprint`, left (m)                 |
-//! | 5     | `fragility`  | object/situation in [0, 1]: 1 = full cup, fragile, frail person |
-//! | 6     | `counter`    | 1 if a counter/obstacle stands between robot and receiver       |
+//! | P     | `receiver_x` | receiver position in `base_footprint`, forward (m)              |
+//! | P + 1 | `receiver_y` | receiver position in `base_footprint`, left (m)                 |
+//! | P + 2 | `fragility`  | object/situation in [0, 1]: 1 = full cup, fragile, frail person |
+//! | P + 3 | `counter`    | 1 if a counter/obstacle stands between robot and receiver       |
+//!
+//! (`P` = [`NUM_POSTURES`], 3.)
 //!
 //! An `Unknown` posture has no context vector: it is never planned for.
 
 use nalgebra::Vector2;
 
-use crate::perception::posture::Posture;
+pub use crate::perception::posture::NUM_POSTURES;
+use crate::perception::posture::{Posture, POSTURES};
+
+/// Index of `receiver_x` in the context vector (the entries before it are the postures).
+pub const RECEIVER_X: usize = NUM_POSTURES;
+/// Index of `receiver_y`.
+pub const RECEIVER_Y: usize = NUM_POSTURES + 1;
+/// Index of `fragility`.
+pub const FRAGILITY: usize = NUM_POSTURES + 2;
+/// Index of `counter`.
+pub const COUNTER: usize = NUM_POSTURES + 3;
+/// Length of the context vector.
+pub const CONTEXT_DIM: usize = NUM_POSTURES + 4;
 
 /// Labels of the context vector entries.
-pub const CONTEXT_LABELS: [&str; 7] = [
-    "standing",
-    "sitting",
-    "lying",
-    "receiver_x",
-    "receiver_y",
-    "fragility",
-    "counter",
-];
-
-/// Length of the context vector.
-pub const CONTEXT_DIM: usize = CONTEXT_LABELS.len();
+pub const CONTEXT_LABELS: [&str; CONTEXT_DIM] = {
+    let mut out = [""; CONTEXT_DIM];
+    let mut i = 0;
+    while i < NUM_POSTURES {
+        out[i] = POSTURES[i].name;
+        i += 1;
+    }
+    out[RECEIVER_X] = "receiver_x";
+    out[RECEIVER_Y] = "receiver_y";
+    out[FRAGILITY] = "fragility";
+    out[COUNTER] = "counter";
+    out
+};
 
 /// A perceived (or commanded) receiver context.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReceiverContext {
+pub struct HandoverContext {
     pub posture: Posture,
     /// Receiver position in `base_footprint` (m).
     pub receiver: Vector2<f64>,
@@ -57,20 +73,20 @@ pub enum ContextError {
     #[error("context vector has {0} entries, expected {CONTEXT_DIM}")]
     Length(usize),
     #[error("context vector one-hot posture entries {0:?} are not a single 1")]
-    OneHot([f64; 3]),
+    OneHot([f64; NUM_POSTURES]),
 }
 
-impl ReceiverContext {
+impl HandoverContext {
     /// The context vector `c` (see the module docs). Fails for an unknown posture or bad values.
     pub fn vector(&self) -> Result<[f64; CONTEXT_DIM], ContextError> {
         self.validate()?;
         let mut c = [0.0; CONTEXT_DIM];
         let i = self.posture.index().ok_or(ContextError::UnknownPosture)?;
         c[i] = 1.0;
-        c[3] = self.receiver.x;
-        c[4] = self.receiver.y;
-        c[5] = self.fragility;
-        c[6] = if self.counter { 1.0 } else { 0.0 };
+        c[RECEIVER_X] = self.receiver.x;
+        c[RECEIVER_Y] = self.receiver.y;
+        c[FRAGILITY] = self.fragility;
+        c[COUNTER] = if self.counter { 1.0 } else { 0.0 };
         Ok(c)
     }
 
@@ -91,21 +107,21 @@ impl ReceiverContext {
         Ok(())
     }
 
-    /// Inverse of [`ReceiverContext::vector`].
-    pub fn from_vector(c: &[f64]) -> Result<ReceiverContext, ContextError> {
+    /// Inverse of [`HandoverContext::vector`].
+    pub fn from_vector(c: &[f64]) -> Result<HandoverContext, ContextError> {
         if c.len() != CONTEXT_DIM {
             return Err(ContextError::Length(c.len()));
         }
-        let hot = [c[0], c[1], c[2]];
-        let ones: Vec<usize> = (0..3).filter(|i| hot[*i] == 1.0).collect();
+        let hot: [f64; NUM_POSTURES] = std::array::from_fn(|i| c[i]);
+        let ones: Vec<usize> = (0..NUM_POSTURES).filter(|i| hot[*i] == 1.0).collect();
         if ones.len() != 1 || hot.iter().any(|v| *v != 0.0 && *v != 1.0) {
             return Err(ContextError::OneHot(hot));
         }
-        let ctx = ReceiverContext {
+        let ctx = HandoverContext {
             posture: Posture::KNOWN[ones[0]],
-            receiver: Vector2::new(c[3], c[4]),
-            fragility: c[5],
-            counter: c[6] > 0.5,
+            receiver: Vector2::new(c[RECEIVER_X], c[RECEIVER_Y]),
+            fragility: c[FRAGILITY],
+            counter: c[COUNTER] > 0.5,
         };
         ctx.validate()?;
         Ok(ctx)
@@ -118,7 +134,7 @@ mod tests {
 
     #[test]
     fn vector_round_trip_and_unknown_is_refused() {
-        let ctx = ReceiverContext {
+        let ctx = HandoverContext {
             posture: Posture::Sitting,
             receiver: Vector2::new(1.2, -0.1),
             fragility: 0.5,
@@ -126,17 +142,17 @@ mod tests {
         };
         let c = ctx.vector().unwrap();
         assert_eq!(c, [0.0, 1.0, 0.0, 1.2, -0.1, 0.5, 1.0]);
-        assert_eq!(ReceiverContext::from_vector(&c).unwrap(), ctx);
-        let unknown = ReceiverContext {
+        assert_eq!(HandoverContext::from_vector(&c).unwrap(), ctx);
+        let unknown = HandoverContext {
             posture: Posture::Unknown,
             ..ctx
         };
         assert_eq!(unknown.vector(), Err(ContextError::UnknownPosture));
-        let nan = ReceiverContext {
+        let nan = HandoverContext {
             fragility: f64::NAN,
             ..ctx
         };
         assert_eq!(nan.vector(), Err(ContextError::NotFinite("fragility")));
-        assert!(ReceiverContext::from_vector(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
+        assert!(HandoverContext::from_vector(&[1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
     }
 }

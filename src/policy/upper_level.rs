@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    policy::context::{ContextError, ReceiverContext, CONTEXT_DIM, CONTEXT_LABELS},
+    policy::context::{ContextError, HandoverContext, CONTEXT_DIM, CONTEXT_LABELS, NUM_POSTURES},
     skill::dmp::PositionDmp,
 };
 
@@ -50,11 +50,17 @@ pub enum FeatureMap {
 impl FeatureMap {
     pub fn dim(self) -> usize {
         match self {
-            FeatureMap::PostureOnehot => 3,
+            FeatureMap::PostureOnehot => NUM_POSTURES,
             FeatureMap::PostureAffine => CONTEXT_DIM,
             FeatureMap::Affine => CONTEXT_DIM + 1,
-            FeatureMap::Quadratic => CONTEXT_DIM + 1 + 4 * 5 / 2,
-            FeatureMap::PostureInteraction => CONTEXT_DIM + 3 * (CONTEXT_DIM - 3),
+            // products of the continuous entries, i <= j
+            FeatureMap::Quadratic => {
+                let n = CONTEXT_DIM - NUM_POSTURES;
+                CONTEXT_DIM + 1 + n * (n + 1) / 2
+            }
+            FeatureMap::PostureInteraction => {
+                CONTEXT_DIM + NUM_POSTURES * (CONTEXT_DIM - NUM_POSTURES)
+            }
         }
     }
 
@@ -73,8 +79,8 @@ impl FeatureMap {
                 Some(CONTEXT_LABELS[f].to_string())
             }
             FeatureMap::PostureInteraction => {
-                let k = 3 + (f - CONTEXT_DIM) / 3;
-                let h = (f - CONTEXT_DIM) % 3;
+                let k = NUM_POSTURES + (f - CONTEXT_DIM) / NUM_POSTURES;
+                let h = (f - CONTEXT_DIM) % NUM_POSTURES;
                 Some(format!("{}*{}", CONTEXT_LABELS[h], CONTEXT_LABELS[k]))
             }
             FeatureMap::Affine | FeatureMap::Quadratic => None,
@@ -84,7 +90,7 @@ impl FeatureMap {
     /// `phi(c)` for a context vector.
     pub fn phi(self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
         match self {
-            FeatureMap::PostureOnehot => DVector::from_column_slice(&c[..3]),
+            FeatureMap::PostureOnehot => DVector::from_column_slice(&c[..NUM_POSTURES]),
             FeatureMap::PostureAffine => DVector::from_column_slice(c),
             FeatureMap::Affine => {
                 let mut v = DVector::zeros(CONTEXT_DIM + 1);
@@ -96,7 +102,7 @@ impl FeatureMap {
                 let mut v = Vec::with_capacity(self.dim());
                 v.push(1.0);
                 v.extend_from_slice(c);
-                let cont = &c[3..];
+                let cont = &c[NUM_POSTURES..];
                 for i in 0..cont.len() {
                     for j in i..cont.len() {
                         v.push(cont[i] * cont[j]);
@@ -107,8 +113,8 @@ impl FeatureMap {
             FeatureMap::PostureInteraction => {
                 let mut v = Vec::with_capacity(self.dim());
                 v.extend_from_slice(c);
-                for k in 3..CONTEXT_DIM {
-                    v.extend(c[..3].iter().map(|h| h * c[k]));
+                for k in NUM_POSTURES..CONTEXT_DIM {
+                    v.extend(c[..NUM_POSTURES].iter().map(|h| h * c[k]));
                 }
                 DVector::from_vec(v)
             }
@@ -321,7 +327,7 @@ impl LinearPolicy {
     pub fn dmp_for(
         &self,
         dmp: &PositionDmp,
-        ctx: &ReceiverContext,
+        ctx: &HandoverContext,
     ) -> Result<PositionDmp, PolicyError> {
         apply_motion(dmp, &self.motion(ctx)?)
     }
@@ -332,14 +338,14 @@ impl LinearPolicy {
     }
 
     /// The mean motion parameters for a context. Unknown postures and bad outputs are errors.
-    pub fn motion(&self, ctx: &ReceiverContext) -> Result<MotionParams, PolicyError> {
+    pub fn motion(&self, ctx: &HandoverContext) -> Result<MotionParams, PolicyError> {
         let c = ctx.vector()?;
         let omega = self.omega(&c);
         motion_from(&self.outputs, &self.file.outputs, omega.as_slice())
     }
 
     /// The plan for a context (what `handover plan` prints and the policy node publishes).
-    pub fn plan(&self, dmp: &PositionDmp, ctx: &ReceiverContext) -> Result<Plan, PolicyError> {
+    pub fn plan(&self, dmp: &PositionDmp, ctx: &HandoverContext) -> Result<Plan, PolicyError> {
         let motion = self.motion(ctx)?;
         let dmp = apply_motion(dmp, &motion)?;
         Ok(Plan {
@@ -353,7 +359,7 @@ impl LinearPolicy {
 /// A planned hand-over: the context, the policy's motion parameters and the DMP they give.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
-    pub context: ReceiverContext,
+    pub context: HandoverContext,
     pub motion: MotionParams,
     pub dmp: PositionDmp,
 }
@@ -510,7 +516,7 @@ mod tests {
             (Posture::Lying, [0.7, 0.078, 0.7]),
         ] {
             let m = p
-                .motion(&ReceiverContext {
+                .motion(&HandoverContext {
                     posture,
                     receiver: r,
                     fragility: 0.0,
@@ -524,7 +530,7 @@ mod tests {
             );
             assert!(m.tau.unwrap() > 0.5);
         }
-        let unknown = ReceiverContext {
+        let unknown = HandoverContext {
             posture: Posture::Unknown,
             receiver: r,
             fragility: 0.0,
@@ -539,7 +545,7 @@ mod tests {
     #[test]
     fn fragile_objects_are_handed_over_slower() {
         let p = default_policy();
-        let ctx = ReceiverContext {
+        let ctx = HandoverContext {
             posture: Posture::Standing,
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
@@ -547,7 +553,7 @@ mod tests {
         };
         let t0 = p.motion(&ctx).unwrap().tau.unwrap();
         let t1 = p
-            .motion(&ReceiverContext {
+            .motion(&HandoverContext {
                 fragility: 1.0,
                 ..ctx
             })

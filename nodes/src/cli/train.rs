@@ -12,7 +12,7 @@ use hsr_handover::{
     learning::synthetic,
     learning::training::{curve_csv, curve_figure, Progress, TrainConfig, Trainer},
     perception::posture::Posture,
-    policy::context::ReceiverContext,
+    policy::context::HandoverContext,
 };
 use nalgebra::Vector2;
 use tokio::runtime::Runtime;
@@ -218,22 +218,22 @@ fn train(a: &ArgMatches) -> CmdResult {
         "seed": cfg.seed,
         "learning_rollouts": trained.rollouts,
         "evaluation_rollouts": trained.eval_rollouts,
-        "position_error_m_at_training_receiver": {
-            "standing": err("standing f=0"),
-            "sitting": err("sitting f=0"),
-            "lying": err("lying f=0"),
-        },
+        "position_error_m_at_training_receiver": Posture::KNOWN
+            .iter()
+            .map(|p| (p.name().to_string(), serde_json::json!(err(&format!("{p} f=0")))))
+            .collect::<serde_json::Map<_, _>>(),
     }))
     .map_err(|e| e.to_string())?;
     let file = trainer.policy_file(&trained, &dmp_reference(dmp_path, out), provenance);
     let text = serde_yaml::to_string(&file).map_err(|e| e.to_string())?;
     let header = format!(
-        "# Hand-over policy omega = a + A phi(c), trained by `handover train --dmp {} --config {} -o {} --seed {}`\n# phi(c) = {:?} features of [standing, sitting, lying, receiver_x, receiver_y, fragility, counter] (src/policy.rs)\n",
+        "# Hand-over policy omega = a + A phi(c), trained by `handover train --dmp {} --config {} -o {} --seed {}`\n# phi(c) = {:?} features of [{}] (src/policy/upper_level.rs)\n",
         dmp_path.display(),
         config_path.display(),
         out.display(),
         cfg.seed,
-        cfg.policy.features
+        cfg.policy.features,
+        hsr_handover::policy::context::CONTEXT_LABELS.join(", ")
     );
     std::fs::write(out, header + &text)
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
@@ -373,7 +373,7 @@ fn plan(a: &ArgMatches) -> CmdResult {
     if xy.len() != 2 {
         return Err(format!("--receiver {receiver:?}: expected x,y"));
     }
-    let ctx = ReceiverContext {
+    let ctx = HandoverContext {
         posture,
         receiver: Vector2::new(xy[0], xy[1]),
         fragility: *a.get_one::<f64>("fragility").unwrap_or(&0.0),

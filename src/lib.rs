@@ -14,6 +14,8 @@
 //! | 6 | [`robot`] | the fake robot: controller semantics and joints |
 //! | 7 | [`learning`] | model-based C-REPS: rehearsal of stages 4–5, rewards, training |
 
+#[cfg(test)]
+mod architecture;
 pub mod io;
 pub mod learning;
 pub mod motion;

@@ -18,19 +18,19 @@
 //!   (Schaal / Ijspeert 2013, eq. 2.14 with `s = x`): `w_i = Σ_k psi_ik x_k f_k / Σ_k psi_ik x_k²`.
 //!
 //! Missing velocities / accelerations are estimated with 3-point finite differences
-//! ([`super::preprocess::central_differences`]).
+//! ([`super::derivatives::central_differences`]).
 
 use nalgebra::{DMatrix, UnitQuaternion, Vector3};
 
 use super::basis::BasisFunctions;
 use super::canonical::CanonicalSystem;
 use super::cartesian::CartesianDmp;
+use super::derivatives::{angular_differences, central_differences, Derivatives};
 use super::error::{
     check_finite_quats, check_finite_vectors, check_len, check_times, DmpError, Result,
 };
 use super::params::DmpParams;
 use super::position::PositionDmp;
-use super::preprocess::{angular_differences, central_differences, Derivatives};
 use super::quaternion::{rot_diff, QuaternionDmp};
 
 /// How the weights are fitted.

@@ -118,7 +118,7 @@ pub fn dlj(t: &[f64], vel: &[Vector3<f64>]) -> Result<f64> {
         });
     }
     // jerk = second derivative of velocity
-    let (_, jerk) = super::preprocess::central_differences(t, vel)?;
+    let (_, jerk) = super::derivatives::central_differences(t, vel)?;
     let mut integral = 0.0;
     for k in 1..n {
         integral += 0.5 * (jerk[k].norm_squared() + jerk[k - 1].norm_squared()) * (t[k] - t[k - 1]);

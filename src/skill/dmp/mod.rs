@@ -41,12 +41,13 @@
 //! # Modules
 //!
 //! [`preprocess`] prepares mocap data (duplicates, segment, filtfilt, resampling,
-//! derivatives, automatic "rest → transfer" segment); [`metrics`] has RMSE, max error,
+//! automatic "rest → transfer" segment); [`derivatives`] differentiates samples; [`metrics`] has RMSE, max error,
 //! PWTD, DLJ and SAL; [`file`] the YAML format.
 
 pub mod basis;
 pub mod canonical;
 pub mod cartesian;
+pub mod derivatives;
 pub mod error;
 pub mod file;
 pub mod learn;

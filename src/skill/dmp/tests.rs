@@ -704,7 +704,7 @@ fn noisy_mocap_demo_through_preprocessing() {
     let dlj_clean = metrics::dlj(&ts, &clean_vel).unwrap();
     let raw_t: Vec<f64> = (60..240).map(|k| k as f64 * dt).collect();
     let raw_p: Vec<Vector3<f64>> = (60..240).map(|k| p[k]).collect();
-    let (raw_v, _) = preprocess::central_differences(&raw_t, &raw_p).unwrap();
+    let (raw_v, _) = derivatives::central_differences(&raw_t, &raw_p).unwrap();
     let dlj_raw = metrics::dlj(&raw_t, &raw_v).unwrap();
     let dlj_dmp = metrics::dlj(&tr.t, &tr.vel).unwrap();
     let sal_dmp = metrics::sal(&tr.speed(), 100.0, &metrics::SalParams::default()).unwrap();

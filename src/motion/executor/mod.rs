@@ -370,7 +370,7 @@ pub fn plan_from(
     // Position limits (IK keeps them; checked again because this is what gets commanded),
     // and the workspace box for every hand position, in base_footprint at plan time.
     for qk in &q {
-        check_positions(&limits, qk)?;
+        check_positions(limits, qk)?;
     }
     for h in &hand {
         let hb = base.inverse_transform_point(&(*h).into()).coords;
@@ -407,7 +407,7 @@ pub fn plan_from(
                 target: goal_odom,
                 reason: e.to_string(),
             })?;
-        check_positions(&limits, &sol.q)?;
+        check_positions(limits, &sol.q)?;
         let v_end = if end >= 2 {
             (hand[end - 1] - hand[end - 2]).norm() / dt
         } else {

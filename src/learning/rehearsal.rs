@@ -22,8 +22,9 @@ use nalgebra::Vector3;
 use crate::{
     motion::executor::{self, ExecutorConfig, PlanError},
     motion::kinematics::{base_of, base_pose, HsrKinematics, WholeBody},
+    policy::upper_level::PolicyError,
     policy::upper_level::{apply_motion, motion_from_omega},
-    skill::dmp::{metrics, PositionDmp},
+    skill::dmp::{metrics, DmpError, PositionDmp},
 };
 
 /// The fixed parts of the model.
@@ -42,7 +43,7 @@ pub struct RehearsalModel {
 }
 
 /// What one roll-out did (all positions in `base_footprint` at the start, metres).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug)]
 pub struct Rollout {
     /// The DMP's goal (the planned hand-over position).
     pub goal: Vector3<f64>,
@@ -70,12 +71,12 @@ pub struct Rollout {
 
 /// Errors that make a roll-out meaningless (not "the robot cannot do it", which is a
 /// [`Rollout::refused`]).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum RehearsalError {
     #[error("parameters cannot be applied to the DMP: {0}")]
-    Parameters(String),
+    Parameters(#[source] PolicyError),
     #[error("DMP roll-out failed: {0}")]
-    Dmp(String),
+    Dmp(#[from] DmpError),
 }
 
 impl RehearsalModel {
@@ -90,27 +91,21 @@ impl RehearsalModel {
     /// Rolls out `omega` through the DMP and the robot. `with_robot = false` skips the
     /// executor (path terms only, e.g. for quick checks).
     pub fn rollout(&self, omega: &[f64], with_robot: bool) -> Result<Rollout, RehearsalError> {
-        let motion = motion_from_omega(&self.outputs, omega)
-            .map_err(|e| RehearsalError::Parameters(e.to_string()))?;
-        let dmp = apply_motion(&self.dmp, &motion)
-            .map_err(|e| RehearsalError::Parameters(e.to_string()))?;
+        let motion = motion_from_omega(&self.outputs, omega).map_err(RehearsalError::Parameters)?;
+        let dmp = apply_motion(&self.dmp, &motion).map_err(RehearsalError::Parameters)?;
         let start = self.start_hand();
         let duration = dmp.tau() * (1.0 + self.executor.settle_fraction);
         let path_of = |d: &PositionDmp| -> Result<crate::skill::dmp::Trajectory, RehearsalError> {
             let mut d = d.clone();
-            d.set_start(start)
-                .map_err(|e| RehearsalError::Dmp(e.to_string()))?;
-            d.rollout_for(self.path_dt, duration)
-                .map_err(|e| RehearsalError::Dmp(e.to_string()))
+            d.set_start(start)?;
+            Ok(d.rollout_for(self.path_dt, duration)?)
         };
         let traj = path_of(&dmp)?;
         let mut demo = self.dmp.clone();
         demo.set_goal(motion.goal)
-            .and_then(|_| demo.set_tau(dmp.tau()))
-            .map_err(|e| RehearsalError::Dmp(e.to_string()))?;
+            .and_then(|_| demo.set_tau(dmp.tau()))?;
         let demo_traj = path_of(&demo)?;
-        let pwtd = metrics::pwtd(&traj.pos, &demo_traj.pos)
-            .map_err(|e| RehearsalError::Dmp(e.to_string()))?;
+        let pwtd = metrics::pwtd(&traj.pos, &demo_traj.pos)?;
         let dlj = metrics::dlj(&traj.t, &traj.vel).unwrap_or(f64::NEG_INFINITY);
         let dlj_demo = metrics::dlj(&demo_traj.t, &demo_traj.vel).unwrap_or(f64::NEG_INFINITY);
         let nominal_peak_speed = traj.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);

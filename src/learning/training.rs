@@ -165,9 +165,11 @@ pub enum TrainError {
     #[error("training config: {0}")]
     Invalid(String),
     #[error("rehearsal: {0}")]
-    Rehearsal(String),
+    Rehearsal(#[from] crate::learning::rehearsal::RehearsalError),
     #[error(transparent)]
     Creps(#[from] CrepsError),
+    #[error("a roll-out thread panicked")]
+    WorkerPanicked,
 }
 
 impl TrainConfig {
@@ -268,7 +270,7 @@ pub struct Trainer {
 }
 
 /// One evaluated context.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Evaluation {
     pub context: HandoverContext,
     pub omega: DVector<f64>,
@@ -387,10 +389,7 @@ impl Trainer {
             omega.as_slice(),
         );
         let out_of_domain = feasible != omega.as_slice();
-        let rollout = self
-            .model
-            .rollout(&feasible, true)
-            .map_err(|e| TrainError::Rehearsal(e.to_string()))?;
+        let rollout = self.model.rollout(&feasible, true)?;
         let mut t = terms(&self.config.targets, c, &rollout)
             .ok_or_else(|| TrainError::Invalid("unknown posture is never planned for".into()))?;
         if out_of_domain {
@@ -441,11 +440,8 @@ impl Trainer {
             handles
                 .into_iter()
                 .flat_map(|h| {
-                    h.join().unwrap_or_else(|_| {
-                        vec![Err(TrainError::Rehearsal(
-                            "a roll-out thread panicked".into(),
-                        ))]
-                    })
+                    h.join()
+                        .unwrap_or_else(|_| vec![Err(TrainError::WorkerPanicked)])
                 })
                 .collect()
         })
@@ -578,7 +574,7 @@ pub fn curve_figure(curve: &[CurvePoint]) -> crate::io::plot::Figure {
 }
 
 /// One row of the final table.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct TableRow {
     pub label: String,
     pub eval: Evaluation,

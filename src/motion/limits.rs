@@ -74,7 +74,7 @@ pub fn clamp_into(limits: &[JointLimit], initial: &[f64]) -> Vec<f64> {
 #[derive(Debug, thiserror::Error)]
 pub enum LimitsError {
     #[error("URDF does not parse: {0}")]
-    Urdf(String),
+    Urdf(#[from] urdf_rs::UrdfError),
     #[error("joint {joint}: {reason}")]
     Joint { joint: String, reason: String },
 }
@@ -82,7 +82,7 @@ pub enum LimitsError {
 /// Position and velocity limits of every revolute/prismatic joint of a URDF, with revolute
 /// velocities capped at [`CONTROLLER_VELOCITY_CAP`]. Mimic joints are left out (not commanded).
 pub fn from_urdf(urdf: &str) -> Result<BTreeMap<String, JointLimit>, LimitsError> {
-    let robot = urdf_rs::read_from_string(urdf).map_err(|e| LimitsError::Urdf(e.to_string()))?;
+    let robot = urdf_rs::read_from_string(urdf)?;
     let mut out = BTreeMap::new();
     for j in &robot.joints {
         let revolute = matches!(j.joint_type, urdf_rs::JointType::Revolute);

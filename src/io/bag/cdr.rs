@@ -27,7 +27,7 @@ pub enum CdrError {
     },
     /// The body does not decode as the requested type.
     #[error("malformed CDR body: {0}")]
-    Malformed(String),
+    Malformed(#[source] cdr_encoding::Error),
     /// The body decoded but more than padding is left: probably the wrong type.
     #[error("{extra} bytes left over after the message (at most 3 zero padding bytes are allowed): is it the right message type?")]
     TrailingBytes {
@@ -36,7 +36,7 @@ pub enum CdrError {
     },
     /// Serialization failed (only custom `Serialize` impls can do that).
     #[error("CDR encoding failed: {0}")]
-    Encode(String),
+    Encode(#[source] cdr_encoding::Error),
 }
 
 /// Decodes a CDR payload (4-byte encapsulation header + body) as `T`.
@@ -52,7 +52,7 @@ pub fn cdr_decode<T: DeserializeOwned>(payload: &[u8]) -> Result<T, CdrError> {
         (0x00, 0x00) => cdr_encoding::from_bytes::<T, byteorder::BigEndian>(body),
         _ => return Err(CdrError::BadHeader { header: *header }),
     };
-    let (value, consumed) = result.map_err(|e| CdrError::Malformed(e.to_string()))?;
+    let (value, consumed) = result.map_err(CdrError::Malformed)?;
     let rest = body.get(consumed..).unwrap_or_default();
     if rest.len() > 3 || rest.iter().any(|&b| b != 0) {
         return Err(CdrError::TrailingBytes { extra: rest.len() });
@@ -65,7 +65,7 @@ pub fn cdr_encode<T: Serialize>(value: &T) -> Result<Vec<u8>, CdrError> {
     let mut out = Vec::with_capacity(64);
     out.extend_from_slice(&CDR_LE_HEADER);
     cdr_encoding::to_writer::<T, byteorder::LittleEndian, _>(&mut out, value)
-        .map_err(|e| CdrError::Encode(e.to_string()))?;
+        .map_err(CdrError::Encode)?;
     Ok(out)
 }
 

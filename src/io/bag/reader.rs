@@ -8,6 +8,7 @@ use hsr_handover_msgs::RosMessage;
 use serde::de::DeserializeOwned;
 
 use super::cdr::*;
+use super::metadata::MetadataFile;
 use super::*;
 
 /// The MCAP magic at the start (and end) of every MCAP file.
@@ -128,34 +129,29 @@ pub(super) fn read_metadata(
         path: meta_path.clone(),
         reason,
     };
-    let yaml: serde_yaml::Value = serde_yaml::from_str(&text).map_err(|e| bad(e.to_string()))?;
-    let info = yaml
-        .get("rosbag2_bagfile_information")
-        .ok_or_else(|| bad("no rosbag2_bagfile_information".into()))?;
-    if let Some(storage) = info
-        .get("storage_identifier")
-        .and_then(serde_yaml::Value::as_str)
-    {
-        if storage != "mcap" {
-            return Err(BagError::UnsupportedStorage {
-                path: dir.to_owned(),
-                storage: storage.to_owned(),
-            });
-        }
+    let meta: MetadataFile = serde_yaml::from_str(&text).map_err(|e| {
+        bad(if text.contains("rosbag2_bagfile_information") {
+            e.to_string()
+        } else {
+            "no rosbag2_bagfile_information".into()
+        })
+    })?;
+    let info = meta.rosbag2_bagfile_information;
+    if !info.storage_identifier.is_empty() && info.storage_identifier != "mcap" {
+        return Err(BagError::UnsupportedStorage {
+            path: dir.to_owned(),
+            storage: info.storage_identifier,
+        });
     }
     let rel = info
-        .get("relative_file_paths")
-        .and_then(serde_yaml::Value::as_sequence)
+        .relative_file_paths
         .ok_or_else(|| bad("no relative_file_paths list".into()))?;
     let mut files = Vec::new();
-    for entry in rel {
-        let name = entry
-            .as_str()
-            .ok_or_else(|| bad(format!("relative file path {entry:?} is not a string")))?;
+    for name in rel {
         // Old rosbag2 versions wrote the paths with the bag directory's name in front.
-        let direct = dir.join(name);
+        let direct = dir.join(&name);
         let path = match dir.parent() {
-            Some(parent) if !direct.exists() && parent.join(name).is_file() => parent.join(name),
+            Some(parent) if !direct.exists() && parent.join(&name).is_file() => parent.join(&name),
             _ => direct,
         };
         if !path.is_file() {
@@ -167,23 +163,11 @@ pub(super) fn read_metadata(
         files.push(path);
     }
     let mut topics = MetadataTopics::default();
-    if let Some(list) = info
-        .get("topics_with_message_count")
-        .and_then(serde_yaml::Value::as_sequence)
-    {
-        for t in list {
-            let meta = t.get("topic_metadata");
-            let field = |k: &str| {
-                meta.and_then(|m| m.get(k))
-                    .and_then(serde_yaml::Value::as_str)
-                    .unwrap_or_default()
-                    .to_owned()
-            };
-            topics.types.insert(
-                field("name"),
-                (field("type"), field("offered_qos_profiles")),
-            );
-        }
+    for t in info.topics_with_message_count {
+        let m = t.topic_metadata;
+        topics
+            .types
+            .insert(m.name, (m.type_name, m.offered_qos_profiles.text()));
     }
     Ok(Some((files, topics)))
 }

@@ -268,14 +268,14 @@ impl BagWriter {
                             name: t.name.clone(),
                             type_name: t.type_name.clone(),
                             serialization_format: "cdr".to_owned(),
-                            offered_qos_profiles: t.qos.clone(),
+                            offered_qos_profiles: OfferedQos::Text(t.qos.clone()),
                         },
                         message_count: t.count,
                     })
                     .collect(),
                 compression_format: String::new(),
                 compression_mode: String::new(),
-                relative_file_paths: vec![self.file_name.clone()],
+                relative_file_paths: Some(vec![self.file_name.clone()]),
                 files: vec![FileInformation {
                     path: self.file_name.clone(),
                     starting_time: NanosecondsSinceEpoch {

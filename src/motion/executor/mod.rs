@@ -23,10 +23,11 @@ use nalgebra::Vector3;
 
 use crate::{
     motion::kinematics::{
-        base_of, base_pose, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody,
-        WHOLE_BODY_JOINTS,
+        base_of, base_pose, HsrKinematics, IkError, IkOptions, IkTarget, OrientationGoal,
+        WholeBody, WHOLE_BODY_JOINTS,
     },
     motion::limits::JointLimit,
+    skill::dmp::DmpError,
     skill::dmp::PositionDmp,
 };
 
@@ -75,7 +76,7 @@ impl Default for ExecutorConfig {
 }
 
 /// Why a plan was refused. Nothing is commanded for a refused plan.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     #[error("invalid plan: {0}")]
     Invalid(String),
@@ -86,11 +87,12 @@ pub enum PlanError {
         min: f64,
         max: f64,
     },
-    #[error("unreachable: IK failed at t = {t:.2} s for hand position ({:.3}, {:.3}, {:.3}) m: {reason}", target.x, target.y, target.z)]
+    #[error("unreachable: IK failed at t = {t:.2} s for hand position ({:.3}, {:.3}, {:.3}) m: {source}", target.x, target.y, target.z)]
     Unreachable {
         t: f64,
         target: Vector3<f64>,
-        reason: String,
+        #[source]
+        source: IkError,
     },
     #[error("joint limit: {joint} would reach {value:.3} outside [{lower:.3}, {upper:.3}]")]
     JointLimit {
@@ -102,7 +104,7 @@ pub enum PlanError {
     #[error("{limit} limit: the motion would have to be slowed down {scale:.1}x (max {max:.1}x)")]
     TooSlow { limit: String, scale: f64, max: f64 },
     #[error("DMP: {0}")]
-    Dmp(String),
+    Dmp(#[from] DmpError),
 }
 
 /// A time-parameterised whole-body joint trajectory.
@@ -225,10 +227,8 @@ pub fn plan_from(
     let v0: Vector3<f64> = (jac * start.qd).fixed_rows::<3>(0).into_owned();
 
     let mut dmp = dmp.clone();
-    dmp.set_start(start_p)
-        .map_err(|e| PlanError::Dmp(e.to_string()))?;
-    dmp.set_goal(goal_odom)
-        .map_err(|e| PlanError::Dmp(e.to_string()))?;
+    dmp.set_start(start_p)?;
+    dmp.set_goal(goal_odom)?;
     let tau = dmp.tau();
 
     // Orientation: the hand's up axis turns from its current direction to vertical.
@@ -268,8 +268,7 @@ pub fn plan_from(
     let map_path =
         |s: f64, opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
             let mut d = dmp.clone();
-            d.set_tau(tau * s)
-                .map_err(|e| PlanError::Dmp(e.to_string()))?;
+            d.set_tau(tau * s)?;
             let mut state = d.initial_state();
             state.z = v0 * (tau * s);
             if let Some(g0) = start.goal_from {
@@ -282,8 +281,7 @@ pub fn plan_from(
             hand.push(start_p);
             let mut seed = *current;
             for _ in 0..steps {
-                d.step(&mut state, dt, 0.0)
-                    .map_err(|e| PlanError::Dmp(e.to_string()))?;
+                d.step(&mut state, dt, 0.0)?;
                 let p = state.y;
                 // Progress along the path for the orientation blend (by distance to the goal).
                 let prog = (1.0 - (goal_odom - p).norm() / total).clamp(0.0, 1.0);
@@ -296,7 +294,7 @@ pub fn plan_from(
                     .map_err(|e| PlanError::Unreachable {
                         t: state.t,
                         target: p,
-                        reason: e.to_string(),
+                        source: e,
                     })?;
                 seed = sol.q;
                 q.push(sol.q);
@@ -405,7 +403,7 @@ pub fn plan_from(
             .map_err(|e| PlanError::Unreachable {
                 t: t[end - 1],
                 target: goal_odom,
-                reason: e.to_string(),
+                source: e,
             })?;
         check_positions(limits, &sol.q)?;
         let v_end = if end >= 2 {

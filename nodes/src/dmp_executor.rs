@@ -605,9 +605,9 @@ impl Executor {
             "base_footprint" | "base_link" | "" => target_nominal,
             other => return fail(self, format!("plan frame {other:?} is not base_footprint")),
         };
-        let dmp = match convert::dmp_from_plan(&msg) {
+        let dmp = match hsr_handover::skill::dmp::PositionDmp::from_plan_msg(&msg) {
             Ok(d) => d,
-            Err(e) => return fail(self, e),
+            Err(e) => return fail(self, e.to_string()),
         };
         // A running motion is replaced from its command at the new start time (continuous
         // position and velocity); otherwise the motion starts at rest where the robot is.

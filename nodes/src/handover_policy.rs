@@ -19,7 +19,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    convert::{plan_msg, stamp_now},
+    convert::stamp_now,
     ros::{qos, DdsOptions, RosArgs, RosNode},
     NodeError,
 };
@@ -161,8 +161,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         match policy.plan(&dmp, &ctx) {
             Ok(planned) => {
                 let d = planned.dmp;
-                let plan = plan_msg(
-                    &d,
+                let plan = d.to_plan_msg(
                     msg.clone(),
                     Header::new(policy.file.frame.clone(), stamp_now()),
                 );

@@ -475,18 +475,15 @@ pub fn apply_motion(dmp: &PositionDmp, m: &MotionParams) -> Result<PositionDmp, 
     if let Some(tau) = m.tau {
         out.set_tau(tau).map_err(|e| bad("tau", e))?;
     }
-    if !m.weight_offsets.is_empty() {
-        let mut w = out.weights().clone();
-        for (d, i, v) in &m.weight_offsets {
-            if *i >= w.ncols() {
-                return Err(PolicyError::Invalid(format!(
-                    "weight offset for basis {i} but the DMP has {}",
-                    w.ncols()
-                )));
-            }
-            w[(*d, *i)] += v;
+    for (d, i, v) in &m.weight_offsets {
+        if *i >= out.params().num_basis {
+            return Err(PolicyError::Invalid(format!(
+                "weight offset for basis {i} but the DMP has {}",
+                out.params().num_basis
+            )));
         }
-        out.set_weights(w).map_err(|e| bad("weights", e))?;
+        out.add_to_weights(*d, *i..=*i, *v)
+            .map_err(|e| bad("weights", e))?;
     }
     Ok(out)
 }

@@ -269,11 +269,7 @@ pub fn plan_from(
         |s: f64, opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
             let mut d = dmp.clone();
             d.set_tau(tau * s)?;
-            let mut state = d.initial_state();
-            state.z = v0 * (tau * s);
-            if let Some(g0) = start.goal_from {
-                state.g = g0;
-            }
+            let mut state = d.moving_start_state(v0, start.goal_from);
             let steps = ((tau * s * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
             let mut q = Vec::with_capacity(steps + 1);
             let mut hand = Vec::with_capacity(steps + 1);

@@ -51,6 +51,7 @@ pub mod derivatives;
 pub mod error;
 pub mod file;
 pub mod learn;
+pub mod message;
 pub mod metrics;
 pub mod params;
 pub mod position;

@@ -143,6 +143,28 @@ impl PositionDmp {
     }
     /// Weights flattened dimension by dimension (`[w_x..., w_y..., w_z...]`), the layout a
     /// policy search works on.
+    /// Adds `offset` (m) to the weights `range` of dimension `dim` (0 = x, 1 = y, 2 = z): a
+    /// broad change of the shape, e.g. a lift over a range of basis functions.
+    pub fn add_to_weights(
+        &mut self,
+        dim: usize,
+        range: std::ops::RangeInclusive<usize>,
+        offset: f64,
+    ) -> Result<()> {
+        let n = self.weights.ncols();
+        if dim >= 3 || *range.end() >= n || range.is_empty() || !offset.is_finite() {
+            return Err(DmpError::InvalidParameter {
+                name: "weight offset",
+                value: offset,
+                reason: "needs a dimension < 3, a non-empty range of the DMP's basis functions and a finite offset",
+            });
+        }
+        for i in range {
+            self.weights[(dim, i)] += offset;
+        }
+        Ok(())
+    }
+
     pub fn weights_flat(&self) -> Vec<f64> {
         self.weights.transpose().as_slice().to_vec()
     }

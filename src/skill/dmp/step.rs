@@ -186,6 +186,21 @@ impl PositionDmp {
         }
     }
 
+    /// The start state of a motion that begins while the point already moves: velocity
+    /// `velocity` (m/s, real time) and, if given, the filtered goal where the previous
+    /// motion was heading (it then moves to this DMP's goal at the goal-filter rate).
+    pub fn moving_start_state(
+        &self,
+        velocity: Vector3<f64>,
+        goal_from: Option<Vector3<f64>>,
+    ) -> DmpState {
+        DmpState {
+            z: velocity * self.tau,
+            g: goal_from.unwrap_or(self.g),
+            ..self.initial_state()
+        }
+    }
+
     /// Velocity `dy/dt` of a state.
     pub fn velocity(&self, s: &DmpState) -> Vector3<f64> {
         s.z / self.tau

@@ -6,12 +6,15 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
+find_package(action_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ReceiverContext.msg"
   "msg/HandoverPlan.msg"
   "msg/ExecutionStatus.msg"
-  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
+  "msg/HandoverTask.msg"
+  "action/ExecuteHandover.action"
+  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs action_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -3,7 +3,7 @@
 <package format="3">
   <name>hsr_handover_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the context-aware robot-to-human hand-over suite for the Toyota HSR: receiver context, hand-over plan (DMP parameters) and execution status.</description>
+  <description>Messages of the context-aware robot-to-human hand-over suite for the Toyota HSR: receiver context, hand-over task and plan (DMP parameters), execution status, and the ExecuteHandover action.</description>
   <maintainer email="hsr-handover@example.org">hsr_handover maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,7 @@
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

@@ -13,6 +13,11 @@ pub const RECEIVER_CONTEXT_MSG: &str = include_str!("../hsr_handover_msgs/msg/Re
 pub const HANDOVER_PLAN_MSG: &str = include_str!("../hsr_handover_msgs/msg/HandoverPlan.msg");
 /// Text of `hsr_handover_msgs/msg/ExecutionStatus.msg`.
 pub const EXECUTION_STATUS_MSG: &str = include_str!("../hsr_handover_msgs/msg/ExecutionStatus.msg");
+/// Text of `hsr_handover_msgs/msg/HandoverTask.msg`.
+pub const HANDOVER_TASK_MSG: &str = include_str!("../hsr_handover_msgs/msg/HandoverTask.msg");
+/// Text of `hsr_handover_msgs/action/ExecuteHandover.action`.
+pub const EXECUTE_HANDOVER_ACTION: &str =
+    include_str!("../hsr_handover_msgs/action/ExecuteHandover.action");
 
 /// `hsr_handover_msgs/msg/ReceiverContext`: the perceived hand-over context.
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
@@ -92,6 +97,8 @@ pub struct HandoverPlan {
     pub basis_overlap: f64,
     /// Goal-filter gain (0 = none).
     pub alpha_g: f64,
+    /// The [`HandoverTask::task_id`] the plan was made for (empty: no task).
+    pub task_id: String,
 }
 
 impl HandoverPlan {
@@ -204,6 +211,180 @@ impl_ros_message!(
     [Header, Time, Point]
 );
 
+/// `hsr_handover_msgs/msg/HandoverTask`: the hand-over goal the executor works on.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct HandoverTask {
+    pub header: Header,
+    /// A hand-over goal is active.
+    pub active: bool,
+    /// The goal's id (its UUID in hex).
+    pub task_id: String,
+    /// Fragility of the object, `[0, 1]`.
+    pub fragility: f64,
+    /// A counter between robot and receiver.
+    pub counter_present: bool,
+}
+
+impl_ros_message!(
+    HandoverTask,
+    "hsr_handover_msgs",
+    "msg",
+    "HandoverTask",
+    HANDOVER_TASK_MSG,
+    [Header]
+);
+
+/// The three parts of `ExecuteHandover.action` (goal, result, feedback), split at its
+/// `---` lines.
+fn action_part(i: usize) -> &'static str {
+    let text = EXECUTE_HANDOVER_ACTION;
+    // each part keeps its last newline; the separators are the "---" lines
+    let mut bounds = vec![0];
+    for (k, _) in text.match_indices("\n---\n") {
+        bounds.push(k + 1);
+        bounds.push(k + 5);
+    }
+    bounds.push(text.len());
+    match (bounds.get(2 * i), bounds.get(2 * i + 1)) {
+        (Some(a), Some(b)) => &text[*a..*b],
+        _ => "",
+    }
+}
+
+/// `hsr_handover_msgs/action/ExecuteHandover` (served on `/handover/execute`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct ExecuteHandover;
+
+impl crate::RosAction for ExecuteHandover {
+    const TYPE_NAME: &'static str = "hsr_handover_msgs/action/ExecuteHandover";
+    const PACKAGE: &'static str = "hsr_handover_msgs";
+    const NAME: &'static str = "ExecuteHandover";
+    type Goal = ExecuteHandoverGoal;
+    type Result = ExecuteHandoverResult;
+    type Feedback = ExecuteHandoverFeedback;
+}
+
+/// Goal of [`ExecuteHandover`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct ExecuteHandoverGoal {
+    /// `[0, 1]`: 1 = full cup or frail receiver.
+    pub fragility: f64,
+    pub counter_present: bool,
+    /// kg; 0 = the node's parameter.
+    pub object_mass: f64,
+    /// s; 0 = the node's parameter.
+    pub receiver_timeout: f64,
+    /// s; 0 = the node's parameter.
+    pub pull_timeout: f64,
+}
+
+/// Result of [`ExecuteHandover`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct ExecuteHandoverResult {
+    /// One of the outcome constants.
+    pub outcome: u8,
+    pub reason: String,
+    /// `ReceiverContext::POSTURE_*`.
+    pub posture: u8,
+    /// Frame of `handover_point` (`odom`).
+    pub header: Header,
+    pub handover_point: Point,
+    /// s (NaN if the point was not reached).
+    pub approach_time: f64,
+    /// s from the estimated pull onset to the gripper command (NaN if not released).
+    pub release_delay: f64,
+    /// s from acceptance to the result.
+    pub total_time: f64,
+}
+
+impl ExecuteHandoverResult {
+    pub const HANDED_OVER: u8 = 0;
+    pub const NO_RECEIVER: u8 = 1;
+    pub const RECEIVER_LOST: u8 = 2;
+    pub const NOT_TAKEN: u8 = 3;
+    pub const REFUSED: u8 = 4;
+    pub const ABORTED: u8 = 5;
+    pub const CANCELED: u8 = 6;
+
+    /// Upper-case name of an outcome constant (`"UNKNOWN"` for other values).
+    pub fn outcome_name(outcome: u8) -> &'static str {
+        match outcome {
+            Self::HANDED_OVER => "HANDED_OVER",
+            Self::NO_RECEIVER => "NO_RECEIVER",
+            Self::RECEIVER_LOST => "RECEIVER_LOST",
+            Self::NOT_TAKEN => "NOT_TAKEN",
+            Self::REFUSED => "REFUSED",
+            Self::ABORTED => "ABORTED",
+            Self::CANCELED => "CANCELED",
+            _ => "UNKNOWN",
+        }
+    }
+}
+
+/// Feedback of [`ExecuteHandover`].
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct ExecuteHandoverFeedback {
+    /// One of the phase constants.
+    pub phase: u8,
+    /// `ReceiverContext::POSTURE_*`.
+    pub posture: u8,
+    /// m (NaN before a plan).
+    pub distance_to_handover_point: f64,
+    /// N.
+    pub force_change: f64,
+    /// Relative to the threshold (fires at 1).
+    pub detector_statistic: f64,
+}
+
+impl ExecuteHandoverFeedback {
+    pub const WAITING_FOR_RECEIVER: u8 = 0;
+    pub const APPROACHING: u8 = 1;
+    pub const PRESENTING: u8 = 2;
+    pub const RELEASING: u8 = 3;
+    pub const RETRACTING: u8 = 4;
+
+    /// Lower-case name of a phase constant (`"unknown"` for other values).
+    pub fn phase_name(phase: u8) -> &'static str {
+        match phase {
+            Self::WAITING_FOR_RECEIVER => "waiting for a receiver",
+            Self::APPROACHING => "approaching",
+            Self::PRESENTING => "presenting",
+            Self::RELEASING => "releasing",
+            Self::RETRACTING => "retracting",
+            _ => "unknown",
+        }
+    }
+}
+
+/// `RosMessage` for the action parts: their text is the part of the `.action` file.
+macro_rules! impl_action_part {
+    ($t:ty, $name:literal, $part:expr, [$($dep:ty),* $(,)?]) => {
+        impl crate::RosMessage for $t {
+            const TYPE_NAME: &'static str = concat!("hsr_handover_msgs/action/", $name);
+            const PACKAGE: &'static str = "hsr_handover_msgs";
+            const NAME: &'static str = $name;
+            const MSG_TEXT: &'static str = "";
+            fn msg_text() -> &'static str {
+                action_part($part)
+            }
+            fn visit_dependencies(_builder: &mut crate::DefinitionBuilder) {
+                $( _builder.add::<$dep>(); )*
+            }
+        }
+        #[cfg(feature = "ros2")]
+        impl ros2_client::Message for $t {}
+    };
+}
+
+impl_action_part!(ExecuteHandoverGoal, "ExecuteHandover_Goal", 0, []);
+impl_action_part!(
+    ExecuteHandoverResult,
+    "ExecuteHandover_Result",
+    1,
+    [Header, Point]
+);
+impl_action_part!(ExecuteHandoverFeedback, "ExecuteHandover_Feedback", 2, []);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -263,6 +444,7 @@ mod tests {
                 "alpha_x",
                 "basis_overlap",
                 "alpha_g",
+                "task_id",
             ],
             &[
                 "std_msgs/Header",
@@ -328,6 +510,10 @@ mod tests {
             RECEIVER_CONTEXT_MSG,
             HANDOVER_PLAN_MSG,
             EXECUTION_STATUS_MSG,
+            HANDOVER_TASK_MSG,
+            action_part(0),
+            action_part(1),
+            action_part(2),
         ] {
             let spec = parse_msg(text).expect("parses");
             for f in &spec.fields {
@@ -372,6 +558,86 @@ mod tests {
             .collect();
         for (name, value) in names {
             assert_eq!(ExecutionStatus::state_name(value), name);
+        }
+    }
+
+    #[test]
+    fn the_action_file_has_three_parts_matching_the_rust_types() {
+        use crate::RosAction;
+        assert_eq!(EXECUTE_HANDOVER_ACTION.matches("\n---\n").count(), 2);
+        assert_eq!(
+            ExecuteHandover::action_text().trim_end(),
+            EXECUTE_HANDOVER_ACTION.trim_end()
+        );
+        check::<ExecuteHandoverGoal>(
+            action_part(0),
+            &[
+                "fragility",
+                "counter_present",
+                "object_mass",
+                "receiver_timeout",
+                "pull_timeout",
+            ],
+            &[],
+        );
+        check::<ExecuteHandoverResult>(
+            action_part(1),
+            &[
+                "outcome",
+                "reason",
+                "posture",
+                "header",
+                "handover_point",
+                "approach_time",
+                "release_delay",
+                "total_time",
+            ],
+            &[
+                "std_msgs/Header",
+                "builtin_interfaces/Time",
+                "geometry_msgs/Point",
+            ],
+        );
+        check::<ExecuteHandoverFeedback>(
+            action_part(2),
+            &[
+                "phase",
+                "posture",
+                "distance_to_handover_point",
+                "force_change",
+                "detector_statistic",
+            ],
+            &[],
+        );
+        check::<HandoverTask>(
+            HANDOVER_TASK_MSG,
+            &[
+                "header",
+                "active",
+                "task_id",
+                "fragility",
+                "counter_present",
+            ],
+            &["std_msgs/Header", "builtin_interfaces/Time"],
+        );
+        let constants = |text: &str| -> Vec<(String, u8)> {
+            parse_msg(text)
+                .expect("parses")
+                .constants
+                .iter()
+                .map(|c| (c.name.clone(), c.value.parse().expect("uint8")))
+                .collect()
+        };
+        for (name, v) in constants(action_part(1)) {
+            assert_eq!(ExecuteHandoverResult::outcome_name(v), name);
+        }
+        let phases = constants(action_part(2));
+        assert_eq!(phases.len(), 5);
+        for (name, v) in phases {
+            let rust = ExecuteHandoverFeedback::phase_name(v)
+                .replace(' ', "_")
+                .to_uppercase();
+            assert!(rust.starts_with(&name[..4]), "{name} vs {rust}");
         }
     }
 

@@ -67,6 +67,12 @@ pub trait RosMessage: Serialize + DeserializeOwned {
     /// The type's own `.msg` text (fields and constants, without its dependencies).
     const MSG_TEXT: &'static str;
 
+    /// [`Self::MSG_TEXT`], or, for a part of an action whose text is cut from the
+    /// `.action` file, that part.
+    fn msg_text() -> &'static str {
+        Self::MSG_TEXT
+    }
+
     /// Adds the message types used by the fields (in field order) to `builder`.
     fn visit_dependencies(builder: &mut DefinitionBuilder);
 
@@ -74,7 +80,7 @@ pub trait RosMessage: Serialize + DeserializeOwned {
     /// then for each (transitive) dependency, depth first in field order and each once, a line
     /// of 80 `=`, a line `MSG: pkg/Type` and that type's `.msg` text.
     fn definition() -> String {
-        let mut builder = DefinitionBuilder::new(Self::TYPE_NAME, Self::MSG_TEXT);
+        let mut builder = DefinitionBuilder::new(Self::TYPE_NAME, Self::msg_text());
         Self::visit_dependencies(&mut builder);
         builder.finish()
     }
@@ -106,9 +112,9 @@ pub trait RosAction {
     fn action_text() -> String {
         format!(
             "{}---\n{}---\n{}",
-            ensure_newline(<Self::Goal as RosMessage>::MSG_TEXT),
-            ensure_newline(<Self::Result as RosMessage>::MSG_TEXT),
-            ensure_newline(<Self::Feedback as RosMessage>::MSG_TEXT)
+            ensure_newline(<Self::Goal as RosMessage>::msg_text()),
+            ensure_newline(<Self::Result as RosMessage>::msg_text()),
+            ensure_newline(<Self::Feedback as RosMessage>::msg_text())
         )
     }
 }
@@ -151,7 +157,7 @@ impl DefinitionBuilder {
         self.text.push('/');
         self.text.push_str(T::NAME);
         self.text.push('\n');
-        self.text.push_str(&ensure_newline(T::MSG_TEXT));
+        self.text.push_str(&ensure_newline(T::msg_text()));
         T::visit_dependencies(self);
     }
 

@@ -265,7 +265,7 @@ fn check_kind(ros_type: &str, kind: &Kind, context: &str) {
 
 fn check_type<T: RosMessage + Sample>() {
     let name = T::TYPE_NAME;
-    let spec = parse_msg(T::MSG_TEXT).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let spec = parse_msg(T::msg_text()).unwrap_or_else(|e| panic!("{name}: {e}"));
     let msg_names: Vec<&str> = spec.fields.iter().map(|f| f.name.as_str()).collect();
     assert_eq!(field_names::<T>(), msg_names, "{name}: field names / order");
 
@@ -299,7 +299,7 @@ fn all_texts() -> BTreeMap<String, &'static str> {
         ($t:ty) => {
             map.insert(
                 format!("{}/{}", <$t>::PACKAGE, <$t>::NAME),
-                <$t as RosMessage>::MSG_TEXT,
+                <$t as RosMessage>::msg_text(),
             );
         };
     }
@@ -311,7 +311,7 @@ fn check_definition<T: RosMessage>(texts: &BTreeMap<String, &'static str>) {
     let name = T::TYPE_NAME;
     let def = T::definition();
     let sections = split_definition(&def);
-    assert_eq!(sections[0].1, T::MSG_TEXT, "{name}: root section");
+    assert_eq!(sections[0].1, T::msg_text(), "{name}: root section");
     let mut present = vec![format!("{}/{}", T::PACKAGE, T::NAME)];
     for (section, text) in &sections[1..] {
         let section = section

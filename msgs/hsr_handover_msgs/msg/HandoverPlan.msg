@@ -44,3 +44,7 @@ float64 basis_overlap
 
 # Goal-filter gain alpha_g (tau dg/dt = alpha_g (g_new - g)); 0 = goal changes act at once.
 float64 alpha_g
+
+# The HandoverTask.task_id this plan was made for (empty: made without a task, in the
+# policy's automatic mode).
+string task_id

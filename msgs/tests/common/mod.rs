@@ -450,6 +450,54 @@ impl Sample for HandoverPlan {
             alpha_x: 4.6,
             basis_overlap: 0.5,
             alpha_g: 0.0,
+            task_id: "9f1c".into(),
+        }
+    }
+}
+impl Sample for HandoverTask {
+    fn sample() -> Self {
+        HandoverTask {
+            header: Header::sample(),
+            active: true,
+            task_id: "9f1c".into(),
+            fragility: 0.25,
+            counter_present: true,
+        }
+    }
+}
+impl Sample for ExecuteHandoverGoal {
+    fn sample() -> Self {
+        ExecuteHandoverGoal {
+            fragility: 0.5,
+            counter_present: true,
+            object_mass: 0.3,
+            receiver_timeout: 10.0,
+            pull_timeout: 0.0,
+        }
+    }
+}
+impl Sample for ExecuteHandoverResult {
+    fn sample() -> Self {
+        ExecuteHandoverResult {
+            outcome: ExecuteHandoverResult::NOT_TAKEN,
+            reason: "nobody pulled within 20 s".into(),
+            posture: 2,
+            header: Header::sample(),
+            handover_point: Point::new(0.5, 0.078, 0.7),
+            approach_time: 2.9,
+            release_delay: 0.11,
+            total_time: 31.5,
+        }
+    }
+}
+impl Sample for ExecuteHandoverFeedback {
+    fn sample() -> Self {
+        ExecuteHandoverFeedback {
+            phase: ExecuteHandoverFeedback::PRESENTING,
+            posture: 1,
+            distance_to_handover_point: 0.004,
+            force_change: 1.25,
+            detector_statistic: 0.3,
         }
     }
 }
@@ -519,6 +567,10 @@ macro_rules! for_all_types {
         $m!(hsr_handover_msgs::hsr_handover_msgs::ReceiverContext);
         $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverPlan);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecutionStatus);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverTask);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverGoal);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverFeedback);
     };
 }
 

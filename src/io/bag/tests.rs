@@ -89,6 +89,7 @@ fn plan() -> HandoverPlan {
         alpha_x: 4.6,
         basis_overlap: 0.5,
         alpha_g: 0.0,
+        task_id: "3f2a".into(),
     }
 }
 

@@ -58,6 +58,7 @@ impl PositionDmp {
             alpha_x: params.alpha_x,
             basis_overlap: params.overlap,
             alpha_g: params.alpha_g.unwrap_or(0.0),
+            task_id: String::new(),
         }
     }
 

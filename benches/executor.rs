@@ -28,13 +28,16 @@ fn bench(c: &mut Criterion) {
     let standing = Vector3::new(0.4, 0.078, 1.0);
     let sitting = Vector3::new(0.5, 0.078, 0.7);
     let lying = Vector3::new(0.7, 0.078, 0.7);
+    // the training receiver (spec §2)
+    let receiver = Vector3::new(1.0, 0.078, 0.0);
+    let r = Some(&receiver);
     let mut g = c.benchmark_group("executor plan");
     for (name, goal) in [
         ("standing", standing),
         ("sitting", sitting),
         ("lying", lying),
     ] {
-        let p = plan(&kin, &cfg, &carry, &goal, &dmp).expect("plans");
+        let p = plan(&kin, &cfg, &carry, &goal, r, &dmp).expect("plans");
         eprintln!(
             "{name}: {} points, {:.2} s, time scale {:.2} ({}), base {}",
             p.t.len(),
@@ -44,11 +47,11 @@ fn bench(c: &mut Criterion) {
             p.uses_base
         );
         g.bench_function(format!("from rest, {name}"), |b| {
-            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), &dmp).is_ok()))
+            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), r, &dmp).is_ok()))
         });
     }
     // replan: standing → sitting at the fastest point of the standing motion
-    let first = plan(&kin, &cfg, &carry, &standing, &dmp).expect("plans");
+    let first = plan(&kin, &cfg, &carry, &standing, r, &dmp).expect("plans");
     let k = (1..first.t.len())
         .max_by(|&a, &b| {
             let v = |k: usize| {
@@ -64,7 +67,7 @@ fn bench(c: &mut Criterion) {
         goal_from: Some(first.goal_odom),
     };
     g.bench_function("replan mid-motion, standing -> sitting", |b| {
-        b.iter(|| black_box(plan_from(&kin, &cfg, &start, black_box(&sitting), &dmp).is_ok()))
+        b.iter(|| black_box(plan_from(&kin, &cfg, &start, black_box(&sitting), r, &dmp).is_ok()))
     });
     g.finish();
 }

@@ -80,8 +80,21 @@ pub const PARAMS_FILE: &str = "dmp_executor";
 pub struct Params {
     /// Controller period (s): the DMP is integrated at this step.
     pub control_period: f64,
-    /// Maximum hand speed near the receiver (m/s).
-    pub ee_speed_limit: f64,
+    /// Speed and separation monitoring: hand speed within `separation_near` of the receiver
+    /// (m/s)...
+    pub speed_near: f64,
+    /// ...beyond `separation_far` (m/s), and linearly in between.
+    pub speed_far: f64,
+    /// (m)
+    pub separation_near: f64,
+    /// (m)
+    pub separation_far: f64,
+    /// Radius of the receiver's body around their detected position (m).
+    pub receiver_radius: f64,
+    /// How fast a slowed-down stretch may change its speed multiplier (1/s).
+    pub speed_change_rate: f64,
+    /// Hand acceleration along a path (m/s²).
+    pub max_hand_acceleration: f64,
     /// Fraction of each joint velocity limit the plan may use.
     pub velocity_margin: f64,
     /// Workspace box for the hand-over point in base_footprint (m): [x, y, z] min and max.
@@ -129,7 +142,13 @@ impl Default for Params {
         let c = ExecutorConfig::default();
         Params {
             control_period: c.dt,
-            ee_speed_limit: c.ee_speed_limit,
+            speed_near: c.speed.speed_near,
+            speed_far: c.speed.speed_far,
+            separation_near: c.speed.separation_near,
+            separation_far: c.speed.separation_far,
+            receiver_radius: c.speed.receiver_radius,
+            speed_change_rate: c.speed_change_rate,
+            max_hand_acceleration: c.max_hand_acceleration,
             velocity_margin: c.velocity_margin,
             workspace_min: c.workspace_min.as_slice().to_vec(),
             workspace_max: c.workspace_max.as_slice().to_vec(),
@@ -188,7 +207,8 @@ impl Params {
         }
         for (n, v) in [
             ("control_period", self.control_period),
-            ("ee_speed_limit", self.ee_speed_limit),
+            ("speed_change_rate", self.speed_change_rate),
+            ("max_hand_acceleration", self.max_hand_acceleration),
             ("velocity_margin", self.velocity_margin),
             ("joint_state_timeout", self.joint_state_timeout),
             ("goal_tolerance", self.goal_tolerance),
@@ -206,7 +226,15 @@ impl Params {
         weights[3..].copy_from_slice(&self.arm_weights);
         Ok(ExecutorConfig {
             dt: self.control_period,
-            ee_speed_limit: self.ee_speed_limit,
+            speed: hsr_handover::motion::limiters::SpeedSeparation {
+                speed_near: self.speed_near,
+                speed_far: self.speed_far,
+                separation_near: self.separation_near,
+                separation_far: self.separation_far,
+                receiver_radius: self.receiver_radius,
+            },
+            speed_change_rate: self.speed_change_rate,
+            max_hand_acceleration: self.max_hand_acceleration,
             velocity_margin: self.velocity_margin,
             workspace_min: v3("workspace_min", &self.workspace_min)?,
             workspace_max: v3("workspace_max", &self.workspace_max)?,
@@ -632,13 +660,15 @@ impl Executor {
             },
             None => MotionStart::at_rest(measured),
         };
-        let plan = match executor::plan_from(&kin, &self.cfg, &start, &goal_base, &dmp) {
-            Ok(p) => p,
-            Err(e) => {
-                // The old motion continues only if it is still a valid command.
-                return fail(self, e.to_string());
-            }
-        };
+        let receiver = convert::vector(&msg.context.receiver_position);
+        let plan =
+            match executor::plan_from(&kin, &self.cfg, &start, &goal_base, Some(&receiver), &dmp) {
+                Ok(p) => p,
+                Err(e) => {
+                    // The old motion continues only if it is still a valid command.
+                    return fail(self, e.to_string());
+                }
+            };
         // A plan that moves the base needs to know where the base is: without fresh
         // odometry its joint trajectory would start from a made-up pose.
         let odom_age = now_secs() - self.state.odom_stamp;
@@ -1028,9 +1058,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         p: p.clone(),
     };
     ex.log.info(format!(
-        "executing hand-over plans ({} mode): ee speed limit {:.2} m/s, joint-state timeout {:.0} ms, model {}",
+        "executing hand-over plans ({} mode): hand speed {:.2} m/s near the receiver, {:.2} m/s far, joint-state timeout {:.0} ms, model {}",
         p.command_mode,
-        p.ee_speed_limit,
+        p.speed_near,
+        p.speed_far,
         p.joint_state_timeout * 1e3,
         if p.use_robot_description { "from /robot_description" } else if p.urdf_file.is_empty() { "embedded urdf/hsrb.urdf" } else { p.urdf_file.as_str() }
     ));

@@ -88,9 +88,15 @@ impl RehearsalModel {
             .coords
     }
 
-    /// Rolls out `omega` through the DMP and the robot. `with_robot = false` skips the
-    /// executor (path terms only, e.g. for quick checks).
-    pub fn rollout(&self, omega: &[f64], with_robot: bool) -> Result<Rollout, RehearsalError> {
+    /// Rolls out `omega` through the DMP and the robot for a receiver at `receiver`
+    /// (`base_footprint`; `None` = unknown: the slow speed near people everywhere).
+    /// `with_robot = false` skips the executor (path terms only, e.g. for quick checks).
+    pub fn rollout(
+        &self,
+        omega: &[f64],
+        receiver: Option<Vector3<f64>>,
+        with_robot: bool,
+    ) -> Result<Rollout, RehearsalError> {
         let motion = motion_from_omega(&self.outputs, omega).map_err(RehearsalError::Parameters)?;
         let dmp = apply_motion(&self.dmp, &motion).map_err(RehearsalError::Parameters)?;
         let start = self.start_hand();
@@ -125,7 +131,14 @@ impl RehearsalModel {
             refused: None,
         };
         if with_robot {
-            match executor::plan(&self.kin, &self.executor, &self.start, &motion.goal, &dmp) {
+            match executor::plan(
+                &self.kin,
+                &self.executor,
+                &self.start,
+                &motion.goal,
+                receiver.as_ref(),
+                &dmp,
+            ) {
                 Ok(p) => {
                     let base = base_pose(&base_of(&self.start));
                     out.final_hand = p
@@ -147,6 +160,9 @@ impl RehearsalModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The training receiver of spec §2, 0.6 m behind the standing hand-over point.
+    const RECEIVER: Vector3<f64> = Vector3::new(1.0, 0.078, 0.0);
     use crate::motion::kinematics::whole_body;
 
     pub(crate) fn model() -> RehearsalModel {
@@ -173,7 +189,9 @@ mod tests {
     #[test]
     fn demonstrated_shape_has_zero_pwtd_and_a_weight_offset_changes_it() {
         let m = model();
-        let r = m.rollout(&[0.4, 0.078, 1.0, 6.0, 0.0], true).unwrap();
+        let r = m
+            .rollout(&[0.4, 0.078, 1.0, 6.0, 0.0], Some(RECEIVER), true)
+            .unwrap();
         assert!(r.pwtd < 1e-12);
         assert!(r.refused.is_none(), "{:?}", r.refused);
         let hand = r.final_hand.unwrap();
@@ -182,10 +200,14 @@ mod tests {
             "{hand}"
         );
         assert!(r.duration.unwrap() > 5.0);
-        let bumped = m.rollout(&[0.4, 0.078, 1.0, 6.0, 0.1], false).unwrap();
+        let bumped = m
+            .rollout(&[0.4, 0.078, 1.0, 6.0, 0.1], Some(RECEIVER), false)
+            .unwrap();
         assert!(bumped.pwtd > 1e-3, "{}", bumped.pwtd);
         // tau changes the speed, not the path
-        let slow = m.rollout(&[0.4, 0.078, 1.0, 9.0, 0.0], false).unwrap();
+        let slow = m
+            .rollout(&[0.4, 0.078, 1.0, 9.0, 0.0], Some(RECEIVER), false)
+            .unwrap();
         assert!(metrics::pwtd(&slow.path, &r.path).unwrap() < 1e-3);
         assert!(slow.nominal_peak_speed < r.nominal_peak_speed / 1.4);
     }
@@ -193,9 +215,13 @@ mod tests {
     #[test]
     fn out_of_reach_goals_are_refused_not_errors() {
         let m = model();
-        let r = m.rollout(&[0.4, 0.078, 2.5, 6.0, 0.0], true).unwrap();
+        let r = m
+            .rollout(&[0.4, 0.078, 2.5, 6.0, 0.0], Some(RECEIVER), true)
+            .unwrap();
         assert!(r.refused.is_some());
-        assert!(m.rollout(&[0.4, 0.078, f64::NAN, 6.0, 0.0], true).is_err());
-        assert!(m.rollout(&[0.4, 0.078, 1.0], true).is_err());
+        assert!(m
+            .rollout(&[0.4, 0.078, f64::NAN, 6.0, 0.0], Some(RECEIVER), true)
+            .is_err());
+        assert!(m.rollout(&[0.4, 0.078, 1.0], Some(RECEIVER), true).is_err());
     }
 }

@@ -389,7 +389,11 @@ impl Trainer {
             omega.as_slice(),
         );
         let out_of_domain = feasible != omega.as_slice();
-        let rollout = self.model.rollout(&feasible, true)?;
+        let rollout = self.model.rollout(
+            &feasible,
+            Some(Vector3::new(c.receiver.x, c.receiver.y, 0.0)),
+            true,
+        )?;
         let mut t = terms(&self.config.targets, c, &rollout)
             .ok_or_else(|| TrainError::Invalid("unknown posture is never planned for".into()))?;
         if out_of_domain {
@@ -655,7 +659,8 @@ impl Trainer {
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         let pos: Vec<f64> = evals.iter().map(|e| e.position_error()).collect();
-        let allowed = self.model.executor.ee_speed_limit * self.model.executor.velocity_margin;
+        // the fastest the hand may move anywhere (far from the receiver)
+        let allowed = self.model.executor.speed.speed_far * self.model.executor.velocity_margin;
         let mut dur = Vec::new();
         let mut limited = Vec::new();
         for e in &evals {
@@ -664,8 +669,8 @@ impl Trainer {
             else {
                 continue;
             };
-            // Uniform time scaling: the plan at the speed limit. Already there if the
-            // executor slowed it down (by the hand speed or a joint's velocity limit).
+            // Already at the limits if the executor slowed it down (by the hand speed or a
+            // joint's velocity limit); else at best the peak at the far speed (a lower bound).
             let fastest = if scale > 1.0 { d } else { d * peak / allowed };
             let target = e.target_duration.max(fastest);
             dur.push((d - target).abs() / target);

@@ -8,4 +8,6 @@
 
 pub mod executor;
 pub mod kinematics;
+pub mod limiters;
 pub mod limits;
+pub mod plan_error;

@@ -142,6 +142,7 @@ mod tests {
                 goal_from: Some(first.goal_odom),
             },
             &Vector3::new(0.40, 0.0, 0.75),
+            None,
             &dmp(8.0),
         )
         .unwrap();
@@ -160,7 +161,7 @@ mod tests {
             );
         }
         // and the new plan respects the limits everywhere
-        assert!(second.peak_speed() <= cfg.ee_speed_limit + 1e-9);
+        assert!(second.peak_speed() <= cfg.speed.speed_far + 1e-9);
         for w in second.q.windows(2).zip(second.t.windows(2)) {
             let dq = (w.0[1] - w.0[0]) / (w.1[1] - w.1[0]);
             for j in 0..8 {

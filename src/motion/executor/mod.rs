@@ -7,43 +7,54 @@
 //!    stays put for the whole motion; otherwise whole-body IK moves the base as needed.
 //!    The object is kept upright: the hand's "up" axis turns smoothly from where it is at
 //!    the start to vertical.
-//! 3. Limits: every hand position must lie in the workspace box, every point must be reachable and
-//!    within the joint position limits, else the plan is **refused** with the reason.
-//!    Joint velocity limits (URDF, capped at the controller's 1 rad/s) and the end-effector
-//!    speed limit are met by **slowing the whole motion down** (a larger DMP time constant:
-//!    from rest the path is unchanged); if that needs more than `max_time_scale`, the plan
-//!    is refused.
+//! 3. The path passes the [`limiters`](crate::motion::limiters): joint positions and the
+//!    workspace box **refuse** it (with the reason), joint velocities and the hand speed
+//!    that speed and separation monitoring allows near the receiver **slow it down where
+//!    they bind** ([`retime`]): the path is unchanged, its timing stretched there and only
+//!    there, so the hand moves fast far from the receiver and slowly near them. A plan
+//!    that would last more than `max_time_scale` times its nominal duration is refused.
 //! 4. A replan mid-motion ([`plan_from`]) starts from the running command's position and
 //!    velocity, so the joint velocities do not jump. [`horizon`] samples a plan in time
-//!    (the command at any instant, rolling-horizon windows, the stopping point).
+//!    (the command at any instant, rolling-horizon windows, the stopping point), and
+//!    [`plan_joint_move`] plans a joint-space move (the retreat to the carry pose) through
+//!    the same limiters.
 
 pub mod horizon;
+pub mod retime;
 
 use nalgebra::Vector3;
 
 use crate::{
     motion::kinematics::{
-        base_of, base_pose, HsrKinematics, IkError, IkOptions, IkTarget, OrientationGoal,
-        WholeBody, WHOLE_BODY_JOINTS,
+        base_of, base_pose, HsrKinematics, IkOptions, IkTarget, OrientationGoal, WholeBody,
     },
-    motion::limits::JointLimit,
-    skill::dmp::DmpError,
+    motion::limiters::{
+        self, HandAcceleration, HandSpeed, JointPositions, JointVelocities, Limiter, SampledPath,
+        SeparationZone, SpeedSeparation, Workspace,
+    },
     skill::dmp::PositionDmp,
 };
+
+pub use crate::motion::plan_error::PlanError;
 
 /// Limits and settings of the executor (the `dmp_executor` node's parameters).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExecutorConfig {
     /// Controller period (s).
     pub dt: f64,
-    /// Maximum hand speed (m/s).
-    pub ee_speed_limit: f64,
-    /// Fraction of each joint's velocity limit the plan may use (headroom for tracking).
+    /// Hand speed allowed by the separation from the receiver.
+    pub speed: SpeedSeparation,
+    /// Fraction of each joint's velocity limit and of the allowed hand speed the plan may
+    /// use (headroom for tracking).
     pub velocity_margin: f64,
+    /// How fast the speed multiplier of a slowed-down stretch may change (1/s).
+    pub speed_change_rate: f64,
+    /// The hand's acceleration along a path (m/s²).
+    pub max_hand_acceleration: f64,
     /// Workspace box for every hand position, in `base_footprint` at plan time (m).
     pub workspace_min: Vector3<f64>,
     pub workspace_max: Vector3<f64>,
-    /// Refuse plans that would need more slow-down than this.
+    /// Refuse plans that would last more than this times their nominal duration.
     pub max_time_scale: f64,
     /// Keep the held object upright.
     pub upright: bool,
@@ -56,8 +67,10 @@ impl Default for ExecutorConfig {
     fn default() -> Self {
         ExecutorConfig {
             dt: 0.01,
-            ee_speed_limit: 0.15,
+            speed: SpeedSeparation::default(),
             velocity_margin: 0.9,
+            speed_change_rate: 1.0,
+            max_hand_acceleration: 0.8,
             workspace_min: Vector3::new(0.0, -0.8, 0.2),
             workspace_max: Vector3::new(1.2, 0.8, 1.35),
             max_time_scale: 6.0,
@@ -75,36 +88,35 @@ impl Default for ExecutorConfig {
     }
 }
 
-/// Why a plan was refused. Nothing is commanded for a refused plan.
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    #[error("invalid plan: {0}")]
-    Invalid(String),
-    #[error("workspace limit: goal {axis} = {value:.3} m is outside [{min:.3}, {max:.3}] m (base_footprint)")]
-    Workspace {
-        axis: char,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-    #[error("unreachable: IK failed at t = {t:.2} s for hand position ({:.3}, {:.3}, {:.3}) m: {source}", target.x, target.y, target.z)]
-    Unreachable {
-        t: f64,
-        target: Vector3<f64>,
-        #[source]
-        source: IkError,
-    },
-    #[error("joint limit: {joint} would reach {value:.3} outside [{lower:.3}, {upper:.3}]")]
-    JointLimit {
-        joint: String,
-        value: f64,
-        lower: f64,
-        upper: f64,
-    },
-    #[error("{limit} limit: the motion would have to be slowed down {scale:.1}x (max {max:.1}x)")]
-    TooSlow { limit: String, scale: f64, max: f64 },
-    #[error("DMP: {0}")]
-    Dmp(#[from] DmpError),
+impl ExecutorConfig {
+    /// Checks the settings a plan depends on.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        if !(self.dt > 0.0
+            && self.velocity_margin > 0.0
+            && self.speed_change_rate > 0.0
+            && self.max_hand_acceleration > 0.0)
+        {
+            return Err(PlanError::Invalid(
+                "dt, velocity_margin, speed_change_rate and max_hand_acceleration must be positive"
+                    .into(),
+            ));
+        }
+        if self.max_time_scale.is_nan() || self.max_time_scale < 1.0 {
+            return Err(PlanError::Invalid(
+                "max_time_scale must be at least 1".into(),
+            ));
+        }
+        self.speed.validate().map_err(PlanError::Invalid)
+    }
+
+    /// The hand-speed limiter for a motion toward `zone`.
+    pub fn hand_speed(&self, zone: Option<SeparationZone>) -> HandSpeed {
+        HandSpeed {
+            speed: self.speed,
+            zone,
+            margin: self.velocity_margin,
+        }
+    }
 }
 
 /// A time-parameterised whole-body joint trajectory.
@@ -121,9 +133,9 @@ pub struct JointPlan {
     pub goal_odom: Vector3<f64>,
     /// Whether the base moves.
     pub uses_base: bool,
-    /// Uniform slow-down applied to meet the velocity limits (≥ 1).
+    /// Duration over the nominal duration (≥ 1): how much the limits slowed it down.
     pub time_scale: f64,
-    /// Which limit set the time scale ("none" if none).
+    /// Which limit slowed it down most ("none" if none).
     pub limiting: String,
 }
 
@@ -138,6 +150,14 @@ impl JointPlan {
             .zip(self.t.windows(2))
             .map(|(p, t)| (p[1] - p[0]).norm() / (t[1] - t[0]).max(1e-9))
             .fold(0.0, f64::max)
+    }
+    /// The first time the hand is within `tolerance` of the goal (s).
+    pub fn time_to_reach(&self, tolerance: f64) -> f64 {
+        self.hand
+            .iter()
+            .zip(&self.t)
+            .find(|(h, _)| (*h - self.goal_odom).norm() <= tolerance)
+            .map_or(self.duration(), |(_, t)| *t)
     }
 }
 
@@ -165,15 +185,25 @@ impl MotionStart {
 }
 
 /// Plans the motion of a hand-over from rest at `current`. `dmp` carries the shape weights,
-/// `tau` and the hyper-parameters; its start and goal are set here.
+/// `tau` and the hyper-parameters; its start and goal are set here. `receiver` (in
+/// `base_footprint`, like the goal) is where the receiver stands, for speed and separation
+/// monitoring.
 pub fn plan(
     kin: &HsrKinematics,
     cfg: &ExecutorConfig,
     current: &WholeBody,
     goal_base: &Vector3<f64>,
+    receiver_base: Option<&Vector3<f64>>,
     dmp: &PositionDmp,
 ) -> Result<JointPlan, PlanError> {
-    plan_from(kin, cfg, &MotionStart::at_rest(*current), goal_base, dmp)
+    plan_from(
+        kin,
+        cfg,
+        &MotionStart::at_rest(*current),
+        goal_base,
+        receiver_base,
+        dmp,
+    )
 }
 
 /// Base velocities below this (m/s, rad/s) count as "the base is still".
@@ -182,16 +212,12 @@ const BASE_STILL: f64 = 1e-6;
 /// Plans the motion of a hand-over from `start` (positions and velocities). The DMP starts
 /// at the hand pose of `start.q` with the hand velocity `J(q) q̇` and ends at `goal_base`
 /// (in `base_footprint` of `start.q`, moved into `odom`).
-///
-/// Time scaling is a larger DMP time constant (`tau · s`): from rest this is exactly the
-/// demonstrated path, slowed down uniformly; the initial velocity is given in real time,
-/// so it stays continuous whatever `s` is. `s` is found by fixed-point iteration
-/// (the required slow-down of the path planned with the previous `s`).
 pub fn plan_from(
     kin: &HsrKinematics,
     cfg: &ExecutorConfig,
     start: &MotionStart,
     goal_base: &Vector3<f64>,
+    receiver_base: Option<&Vector3<f64>>,
     dmp: &PositionDmp,
 ) -> Result<JointPlan, PlanError> {
     if !start
@@ -208,20 +234,22 @@ pub fn plan_from(
     if !goal_base.iter().all(|v| v.is_finite()) {
         return Err(PlanError::Invalid("goal is not finite".into()));
     }
-    if !(cfg.dt > 0.0 && cfg.ee_speed_limit > 0.0 && cfg.velocity_margin > 0.0) {
-        return Err(PlanError::Invalid(
-            "dt, ee_speed_limit and velocity_margin must be positive".into(),
-        ));
-    }
-    if cfg.max_time_scale.is_nan() || cfg.max_time_scale < 1.0 {
-        return Err(PlanError::Invalid(
-            "max_time_scale must be at least 1".into(),
-        ));
-    }
-    check_workspace(cfg, goal_base)?;
+    cfg.validate()?;
     let current = &start.q;
     let base = base_pose(&base_of(current));
+    let workspace = Workspace {
+        min: cfg.workspace_min,
+        max: cfg.workspace_max,
+        base,
+    };
+    workspace.check_point(goal_base)?;
     let goal_odom = base.transform_point(&(*goal_base).into()).coords;
+    let zone = SeparationZone {
+        handover_point: goal_odom,
+        receiver: receiver_base
+            .filter(|r| r.iter().all(|v| v.is_finite()))
+            .map(|r| base.transform_point(&(*r).into()).coords),
+    };
     let (start_pose, jac) = kin.pose_and_jacobian(current);
     let start_p = start_pose.translation.vector;
     let v0: Vector3<f64> = (jac * start.qd).fixed_rows::<3>(0).into_owned();
@@ -260,135 +288,77 @@ pub fn plan_from(
     let base_moving = start.qd.fixed_rows::<3>(0).amax() > BASE_STILL;
     let arm_reaches = !base_moving && kin.ik(&goal_target, current, &arm_opts).is_ok();
     let total = (goal_odom - start_p).norm().max(1e-9);
-    let limits = kin.limits();
     let dt = cfg.dt;
 
-    // The DMP rolled out with time constant tau·s from the start state, every point
+    // The DMP rolled out at its nominal time constant from the start state, every point
     // mapped through IK warm-started from the previous one.
-    let map_path =
-        |s: f64, opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
-            let mut d = dmp.clone();
-            d.set_tau(tau * s)?;
-            let mut state = d.moving_start_state(v0, start.goal_from);
-            let steps = ((tau * s * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
-            let mut q = Vec::with_capacity(steps + 1);
-            let mut hand = Vec::with_capacity(steps + 1);
-            q.push(*current);
-            hand.push(start_p);
-            let mut seed = *current;
-            for _ in 0..steps {
-                d.step(&mut state, dt, 0.0)?;
-                let p = state.y;
-                // Progress along the path for the orientation blend (by distance to the goal).
-                let prog = (1.0 - (goal_odom - p).norm() / total).clamp(0.0, 1.0);
-                let target = IkTarget {
-                    position: p,
-                    orientation: orientation_at(prog),
-                };
-                let sol = kin
-                    .ik(&target, &seed, opts)
-                    .map_err(|e| PlanError::Unreachable {
-                        t: state.t,
-                        target: p,
-                        source: e,
-                    })?;
-                seed = sol.q;
-                q.push(sol.q);
-                hand.push(kin.hand_pose(&sol.q).translation.vector);
-            }
-            Ok((q, hand))
-        };
-    // How much faster than allowed a path is (≤ 1: within every limit) and which limit.
-    let required_scale = |q: &[WholeBody], hand: &[Vector3<f64>]| -> (f64, String) {
-        let mut r = 0.0_f64;
-        let mut limiting = "none".to_string();
-        for k in 1..q.len() {
-            let dq = (q[k] - q[k - 1]) / dt;
-            for (j, l) in limits.iter().enumerate() {
-                let x = dq[j].abs() / (l.velocity * cfg.velocity_margin);
-                if x > r {
-                    r = x;
-                    limiting = format!("{} velocity", WHOLE_BODY_JOINTS[j]);
-                }
-            }
-            let x =
-                (hand[k] - hand[k - 1]).norm() / dt / (cfg.ee_speed_limit * cfg.velocity_margin);
-            if x > r {
-                r = x;
-                limiting = "end-effector speed".into();
-            }
+    let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
+        let mut state = dmp.moving_start_state(v0, start.goal_from);
+        let steps = ((tau * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
+        let mut q = Vec::with_capacity(steps + 1);
+        let mut hand = Vec::with_capacity(steps + 1);
+        q.push(*current);
+        hand.push(start_p);
+        let mut seed = *current;
+        for _ in 0..steps {
+            dmp.step(&mut state, dt, 0.0)?;
+            let p = state.y;
+            // Progress along the path for the orientation blend (by distance to the goal).
+            let prog = (1.0 - (goal_odom - p).norm() / total).clamp(0.0, 1.0);
+            let target = IkTarget {
+                position: p,
+                orientation: orientation_at(prog),
+            };
+            let sol = kin
+                .ik(&target, &seed, opts)
+                .map_err(|e| PlanError::Unreachable {
+                    t: state.t,
+                    target: p,
+                    source: e,
+                })?;
+            seed = sol.q;
+            q.push(sol.q);
+            hand.push(kin.hand_pose(&sol.q).translation.vector);
         }
-        (r, limiting)
+        Ok((q, hand))
     };
-    let mut s = 1.0_f64;
-    let mut uses_base = !arm_reaches;
-    let mut result = None;
-    for _ in 0..8 {
-        let path = if uses_base {
-            map_path(s, &body_opts)?
-        } else {
-            match map_path(s, &arm_opts) {
-                Ok(p) => p,
-                Err(_) => {
-                    uses_base = true;
-                    map_path(s, &body_opts)?
-                }
-            }
-        };
-        let (r, limiting) = required_scale(&path.0, &path.1);
-        // 1 % slack: the iteration converges from above, never accepts a violation.
-        if r <= 1.0 {
-            result = Some((path, limiting));
-            break;
+    let (uses_base, (q, hand)) = if arm_reaches {
+        match map_path(&arm_opts) {
+            Ok(p) => (false, p),
+            Err(_) => (true, map_path(&body_opts)?),
         }
-        let next = s * r * 1.01;
-        if next > cfg.max_time_scale {
-            return Err(PlanError::TooSlow {
-                limit: limiting,
-                scale: next,
-                max: cfg.max_time_scale,
-            });
-        }
-        s = next;
-    }
-    let Some(((q, hand), limiting)) = result else {
-        return Err(PlanError::TooSlow {
-            limit: "time scaling did not converge".into(),
-            scale: s,
-            max: cfg.max_time_scale,
-        });
+    } else {
+        (true, map_path(&body_opts)?)
     };
-    let limiting = if s > 1.0 { limiting } else { "none".into() };
-    let n = q.len();
+    let nominal_t: Vec<f64> = (0..q.len()).map(|k| k as f64 * dt).collect();
+    let limits = kin.limits();
+    let hand_speed = cfg.hand_speed(Some(zone));
+    let chain: [&dyn Limiter; 5] = [
+        &JointPositions(limits),
+        &workspace,
+        &JointVelocities {
+            limits,
+            margin: cfg.velocity_margin,
+        },
+        &hand_speed,
+        &HandAcceleration {
+            max: cfg.max_hand_acceleration,
+        },
+    ];
+    let (t, limiting, time_scale) = slow_down(cfg, &chain, &nominal_t, &q, &hand)?;
 
-    // Position limits (IK keeps them; checked again because this is what gets commanded),
-    // and the workspace box for every hand position, in base_footprint at plan time.
-    for qk in &q {
-        check_positions(limits, qk)?;
-    }
-    for h in &hand {
-        let hb = base.inverse_transform_point(&(*h).into()).coords;
-        check_workspace(cfg, &hb)?;
-    }
-
-    let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
-    let mut qd = vec![WholeBody::zeros(); n];
-    qd[0] = start.qd;
-    for k in 1..n.saturating_sub(1) {
-        qd[k] = (q[k + 1] - q[k - 1]) / (2.0 * dt);
-    }
     // Trim the slowly settling tail once the hand is within 2 mm of the goal, and end
     // exactly at the goal with one more point, timed so that the hand keeps decelerating
     // smoothly (the cubic from the last velocity to rest over `2 · gap / v` is a linear
     // deceleration) and no limit is exceeded.
+    let n = q.len();
     let mut end = n;
     while end > 2 && (hand[end - 2] - goal_odom).norm() < 2e-3 {
         end -= 1;
     }
-    let (mut t, mut q, mut qd, mut hand) = (t, q, qd, hand);
+    let (mut t, mut q, mut hand) = (t, q, hand);
     t.truncate(end);
     q.truncate(end);
-    qd.truncate(end);
     hand.truncate(end);
     let last_q = q[end - 1];
     let gap = (hand[end - 1] - goal_odom).norm();
@@ -401,13 +371,18 @@ pub fn plan_from(
                 target: goal_odom,
                 source: e,
             })?;
-        check_positions(limits, &sol.q)?;
+        JointPositions(limits).check(&SampledPath {
+            t: &[0.0],
+            q: &[sol.q],
+            hand: &[goal_odom],
+        })?;
         let v_end = if end >= 2 {
-            (hand[end - 1] - hand[end - 2]).norm() / dt
+            (hand[end - 1] - hand[end - 2]).norm() / (t[end - 1] - t[end - 2])
         } else {
             0.0
         };
-        let mut dt_last = (1.5 * gap / (cfg.ee_speed_limit * cfg.velocity_margin)).max(dt);
+        let allowed = hand_speed.allowed_at(&goal_odom) * cfg.velocity_margin;
+        let mut dt_last = (1.5 * gap / allowed).max(dt);
         if v_end > 1e-6 {
             dt_last = dt_last.max((2.0 * gap / v_end).min(1.0));
         }
@@ -417,12 +392,9 @@ pub fn plan_from(
         }
         t.push(t[end - 1] + dt_last);
         q.push(sol.q);
-        qd.push(WholeBody::zeros());
         hand.push(kin.hand_pose(&sol.q).translation.vector);
     }
-    if let Some(last) = qd.last_mut() {
-        *last = WholeBody::zeros();
-    }
+    let qd = velocities(&t, &q, start.qd);
     Ok(JointPlan {
         t,
         q,
@@ -430,38 +402,157 @@ pub fn plan_from(
         hand,
         goal_odom,
         uses_base,
-        time_scale: s,
+        time_scale,
         limiting,
     })
 }
 
-fn check_workspace(cfg: &ExecutorConfig, p: &Vector3<f64>) -> Result<(), PlanError> {
-    for (i, axis) in ['x', 'y', 'z'].into_iter().enumerate() {
-        let (v, lo, hi) = (p[i], cfg.workspace_min[i], cfg.workspace_max[i]);
-        if !(v >= lo && v <= hi) {
-            return Err(PlanError::Workspace {
-                axis,
-                value: v,
-                min: lo,
-                max: hi,
-            });
-        }
+/// Runs the limiter chain over a path sampled at `nominal_t` and slows it down where it
+/// binds: the new times, the most limiting limit and the overall slow-down.
+fn slow_down(
+    cfg: &ExecutorConfig,
+    chain: &[&dyn Limiter],
+    nominal_t: &[f64],
+    q: &[WholeBody],
+    hand: &[Vector3<f64>],
+) -> Result<(Vec<f64>, String, f64), PlanError> {
+    let caps = limiters::apply(
+        chain,
+        &SampledPath {
+            t: nominal_t,
+            q,
+            hand,
+        },
+    )?;
+    let dt: Vec<f64> = nominal_t.windows(2).map(|w| w[1] - w[0]).collect();
+    let w = retime::multipliers(&dt, &caps.cap, cfg.speed_change_rate);
+    let t = retime::retimed(nominal_t, &w);
+    let nominal = nominal_t.last().copied().unwrap_or(0.0);
+    let actual = t.last().copied().unwrap_or(0.0);
+    let scale = if nominal > 0.0 { actual / nominal } else { 1.0 };
+    let limiting = match caps.most_limiting() {
+        Some(l) if scale > 1.0 + 1e-9 => l.to_string(),
+        _ => "none".to_string(),
+    };
+    if scale > cfg.max_time_scale {
+        return Err(PlanError::TooSlow {
+            limit: limiting,
+            scale,
+            max: cfg.max_time_scale,
+        });
     }
-    Ok(())
+    Ok((t, limiting, scale))
 }
 
-fn check_positions(limits: &[JointLimit; 8], q: &WholeBody) -> Result<(), PlanError> {
-    for (j, l) in limits.iter().enumerate() {
-        if !l.contains(q[j], 1e-9) {
-            return Err(PlanError::JointLimit {
-                joint: l.name.to_string(),
-                value: q[j],
-                lower: l.lower,
-                upper: l.upper,
-            });
-        }
+/// Joint velocities at the points of a path: `first` at the start, rest at the end, the
+/// non-uniform central difference between.
+fn velocities(t: &[f64], q: &[WholeBody], first: WholeBody) -> Vec<WholeBody> {
+    let n = q.len();
+    let mut qd = vec![WholeBody::zeros(); n];
+    if n > 0 {
+        qd[0] = first;
     }
-    Ok(())
+    for k in 1..n.saturating_sub(1) {
+        qd[k] = retime::velocity_at(t, q, k);
+    }
+    qd
+}
+
+/// Plans a joint-space move from `start` to `target` (e.g. the retreat to the carry pose,
+/// the base back where it was): a minimum-jerk blend of every joint, nominally as fast as
+/// the joint velocity limits allow, then through the same limiters as a hand-over motion
+/// (the hand slows down near `zone`'s receiver). Target outside the joint limits: refused.
+pub fn plan_joint_move(
+    kin: &HsrKinematics,
+    cfg: &ExecutorConfig,
+    start: &MotionStart,
+    target: &WholeBody,
+    zone: Option<SeparationZone>,
+) -> Result<JointPlan, PlanError> {
+    if !start
+        .q
+        .iter()
+        .chain(start.qd.iter())
+        .chain(target.iter())
+        .all(|v| v.is_finite())
+    {
+        return Err(PlanError::Invalid(
+            "joint move with non-finite joints".into(),
+        ));
+    }
+    cfg.validate()?;
+    let limits = kin.limits();
+    JointPositions(limits).check(&SampledPath {
+        t: &[0.0],
+        q: &[*target],
+        hand: &[Vector3::zeros()],
+    })?;
+    // nominal duration: the slowest joint at its limit under the minimum-jerk peak (1.875 d / T)
+    let delta = target - start.q;
+    let mut duration: f64 = 0.2;
+    for (j, l) in limits.iter().enumerate() {
+        duration = duration.max(1.875 * delta[j].abs() / (l.velocity * cfg.velocity_margin));
+    }
+    let dt = cfg.dt;
+    let steps = (duration / dt).ceil().max(1.0) as usize;
+    let duration = steps as f64 * dt;
+    // minimum jerk from (q0, v0) to (q1, 0): a quintic with zero end acceleration
+    let (q0, v0) = (start.q, start.qd);
+    let q: Vec<WholeBody> = (0..=steps)
+        .map(|k| {
+            let s = k as f64 / steps as f64;
+            let (s3, s4, s5) = (s.powi(3), s.powi(4), s.powi(5));
+            let blend = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+            // the initial velocity fades out with the quintic that has it at s = 0
+            let fade = (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5) * duration;
+            q0 + delta * blend + v0 * fade
+        })
+        .collect();
+    let hand: Vec<Vector3<f64>> = q
+        .iter()
+        .map(|q| kin.hand_pose(q).translation.vector)
+        .collect();
+    let nominal_t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
+    let hand_speed = cfg.hand_speed(zone);
+    let velocities_limit = JointVelocities {
+        limits,
+        margin: cfg.velocity_margin,
+    };
+    // the workspace box bounds hand-over points, not a retreat toward the robot's body:
+    // positions, velocities and the hand speed apply
+    let acceleration = HandAcceleration {
+        max: cfg.max_hand_acceleration,
+    };
+    let chain: [&dyn Limiter; 4] = [
+        &JointPositions(limits),
+        &velocities_limit,
+        &hand_speed,
+        &acceleration,
+    ];
+    let (t, limiting, time_scale) = slow_down(
+        &ExecutorConfig {
+            max_time_scale: f64::INFINITY,
+            ..cfg.clone()
+        },
+        &chain,
+        &nominal_t,
+        &q,
+        &hand,
+    )?;
+    let qd = velocities(&t, &q, v0);
+    let uses_base =
+        delta.fixed_rows::<3>(0).amax() > BASE_STILL || v0.fixed_rows::<3>(0).amax() > BASE_STILL;
+    let goal_odom = *hand.last().unwrap_or(&Vector3::zeros());
+    Ok(JointPlan {
+        t,
+        q,
+        qd,
+        hand,
+        goal_odom,
+        uses_base,
+        time_scale,
+        limiting,
+    })
 }
 
 /// Spherical interpolation between two directions.
@@ -505,7 +596,7 @@ pub(crate) mod fixtures {
         tau: f64,
     ) -> Result<super::JointPlan, super::PlanError> {
         let kin = crate::motion::kinematics::HsrKinematics::default_model();
-        super::plan(&kin, cfg, &carry(), &Vector3::from(FRONT), &dmp(tau))
+        super::plan(&kin, cfg, &carry(), &Vector3::from(FRONT), None, &dmp(tau))
     }
 
     /// A straight 10 cm DMP (no shape) with time constant `tau`.
@@ -534,9 +625,19 @@ mod tests {
         let cfg = ExecutorConfig::default();
         // tau = 1 s for ~0.3 m is far too fast: it must be slowed down, not refused
         let p = front_plan(&cfg, 1.0).unwrap();
-        assert!(p.time_scale > 1.5, "{}", p.time_scale);
+        assert!(p.time_scale > 1.2, "{}", p.time_scale);
         assert_eq!(p.limiting, "end-effector speed");
-        assert!(p.peak_speed() <= cfg.ee_speed_limit * cfg.velocity_margin * 1.001);
+        assert!(p.peak_speed() <= cfg.speed.speed_far * cfg.velocity_margin * 1.001);
+        // near the hand-over point no faster than the near speed
+        for (h, w) in p.hand.windows(2).zip(p.t.windows(2)) {
+            if (h[0] - p.goal_odom).norm() <= cfg.speed.separation_near {
+                let v = (h[1] - h[0]).norm() / (w[1] - w[0]);
+                assert!(
+                    v <= cfg.speed.speed_near * cfg.velocity_margin * 1.001,
+                    "{v}"
+                );
+            }
+        }
         // no stair-stepping: consecutive hand speeds differ little (10 ms apart)
         let v: Vec<f64> = p
             .hand
@@ -545,10 +646,14 @@ mod tests {
             .map(|(h, t)| (h[1] - h[0]).norm() / (t[1] - t[0]))
             .collect();
         // (including the last segment, which ends the motion at the goal)
-        for k in 1..v.len() {
+        // the hand's acceleration between consecutive segments within the limit (plus
+        // the speed multiplier's own change, with slack for the discrete estimate)
+        let a_max = (cfg.max_hand_acceleration + cfg.speed_change_rate * cfg.speed.speed_far) * 1.5;
+        for k in 1..v.len() - 1 {
+            let dt = 0.5 * (p.t[k + 1] - p.t[k - 1]);
             assert!(
-                (v[k] - v[k - 1]).abs() < 5e-3,
-                "speed jumps at {k}: {} -> {}",
+                (v[k] - v[k - 1]).abs() / dt < a_max,
+                "acceleration at {k}: {} -> {} in {dt} s",
                 v[k - 1],
                 v[k]
             );
@@ -566,6 +671,7 @@ mod tests {
             &cfg,
             &carry(),
             &Vector3::new(0.5, 0.0, 1.6),
+            None,
             &dmp(4.0),
         ) {
             Err(PlanError::Workspace { axis: 'z', .. }) => {}
@@ -575,14 +681,21 @@ mod tests {
             max_time_scale: 1.2,
             ..cfg.clone()
         };
-        match plan(&kin, &strict, &carry(), &Vector3::from(FRONT), &dmp(1.0)) {
+        match plan(
+            &kin,
+            &strict,
+            &carry(),
+            &Vector3::from(FRONT),
+            None,
+            &dmp(1.0),
+        ) {
             Err(PlanError::TooSlow { limit, .. }) => assert_eq!(limit, "end-effector speed"),
             other => panic!("expected a too-slow refusal, got {other:?}"),
         }
         let mut nan = carry();
         nan[4] = f64::NAN;
         assert!(matches!(
-            plan(&kin, &cfg, &nan, &Vector3::from(FRONT), &dmp(4.0)),
+            plan(&kin, &cfg, &nan, &Vector3::from(FRONT), None, &dmp(4.0)),
             Err(PlanError::Invalid(_))
         ));
     }
@@ -596,6 +709,7 @@ mod tests {
             &cfg,
             &carry(),
             &Vector3::new(1.0, 0.078, 0.7),
+            None,
             &dmp(4.0),
         )
         .unwrap();

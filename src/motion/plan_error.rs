@@ -1,0 +1,37 @@
+//! Why a motion plan was refused. Nothing is commanded for a refused plan.
+
+use nalgebra::Vector3;
+
+use crate::{motion::kinematics::IkError, skill::dmp::DmpError};
+
+/// Why a plan was refused. Nothing is commanded for a refused plan.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("invalid plan: {0}")]
+    Invalid(String),
+    #[error("workspace limit: hand {axis} = {value:.3} m is outside [{min:.3}, {max:.3}] m (base_footprint)")]
+    Workspace {
+        axis: char,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    #[error("unreachable: IK failed at t = {t:.2} s for hand position ({:.3}, {:.3}, {:.3}) m: {source}", target.x, target.y, target.z)]
+    Unreachable {
+        t: f64,
+        target: Vector3<f64>,
+        #[source]
+        source: IkError,
+    },
+    #[error("joint limit: {joint} would reach {value:.3} outside [{lower:.3}, {upper:.3}]")]
+    JointLimit {
+        joint: String,
+        value: f64,
+        lower: f64,
+        upper: f64,
+    },
+    #[error("{limit} limit: the motion would have to be slowed down {scale:.1}x (max {max:.1}x)")]
+    TooSlow { limit: String, scale: f64, max: f64 },
+    #[error("DMP: {0}")]
+    Dmp(#[from] DmpError),
+}

@@ -70,7 +70,8 @@ impl SpeedSeparation {
 
     /// The hand speed allowed at separation `d` (m/s).
     pub fn allowed(&self, d: f64) -> f64 {
-        if !(d > self.separation_near) {
+        // (NaN counts as touching)
+        if d.is_nan() || d <= self.separation_near {
             return self.speed_near;
         }
         if d >= self.separation_far {

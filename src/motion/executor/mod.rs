@@ -452,8 +452,8 @@ fn velocities(t: &[f64], q: &[WholeBody], first: WholeBody) -> Vec<WholeBody> {
     if n > 0 {
         qd[0] = first;
     }
-    for k in 1..n.saturating_sub(1) {
-        qd[k] = retime::velocity_at(t, q, k);
+    for (k, v) in qd.iter_mut().enumerate().take(n.saturating_sub(1)).skip(1) {
+        *v = retime::velocity_at(t, q, k);
     }
     qd
 }

@@ -16,6 +16,7 @@
 
 #[cfg(test)]
 mod architecture;
+pub mod handover;
 pub mod io;
 pub mod learning;
 pub mod motion;

@@ -58,7 +58,13 @@ impl ChainJoint {
 pub(crate) struct Chain {
     pub joints: [ChainJoint; 5],
     pub tip: Isometry3<f64>,
+    /// `hand_palm_link` in the wrist force/torque sensor's frame ([`SENSOR_FRAME`]), if the
+    /// URDF has it on the chain.
+    pub sensor_to_hand: Option<Isometry3<f64>>,
 }
+
+/// The wrist force/torque sensor's frame (`wrist_wrench/raw` is expressed in it).
+pub const SENSOR_FRAME: &str = "wrist_ft_sensor_frame";
 
 fn bad(joint: &str, reason: impl Into<String>) -> KinematicsError {
     KinematicsError::BadJoint {
@@ -130,12 +136,22 @@ pub(crate) fn extract(robot: &urdf_rs::Robot) -> Result<Chain, KinematicsError> 
 
     let mut joints: Vec<ChainJoint> = Vec::with_capacity(ARM_JOINTS.len());
     let mut acc = Isometry3::identity();
+    // from the sensor frame on, the (constant) transform to the hand
+    let mut sensor: Option<Isometry3<f64>> = None;
     for j in path {
         let origin = origin_iso(j)?;
+        if let Some(t) = sensor.as_mut() {
+            *t *= origin;
+        }
         let arm_index = ARM_JOINTS.iter().position(|n| *n == j.name);
         use urdf_rs::JointType as T;
         match (&j.joint_type, arm_index) {
-            (T::Fixed, None) => acc *= origin,
+            (T::Fixed, None) => {
+                acc *= origin;
+                if j.child.link == SENSOR_FRAME {
+                    sensor = Some(Isometry3::identity());
+                }
+            }
             (T::Fixed, Some(_)) => return Err(bad(&j.name, "arm joint must not be fixed")),
             (T::Revolute | T::Continuous | T::Prismatic, Some(i)) => {
                 if i != joints.len() {
@@ -206,6 +222,12 @@ pub(crate) fn extract(robot: &urdf_rs::Robot) -> Result<Chain, KinematicsError> 
                     effort: j.limit.effort,
                 };
                 acc = acc * origin * pinned.motion_transform(j.limit.lower);
+                if let Some(t) = sensor.as_mut() {
+                    *t *= pinned.motion_transform(j.limit.lower);
+                }
+                if j.child.link == SENSOR_FRAME {
+                    sensor = Some(Isometry3::identity());
+                }
             }
             (_, None) => {
                 return Err(bad(
@@ -222,5 +244,9 @@ pub(crate) fn extract(robot: &urdf_rs::Robot) -> Result<Chain, KinematicsError> 
             "found {found} of the 5 arm joints between {BASE_FRAME:?} and {HAND_FRAME:?}"
         ))
     })?;
-    Ok(Chain { joints, tip: acc })
+    Ok(Chain {
+        joints,
+        tip: acc,
+        sensor_to_hand: sensor,
+    })
 }

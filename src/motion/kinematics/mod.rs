@@ -42,6 +42,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix6x5, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 
+pub use chain::SENSOR_FRAME;
 pub use ik::{IkError, IkOptions, IkSolution, IkTarget, OrientationGoal};
 
 use crate::motion::limits::{JointLimit, CONTROLLER_VELOCITY_CAP};
@@ -303,6 +304,13 @@ impl HsrKinematics {
         base_pose(&base_of(q)) * self.hand_pose_in_base(&arm_of(q))
     }
 
+    /// The wrist force/torque sensor's frame (`wrist_ft_sensor_frame`) in `odom`, if the
+    /// URDF has it between the wrist and the hand.
+    pub fn sensor_pose(&self, q: &WholeBody) -> Option<Isometry3<f64>> {
+        let s = self.chain.sensor_to_hand?;
+        Some(self.hand_pose(q) * s.inverse())
+    }
+
     /// Hand pose in `base_footprint` and, per arm joint, its axis (unit) and a point on it,
     /// both in `base_footprint`.
     fn arm_frames(&self, arm: &[f64; 5]) -> (Isometry3<f64>, [JointAxis; 5]) {
@@ -525,6 +533,29 @@ pub(crate) mod tests {
             assert!((ab.translation.vector - bb.translation.vector).norm() < 1e-9);
             assert!(rot_dist(&ab, &bb) < 1e-9);
         }
+    }
+
+    #[test]
+    fn the_wrist_sensor_frame_matches_the_official_urdf() {
+        let ours = HsrKinematics::default_model();
+        let theirs = official();
+        let mut rng = crate::rng::Rng::from_state(11);
+        for _ in 0..100 {
+            let q = ours.random_configuration(&mut rng, 1.0);
+            let (a, b) = (
+                ours.sensor_pose(&q).unwrap(),
+                theirs.sensor_pose(&q).unwrap(),
+            );
+            assert!((a.translation.vector - b.translation.vector).norm() < 1e-9);
+            assert!(rot_dist(&a, &b) < 1e-9);
+        }
+        // the sensor's z points from the hand back to the wrist: flipped against the hand's
+        let q = WholeBody::zeros();
+        let (s, h) = (ours.sensor_pose(&q).unwrap(), ours.hand_pose(&q));
+        assert!(((s.rotation * Vector3::z()).dot(&(h.rotation * Vector3::z())) + 1.0).abs() < 1e-9);
+        // wrist_roll_link is 0.0735 along the sensor's z, the palm (0.012, 0, 0.1405) from it
+        let d = (h.translation.vector - s.translation.vector).norm();
+        assert!((d - 0.012f64.hypot(0.1405 - 0.0735)).abs() < 1e-9, "{d}");
     }
 
     #[test]

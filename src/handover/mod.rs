@@ -1,0 +1,10 @@
+//! Stage 6 — the hand-over task: the wrist force model and release detector, and the
+//! state machine that runs a hand-over goal from waiting for a receiver to the retreat.
+//!
+//! | concept | module |
+//! |---|---|
+//! | expected wrist force of the held object (weight, inertia, bias) | [`payload`] |
+//! | the receiver's pull: release detectors | [`release`] |
+
+pub mod payload;
+pub mod release;

@@ -1,0 +1,543 @@
+//! Deciding that the receiver has taken hold and pulls: when to open the gripper.
+//!
+//! Two detectors over the wrist force/torque sensor's force (sensor frame), the same
+//! interface, so the suite can compare them on the same streams:
+//!
+//! * [`CusumFz`], the original work's (spec §2): a CUSUM log-likelihood ratio on the force's
+//!   z component relative to its value when armed, `N(0, 1)` against `N(−6, 1)` (the pull
+//!   lowers `F_z` by about 6 N), threshold 1. One axis only, and it assumes the hand is at
+//!   rest: a sideways pull or a lift is missed, an orientation change or a bump along z
+//!   looks like a pull.
+//! * [`PullDetector`], the suite's: the residual `r = F − F̂` of the whole force vector
+//!   against the [payload model](super::payload) (object weight in the current orientation,
+//!   its inertial force from the hand's acceleration, the sensor bias — learned while
+//!   nobody touches the object, so a moving arm is compensated and an early grab is still
+//!   seen), then a sequential test: a CUSUM of `min(|r|, clip) − drift` in N·s, firing at
+//!   `threshold`. Clipping bounds what a short impulse can add (a bump of `clip` for less
+//!   than `threshold / (clip − drift)` seconds does not fire), the drift keeps sensor noise
+//!   from accumulating, and the statistic's last departure from zero estimates the pull's
+//!   onset. Units are seconds and newtons, so the sensor's rate does not matter.
+
+use nalgebra::Vector3;
+
+use super::payload::{PayloadModel, PayloadSettings, SensorMotion};
+
+/// What a detector says after a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Detection {
+    /// It fired at this sample.
+    pub fired: bool,
+    /// Its estimate of when the change began (s), while the statistic is above zero.
+    pub onset: Option<f64>,
+    /// The test statistic over its threshold (fires at 1).
+    pub statistic: f64,
+    /// The force change it sees (N): `|r|` (or `|ΔF_z|`).
+    pub force_change: f64,
+}
+
+/// A release detector: armed at a time, fed force samples, fires once.
+pub trait ReleaseDetector {
+    /// Starts deciding at `t` (forgets the previous statistic; the first samples after it
+    /// form the baseline).
+    fn arm(&mut self, t: f64);
+    /// One sample: time (s), force in the sensor frame (N), where the sensor is.
+    fn update(&mut self, t: f64, force: &Vector3<f64>, motion: &SensorMotion) -> Detection;
+    /// A short name.
+    fn name(&self) -> &'static str;
+}
+
+/// Settings of [`PullDetector`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PullSettings {
+    /// Residual below `max(drift, noise_factor × σ)` counts as no change (N); σ is the
+    /// sensor noise measured over the baseline window (per axis).
+    pub drift: f64,
+    pub noise_factor: f64,
+    /// A sample adds at most this (N).
+    pub clip: f64,
+    /// Fires when the CUSUM reaches this (N·s).
+    pub threshold: f64,
+    /// After arming, this long the samples only teach the payload model (s).
+    pub baseline_window: f64,
+    pub payload: PayloadSettings,
+}
+
+impl Default for PullSettings {
+    fn default() -> Self {
+        PullSettings {
+            drift: 0.75,
+            noise_factor: 2.0,
+            clip: 4.0,
+            threshold: 0.18,
+            baseline_window: 0.3,
+            payload: PayloadSettings::default(),
+        }
+    }
+}
+
+impl PullSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        let p = &self.payload;
+        let ok = self.drift > 0.0
+            && self.noise_factor >= 0.0
+            && self.noise_factor.is_finite()
+            && self.clip > self.drift
+            && self.threshold > 0.0
+            && self.baseline_window >= 0.0
+            && self.clip.is_finite()
+            && self.threshold.is_finite()
+            && self.baseline_window.is_finite()
+            && p.mass >= 0.0
+            && p.mass.is_finite()
+            && p.mass_std > 0.0
+            && p.bias_std > 0.0
+            && p.noise > 0.0
+            && p.memory > 0.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("release detector: need drift > 0, clip > drift, threshold > 0, baseline_window >= 0, a mass >= 0 and positive uncertainties (got {self:?})"))
+        }
+    }
+
+    /// The longest full-strength impulse (at `clip` or above) that does not fire (s), at
+    /// the smallest drift.
+    pub fn longest_ignored_impulse(&self) -> f64 {
+        self.threshold / (self.clip - self.drift)
+    }
+}
+
+/// The suite's release detector (see the module docs).
+#[derive(Debug, Clone)]
+pub struct PullDetector {
+    settings: PullSettings,
+    payload: PayloadModel,
+    armed_at: Option<f64>,
+    last_t: Option<f64>,
+    sum: f64,
+    onset: Option<f64>,
+    fired: bool,
+    /// Baseline samples: count, per-axis sums and sums of squares.
+    noise: (usize, Vector3<f64>, Vector3<f64>),
+    /// `max(drift, noise_factor σ)` once the baseline is over.
+    reference: f64,
+}
+
+impl PullDetector {
+    pub fn new(settings: PullSettings) -> PullDetector {
+        PullDetector {
+            settings,
+            payload: PayloadModel::new(settings.payload),
+            armed_at: None,
+            last_t: None,
+            sum: 0.0,
+            onset: None,
+            fired: false,
+            noise: (0, Vector3::zeros(), Vector3::zeros()),
+            reference: settings.drift,
+        }
+    }
+
+    /// The residual level below which a sample counts as no change (N).
+    pub fn reference(&self) -> f64 {
+        self.reference
+    }
+
+    /// The payload model as learned so far.
+    pub fn payload(&self) -> &PayloadModel {
+        &self.payload
+    }
+
+    /// Longest gap between samples that still counts as continuous (s).
+    const MAX_GAP: f64 = 0.05;
+}
+
+impl ReleaseDetector for PullDetector {
+    fn name(&self) -> &'static str {
+        "pull"
+    }
+
+    fn arm(&mut self, t: f64) {
+        self.armed_at = Some(t);
+        self.sum = 0.0;
+        self.onset = None;
+        self.fired = false;
+        self.noise = (0, Vector3::zeros(), Vector3::zeros());
+    }
+
+    fn update(&mut self, t: f64, force: &Vector3<f64>, motion: &SensorMotion) -> Detection {
+        if !(t.is_finite() && force.iter().all(|v| v.is_finite())) {
+            return Detection {
+                statistic: self.sum / self.settings.threshold,
+                onset: self.onset,
+                ..Detection::default()
+            };
+        }
+        let dt = self
+            .last_t
+            .map_or(0.0, |t0| (t - t0).clamp(0.0, Self::MAX_GAP));
+        self.last_t = Some(t);
+        let residual = force - self.payload.predict(motion);
+        let e = residual.norm();
+        let Some(armed) = self.armed_at else {
+            // not deciding: keep learning what "nobody touches it" looks like
+            self.payload.update(t, motion, force);
+            return Detection {
+                force_change: e,
+                ..Detection::default()
+            };
+        };
+        if t < armed + self.settings.baseline_window {
+            self.payload.update(t, motion, force);
+            let (n, sum, sq) = &mut self.noise;
+            *n += 1;
+            *sum += force;
+            *sq += force.component_mul(force);
+            return Detection {
+                force_change: e,
+                ..Detection::default()
+            };
+        }
+        if self.noise.0 > 0 {
+            // the end of the baseline: the sensor noise sets the reference level
+            let (n, sum, sq) = self.noise;
+            let sigma = if n >= 5 {
+                let mean = sum / n as f64;
+                let var = sq / n as f64 - mean.component_mul(&mean);
+                (var.map(|v| v.max(0.0)).sum() / 3.0).sqrt()
+            } else {
+                self.settings.payload.noise
+            };
+            self.reference = self.settings.drift.max(self.settings.noise_factor * sigma);
+            self.noise.0 = 0;
+        }
+        let s = &self.settings;
+        let reference = self.reference;
+        let before = self.sum;
+        self.sum = (self.sum + (e.min(s.clip) - reference) * dt).max(0.0);
+        if self.sum > 0.0 && before == 0.0 {
+            self.onset = Some(t - dt);
+        }
+        if self.sum == 0.0 {
+            self.onset = None;
+            if e < reference {
+                self.payload.update(t, motion, force);
+            }
+        }
+        let fired = !self.fired && self.sum >= s.threshold;
+        self.fired |= fired;
+        Detection {
+            fired,
+            onset: self.onset,
+            statistic: self.sum / s.threshold,
+            force_change: e,
+        }
+    }
+}
+
+/// The original work's detector (see the module docs): CUSUM of the LLR of `N(−6, 1)`
+/// against `N(0, 1)` on `F_z − F_z(armed)`, threshold 1, one step per sample.
+#[derive(Debug, Clone, Default)]
+pub struct CusumFz {
+    /// The baseline is the mean of the samples in this window after arming (s).
+    pub baseline_window: f64,
+    armed_at: Option<f64>,
+    baseline: (f64, usize),
+    sum: f64,
+    onset: Option<f64>,
+    fired: bool,
+    last_t: f64,
+}
+
+impl CusumFz {
+    /// Mean shift of the pull and the threshold (spec §2).
+    pub const SHIFT: f64 = -6.0;
+    pub const THRESHOLD: f64 = 1.0;
+
+    pub fn new(baseline_window: f64) -> CusumFz {
+        CusumFz {
+            baseline_window,
+            ..CusumFz::default()
+        }
+    }
+}
+
+impl ReleaseDetector for CusumFz {
+    fn name(&self) -> &'static str {
+        "cusum_fz"
+    }
+
+    fn arm(&mut self, t: f64) {
+        *self = CusumFz {
+            armed_at: Some(t),
+            ..CusumFz::new(self.baseline_window)
+        };
+    }
+
+    fn update(&mut self, t: f64, force: &Vector3<f64>, _motion: &SensorMotion) -> Detection {
+        let Some(armed) = self.armed_at else {
+            return Detection::default();
+        };
+        if !(force.z.is_finite() && t.is_finite()) {
+            return Detection::default();
+        }
+        if t < armed + self.baseline_window || self.baseline.1 == 0 {
+            let (m, n) = self.baseline;
+            self.baseline = ((m * n as f64 + force.z) / (n + 1) as f64, n + 1);
+            self.last_t = t;
+            return Detection::default();
+        }
+        let x = force.z - self.baseline.0;
+        // log N(x; μ, 1) / N(x; 0, 1) = μ x − μ² / 2
+        let llr = Self::SHIFT * x - Self::SHIFT * Self::SHIFT / 2.0;
+        let before = self.sum;
+        self.sum = (self.sum + llr).max(0.0);
+        if self.sum > 0.0 && before == 0.0 {
+            self.onset = Some(self.last_t);
+        }
+        if self.sum == 0.0 {
+            self.onset = None;
+        }
+        self.last_t = t;
+        let fired = !self.fired && self.sum > Self::THRESHOLD;
+        self.fired |= fired;
+        Detection {
+            fired,
+            onset: self.onset,
+            statistic: self.sum / Self::THRESHOLD,
+            force_change: x.abs(),
+        }
+    }
+}
+
+/// A recorded force stream through a detector.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Replay {
+    pub detector: &'static str,
+    /// When it was armed and when its baseline ended (s, the stream's time).
+    pub armed_at: f64,
+    /// The first sample it fired at (s), `None` if never.
+    pub fired_at: Option<f64>,
+    /// Its estimate of the change's onset when it fired (s).
+    pub onset: Option<f64>,
+    /// The largest statistic over the threshold before it fired (or overall).
+    pub peak_statistic: f64,
+    /// The force change when it fired (N).
+    pub force_change_at_fire: Option<f64>,
+    pub samples: usize,
+}
+
+/// Feeds `samples` (time in s, force in N) from `start` to `end` through `detector`, armed
+/// at `start`; the sensor is taken as still (no kinematics in a recording).
+pub fn replay(
+    detector: &mut dyn ReleaseDetector,
+    samples: &[(f64, Vector3<f64>)],
+    start: f64,
+    end: f64,
+) -> Replay {
+    let still = SensorMotion::still();
+    let mut out = Replay {
+        detector: detector.name(),
+        armed_at: start,
+        fired_at: None,
+        onset: None,
+        peak_statistic: 0.0,
+        force_change_at_fire: None,
+        samples: 0,
+    };
+    detector.arm(start);
+    for (t, f) in samples.iter().filter(|(t, _)| *t >= start && *t <= end) {
+        let d = detector.update(*t, f, &still);
+        out.samples += 1;
+        if out.fired_at.is_none() {
+            out.peak_statistic = out.peak_statistic.max(d.statistic);
+        }
+        if d.fired && out.fired_at.is_none() {
+            out.fired_at = Some(*t);
+            out.onset = d.onset;
+            out.force_change_at_fire = Some(d.force_change);
+        }
+    }
+    out
+}
+
+/// The forces of a `geometry_msgs/msg/WrenchStamped` topic of a rosbag2 bag, timed in
+/// seconds from the bag's first message.
+pub fn bag_forces(
+    bag: &std::path::Path,
+    topic: &str,
+) -> Result<Vec<(f64, Vector3<f64>)>, crate::io::bag::BagError> {
+    use hsr_handover_msgs::geometry_msgs::WrenchStamped;
+    let reader = crate::io::bag::BagReader::open(bag)?;
+    let t0 = reader.start_time_ns();
+    Ok(reader
+        .read_topic::<WrenchStamped>(topic)?
+        .into_iter()
+        .map(|(t, w)| {
+            let f = w.wrench.force;
+            (
+                (t.saturating_sub(t0)) as f64 * 1e-9,
+                Vector3::new(f.x, f.y, f.z),
+            )
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// 100 Hz samples of `f(t)` plus noise σ = 0.5 N per axis through `d`, armed at 0; the
+    /// first time it fires.
+    fn first_fire(
+        d: &mut dyn ReleaseDetector,
+        seconds: f64,
+        f: impl Fn(f64) -> Vector3<f64>,
+        seed: u64,
+    ) -> Option<f64> {
+        let mut rng = Rng::new(seed);
+        let base = Vector3::new(0.3, -0.2, -2.9); // 0.3 kg and a bias
+        let m = SensorMotion::still();
+        d.arm(0.0);
+        let mut out = None;
+        for k in 0..(seconds * 100.0) as usize {
+            let t = k as f64 * 0.01;
+            let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.5;
+            if d.update(t, &(base + f(t) + noise), &m).fired && out.is_none() {
+                out = Some(t);
+            }
+        }
+        out
+    }
+
+    /// A pull of `n` newtons rising (raised cosine) over 0.1 s from `t0`, along `dir`.
+    fn pull(t0: f64, n: f64, dir: Vector3<f64>) -> impl Fn(f64) -> Vector3<f64> {
+        move |t| {
+            let s = ((t - t0) / 0.1).clamp(0.0, 1.0);
+            dir.normalize() * n * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+        }
+    }
+
+    #[test]
+    fn a_5_newton_pull_in_any_direction_is_found_within_150_ms() {
+        for (i, dir) in [
+            Vector3::z(),
+            -Vector3::z(),
+            Vector3::x(),
+            Vector3::new(0.6, 0.0, 0.8),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut d = PullDetector::new(PullSettings::default());
+            let at = first_fire(&mut d, 3.0, pull(1.5, 5.0, -dir), i as u64).expect("fires");
+            assert!((1.5..=1.65).contains(&at), "{dir:?}: {at}");
+        }
+    }
+
+    #[test]
+    fn noise_and_a_bump_do_not_fire_but_the_original_fires_on_the_bump() {
+        let bump = |t: f64| {
+            // 8 N along -z for 50 ms (half sine)
+            let s = (t - 1.0) / 0.05;
+            if (0.0..1.0).contains(&s) {
+                Vector3::new(0.0, 0.0, -8.0 * (std::f64::consts::PI * s).sin())
+            } else {
+                Vector3::zeros()
+            }
+        };
+        for seed in 0..20 {
+            let mut d = PullDetector::new(PullSettings::default());
+            assert_eq!(first_fire(&mut d, 3.0, bump, seed), None, "seed {seed}");
+            let mut d = PullDetector::new(PullSettings::default());
+            assert_eq!(first_fire(&mut d, 3.0, |_| Vector3::zeros(), seed), None);
+        }
+        let mut c = CusumFz::new(0.3);
+        assert!(first_fire(&mut c, 3.0, bump, 1).is_some());
+    }
+
+    #[test]
+    fn the_original_misses_a_sideways_pull() {
+        let mut c = CusumFz::new(0.3);
+        assert_eq!(
+            first_fire(&mut c, 3.0, pull(1.5, 5.0, Vector3::x()), 2),
+            None
+        );
+        let mut c = CusumFz::new(0.3);
+        let at = first_fire(&mut c, 3.0, pull(1.5, 6.0, -Vector3::z()), 2).expect("fires");
+        assert!((1.5..1.7).contains(&at), "{at}");
+    }
+
+    #[test]
+    fn the_onset_estimate_is_near_the_true_onset() {
+        let mut d = PullDetector::new(PullSettings::default());
+        let mut rng = Rng::new(4);
+        let m = SensorMotion::still();
+        d.arm(0.0);
+        let f = pull(1.0, 5.0, Vector3::z());
+        for k in 0..200 {
+            let t = k as f64 * 0.01;
+            let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.5;
+            let det = d.update(t, &(f(t) + noise), &m);
+            if det.fired {
+                let onset = det.onset.unwrap();
+                assert!((0.95..1.1).contains(&onset), "{onset}");
+                return;
+            }
+        }
+        panic!("did not fire");
+    }
+
+    /// The real human hand-over: armed at 2.3 s (the giver holds the baton), it must fire
+    /// after the taker's grip first exceeds 1 N (3.12 s) and at most 100 ms after the
+    /// giver's grip falls below half its holding level (3.28 s), never before.
+    #[test]
+    fn fires_when_the_human_taker_takes_the_baton() {
+        let bag = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/bags/kth_handover_demo");
+        let forces = bag_forces(&bag, "/wrench/interaction").expect("the KTH bag in ../shared");
+        let r = replay(
+            &mut PullDetector::new(PullSettings::default()),
+            &forces,
+            2.3,
+            6.7,
+        );
+        let at = r.fired_at.expect("fires");
+        assert!((3.12..=3.38).contains(&at), "{r:?}");
+        // and the giver's own grip-release times are where the spec says
+        let giver = bag_forces(&bag, "/wrench/giver").unwrap();
+        let holding = giver
+            .iter()
+            .filter(|(t, _)| (2.3..2.9).contains(t))
+            .map(|(_, f)| f.norm())
+            .sum::<f64>()
+            / giver.iter().filter(|(t, _)| (2.3..2.9).contains(t)).count() as f64;
+        let half = giver
+            .iter()
+            .find(|(t, f)| *t > 2.9 && f.norm() < holding / 2.0)
+            .map(|(t, _)| *t)
+            .unwrap();
+        assert!((3.2..3.35).contains(&half), "{half}");
+        assert!(at <= half + 0.1, "{at} vs {half}");
+    }
+
+    #[test]
+    fn bad_settings_and_samples_are_refused() {
+        assert!(PullSettings {
+            clip: 0.5,
+            ..Default::default()
+        }
+        .validate()
+        .is_err());
+        let mut d = PullDetector::new(PullSettings::default());
+        d.arm(0.0);
+        let det = d.update(
+            0.5,
+            &Vector3::new(f64::NAN, 0.0, 0.0),
+            &SensorMotion::still(),
+        );
+        assert!(!det.fired);
+        assert!(PullSettings::default().longest_ignored_impulse() > 0.05);
+    }
+}

@@ -14,6 +14,7 @@ const STAGES: &[&str] = &[
     "skill",
     "policy",
     "motion",
+    "handover",
     "robot",
     "learning",
 ];

@@ -11,8 +11,11 @@
 //! | 3 | [`skill`] | the demonstrated hand-over as a DMP |
 //! | 4 | [`policy`] | receiver context → DMP parameters |
 //! | 5 | [`motion`] | DMP parameters → limited whole-body joint trajectory (kinematics, limits) |
-//! | 6 | [`robot`] | the fake robot: controller semantics and joints |
-//! | 7 | [`learning`] | model-based C-REPS: rehearsal of stages 4–5, rewards, training |
+//! | 6 | [`handover`] | the hand-over goal: release detection, the task's state machine |
+//! | 7 | [`robot`] | the fake robot: controller semantics, joints, gripper, object, wrist sensor, receiver |
+//! | 8 | [`learning`] | model-based C-REPS: rehearsal of stages 4–5, rewards, training |
+//!
+//! Shared by all: [`rng`], the one seeded generator.
 
 #[cfg(test)]
 mod architecture;

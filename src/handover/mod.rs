@@ -5,6 +5,8 @@
 //! |---|---|
 //! | expected wrist force of the held object (weight, inertia, bias) | [`payload`] |
 //! | the receiver's pull: release detectors | [`release`] |
+//! | the hand-over goal as a state machine (phases, supervision, outcomes) | [`task`] |
 
 pub mod payload;
 pub mod release;
+pub mod task;

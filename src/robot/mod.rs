@@ -1,5 +1,19 @@
-//! Stage 6 — the fake robot: joint_trajectory_controller semantics ([`controller`]) and the
-//! kinematic joints with their sensor realism ([`joints`]).
+//! Stage 7 — the fake robot and its surroundings, as a world model without DDS.
+//!
+//! | concept | module |
+//! |---|---|
+//! | joint_trajectory_controller semantics | [`controller`] |
+//! | joints following their controllers, command latency, joint-state noise | [`joints`] |
+//! | the held object (in the gripper, taken, fallen) | [`object`] |
+//! | the wrist force/torque sensor | [`wrist`] |
+//! | a simulated receiver (reaction, grasp, pull, bump) | [`receiver`] |
+//! | the fake HSR: controllers, joints, object, sensor, receiver | [`fake_hsr`] |
+//! | whole hand-overs in simulation (task + fake HSR + policy) | [`simulation`] |
 
 pub mod controller;
+pub mod fake_hsr;
 pub mod joints;
+pub mod object;
+pub mod receiver;
+pub mod simulation;
+pub mod wrist;

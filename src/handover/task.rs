@@ -1,0 +1,1364 @@
+//! The hand-over as one pure state machine: events in (time, joint states, odometry,
+//! receiver context, wrist force, plans, the goal and its cancel), commands out (arm, base
+//! and gripper trajectories, the task for the policy, feedback, status, the result). The
+//! `dmp_executor` node is a thin adapter over it; tests and the simulator drive it
+//! directly, with any clock.
+//!
+//! # Phases of a goal
+//!
+//! 1. **Waiting for a receiver**: the goal is accepted (the gripper must hold something,
+//!    the joint states must be fresh), the task goes to the policy, the release detector
+//!    learns the wrist force at rest. The policy plans only for a known receiver; no plan
+//!    within `receiver_timeout` → `NO_RECEIVER`. A refused plan → `REFUSED`.
+//! 2. **Approaching**: the plan runs (fast far from the receiver, slow near them). A new
+//!    plan for the same task replaces it from the running command. A lost receiver
+//!    (posture unknown or context older than `context_timeout`) → a smooth stop and the
+//!    retreat (`RECEIVER_LOST`); a pull already now (an early grab) → stop and release.
+//! 3. **Presenting**: the hand is within `goal_tolerance` of the hand-over point; the robot
+//!    holds still and waits `pull_timeout` for the pull (then `NOT_TAKEN`, retreat).
+//! 4. **Releasing**: the detector fired: the gripper opens (`gripper_open`, the URDF's upper
+//!    limit of `hand_motor_joint`), the arm holds; the object has left when the wrist no
+//!    longer carries its weight.
+//! 5. **Retracting**: a joint-space move to the carry pose with the base back where the
+//!    goal started, through the same limiters (slow while still near the receiver); then
+//!    the result: `HANDED_OVER`, or the outcome that sent it back.
+//!
+//! A cancel stops smoothly, keeps the object and retreats (`CANCELED`). A second goal while
+//! one runs is rejected (the adapter answers the goal request with "rejected"). Stale joint
+//! states stop the robot where it is (`ABORTED`, no retreat: the robot's state is unknown);
+//! stale wrist force, stale odometry while the base moves, a tracking error or a failed
+//! controller stop it and retreat (`ABORTED`). Every stop is one point at rest reached at
+//! constant deceleration in `stop_time`, which any joint_trajectory_controller accepts.
+//!
+//! Without a goal nothing moves toward people; `auto_start` makes the machine start a goal
+//! of its own whenever it is idle (the suite's old automatic behaviour).
+
+use nalgebra::Vector3;
+
+use hsr_handover_msgs::hsr_handover_msgs::{
+    ExecuteHandoverFeedback as Feedback, ExecuteHandoverGoal as Goal,
+    ExecuteHandoverResult as Outcome, ExecutionStatus, HandoverPlan,
+};
+
+use super::{
+    payload::SensorMotion,
+    release::{Detection, PullDetector, PullSettings, ReleaseDetector},
+};
+use crate::{
+    motion::{
+        executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
+        kinematics::{whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS},
+        limiters::SeparationZone,
+    },
+    perception::posture::Posture,
+    skill::dmp::PositionDmp,
+};
+
+/// The gripper joint.
+pub const GRIPPER_JOINT: &str = "hand_motor_joint";
+
+/// How plans are sent to the arm and base controllers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandMode {
+    /// The whole plan at once.
+    Trajectory,
+    /// A rolling horizon, re-sent on every tick.
+    Stream,
+}
+
+/// Settings of the hand-over (the `dmp_executor` node's parameters).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskConfig {
+    pub executor: ExecutorConfig,
+    pub mode: CommandMode,
+    /// Rolling horizon of `Stream` (s).
+    pub horizon: f64,
+    /// Lead time of a trajectory's start (s): arm and base start it together.
+    pub start_delay: f64,
+    /// The arm's carry pose, retreated to after a hand-over (ARM_JOINTS order).
+    pub carry_pose: [f64; 5],
+    pub joint_state_timeout: f64,
+    /// Receiver unknown or context older than this while approaching = lost (s; 0 = off).
+    pub context_timeout: f64,
+    /// Wrist force older than this while holding the object for a receiver (s).
+    pub wrench_timeout: f64,
+    /// Defaults of the goal's timeouts (s).
+    pub receiver_timeout: f64,
+    pub pull_timeout: f64,
+    pub goal_tolerance: f64,
+    pub goal_time_tolerance: f64,
+    pub stop_time: f64,
+    pub max_tracking_error: f64,
+    pub release: PullSettings,
+    /// Gripper command when releasing (rad) and how long the opening takes (s).
+    pub gripper_open: f64,
+    pub gripper_open_time: f64,
+    /// The gripper holds something only below this aperture (rad).
+    pub gripper_holding_max: f64,
+    /// The object has left once the gripper has been measured open (above
+    /// `gripper_holding_max`) for `release_confirm_time` (s); the gripper must get there
+    /// within `release_timeout` (s).
+    pub release_confirm_time: f64,
+    pub release_timeout: f64,
+    /// Start a goal of its own whenever idle.
+    pub auto_start: bool,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        TaskConfig {
+            executor: ExecutorConfig::default(),
+            mode: CommandMode::Trajectory,
+            horizon: 0.5,
+            start_delay: 0.1,
+            carry_pose: [0.05, -0.7, 0.0, -0.87, 0.0],
+            joint_state_timeout: 0.2,
+            context_timeout: 1.5,
+            wrench_timeout: 0.5,
+            receiver_timeout: 30.0,
+            pull_timeout: 20.0,
+            goal_tolerance: 0.02,
+            goal_time_tolerance: 2.0,
+            stop_time: 0.2,
+            max_tracking_error: 0.1,
+            release: PullSettings::default(),
+            gripper_open: 1.24,
+            // hand_motor_joint's URDF velocity limit is 1 rad/s: fully open from closed
+            gripper_open_time: 1.3,
+            gripper_holding_max: 0.6,
+            release_confirm_time: 0.2,
+            release_timeout: 3.0,
+            auto_start: false,
+        }
+    }
+}
+
+/// What the machine is told.
+#[derive(Debug, Clone)]
+pub enum Event<'a> {
+    /// The periodic tick (monitoring, streaming, timeouts, feedback).
+    Tick,
+    /// The robot model (at start or from `/robot_description`).
+    Model(Box<HsrKinematics>),
+    /// Measured arm joints (ARM_JOINTS order) and the gripper joint, if in the message.
+    JointState { arm: [f64; 5], gripper: Option<f64> },
+    /// The base pose `(x, y, yaw)` in `odom`.
+    Odometry([f64; 3]),
+    /// The receiver context: posture and position in `base_footprint`.
+    Context {
+        posture: Posture,
+        position: Option<Vector3<f64>>,
+    },
+    /// The wrist force in the sensor frame (N).
+    Wrench(Vector3<f64>),
+    /// A plan from the policy.
+    Plan(&'a HandoverPlan),
+    /// A new goal with its id.
+    Goal { id: String, goal: Goal },
+    /// Cancel the goal with this id (empty: whatever runs).
+    Cancel { id: String, reason: String },
+    /// A controller refused or failed a command.
+    ControllerFailed(String),
+}
+
+/// Which controller a trajectory is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Controller {
+    Arm,
+    Base,
+    Gripper,
+}
+
+impl Controller {
+    pub fn joints(self) -> &'static [&'static str] {
+        match self {
+            Controller::Arm => &ARM_JOINTS,
+            Controller::Base => &BASE_JOINTS,
+            Controller::Gripper => &[GRIPPER_JOINT],
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Controller::Arm => "arm",
+            Controller::Base => "base",
+            Controller::Gripper => "gripper",
+        }
+    }
+}
+
+/// One trajectory point: time from the start (s), positions, velocities.
+pub type Point = (f64, Vec<f64>, Vec<f64>);
+
+/// What the machine does.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// A trajectory for a controller starting at `start` (the machine's clock; `None` =
+    /// now); `stop` marks a stop (its outcome does not fail the motion).
+    Trajectory {
+        controller: Controller,
+        start: Option<f64>,
+        points: Vec<Point>,
+        stop: bool,
+    },
+    /// The task for the policy (`active = false`: none).
+    Task {
+        active: bool,
+        id: String,
+        fragility: f64,
+        counter_present: bool,
+    },
+    Feedback(Feedback),
+    /// The goal `id` ended.
+    Result {
+        id: String,
+        result: Outcome,
+    },
+    /// The motion executor's status (`/handover/status`).
+    Status(ExecutionStatus),
+    /// A new motion (for markers: the planned hand path).
+    Planned(JointPlan),
+    /// A log line (info, warn or error).
+    Log(Level, String),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    Info,
+    Warn,
+    Error,
+}
+
+/// The phase of the running goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    WaitingForReceiver,
+    Approaching,
+    Presenting,
+    Releasing,
+    Retracting,
+}
+
+impl Phase {
+    pub fn to_msg(self) -> u8 {
+        match self {
+            Phase::WaitingForReceiver => Feedback::WAITING_FOR_RECEIVER,
+            Phase::Approaching => Feedback::APPROACHING,
+            Phase::Presenting => Feedback::PRESENTING,
+            Phase::Releasing => Feedback::RELEASING,
+            Phase::Retracting => Feedback::RETRACTING,
+        }
+    }
+}
+
+/// A motion being executed.
+#[derive(Debug, Clone)]
+struct Motion {
+    plan: JointPlan,
+    /// Absolute start time.
+    started: f64,
+    /// Streaming: the plan's last point has been sent.
+    sent_all: bool,
+    /// The plan's stamp (for the status).
+    plan_stamp: hsr_handover_msgs::builtin_interfaces::Time,
+}
+
+/// The goal being worked on.
+#[derive(Debug, Clone)]
+struct Active {
+    id: String,
+    phase: Phase,
+    accepted: f64,
+    receiver_timeout: f64,
+    pull_timeout: f64,
+    /// Where the goal started (the base returns there).
+    start_q: WholeBody,
+    posture: Posture,
+    /// The first plan's arrival, arrival at the hand-over point.
+    first_plan: Option<f64>,
+    arrived: Option<f64>,
+    handover_point: Option<Vector3<f64>>,
+    zone: Option<SeparationZone>,
+    /// The outcome the retreat ends with, and its reason.
+    ending: Option<(u8, String)>,
+    /// Releasing: the detector's onset estimate, when the gripper was commanded, when the
+    /// weight was first gone.
+    release_onset: Option<f64>,
+    gripper_commanded: Option<f64>,
+    unloaded_since: Option<f64>,
+    presenting_since: Option<f64>,
+}
+
+/// The hand-over state machine.
+pub struct HandoverTask {
+    cfg: TaskConfig,
+    kin: Option<HsrKinematics>,
+    now: f64,
+    arm: Option<[f64; 5]>,
+    gripper: Option<f64>,
+    joints_at: f64,
+    base: Option<[f64; 3]>,
+    odom_at: f64,
+    receiver: (Posture, Option<Vector3<f64>>),
+    receiver_at: f64,
+    wrench_at: f64,
+    detector: PullDetector,
+    last_detection: Detection,
+    motion: Option<Motion>,
+    /// The last stop (its start and motion), so a following plan starts from it.
+    stop: Option<(f64, JointPlan)>,
+    holding: Option<String>,
+    active: Option<Active>,
+    auto_count: u64,
+    last_status: (u8, String),
+    out: Vec<Command>,
+}
+
+/// How long after a stop has ended a new plan still starts from the stopping point (s).
+const STOP_MEMORY: f64 = 1.0;
+
+impl HandoverTask {
+    pub fn new(cfg: TaskConfig, kin: Option<HsrKinematics>) -> HandoverTask {
+        let detector = PullDetector::new(cfg.release);
+        HandoverTask {
+            cfg,
+            kin,
+            now: 0.0,
+            arm: None,
+            gripper: None,
+            joints_at: f64::NEG_INFINITY,
+            base: None,
+            odom_at: f64::NEG_INFINITY,
+            receiver: (Posture::Unknown, None),
+            receiver_at: f64::NEG_INFINITY,
+            wrench_at: f64::NEG_INFINITY,
+            detector,
+            last_detection: Detection::default(),
+            motion: None,
+            stop: None,
+            holding: None,
+            active: None,
+            auto_count: 0,
+            last_status: (u8::MAX, String::new()),
+            out: Vec::new(),
+        }
+    }
+
+    pub fn config(&self) -> &TaskConfig {
+        &self.cfg
+    }
+
+    /// The phase of the running goal, if any.
+    pub fn phase(&self) -> Option<Phase> {
+        self.active.as_ref().map(|a| a.phase)
+    }
+
+    /// Whether a goal is running (a second one is rejected).
+    pub fn busy(&self) -> bool {
+        self.active.is_some()
+    }
+
+    /// The id of the running goal.
+    pub fn active_id(&self) -> Option<&str> {
+        self.active.as_ref().map(|a| a.id.as_str())
+    }
+
+    /// Handles one event at time `now` (monotonic seconds of the caller's clock) and
+    /// returns what to do.
+    pub fn handle(&mut self, now: f64, event: Event) -> Vec<Command> {
+        self.now = now;
+        match event {
+            Event::Tick => self.tick(),
+            Event::Model(k) => {
+                self.kin = Some(*k);
+            }
+            Event::JointState { arm, gripper } => {
+                if arm.iter().all(|v| v.is_finite()) {
+                    self.arm = Some(arm);
+                    self.joints_at = now;
+                }
+                if let Some(g) = gripper.filter(|g| g.is_finite()) {
+                    self.gripper = Some(g);
+                }
+            }
+            Event::Odometry(b) => {
+                if b.iter().all(|v| v.is_finite()) {
+                    self.base = Some(b);
+                    self.odom_at = now;
+                }
+            }
+            Event::Context { posture, position } => {
+                self.receiver = (
+                    posture,
+                    position.filter(|p| p.iter().all(|v| v.is_finite())),
+                );
+                self.receiver_at = now;
+                if let Some(a) = self.active.as_mut() {
+                    if posture != Posture::Unknown && a.phase == Phase::WaitingForReceiver {
+                        a.posture = posture;
+                    }
+                }
+            }
+            Event::Wrench(f) => self.on_wrench(f),
+            Event::Plan(p) => self.on_plan(p),
+            Event::Goal { id, goal } => self.on_goal(id, goal),
+            Event::Cancel { id, reason } => self.on_cancel(&id, &reason),
+            Event::ControllerFailed(reason) => self.on_controller_failed(reason),
+        }
+        std::mem::take(&mut self.out)
+    }
+
+    fn log(&mut self, level: Level, text: impl Into<String>) {
+        self.out.push(Command::Log(level, text.into()));
+    }
+
+    fn joints(&self) -> Option<WholeBody> {
+        Some(whole_body(self.base.unwrap_or([0.0; 3]), self.arm?))
+    }
+
+    fn hand(&self) -> Option<Vector3<f64>> {
+        let (q, k) = (self.joints()?, self.kin.as_ref()?);
+        Some(k.hand_pose(&q).translation.vector)
+    }
+
+    /// Where the wrist sensor is and how the hand accelerates (from the command).
+    fn sensor_motion(&self) -> SensorMotion {
+        let (Some(q), Some(k)) = (self.joints(), self.kin.as_ref()) else {
+            return SensorMotion::still();
+        };
+        let rotation = k
+            .sensor_pose(&q)
+            .map(|p| p.rotation)
+            .unwrap_or_else(|| k.hand_pose(&q).rotation);
+        let acceleration = match self.commanded_at(self.now) {
+            Some(_) => {
+                let h = 0.01;
+                let at = |t: f64| {
+                    self.commanded_at(t)
+                        .map(|(q, _)| k.hand_pose(&q).translation.vector)
+                };
+                match (at(self.now - h), at(self.now), at(self.now + h)) {
+                    (Some(a), Some(b), Some(c)) => (a - 2.0 * b + c) / (h * h),
+                    _ => Vector3::zeros(),
+                }
+            }
+            None => Vector3::zeros(),
+        };
+        SensorMotion {
+            rotation,
+            acceleration,
+        }
+    }
+
+    fn on_wrench(&mut self, f: Vector3<f64>) {
+        if !f.iter().all(|v| v.is_finite()) {
+            self.log(Level::Warn, "wrist force with a non-finite value ignored");
+            return;
+        }
+        self.wrench_at = self.now;
+        let motion = self.sensor_motion();
+        let d = self.detector.update(self.now, &f, &motion);
+        self.last_detection = d;
+        let Some(a) = self.active.as_ref() else {
+            return;
+        };
+        match a.phase {
+            Phase::Approaching | Phase::Presenting | Phase::WaitingForReceiver if d.fired => {
+                let onset = d.onset.unwrap_or(self.now);
+                let phase = a.phase;
+                self.log(
+                    Level::Info,
+                    format!(
+                        "pull detected ({:.1} N, onset {:.0} ms ago) while {}: releasing",
+                        d.force_change,
+                        (self.now - onset) * 1e3,
+                        Feedback::phase_name(phase.to_msg())
+                    ),
+                );
+                self.release(onset);
+            }
+            Phase::Releasing => {
+                // the object is free of the gripper once the gripper is open
+                let open = self
+                    .gripper
+                    .is_some_and(|g| g > self.cfg.gripper_holding_max);
+                let a = self.active.as_mut().expect("checked");
+                if open {
+                    let since = *a.unloaded_since.get_or_insert(self.now);
+                    if self.now - since >= self.cfg.release_confirm_time {
+                        self.finish_release();
+                    }
+                } else {
+                    a.unloaded_since = None;
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn on_goal(&mut self, id: String, goal: Goal) {
+        if let Some(a) = &self.active {
+            // the adapter rejects it; report and ignore
+            let text = format!("goal {id} ignored: goal {} is running", a.id);
+            self.log(Level::Warn, text);
+            return;
+        }
+        let refuse = |s: &mut HandoverTask, reason: String| {
+            s.log(Level::Error, format!("hand-over refused: {reason}"));
+            s.out.push(Command::Result {
+                id: id.clone(),
+                result: Outcome {
+                    outcome: Outcome::REFUSED,
+                    reason,
+                    approach_time: f64::NAN,
+                    release_delay: f64::NAN,
+                    total_time: 0.0,
+                    ..Outcome::default()
+                },
+            });
+        };
+        let finite_nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        if !(goal.fragility.is_finite() && (0.0..=1.0).contains(&goal.fragility)) {
+            return refuse(
+                self,
+                format!("fragility {} is outside [0, 1]", goal.fragility),
+            );
+        }
+        for (name, v) in [
+            ("object_mass", goal.object_mass),
+            ("receiver_timeout", goal.receiver_timeout),
+            ("pull_timeout", goal.pull_timeout),
+        ] {
+            if !finite_nonneg(v) {
+                return refuse(self, format!("{name} {v} must be finite and >= 0"));
+            }
+        }
+        if self.kin.is_none() {
+            return refuse(
+                self,
+                "no robot model yet (waiting for /robot_description)".into(),
+            );
+        }
+        let Some(q) = self.joints() else {
+            return refuse(self, "no joint state received yet".into());
+        };
+        if self.now - self.joints_at > self.cfg.joint_state_timeout {
+            return refuse(
+                self,
+                format!(
+                    "joint states are stale ({:.0} ms old)",
+                    (self.now - self.joints_at) * 1e3
+                ),
+            );
+        }
+        match self.gripper {
+            Some(g) if g <= self.cfg.gripper_holding_max => {}
+            Some(g) => {
+                return refuse(
+                    self,
+                    format!("the gripper is open ({GRIPPER_JOINT} at {g:.2} rad): it holds nothing to hand over"),
+                )
+            }
+            None => return refuse(self, format!("no {GRIPPER_JOINT} position in the joint states")),
+        }
+        if self.now - self.wrench_at > self.cfg.wrench_timeout {
+            return refuse(
+                self,
+                "no recent wrist force (wrist_wrench/raw): the release could not be detected"
+                    .into(),
+            );
+        }
+        let mut settings = self.cfg.release;
+        if goal.object_mass > 0.0 {
+            settings.payload.mass = goal.object_mass;
+        }
+        // the detector starts afresh for this object and learns it at rest
+        self.detector = PullDetector::new(settings);
+        self.detector.arm(self.now);
+        let or = |v: f64, d: f64| if v > 0.0 { v } else { d };
+        self.active = Some(Active {
+            receiver_timeout: or(goal.receiver_timeout, self.cfg.receiver_timeout),
+            pull_timeout: or(goal.pull_timeout, self.cfg.pull_timeout),
+            id: id.clone(),
+            phase: Phase::WaitingForReceiver,
+            accepted: self.now,
+            start_q: q,
+            posture: self.receiver.0,
+            first_plan: None,
+            arrived: None,
+            handover_point: None,
+            zone: None,
+            ending: None,
+            release_onset: None,
+            gripper_commanded: None,
+            unloaded_since: None,
+            presenting_since: None,
+        });
+        self.log(
+            Level::Info,
+            format!(
+                "hand-over {id} accepted (fragility {:.2}, counter {}): waiting for a receiver",
+                goal.fragility, goal.counter_present
+            ),
+        );
+        self.out.push(Command::Task {
+            active: true,
+            id,
+            fragility: goal.fragility,
+            counter_present: goal.counter_present,
+        });
+        self.feedback();
+    }
+
+    fn on_cancel(&mut self, id: &str, reason: &str) {
+        let Some(a) = self.active.as_ref() else {
+            self.log(Level::Info, "cancel received with no hand-over running");
+            return;
+        };
+        if !id.is_empty() && id != a.id {
+            let text = format!("cancel for {id} ignored: {} is running", a.id);
+            self.log(Level::Warn, text);
+            return;
+        }
+        let why = if reason.trim().is_empty() {
+            "canceled".to_string()
+        } else {
+            format!("canceled ({})", reason.trim())
+        };
+        match a.phase {
+            Phase::WaitingForReceiver => self.end(Outcome::CANCELED, why),
+            Phase::Retracting => {
+                // already on the way back: keep going, report the cancel at the end
+                if let Some(a) = self.active.as_mut() {
+                    if a.ending
+                        .as_ref()
+                        .is_none_or(|e| e.0 == Outcome::HANDED_OVER)
+                    {
+                        a.ending = Some((Outcome::CANCELED, why));
+                    }
+                }
+            }
+            Phase::Releasing => {
+                // the receiver holds it already: finish the release, then report
+                self.log(
+                    Level::Warn,
+                    format!("{why} while releasing: the release completes first"),
+                );
+            }
+            _ => self.retreat(Outcome::CANCELED, why),
+        }
+    }
+
+    fn on_controller_failed(&mut self, reason: String) {
+        self.log(Level::Error, reason.clone());
+        if self.active.is_some() {
+            self.hold(reason.clone());
+            self.end(Outcome::ABORTED, reason);
+        } else if self.motion.is_some() {
+            self.hold(reason);
+        }
+    }
+
+    fn on_plan(&mut self, msg: &HandoverPlan) {
+        if self.active.is_none() && self.cfg.auto_start {
+            self.start_auto();
+        }
+        let Some(a) = self.active.as_ref() else {
+            self.log(Level::Info, "plan ignored: no hand-over goal is active");
+            return;
+        };
+        if msg.task_id != a.id {
+            let text = format!(
+                "plan ignored: made for task {:?}, {:?} is running",
+                msg.task_id, a.id
+            );
+            self.log(Level::Info, text);
+            return;
+        }
+        if !matches!(a.phase, Phase::WaitingForReceiver | Phase::Approaching) {
+            return;
+        }
+        let stamp = msg.header.stamp;
+        let target_nominal = Vector3::new(msg.goal.x, msg.goal.y, msg.goal.z);
+        let refuse = |s: &mut HandoverTask, reason: String| {
+            s.status(
+                ExecutionStatus::FAILED,
+                format!("plan refused: {reason}"),
+                stamp,
+                target_nominal,
+                0.0,
+            );
+            let moving = s.motion.is_some();
+            if moving {
+                // the running motion continues only if it is still valid: stop and go back
+                s.retreat(Outcome::REFUSED, format!("plan refused: {reason}"));
+            } else {
+                s.end(Outcome::REFUSED, format!("plan refused: {reason}"));
+            }
+        };
+        let Some(kin) = self.kin.clone() else {
+            return refuse(self, "no robot model yet".into());
+        };
+        let posture = Posture::from_msg(msg.context.posture).unwrap_or(Posture::Unknown);
+        if posture == Posture::Unknown {
+            return refuse(self, "the plan's receiver posture is unknown".into());
+        }
+        let Some(measured) = self.joints() else {
+            return refuse(self, "no joint state received yet".into());
+        };
+        if self.now - self.joints_at > self.cfg.joint_state_timeout {
+            let age = (self.now - self.joints_at) * 1e3;
+            return refuse(self, format!("joint states are stale ({age:.0} ms old)"));
+        }
+        match msg.header.frame_id.as_str() {
+            "base_footprint" | "base_link" | "" => {}
+            other => return refuse(self, format!("plan frame {other:?} is not base_footprint")),
+        }
+        let dmp = match PositionDmp::from_plan_msg(msg) {
+            Ok(d) => d,
+            Err(e) => return refuse(self, e.to_string()),
+        };
+        self.status(ExecutionStatus::PLANNING, "", stamp, target_nominal, 0.0);
+        let start_at = self.now + self.cfg.start_delay;
+        let running_goal = self.motion.as_ref().map(|m| m.plan.goal_odom);
+        let tracking = |q: &WholeBody| {
+            (3..8)
+                .map(|i| (q[i] - measured[i]).abs())
+                .fold(0.0, f64::max)
+                <= self.cfg.max_tracking_error
+        };
+        let start = match self.commanded_at(start_at).filter(|(q, _)| tracking(q)) {
+            Some((q, qd)) => MotionStart {
+                q,
+                qd,
+                goal_from: running_goal,
+            },
+            None => MotionStart::at_rest(measured),
+        };
+        let r = msg.context.receiver_position;
+        let receiver = Vector3::new(r.x, r.y, r.z);
+        let plan = match executor::plan_from(
+            &kin,
+            &self.cfg.executor,
+            &start,
+            &target_nominal,
+            Some(&receiver),
+            &dmp,
+        ) {
+            Ok(p) => p,
+            Err(e) => return refuse(self, e.to_string()),
+        };
+        if plan.uses_base
+            && (self.base.is_none() || self.now - self.odom_at > self.cfg.joint_state_timeout)
+        {
+            return refuse(
+                self,
+                "the hand-over point needs the base to move, but there is no fresh odometry on /omni_base_controller/wheel_odom".into(),
+            );
+        }
+        self.log(
+            Level::Info,
+            format!(
+                "moving to ({:.3}, {:.3}, {:.3}) odom for a {posture} receiver: {:.2} s, {} points, base {}, slowed {:.2}x ({}), {}",
+                plan.goal_odom.x, plan.goal_odom.y, plan.goal_odom.z, plan.duration(), plan.t.len(),
+                if plan.uses_base { "moves" } else { "still" }, plan.time_scale, plan.limiting,
+                if start.qd == WholeBody::zeros() { "from rest" } else { "replanned mid-motion" }
+            ),
+        );
+        let base = crate::motion::kinematics::base_pose(&[start.q[0], start.q[1], start.q[2]]);
+        let zone = SeparationZone {
+            handover_point: plan.goal_odom,
+            receiver: Some(base.transform_point(&receiver.into()).coords),
+        };
+        let goal_odom = plan.goal_odom;
+        self.out.push(Command::Planned(plan.clone()));
+        self.stop = None;
+        self.holding = None;
+        self.motion = Some(Motion {
+            plan,
+            started: start_at,
+            sent_all: false,
+            plan_stamp: stamp,
+        });
+        if let Some(a) = self.active.as_mut() {
+            a.phase = Phase::Approaching;
+            a.posture = posture;
+            a.first_plan.get_or_insert(self.now);
+            a.handover_point = Some(goal_odom);
+            a.zone = Some(zone);
+        }
+        self.send(start_at);
+        self.status(ExecutionStatus::MOVING, "", stamp, goal_odom, 0.0);
+        self.feedback();
+    }
+
+    fn start_auto(&mut self) {
+        self.auto_count += 1;
+        let id = format!("auto-{}", self.auto_count);
+        self.on_goal(id, Goal::default());
+    }
+
+    fn tick(&mut self) {
+        let now = self.now;
+        if self.active.is_none() && self.cfg.auto_start && self.receiver.0 != Posture::Unknown {
+            self.start_auto();
+        }
+        let Some(a) = self.active.as_ref() else {
+            // no goal: a motion left (e.g. auto mode without goal) is only monitored
+            return;
+        };
+        let phase = a.phase;
+        // faults first
+        if now - self.joints_at > self.cfg.joint_state_timeout {
+            let reason = format!(
+                "joint states stale ({:.0} ms > {:.0} ms): stopped where it is",
+                (now - self.joints_at) * 1e3,
+                self.cfg.joint_state_timeout * 1e3
+            );
+            self.hold(reason.clone());
+            return self.end(Outcome::ABORTED, reason);
+        }
+        let holding_object = matches!(
+            phase,
+            Phase::WaitingForReceiver | Phase::Approaching | Phase::Presenting
+        );
+        if holding_object && now - self.wrench_at > self.cfg.wrench_timeout {
+            let reason = format!(
+                "wrist force stale ({:.0} ms > {:.0} ms): the release could not be detected",
+                (now - self.wrench_at) * 1e3,
+                self.cfg.wrench_timeout * 1e3
+            );
+            return self.fault_and_retreat(reason);
+        }
+        if let Some(m) = self.motion.as_ref() {
+            if m.plan.uses_base && now - self.odom_at > self.cfg.joint_state_timeout {
+                let reason = format!(
+                    "odometry stale ({:.0} ms) while the base moves",
+                    (now - self.odom_at) * 1e3
+                );
+                return self.fault_and_retreat(reason);
+            }
+            if self.holding.is_none() {
+                if let Some((err, joint)) = self.tracking_error(now) {
+                    if err > self.cfg.max_tracking_error {
+                        let reason = format!(
+                            "tracking error: {joint} is {err:.3} from its command (max {:.3})",
+                            self.cfg.max_tracking_error
+                        );
+                        return self.fault_and_retreat(reason);
+                    }
+                }
+            }
+        }
+        let lost = self.receiver.0 == Posture::Unknown
+            || (self.cfg.context_timeout > 0.0
+                && now - self.receiver_at > self.cfg.context_timeout);
+        let a = self.active.as_ref().expect("checked");
+        match phase {
+            Phase::WaitingForReceiver => {
+                if now - a.accepted > a.receiver_timeout {
+                    let t = a.receiver_timeout;
+                    return self.end(
+                        Outcome::NO_RECEIVER,
+                        format!("no receiver to hand over to within {t:.0} s"),
+                    );
+                }
+            }
+            Phase::Approaching => {
+                if lost && self.cfg.context_timeout > 0.0 {
+                    let why = if self.receiver.0 == Posture::Unknown {
+                        "the receiver was lost (posture unknown) during the approach"
+                    } else {
+                        "the receiver's context went stale during the approach"
+                    };
+                    return self.retreat(Outcome::RECEIVER_LOST, why.into());
+                }
+                self.send(now);
+                if let (Some(m), Some(hand)) = (self.motion.as_ref(), self.hand()) {
+                    let err = (hand - m.plan.goal_odom).norm();
+                    let elapsed = now - m.started;
+                    if elapsed >= m.plan.duration() && err <= self.cfg.goal_tolerance {
+                        let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
+                        let a = self.active.as_mut().expect("checked");
+                        a.phase = Phase::Presenting;
+                        a.arrived = Some(now);
+                        a.presenting_since = Some(now);
+                        let took = now - a.first_plan.unwrap_or(a.accepted);
+                        let posture = a.posture;
+                        self.log(
+                            Level::Info,
+                            format!(
+                                "presenting to the {posture} receiver ({:.1} mm from the hand-over point, {took:.2} s after the first plan): waiting for the pull",
+                                err * 1e3
+                            ),
+                        );
+                        self.status(
+                            ExecutionStatus::DONE,
+                            format!(
+                                "hand-over position for the {posture} receiver reached ({:.1} mm)",
+                                err * 1e3
+                            ),
+                            stamp,
+                            goal,
+                            1.0,
+                        );
+                    } else if elapsed >= m.plan.duration() + self.cfg.goal_time_tolerance {
+                        let reason = format!(
+                            "goal tolerance violated: hand {:.1} mm from the hand-over point",
+                            err * 1e3
+                        );
+                        return self.fault_and_retreat(reason);
+                    } else {
+                        let (stamp, goal, progress) = (
+                            m.plan_stamp,
+                            m.plan.goal_odom,
+                            (elapsed / m.plan.duration().max(1e-6)).clamp(0.0, 1.0),
+                        );
+                        self.status(ExecutionStatus::MOVING, "", stamp, goal, progress);
+                    }
+                }
+            }
+            Phase::Presenting => {
+                if lost && self.cfg.context_timeout > 0.0 {
+                    return self.retreat(
+                        Outcome::RECEIVER_LOST,
+                        "the receiver left while the object was presented".into(),
+                    );
+                }
+                let since = a.presenting_since.unwrap_or(now);
+                if now - since > a.pull_timeout {
+                    let t = a.pull_timeout;
+                    return self.retreat(
+                        Outcome::NOT_TAKEN,
+                        format!("nobody pulled within {t:.0} s of presenting"),
+                    );
+                }
+            }
+            Phase::Releasing => {
+                let since = a.gripper_commanded.unwrap_or(now);
+                if now - since > self.cfg.release_timeout {
+                    return self.fault_and_retreat(format!(
+                        "the gripper did not open within {:.1} s of the command",
+                        self.cfg.release_timeout
+                    ));
+                }
+            }
+            Phase::Retracting => {
+                self.send(now);
+                if let Some(m) = self.motion.as_ref() {
+                    let elapsed = now - m.started;
+                    if elapsed >= m.plan.duration() {
+                        let error = self.tracking_error(now).map_or(0.0, |(e, _)| e);
+                        if error > self.cfg.max_tracking_error * 0.5
+                            && elapsed >= m.plan.duration() + self.cfg.goal_time_tolerance
+                        {
+                            self.motion = None;
+                            return self.end(
+                                Outcome::ABORTED,
+                                format!(
+                                    "the arm did not settle at the carry pose ({error:.3} from it)"
+                                ),
+                            );
+                        }
+                        if error <= self.cfg.max_tracking_error * 0.5 {
+                            self.motion = None;
+                            let (outcome, reason) = self
+                                .active
+                                .as_ref()
+                                .and_then(|a| a.ending.clone())
+                                .unwrap_or((Outcome::HANDED_OVER, String::new()));
+                            return self.end(outcome, reason);
+                        }
+                    }
+                }
+            }
+        }
+        self.feedback();
+    }
+
+    /// Stops the robot and sends it back with `outcome` as the result.
+    fn retreat(&mut self, outcome: u8, reason: String) {
+        let level = if outcome == Outcome::CANCELED {
+            Level::Info
+        } else {
+            Level::Warn
+        };
+        self.log(
+            level,
+            format!("{reason}: stopping and retreating with the object"),
+        );
+        self.hold(reason.clone());
+        let Some(a) = self.active.as_mut() else {
+            return;
+        };
+        a.ending = Some((outcome, reason));
+        self.start_retract();
+    }
+
+    fn fault_and_retreat(&mut self, reason: String) {
+        self.retreat(Outcome::ABORTED, reason);
+    }
+
+    /// The retreat: joint-space to the carry pose, the base to where the goal started.
+    fn start_retract(&mut self) {
+        let (Some(kin), Some(a)) = (self.kin.clone(), self.active.as_ref()) else {
+            return;
+        };
+        let start_at = self.now + self.cfg.start_delay;
+        let from = match self.commanded_at(start_at) {
+            Some((q, qd)) => MotionStart {
+                q,
+                qd,
+                goal_from: None,
+            },
+            None => match self.joints() {
+                Some(q) => MotionStart::at_rest(q),
+                None => return self.end(Outcome::ABORTED, "no joint state to retreat from".into()),
+            },
+        };
+        let target = whole_body(
+            [a.start_q[0], a.start_q[1], a.start_q[2]],
+            self.cfg.carry_pose,
+        );
+        let zone = a.zone;
+        match executor::plan_joint_move(&kin, &self.cfg.executor, &from, &target, zone) {
+            Ok(plan) => {
+                if plan.uses_base && self.base.is_none() {
+                    let reason = "the retreat would move the base without odometry".to_string();
+                    return self.end(Outcome::ABORTED, reason);
+                }
+                self.log(
+                    Level::Info,
+                    format!("retreating to the carry pose: {:.2} s", plan.duration()),
+                );
+                self.stop = None;
+                self.holding = None;
+                self.motion = Some(Motion {
+                    plan,
+                    started: start_at,
+                    sent_all: false,
+                    plan_stamp: Default::default(),
+                });
+                if let Some(a) = self.active.as_mut() {
+                    a.phase = Phase::Retracting;
+                }
+                self.send(start_at);
+                self.feedback();
+            }
+            Err(e) => {
+                let reason = format!("the retreat to the carry pose was refused: {e}");
+                self.end(Outcome::ABORTED, reason);
+            }
+        }
+    }
+
+    /// The detector fired: stop the arm where it is going, open the gripper.
+    fn release(&mut self, onset: f64) {
+        if self.motion.is_some() {
+            self.hold("releasing the object".into());
+        }
+        let now = self.now;
+        self.out.push(Command::Trajectory {
+            controller: Controller::Gripper,
+            start: None,
+            points: vec![(
+                self.cfg.gripper_open_time,
+                vec![self.cfg.gripper_open],
+                vec![0.0],
+            )],
+            stop: false,
+        });
+        if let Some(a) = self.active.as_mut() {
+            a.phase = Phase::Releasing;
+            a.release_onset = Some(onset);
+            a.gripper_commanded = Some(now);
+            a.unloaded_since = None;
+        }
+        self.feedback();
+    }
+
+    fn finish_release(&mut self) {
+        self.log(Level::Info, "the receiver has the object: retreating");
+        if let Some(a) = self.active.as_mut() {
+            if a.ending.is_none() {
+                a.ending = Some((Outcome::HANDED_OVER, "the receiver took the object".into()));
+            }
+        }
+        // the arm is held (stopped) at the hand-over point; retreat from there
+        self.start_retract();
+    }
+
+    /// Ends the goal with `outcome`.
+    fn end(&mut self, outcome: u8, reason: String) {
+        let Some(a) = self.active.take() else {
+            return;
+        };
+        let now = self.now;
+        let released = a.gripper_commanded.is_some();
+        let result = Outcome {
+            outcome,
+            reason: if reason.is_empty() {
+                "the receiver took the object".into()
+            } else {
+                reason
+            },
+            posture: a.posture.to_msg(),
+            header: hsr_handover_msgs::std_msgs::Header::new(
+                "odom",
+                hsr_handover_msgs::builtin_interfaces::Time::default(),
+            ),
+            handover_point: a
+                .handover_point
+                .map(|p| hsr_handover_msgs::geometry_msgs::Point {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z,
+                })
+                .unwrap_or_default(),
+            approach_time: match (a.first_plan, a.arrived) {
+                (Some(s), Some(e)) => e - s,
+                _ => f64::NAN,
+            },
+            release_delay: match (a.release_onset, a.gripper_commanded) {
+                (Some(o), Some(g)) if released => g - o,
+                _ => f64::NAN,
+            },
+            total_time: now - a.accepted,
+        };
+        let level = if outcome == Outcome::HANDED_OVER {
+            Level::Info
+        } else {
+            Level::Warn
+        };
+        self.log(
+            level,
+            format!(
+                "hand-over {} ended {}: {}",
+                a.id,
+                Outcome::outcome_name(outcome),
+                result.reason
+            ),
+        );
+        if self.motion.as_ref().is_some_and(|_| self.holding.is_none())
+            && outcome == Outcome::ABORTED
+        {
+            self.hold("aborted".into());
+        }
+        self.out.push(Command::Result {
+            id: a.id.clone(),
+            result,
+        });
+        self.out.push(Command::Task {
+            active: false,
+            id: a.id,
+            fragility: 0.0,
+            counter_present: false,
+        });
+        if self.holding.is_none() {
+            self.motion = None;
+        }
+    }
+
+    fn feedback(&mut self) {
+        let Some(a) = self.active.as_ref() else {
+            return;
+        };
+        let hand = self.hand();
+        let distance = match (hand, a.handover_point) {
+            (Some(h), Some(p)) => (h - p).norm(),
+            _ => f64::NAN,
+        };
+        self.out.push(Command::Feedback(Feedback {
+            phase: a.phase.to_msg(),
+            posture: a.posture.to_msg(),
+            distance_to_handover_point: distance,
+            force_change: self.last_detection.force_change,
+            detector_statistic: self.last_detection.statistic,
+        }));
+    }
+
+    fn status(
+        &mut self,
+        state: u8,
+        reason: impl Into<String>,
+        plan_stamp: hsr_handover_msgs::builtin_interfaces::Time,
+        target: Vector3<f64>,
+        progress: f64,
+    ) {
+        let reason = reason.into();
+        let hand = self.hand().unwrap_or(Vector3::repeat(f64::NAN));
+        if (state, reason.clone()) != self.last_status {
+            self.last_status = (state, reason.clone());
+        }
+        let p = |v: &Vector3<f64>| hsr_handover_msgs::geometry_msgs::Point {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        };
+        self.out.push(Command::Status(ExecutionStatus {
+            header: hsr_handover_msgs::std_msgs::Header::new(
+                "odom",
+                hsr_handover_msgs::builtin_interfaces::Time::default(),
+            ),
+            state,
+            reason,
+            plan_stamp,
+            target: p(&target),
+            hand: p(&hand),
+            position_error: (hand - target).norm(),
+            progress,
+        }));
+    }
+
+    /// The command of the running motion at absolute time `t` (position, velocity); after a
+    /// stop, the stop's command (decelerating, then at rest) for a while.
+    fn commanded_at(&self, t: f64) -> Option<(WholeBody, WholeBody)> {
+        if let Some(m) = self.motion.as_ref().filter(|_| self.holding.is_none()) {
+            return Some(horizon::sample(&m.plan, t - m.started));
+        }
+        let (started, stop) = self.stop.as_ref()?;
+        (t - started <= stop.duration() + STOP_MEMORY).then(|| horizon::sample(stop, t - started))
+    }
+
+    /// Stops the robot: one point at rest where the current command stops at constant
+    /// deceleration within `stop_time` (the measured joints if nothing is commanded).
+    fn hold(&mut self, reason: String) {
+        let now = self.now;
+        let Some(kin) = self.kin.as_ref() else {
+            return;
+        };
+        if self.holding.is_some() || self.motion.is_none() {
+            return;
+        }
+        let uses_base = self.motion.as_ref().is_some_and(|m| m.plan.uses_base);
+        let goal = self
+            .motion
+            .as_ref()
+            .map_or(Vector3::zeros(), |m| m.plan.goal_odom);
+        let (q, qd) = match self.commanded_at(now) {
+            Some(c) => c,
+            None => match self.joints() {
+                Some(q) => (q, WholeBody::zeros()),
+                None => return,
+            },
+        };
+        let stop = horizon::stop_point(kin, &q, &qd, self.cfg.stop_time);
+        self.stop = Some((
+            now,
+            JointPlan {
+                t: vec![0.0, self.cfg.stop_time],
+                q: vec![q, stop],
+                qd: vec![qd, WholeBody::zeros()],
+                hand: vec![
+                    kin.hand_pose(&q).translation.vector,
+                    kin.hand_pose(&stop).translation.vector,
+                ],
+                goal_odom: goal,
+                uses_base,
+                time_scale: 1.0,
+                limiting: "stop".into(),
+            },
+        ));
+        let point = |range: std::ops::Range<usize>| {
+            vec![(
+                self.cfg.stop_time,
+                stop.as_slice()[range.clone()].to_vec(),
+                vec![0.0; range.len()],
+            )]
+        };
+        self.out.push(Command::Trajectory {
+            controller: Controller::Arm,
+            start: None,
+            points: point(3..8),
+            stop: true,
+        });
+        if uses_base {
+            self.out.push(Command::Trajectory {
+                controller: Controller::Base,
+                start: None,
+                points: point(0..3),
+                stop: true,
+            });
+        }
+        self.holding = Some(reason);
+        self.motion = None;
+    }
+
+    /// Sends the running motion's points from `now` on: all of them (`Trajectory`) or the
+    /// rolling-horizon window (`Stream`). Arm and base share the plan's start time.
+    fn send(&mut self, now: f64) {
+        let (mode, horizon_s) = (self.cfg.mode, self.cfg.horizon);
+        let Some(m) = self.motion.as_mut() else {
+            return;
+        };
+        if m.sent_all {
+            return;
+        }
+        let plan = &m.plan;
+        let n = plan.t.len();
+        // Point 0 is the start state, where the controller's reference is at the start time.
+        let range = match mode {
+            CommandMode::Trajectory => 1.min(n)..n,
+            CommandMode::Stream => {
+                let w = horizon::window(plan, now - m.started, horizon_s);
+                w.start.max(1).min(w.end)..w.end
+            }
+        };
+        if range.is_empty() {
+            return;
+        }
+        m.sent_all = range.end == n;
+        let points = |r: std::ops::Range<usize>| -> Vec<Point> {
+            range
+                .clone()
+                .map(|k| {
+                    (
+                        plan.t[k],
+                        plan.q[k].as_slice()[r.clone()].to_vec(),
+                        plan.qd[k].as_slice()[r.clone()].to_vec(),
+                    )
+                })
+                .collect()
+        };
+        let (arm, base) = (points(3..8), points(0..3));
+        let (start, uses_base) = (m.started, plan.uses_base);
+        self.out.push(Command::Trajectory {
+            controller: Controller::Arm,
+            start: Some(start),
+            points: arm,
+            stop: false,
+        });
+        if uses_base {
+            self.out.push(Command::Trajectory {
+                controller: Controller::Base,
+                start: Some(start),
+                points: base,
+                stop: false,
+            });
+        }
+    }
+
+    /// Largest |command − measurement| over the joints the motion commands.
+    fn tracking_error(&self, now: f64) -> Option<(f64, &'static str)> {
+        let m = self.motion.as_ref()?;
+        let (q_cmd, _) = self.commanded_at(now)?;
+        let arm = self.arm?;
+        let mut worst = (0.0, "");
+        for (i, v) in arm.iter().enumerate() {
+            let e = (q_cmd[3 + i] - v).abs();
+            if e > worst.0 {
+                worst = (e, ARM_JOINTS[i]);
+            }
+        }
+        if m.plan.uses_base {
+            if let Some(b) = self.base {
+                for (i, v) in b.iter().enumerate() {
+                    let e = (q_cmd[i] - v).abs();
+                    if e > worst.0 {
+                        worst = (e, BASE_JOINTS[i]);
+                    }
+                }
+            }
+        }
+        Some(worst)
+    }
+}

@@ -1,0 +1,474 @@
+//! Whole hand-overs in simulation, without DDS: the hand-over [task](crate::handover::task)
+//! commands the [fake HSR](super::fake_hsr) (controllers, joints, object, wrist sensor,
+//! simulated receiver) at 100 Hz, the policy plans for the task as the `handover_policy`
+//! node does, and perception is exact. Used to measure the release detector over many
+//! hand-overs (`handover simulate`) and to test every outcome quickly.
+
+use nalgebra::{Vector2, Vector3};
+
+use hsr_handover_msgs::{
+    builtin_interfaces::Time,
+    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult, ReceiverContext},
+    std_msgs::Header,
+};
+
+use super::{
+    controller::Waypoint,
+    fake_hsr::{FakeHsr, FakeHsrError, FakeHsrSettings, ARM, BASE, GRIPPER},
+    object::ObjectState,
+    receiver::Behaviour,
+};
+use crate::{
+    handover::task::{Command, Controller, Event, HandoverTask, TaskConfig},
+    motion::kinematics::{base_pose, DEFAULT_URDF},
+    perception::posture::Posture,
+    policy::{context::HandoverContext, upper_level::LinearPolicy},
+    skill::dmp::PositionDmp,
+};
+
+/// One simulated hand-over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub posture: Posture,
+    /// The receiver's position in the world (`odom`, the robot starts at the origin).
+    pub receiver: Vector2<f64>,
+    pub behaviour: Behaviour,
+    pub fragility: f64,
+    pub counter: bool,
+    /// The object's true mass (kg) and the one the goal tells the robot (0 = its default).
+    pub object_mass: f64,
+    pub goal_mass: f64,
+    /// Wrist sensor noise per axis (N).
+    pub noise: f64,
+    /// The receiver disappears from perception at this time (s after the goal).
+    pub lose_receiver_at: Option<f64>,
+    /// The goal is canceled at this time (s after the goal).
+    pub cancel_at: Option<f64>,
+    /// Nobody is there at all.
+    pub no_receiver: bool,
+    pub seed: u64,
+    /// Goal timeouts (0 = the task's defaults).
+    pub receiver_timeout: f64,
+    pub pull_timeout: f64,
+    /// Give up after this much simulated time (s).
+    pub max_time: f64,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            posture: Posture::Standing,
+            receiver: Vector2::new(1.0, 0.078),
+            behaviour: Behaviour::Takes,
+            fragility: 0.0,
+            counter: false,
+            object_mass: 0.3,
+            goal_mass: 0.0,
+            noise: 0.5,
+            lose_receiver_at: None,
+            cancel_at: None,
+            no_receiver: false,
+            seed: 1,
+            receiver_timeout: 0.0,
+            pull_timeout: 0.0,
+            max_time: 60.0,
+        }
+    }
+}
+
+/// What happened.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    pub result: Option<ExecuteHandoverResult>,
+    /// Where the object ended.
+    pub object: ObjectState,
+    /// When the receiver began to pull and when the gripper was commanded open (s).
+    pub pull_onset: Option<f64>,
+    pub gripper_command: Option<f64>,
+    /// The gripper was commanded open while the receiver did not hold the object.
+    pub false_release: bool,
+    /// The peak hand speed (m/s) and the largest joint speed over its limit (ratio).
+    pub peak_hand_speed: f64,
+    pub peak_joint_speed_ratio: f64,
+    /// Simulated time at the end (s).
+    pub duration: f64,
+}
+
+impl Report {
+    /// From the pull's onset to the gripper command (s).
+    pub fn detection_delay(&self) -> Option<f64> {
+        Some(self.gripper_command? - self.pull_onset?)
+    }
+    pub fn outcome(&self) -> Option<u8> {
+        self.result.as_ref().map(|r| r.outcome)
+    }
+}
+
+/// Why a simulation could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    #[error(transparent)]
+    World(#[from] FakeHsrError),
+    #[error("a command the fake robot refused: {0}")]
+    Refused(String),
+}
+
+/// The world's settings for a scenario.
+pub fn world_settings(s: &Scenario) -> FakeHsrSettings {
+    let mut w = FakeHsrSettings::default();
+    w.object.mass = s.object_mass;
+    w.receiver.behaviour = s.behaviour;
+    w.wrist.noise = s.noise;
+    w.seed = s.seed;
+    w
+}
+
+/// Runs one hand-over: the goal is sent at t = 0.5 s (after the sensor has settled).
+pub fn run(
+    scenario: &Scenario,
+    policy: &LinearPolicy,
+    dmp: &PositionDmp,
+    cfg: &TaskConfig,
+) -> Result<Report, SimulationError> {
+    let mut world = FakeHsr::new(DEFAULT_URDF, &world_settings(scenario))?;
+    let receiver_world = Vector3::new(scenario.receiver.x, scenario.receiver.y, 0.9);
+    if !scenario.no_receiver {
+        world.receiver.set_position(Some(receiver_world));
+    }
+    let mut task = HandoverTask::new(cfg.clone(), Some(world.kin.clone()));
+    let dt = 0.01;
+    let goal_at = 0.5;
+    let mut now = 0.0;
+    let mut report = Report {
+        result: None,
+        object: world.object.state(),
+        pull_onset: None,
+        gripper_command: None,
+        false_release: false,
+        peak_hand_speed: 0.0,
+        peak_joint_speed_ratio: 0.0,
+        duration: 0.0,
+    };
+    let mut task_active: Option<(String, f64, bool)> = None;
+    let mut planned_posture: Option<Posture> = None;
+    let mut goal_sent = false;
+    let mut cancel_sent = false;
+    let mut last_hand = world.hand();
+    let mut step: u64 = 0;
+    while now < scenario.max_time {
+        now += dt;
+        step += 1;
+        world.step(now, dt);
+        // measurements
+        let q = world.whole_body();
+        let hand = world.hand();
+        report.peak_hand_speed = report.peak_hand_speed.max((hand - last_hand).norm() / dt);
+        last_hand = hand;
+        for i in [ARM, BASE] {
+            let c = &world.controllers[i];
+            for (v, l) in c.joints.velocities().iter().zip(c.follower.limits()) {
+                report.peak_joint_speed_ratio =
+                    report.peak_joint_speed_ratio.max(v.abs() / l.velocity);
+            }
+        }
+        let mut commands = Vec::new();
+        let arm = [q[3], q[4], q[5], q[6], q[7]];
+        commands.extend(task.handle(
+            now,
+            Event::JointState {
+                arm,
+                gripper: Some(world.gripper()),
+            },
+        ));
+        commands.extend(task.handle(now, Event::Odometry([q[0], q[1], q[2]])));
+        let f = world.wrench();
+        commands.extend(task.handle(now, Event::Wrench(f)));
+        let since_goal = now - goal_at;
+        if step.is_multiple_of(5) {
+            // perception at 20 Hz: the receiver in base_footprint
+            let lost =
+                scenario.no_receiver || scenario.lose_receiver_at.is_some_and(|t| since_goal >= t);
+            let base = base_pose(&[q[0], q[1], q[2]]);
+            let rel = base.inverse_transform_point(&receiver_world.into()).coords;
+            let (posture, position) = if lost {
+                (Posture::Unknown, None)
+            } else {
+                (scenario.posture, Some(rel))
+            };
+            commands.extend(task.handle(now, Event::Context { posture, position }));
+            // the policy: a plan for the active task when the receiver is known and new
+            if let Some((id, fragility, counter)) = task_active.clone() {
+                if posture != Posture::Unknown && planned_posture != Some(posture) {
+                    let ctx = HandoverContext {
+                        posture,
+                        receiver: Vector2::new(rel.x, rel.y),
+                        fragility,
+                        counter,
+                    };
+                    if let Ok(planned) = policy.plan(dmp, &ctx) {
+                        let context = ReceiverContext {
+                            header: Header::new("base_footprint", Time::default()),
+                            posture: posture.to_msg(),
+                            confidence: 1.0,
+                            receiver_position: hsr_handover_msgs::geometry_msgs::Point {
+                                x: rel.x,
+                                y: rel.y,
+                                z: rel.z,
+                            },
+                            fragility,
+                            counter_present: counter,
+                            ..Default::default()
+                        };
+                        let mut msg = planned.dmp.to_plan_msg(
+                            context,
+                            Header::new("base_footprint", Time::from_secs_f64(now)),
+                        );
+                        msg.task_id = id;
+                        planned_posture = Some(posture);
+                        commands.extend(task.handle(now, Event::Plan(&msg)));
+                    }
+                }
+            }
+            if !goal_sent && now >= goal_at {
+                goal_sent = true;
+                commands.extend(task.handle(
+                    now,
+                    Event::Goal {
+                        id: format!("sim-{}", scenario.seed),
+                        goal: ExecuteHandoverGoal {
+                            fragility: scenario.fragility,
+                            counter_present: scenario.counter,
+                            object_mass: scenario.goal_mass,
+                            receiver_timeout: scenario.receiver_timeout,
+                            pull_timeout: scenario.pull_timeout,
+                        },
+                    },
+                ));
+            }
+            if !cancel_sent && scenario.cancel_at.is_some_and(|t| since_goal >= t) {
+                cancel_sent = true;
+                commands.extend(task.handle(
+                    now,
+                    Event::Cancel {
+                        id: String::new(),
+                        reason: "simulated operator".into(),
+                    },
+                ));
+            }
+            commands.extend(task.handle(now, Event::Tick));
+        }
+        for c in commands {
+            match c {
+                Command::Trajectory {
+                    controller,
+                    start,
+                    points,
+                    ..
+                } => {
+                    let i = match controller {
+                        Controller::Arm => ARM,
+                        Controller::Base => BASE,
+                        Controller::Gripper => GRIPPER,
+                    };
+                    if controller == Controller::Gripper && report.gripper_command.is_none() {
+                        report.gripper_command = Some(now);
+                        report.false_release = world.object.state() != ObjectState::HeldByBoth;
+                    }
+                    let names: Vec<String> =
+                        controller.joints().iter().map(|s| s.to_string()).collect();
+                    let wps = points
+                        .into_iter()
+                        .map(|(t, p, v)| Waypoint {
+                            t,
+                            positions: p,
+                            velocities: v,
+                            accelerations: vec![],
+                        })
+                        .collect();
+                    let traj = world
+                        .validate(i, &names, wps, Some(start.unwrap_or(now)))
+                        .map_err(|e| {
+                            SimulationError::Refused(format!("{}: {e}", controller.name()))
+                        })?;
+                    world.accept(i, traj, now);
+                }
+                Command::Task {
+                    active,
+                    id,
+                    fragility,
+                    counter_present,
+                } => {
+                    task_active = active.then_some((id, fragility, counter_present));
+                    planned_posture = None;
+                }
+                Command::Result { result, .. } => {
+                    report.result = Some(result);
+                }
+                _ => {}
+            }
+        }
+        if report.pull_onset.is_none() {
+            report.pull_onset = world.receiver.pull_onset();
+        }
+        if report.result.is_some() {
+            break;
+        }
+    }
+    report.object = world.object.state();
+    report.duration = now;
+    Ok(report)
+}
+
+/// Statistics over many simulated hand-overs of one kind.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Batch {
+    pub label: String,
+    pub runs: usize,
+    pub handed_over: usize,
+    pub false_releases: usize,
+    pub fell: usize,
+    /// Detection delay from pull onset to the gripper command (ms): median, p95, max.
+    pub delay_ms: Option<[f64; 3]>,
+    pub outcomes: std::collections::BTreeMap<String, usize>,
+}
+
+/// Runs `n` scenarios from `make(seed)` and summarises them.
+pub fn batch(
+    label: &str,
+    n: usize,
+    make: impl Fn(u64) -> Scenario,
+    policy: &LinearPolicy,
+    dmp: &PositionDmp,
+    cfg: &TaskConfig,
+) -> Result<Batch, SimulationError> {
+    let mut delays = Vec::new();
+    let mut out = Batch {
+        label: label.to_string(),
+        runs: n,
+        handed_over: 0,
+        false_releases: 0,
+        fell: 0,
+        delay_ms: None,
+        outcomes: Default::default(),
+    };
+    for seed in 0..n as u64 {
+        let r = run(&make(seed), policy, dmp, cfg)?;
+        let name = r
+            .outcome()
+            .map_or("none", ExecuteHandoverResult::outcome_name)
+            .to_string();
+        *out.outcomes.entry(name).or_default() += 1;
+        out.handed_over += usize::from(r.outcome() == Some(ExecuteHandoverResult::HANDED_OVER));
+        out.false_releases += usize::from(r.false_release);
+        out.fell += usize::from(r.object == ObjectState::Fell);
+        if let Some(d) = r.detection_delay() {
+            delays.push(d * 1e3);
+        }
+    }
+    if !delays.is_empty() {
+        delays.sort_by(f64::total_cmp);
+        let q = |p: f64| delays[((delays.len() - 1) as f64 * p).round() as usize];
+        out.delay_ms = Some([q(0.5), q(0.95), delays[delays.len() - 1]]);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult as R;
+
+    fn setup() -> (LinearPolicy, PositionDmp, TaskConfig) {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let policy = LinearPolicy::load(&root.join("params/models/handover_policy.yaml")).unwrap();
+        let dmp = crate::skill::dmp::CartesianDmp::load_yaml(&policy.dmp_path)
+            .unwrap()
+            .0
+            .position()
+            .clone();
+        (policy, dmp, TaskConfig::default())
+    }
+
+    #[test]
+    fn a_standing_receiver_takes_the_object() {
+        let (p, d, c) = setup();
+        let r = run(&Scenario::default(), &p, &d, &c).unwrap();
+        assert_eq!(r.outcome(), Some(R::HANDED_OVER), "{r:?}");
+        assert_eq!(r.object, ObjectState::Taken);
+        assert!(!r.false_release);
+        let delay = r.detection_delay().unwrap();
+        assert!((0.0..0.2).contains(&delay), "{delay}");
+        assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn every_outcome() {
+        let (p, d, c) = setup();
+        let cases = [
+            (
+                Scenario {
+                    no_receiver: true,
+                    receiver_timeout: 2.0,
+                    ..Default::default()
+                },
+                R::NO_RECEIVER,
+                ObjectState::InGripper,
+            ),
+            (
+                Scenario {
+                    lose_receiver_at: Some(1.0),
+                    ..Default::default()
+                },
+                R::RECEIVER_LOST,
+                ObjectState::InGripper,
+            ),
+            (
+                Scenario {
+                    behaviour: Behaviour::NeverPulls,
+                    pull_timeout: 2.0,
+                    ..Default::default()
+                },
+                R::NOT_TAKEN,
+                ObjectState::InGripper,
+            ),
+            (
+                Scenario {
+                    cancel_at: Some(1.0),
+                    ..Default::default()
+                },
+                R::CANCELED,
+                ObjectState::InGripper,
+            ),
+            (
+                Scenario {
+                    behaviour: Behaviour::GrabsEarly,
+                    ..Default::default()
+                },
+                R::HANDED_OVER,
+                ObjectState::Taken,
+            ),
+            (
+                Scenario {
+                    behaviour: Behaviour::Bumps,
+                    ..Default::default()
+                },
+                R::HANDED_OVER,
+                ObjectState::Taken,
+            ),
+            (
+                Scenario {
+                    object_mass: 1.2,
+                    ..Default::default()
+                },
+                R::HANDED_OVER,
+                ObjectState::Taken,
+            ),
+        ];
+        for (s, want, object) in cases {
+            let r = run(&s, &p, &d, &c).unwrap();
+            assert_eq!(r.outcome(), Some(want), "{s:?}: {r:?}");
+            assert_eq!(r.object, object, "{s:?}: {r:?}");
+            assert!(!r.false_release, "{s:?}: {r:?}");
+        }
+    }
+}

@@ -19,7 +19,7 @@ policy:
   # a counter in front of a lying receiver must be cleared at)
   outputs: [goal_x, goal_y, goal_z, tau, dw_z_0-9, dw_z_10-25, dw_z_26-40]
   # start: spec §2's context-unaware hand-over point, a slow DMP, the demonstrated shape
-  initial_mean: [0.5, 0.078, 0.8, 8.0, 0.0, 0.0, 0.0]
+  initial_mean: [0.5, 0.078, 0.8, 4.0, 0.0, 0.0, 0.0]
   initial_std: [0.1, 0.1, 0.1, 2.0, 0.05, 0.05, 0.05]
   # structure of A (which context entries each output may use): the hand-over point
   # depends on who and where the receiver is, the speed also on the object's fragility,
@@ -29,9 +29,10 @@ policy:
     tau: [posture, receiver_x, receiver_y, fragility]
     dw_: [posture, counter]
 robot:
-  # fake_hsr's initial pose (holding the object in front of the chest):
-  # odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll, wrist_flex, wrist_roll
-  start_pose: [0.0, 0.0, 0.0, 0.05, -0.7, 0.0, -0.87, 0.0]
+  # the executor's params (limits, speed and separation monitoring, carry pose): the
+  # rehearsal plans with them and starts at the carry pose, so the policy predicts what
+  # dmp_executor does. A test fails if the shipped policy was trained with other ones.
+  executor_params: ../dmp_executor.yaml
   # IK position tolerance of the rehearsed executor (m; null = dmp_executor's own default,
   # so the rehearsal predicts exactly what the executor does).
   ik_position_tolerance: null
@@ -42,11 +43,12 @@ contexts:
   counter_probability: 0.5
   training_receiver: [1.0, 0.078]   # spec §2's training receiver
 targets:
-  # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration in s
-  standing: {reach: 0.6, height: 1.0, duration: 15.5}
-  sitting: {reach: 0.5, height: 0.7, duration: 9.0}
-  lying: {reach: 0.3, height: 0.7, duration: 8.0}
-  fragility_extra_duration: 9.0     # s added at fragility 1 (fragile/full object, frail receiver)
+  # preferred hand-over point = (receiver_x - reach, receiver_y, height); duration = s from
+  # the carry pose to the hand-over point (within the executor's goal tolerance)
+  standing: {reach: 0.6, height: 1.0, duration: 2.5}
+  sitting: {reach: 0.5, height: 0.7, duration: 3.0}
+  lying: {reach: 0.3, height: 0.7, duration: 3.5}
+  fragility_extra_duration: 3.0     # s added at fragility 1 (fragile/full object, frail receiver)
   # counter box x in [receiver_x - near, receiver_x - far], top height, clearance above it
   counter: {near: 0.45, far: 0.32, top: 0.62, clearance: 0.05}
 rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs
@@ -56,4 +58,4 @@ rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs
   clearance: 10.0             # per cm^2 of path inside counter box + clearance
   duration: 4.0               # per (10 %)^2 of duration error
   speed_limit: 1.0            # per (10 %)^2 of executor slow-down for its limits
-  refused: 50.0               # plan refused (unreachable, joint limit, workspace)
+  refused: 1000.0             # plan refused (unreachable, joint limit, workspace, too slow): worse than any plan the robot runs

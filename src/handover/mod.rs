@@ -6,7 +6,9 @@
 //! | expected wrist force of the held object (weight, inertia, bias) | [`payload`] |
 //! | the receiver's pull: release detectors | [`release`] |
 //! | the hand-over goal as a state machine (phases, supervision, outcomes) | [`task`] |
+//! | the executor node's parameters, validated | [`params`] |
 
+pub mod params;
 pub mod payload;
 pub mod release;
 pub mod task;

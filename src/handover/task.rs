@@ -876,7 +876,9 @@ impl HandoverTask {
                 if let (Some(m), Some(hand)) = (self.motion.as_ref(), self.hand()) {
                     let err = (hand - m.plan.goal_odom).norm();
                     let elapsed = now - m.started;
-                    if elapsed >= m.plan.duration() && err <= self.cfg.goal_tolerance {
+                    // arrived: the plan is within the tolerance, and so is the hand
+                    let planned = m.plan.time_to_reach(self.cfg.goal_tolerance);
+                    if elapsed >= planned && err <= self.cfg.goal_tolerance {
                         let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
                         let a = self.active.as_mut().expect("checked");
                         a.phase = Phase::Presenting;

@@ -40,6 +40,8 @@ pub struct RehearsalModel {
     pub outputs: Vec<String>,
     /// Sampling period of the Cartesian path used for PWTD, DLJ and clearance (s).
     pub path_dt: f64,
+    /// The hand is at the hand-over point within this (m; the executor's goal_tolerance).
+    pub goal_tolerance: f64,
 }
 
 /// What one roll-out did (all positions in `base_footprint` at the start, metres).
@@ -59,10 +61,11 @@ pub struct Rollout {
     pub dlj_demo: f64,
     /// Peak hand speed of the DMP at its own timing, before any slow-down (m/s).
     pub nominal_peak_speed: f64,
-    /// Predicted duration (s) and peak hand speed (m/s) of the executed plan.
+    /// Predicted time until the hand is within `goal_tolerance` of the hand-over point (s:
+    /// when the robot starts presenting) and peak hand speed (m/s) of the executed plan.
     pub duration: Option<f64>,
     pub peak_speed: Option<f64>,
-    /// The executor's uniform slow-down (1 = none).
+    /// How much the executor's limits slowed the plan down (duration over nominal, 1 = not).
     pub time_scale: Option<f64>,
     pub uses_base: Option<bool>,
     /// Why the executor refused the plan.
@@ -145,7 +148,7 @@ impl RehearsalModel {
                         .hand
                         .last()
                         .map(|h| base.inverse_transform_point(&(*h).into()).coords);
-                    out.duration = Some(p.duration());
+                    out.duration = Some(p.time_to_reach(self.goal_tolerance));
                     out.peak_speed = Some(p.peak_speed());
                     out.time_scale = Some(p.time_scale);
                     out.uses_base = Some(p.uses_base);
@@ -183,6 +186,7 @@ mod tests {
                 .map(String::from)
                 .to_vec(),
             path_dt: 0.02,
+            goal_tolerance: 0.02,
         }
     }
 
@@ -199,7 +203,8 @@ mod tests {
             (hand - Vector3::new(0.4, 0.078, 1.0)).norm() < 2e-3,
             "{hand}"
         );
-        assert!(r.duration.unwrap() > 5.0);
+        let d = r.duration.unwrap();
+        assert!((3.0..15.0).contains(&d), "{d}");
         let bumped = m
             .rollout(&[0.4, 0.078, 1.0, 6.0, 0.1], Some(RECEIVER), false)
             .unwrap();

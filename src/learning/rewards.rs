@@ -9,8 +9,8 @@
 //! | `shape` | `(PWTD to the demonstrated shape / 1 cm)²` | cm² |
 //! | `jerk` | `max(0, DLJ_demo - DLJ)` (less smooth than the demonstrated shape) | DLJ units |
 //! | `clearance` | `(deepest point of the path inside the counter box grown by the clearance / 1 cm)²`, counter contexts only | cm² |
-//! | `duration` | `((T - T*) / T* / 10 %)²`, `T` = the executor's predicted duration | (10 %)² |
-//! | `speed_limit` | `((s - 1) / 10 %)²`, `s` = the executor's slow-down for its limits (1 = none) | (10 %)² |
+//! | `duration` | `((T - T*) / T* / 10 %)²`, `T` = the executor's predicted time to the hand-over point (within its goal tolerance) | (10 %)² |
+//! | `speed_limit` | `((s - 1) / 10 %)²`, `s` = how much the executor's limits slow the plan down (duration over nominal; 1 = none) | (10 %)² |
 //! | `refused` | 1 if the executor refuses the plan (unreachable, joint limit, workspace, too slow) | – |
 //!
 //! Preferred hand-over position for a receiver at `(r_x, r_y)` (base_footprint):
@@ -215,9 +215,9 @@ pub fn terms(targets: &Targets, c: &HandoverContext, r: &Rollout) -> Option<Rewa
     Some(t)
 }
 
-/// Duration of an executed plan per unit `tau` when no limit slows it down (the executor
-/// trims the settling tail at 3 mm; measured on the rehearsal model: 1.63–1.69).
-pub const NOMINAL_DURATION_PER_TAU: f64 = 1.67;
+/// Time to the hand-over point (within 2 cm) per unit `tau` when no limit slows the plan
+/// down (measured on the rehearsal model: 0.807 for tau 4–12 s).
+pub const NOMINAL_DURATION_PER_TAU: f64 = 0.81;
 
 #[cfg(test)]
 mod tests {

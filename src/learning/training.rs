@@ -16,11 +16,11 @@ use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::{
+    handover::params::ExecutorParams,
     learning::creps::{Creps, CrepsConfig, CrepsError, GaussianPolicy, Sample, UpdateInfo},
     learning::rehearsal::{RehearsalModel, Rollout},
     learning::rewards::{terms, RewardTerms, RewardWeights, Targets},
-    motion::executor::ExecutorConfig,
-    motion::kinematics::{HsrKinematics, WholeBody},
+    motion::kinematics::{whole_body, HsrKinematics},
     perception::posture::Posture,
     policy::context::{HandoverContext, CONTEXT_DIM, NUM_POSTURES},
     policy::upper_level::{FeatureMap, PolicyFile},
@@ -127,9 +127,12 @@ impl PolicySetup {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RobotSetup {
-    /// Whole-body start pose `[odom_x, odom_y, odom_t, arm_lift, arm_flex, arm_roll,
-    /// wrist_flex, wrist_roll]`.
-    pub start_pose: Vec<f64>,
+    /// The `dmp_executor` params file (relative to this config): the rehearsal plans with
+    /// its limits and starts at its carry pose, so the policy predicts what the node does.
+    pub executor_params: String,
+    /// The parameters read from it (by [`TrainConfig::load`]).
+    #[serde(skip)]
+    pub executor: ExecutorParams,
     /// IK position tolerance of the rehearsal's executor (m); `None` (YAML `null`) = the
     /// executor's own default, so that the rehearsal predicts what `dmp_executor` does.
     #[serde(default)]
@@ -170,6 +173,8 @@ pub enum TrainError {
     Creps(#[from] CrepsError),
     #[error("a roll-out thread panicked")]
     WorkerPanicked,
+    #[error("robot.executor_params: {0}")]
+    ExecutorParams(#[from] crate::handover::params::ParamsFileError),
 }
 
 impl TrainConfig {
@@ -179,8 +184,13 @@ impl TrainConfig {
             path: p.clone(),
             source,
         })?;
-        let cfg: TrainConfig =
+        let mut cfg: TrainConfig =
             serde_yaml::from_str(&text).map_err(|source| TrainError::Parse { path: p, source })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        cfg.robot.executor = ExecutorParams::from_params_file(
+            &dir.join(&cfg.robot.executor_params),
+            "dmp_executor",
+        )?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -211,10 +221,10 @@ impl TrainConfig {
         )
         .map_err(|e| TrainError::Invalid(format!("policy.outputs: {e}")))?;
         self.policy.mask()?;
-        if self.robot.start_pose.len() != 8 || self.robot.start_pose.iter().any(|v| !v.is_finite())
-        {
-            return bad("robot.start_pose needs 8 finite joint values".into());
-        }
+        self.robot
+            .executor
+            .task_config()
+            .map_err(|e| TrainError::Invalid(format!("robot.executor_params: {e}")))?;
         if !(self.robot.ik_position_tolerance.is_none_or(|t| t > 0.0) && self.robot.path_dt > 0.0) {
             return bad("robot.ik_position_tolerance and path_dt must be > 0".into());
         }
@@ -302,14 +312,20 @@ fn sample_seed(seed: u64, iteration: usize, index: usize) -> u64 {
 impl Trainer {
     pub fn new(config: TrainConfig, dmp: PositionDmp) -> Result<Trainer, TrainError> {
         config.validate()?;
-        let mut executor = ExecutorConfig::default();
+        let task = config
+            .robot
+            .executor
+            .task_config()
+            .map_err(|e| TrainError::Invalid(format!("robot.executor_params: {e}")))?;
+        let mut executor = task.executor;
         if let Some(t) = config.robot.ik_position_tolerance {
             executor.ik.position_tolerance = t;
         }
         let model = RehearsalModel {
             kin: HsrKinematics::default_model(),
             executor,
-            start: WholeBody::from_column_slice(&config.robot.start_pose),
+            start: whole_body([0.0; 3], task.carry_pose),
+            goal_tolerance: task.goal_tolerance,
             dmp,
             outputs: config.policy.outputs.clone(),
             path_dt: config.robot.path_dt,
@@ -746,6 +762,33 @@ pub fn curve_csv(curve: &[CurvePoint]) -> String {
 
 #[cfg(test)]
 mod tests {
+
+    /// The shipped policy predicts the shipped executor: it was trained with the planning
+    /// settings params/dmp_executor.yaml has now (else: retrain with `handover train`).
+    #[test]
+    fn the_shipped_policy_was_trained_with_the_shipped_executor_params() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let policy: crate::policy::upper_level::PolicyFile = serde_yaml::from_str(
+            &std::fs::read_to_string(root.join("params/models/handover_policy.yaml")).unwrap(),
+        )
+        .unwrap();
+        let trained_with = policy
+            .provenance
+            .as_ref()
+            .and_then(|p| p.get("executor"))
+            .cloned()
+            .expect("the policy records the executor settings it was trained with");
+        let now = ExecutorParams::from_params_file(
+            &root.join("params/dmp_executor.yaml"),
+            "dmp_executor",
+        )
+        .unwrap()
+        .planning_settings();
+        assert_eq!(
+            trained_with, now,
+            "params/dmp_executor.yaml changed since the policy was trained: retrain it (handover train, see the README)"
+        );
+    }
     use super::*;
 
     pub(crate) fn config() -> TrainConfig {
@@ -850,7 +893,15 @@ mod tests {
         let edge = t.evaluate(&c, &omega).unwrap();
         assert!(!edge.out_of_domain);
         assert_eq!(edge.rollout.path, bad.rollout.path);
-        assert!(bad.reward <= edge.reward && bad.reward < ok.reward);
+        assert!(
+            bad.reward <= edge.reward && bad.reward < ok.reward,
+            "bad {:?} {} edge {:?} {} ok {}",
+            bad.terms,
+            bad.reward,
+            edge.terms,
+            edge.reward,
+            ok.reward
+        );
     }
 
     #[test]

@@ -10,10 +10,10 @@
 //! The hand may move at `speed_far` while it is at least `separation_far` from the
 //! receiver, at `speed_near` within `separation_near`, and in between at a speed that falls
 //! linearly with the separation. The separation is the distance from the hand to the
-//! nearest part of the receiver the robot knows of: the hand-over point (where the
-//! receiver's hand will be) and the receiver's body (a vertical cylinder of
-//! `receiver_radius` around the receiver's position). Without a known receiver the whole
-//! motion runs at `speed_near`.
+//! receiver's body, a vertical cylinder of `receiver_radius` around the receiver's
+//! position (they wait for the object to be presented before they reach for it); with no
+//! position for the receiver, the distance to the hand-over point stands in for it, and
+//! with no zone at all the whole motion runs at `speed_near`.
 
 use nalgebra::{Isometry3, Vector3};
 
@@ -85,20 +85,20 @@ impl SpeedSeparation {
 /// Where the receiver is, for speed and separation monitoring (both in `odom`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeparationZone {
-    /// Where the receiver's hand will be.
+    /// Where the receiver's hand will take the object.
     pub handover_point: Vector3<f64>,
     /// The receiver's position (only x and y count: their body is a vertical cylinder).
     pub receiver: Option<Vector3<f64>>,
 }
 
 impl SeparationZone {
-    /// Distance from `hand` to the nearest known part of the receiver (m).
+    /// Distance from `hand` to the receiver's body, or, without their position, to the
+    /// hand-over point (m).
     pub fn separation(&self, hand: &Vector3<f64>, radius: f64) -> f64 {
-        let to_point = (hand - self.handover_point).norm();
-        let to_body = self.receiver.map_or(f64::INFINITY, |r| {
-            ((hand.xy() - r.xy()).norm() - radius).max(0.0)
-        });
-        to_point.min(to_body)
+        match self.receiver {
+            Some(r) => ((hand.xy() - r.xy()).norm() - radius).max(0.0),
+            None => (hand - self.handover_point).norm(),
+        }
     }
 }
 
@@ -348,15 +348,17 @@ mod tests {
     }
 
     #[test]
-    fn separation_is_to_the_nearest_part_of_the_receiver() {
+    fn separation_is_to_the_receivers_body() {
         let z = SeparationZone {
             handover_point: Vector3::new(0.4, 0.0, 1.0),
             receiver: Some(Vector3::new(1.0, 0.0, 0.9)),
         };
-        // in front of the hand-over point
-        assert!((z.separation(&Vector3::new(0.1, 0.0, 1.0), 0.2) - 0.3).abs() < 1e-12);
-        // beside the receiver's body, far from the point
+        // at the hand-over point: 0.6 m from the centre, 0.4 m from the body
+        assert!((z.separation(&Vector3::new(0.4, 0.0, 1.0), 0.2) - 0.4).abs() < 1e-12);
+        // beside the receiver's body, at any height
         assert!((z.separation(&Vector3::new(1.0, 0.5, 0.5), 0.2) - 0.3).abs() < 1e-12);
+        assert_eq!(z.separation(&Vector3::new(1.1, 0.0, 0.5), 0.2), 0.0);
+        // without their position: the hand-over point stands in
         let unknown = SeparationZone {
             receiver: None,
             ..z

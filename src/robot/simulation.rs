@@ -188,6 +188,10 @@ pub fn run(
             // perception at 20 Hz: the receiver in base_footprint
             let lost =
                 scenario.no_receiver || scenario.lose_receiver_at.is_some_and(|t| since_goal >= t);
+            if lost {
+                // they walked away
+                world.receiver.set_position(None);
+            }
             let base = base_pose(&[q[0], q[1], q[2]]);
             let rel = base.inverse_transform_point(&receiver_world.into()).coords;
             let (posture, position) = if lost {
@@ -467,7 +471,9 @@ mod tests {
         for (s, want, object) in cases {
             let r = run(&s, &p, &d, &c).unwrap();
             assert_eq!(r.outcome(), Some(want), "{s:?}: {r:?}");
-            assert_eq!(r.object, object, "{s:?}: {r:?}");
+            // kept: still in the gripper (a receiver may still hold on to it)
+            let kept = object == ObjectState::InGripper && r.object.in_gripper();
+            assert!(kept || r.object == object, "{s:?}: {r:?}");
             assert!(!r.false_release, "{s:?}: {r:?}");
         }
     }

@@ -218,6 +218,9 @@ fn train(a: &ArgMatches) -> CmdResult {
         "seed": cfg.seed,
         "learning_rollouts": trained.rollouts,
         "evaluation_rollouts": trained.eval_rollouts,
+        // what the rehearsal planned with: a test fails if params/dmp_executor.yaml changes
+        // without a retrain
+        "executor": cfg.robot.executor.planning_settings(),
         "position_error_m_at_training_receiver": Posture::KNOWN
             .iter()
             .map(|p| (p.name().to_string(), serde_json::json!(err(&format!("{p} f=0")))))

@@ -628,7 +628,8 @@ mod tests {
         assert!(p.time_scale > 1.2, "{}", p.time_scale);
         assert_eq!(p.limiting, "end-effector speed");
         assert!(p.peak_speed() <= cfg.speed.speed_far * cfg.velocity_margin * 1.001);
-        // near the hand-over point no faster than the near speed
+        // (no receiver position: the hand-over point stands in for them) near it no faster
+        // than the near speed
         for (h, w) in p.hand.windows(2).zip(p.t.windows(2)) {
             if (h[0] - p.goal_odom).norm() <= cfg.speed.separation_near {
                 let v = (h[1] - h[0]).norm() / (w[1] - w[0]);

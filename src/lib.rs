@@ -17,6 +17,9 @@
 //!
 //! Shared by all: [`rng`], the one seeded generator.
 
+// `!(x > 0.0)` is deliberate: it also rejects NaN parameters and inputs.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
+
 #[cfg(test)]
 mod architecture;
 pub mod handover;

@@ -42,11 +42,13 @@ dmp_executor:
     command_interface: topic  # topic: <controller>/joint_trajectory; action: <controller>/follow_joint_trajectory
     service_mapping: enhanced # action services on DDS: enhanced (rmw_fastrtps), cyclone, basic
     release:                  # the release detector (src/handover/release.rs)
+      detector: pull          # pull (the suite's) or cusum_fz (the original work's one-axis CUSUM)
       drift: 0.75             # N: residual below max(drift, noise_factor x sigma) is no change
-      noise_factor: 2.0
+      noise_factor: 2.5
       clip: 4.0               # N: a sample adds at most this (a 50 ms bump does not fire)
       threshold: 0.18         # N s: the sequential test fires here
       baseline_window: 0.3    # s after a goal: only learning the wrist force at rest
+      adapt_below: 0.5        # the payload model keeps learning while the statistic is below this share of the threshold
       sensor_noise: 0.5       # N per axis, until measured
       mass_std: 0.5           # kg prior uncertainty of the object's mass
       bias_std: 10.0          # N prior uncertainty of the sensor bias

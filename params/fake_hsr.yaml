@@ -1,7 +1,7 @@
 # fake_hsr: the kinematic stand-in for the HSR-B (defaults shown).
 fake_hsr:
   ros__parameters:
-    rate_hz: 100.0            # /joint_states rate (Hz)
+    rate_hz: 100.0            # /joint_states and wrist_wrench/raw rate (Hz)
     state_rate_hz: 20.0       # <controller>/state rate (Hz)
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
     tracking_lag: 0.0         # first-order tracking lag of every joint (s); 0 = ideal
@@ -23,3 +23,21 @@ fake_hsr:
       head_pan_joint: 0.0
       head_tilt_joint: -0.3
       hand_motor_joint: 0.0
+    object:                   # the object in the gripper
+      mass: 0.3               # kg
+      in_gripper: true        # holds one at the start (closing the empty gripper loads the next)
+      release_aperture: 0.4   # rad of hand_motor_joint above which it leaves the gripper
+    wrist:                    # wrist_wrench/raw, frame wrist_ft_sensor_frame
+      bias: [0.8, -0.5, 2.0]  # N
+      noise: 0.5              # N per axis
+    receiver:                 # the simulated person who takes the object
+      behaviour: takes        # takes, never_pulls, grabs_early, bumps
+      position: []            # [x, y] in odom; [] = the nearest person of detections_topic
+      detections_topic: /person_detections_3d
+      reach: 0.65             # m (horizontal): takes the object presented within this
+      early_reach: 0.8        # m: grabs_early grabs it on the way within this
+      reaction_time: 0.4      # s from presented to the grasp
+      pull_force: 5.0         # N
+      pull_rise: 0.1          # s
+      bump_force: 8.0         # N (bumps: a 50 ms push toward the robot, then takes)
+      bump_duration: 0.05     # s

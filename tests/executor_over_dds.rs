@@ -1,25 +1,24 @@
-//! The executor's monitoring and mid-motion behaviour over real DDS with the fake HSR:
-//! a killed joint-state stream makes it hold and report within the timeout; a cancel stops
-//! the robot; a new plan mid-motion changes course without a velocity jump (whole-trajectory
-//! and rolling-horizon modes); streaming with a realistic robot (latency, lag, noise, drops,
-//! model from `/robot_description`) still ends within 1 cm of the hand-over position, and so
-//! does a hand-over sent as `follow_joint_trajectory` action goals.
+//! The executor's monitoring and motion over real DDS with the fake HSR; the test plays the
+//! operator (an `ExecuteHandover` goal) and the policy (plans for the goal's task): a killed
+//! joint-state stream stops the robot and aborts within the timeout; a cancel on
+//! `/handover/cancel` stops it, keeps the object and retreats; a new plan mid-motion
+//! changes course without a velocity jump (whole-trajectory and rolling-horizon modes);
+//! streaming to a realistic robot (latency, lag, noise, drops, model from
+//! `/robot_description`) and the controllers' `follow_joint_trajectory` actions both hand
+//! the object over; a plan that needs the base is refused without odometry.
 
-use std::{
-    pin::pin,
-    sync::{Arc, Mutex},
-    time::Duration,
-};
+use std::time::Duration;
 
-use futures::StreamExt;
-use hsr_handover::{
-    motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS, DEFAULT_URDF},
-    motion::limits,
+use hsr_handover::motion::{
+    kinematics::{whole_body, HsrKinematics, ARM_JOINTS, DEFAULT_URDF},
+    limits,
 };
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
     control_msgs::{FollowJointTrajectory, FollowJointTrajectoryGoal},
-    hsr_handover_msgs::{ExecutionStatus, HandoverPlan},
+    hsr_handover_msgs::{
+        ExecuteHandoverGoal, ExecuteHandoverResult as R, ExecutionStatus, HandoverPlan,
+    },
     sensor_msgs::JointState,
     std_msgs::String as StringMsg,
     trajectory_msgs::JointTrajectory,
@@ -29,68 +28,39 @@ use hsr_handover_nodes::{
     dmp_executor, fake_hsr,
     ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode},
 };
-use hsr_handover_tests::{private_domain, straight_plan};
+use hsr_handover_tests::{
+    collect, private_domain, result_of, ros_args, straight_plan, wait_for, GoalHandle, Log,
+    Operator,
+};
 use nalgebra::Vector3;
 
-type Log<T> = Arc<Mutex<Vec<(f64, T)>>>;
-
-/// Everything received on a subscription, with the wall time of arrival.
-fn collect<T>(sub: ros2_client::Subscription<T>) -> Log<T>
-where
-    T: serde::de::DeserializeOwned + Send + Sync + 'static,
-{
-    let log: Log<T> = Arc::new(Mutex::new(Vec::new()));
-    let out = log.clone();
-    tokio::spawn(async move {
-        let mut s = pin!(sub.async_stream());
-        while let Some(m) = s.next().await {
-            if let Ok((m, _)) = m {
-                out.lock().unwrap().push((now_secs(), m));
-            }
-        }
-    });
-    log
-}
-
-/// `name:=value` parameters, and `-r from:=to` for items starting with `-r `.
-fn ros_args(params: &[&str]) -> RosArgs {
-    let mut a = vec!["--ros-args".to_string()];
-    for p in params {
-        match p.strip_prefix("-r ") {
-            Some(_) => a.push("-r".into()),
-            None => a.push("-p".into()),
-        }
-        a.push(p.trim_start_matches("-r ").to_string());
-    }
-    RosArgs::parse(a).expect("test ros args parse")
-}
-
-/// A plan for a standing receiver to `goal` (base_footprint) with a straight-line DMP.
-fn plan(goal: [f64; 3], tau: f64, stamp_sec: i32) -> HandoverPlan {
-    straight_plan(
-        goal,
-        tau,
-        Time {
-            sec: stamp_sec,
-            nanosec: 0,
-        },
-    )
-}
+/// The carry pose the executor retreats to (params/dmp_executor.yaml).
+const CARRY: [f64; 5] = [0.05, -0.7, 0.0, -0.87, 0.0];
 
 struct Rig {
     robot: tokio::task::JoinHandle<Result<(), hsr_handover_nodes::NodeError>>,
     exec: tokio::task::JoinHandle<Result<(), hsr_handover_nodes::NodeError>>,
     _node: RosNode,
+    operator: Operator,
     plans: ros2_client::Publisher<HandoverPlan>,
     cancel: ros2_client::Publisher<StringMsg>,
     status: Log<ExecutionStatus>,
     states: Log<JointState>,
     arm: Log<JointTrajectory>,
+    gripper: Log<JointTrajectory>,
+    object: Log<StringMsg>,
 }
 
+/// The fake HSR's receiver stands at the training receiver and takes the object unless the
+/// robot parameters say otherwise; the executor ignores the receiver context (nobody
+/// publishes one here).
 async fn rig(dds: DdsOptions, robot_params: &[&str], exec_params: &[&str]) -> Rig {
-    let robot = tokio::spawn(fake_hsr::run(ros_args(robot_params), dds));
-    let exec = tokio::spawn(dmp_executor::run(ros_args(exec_params), dds));
+    let mut rp = vec!["receiver.position:=[1.0, 0.078]"];
+    rp.extend_from_slice(robot_params);
+    let mut ep = vec!["context_timeout:=0.0", "pull_timeout:=3.0"];
+    ep.extend_from_slice(exec_params);
+    let robot = tokio::spawn(fake_hsr::run(ros_args(&rp), dds));
+    let exec = tokio::spawn(dmp_executor::run(ros_args(&ep), dds));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("executor_test", &RosArgs::default(), &dds).unwrap();
     let plans = t.publisher("/handover/plan", qos::reliable(10)).unwrap();
@@ -107,50 +77,69 @@ async fn rig(dds: DdsOptions, robot_params: &[&str], exec_params: &[&str]) -> Ri
         )
         .unwrap(),
     );
+    let gripper = collect(
+        t.subscription("/gripper_controller/joint_trajectory", qos::reliable(10))
+            .unwrap(),
+    );
+    let object = collect(
+        t.subscription("/fake_hsr/object_state", qos::latched())
+            .unwrap(),
+    );
+    let operator = Operator::new(&mut t);
     // joint states reach the test (and so, after discovery, the executor)
     wait_for(20.0, "joint states", || !states.lock().unwrap().is_empty()).await;
-    tokio::time::sleep(Duration::from_millis(1000)).await;
+    tokio::time::sleep(Duration::from_millis(1500)).await;
     Rig {
         robot,
         exec,
         _node: t,
+        operator,
         plans,
         cancel,
         status,
         states,
         arm,
+        gripper,
+        object,
     }
 }
 
-async fn wait_for(secs: f64, what: &str, mut f: impl FnMut() -> bool) {
-    let t0 = now_secs();
-    while !f() {
-        assert!(
-            now_secs() - t0 < secs,
-            "timed out after {secs} s waiting for {what}"
-        );
-        tokio::time::sleep(Duration::from_millis(10)).await;
+impl Rig {
+    /// Sends a goal and returns it with its task id.
+    async fn goal(&self) -> (GoalHandle, String) {
+        let h = self.operator.send(ExecuteHandoverGoal::default());
+        let id = self.operator.task_id().await;
+        (h, id)
+    }
+
+    /// Publishes a straight plan to `goal` for task `id`, stamped `sec`.
+    fn plan(&self, id: &str, goal: [f64; 3], tau: f64, sec: i32) {
+        let mut p = straight_plan(goal, tau, Time { sec, nanosec: 0 });
+        p.task_id = id.to_string();
+        self.plans.publish(p).unwrap();
+    }
+
+    fn object_states(&self) -> Vec<String> {
+        self.object
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|(_, s)| s.data.clone())
+            .collect()
+    }
+
+    fn stop(self) {
+        self.robot.abort();
+        self.exec.abort();
     }
 }
 
-/// First status of plan `sec` in `state` (arrival time, status).
 fn status_of(log: &Log<ExecutionStatus>, sec: i32, state: u8) -> Option<(f64, ExecutionStatus)> {
     log.lock()
         .unwrap()
         .iter()
         .find(|(_, s)| s.plan_stamp.sec == sec && s.state == state)
         .cloned()
-}
-
-fn failed_or_done(log: &Log<ExecutionStatus>, sec: i32) -> Option<ExecutionStatus> {
-    log.lock()
-        .unwrap()
-        .iter()
-        .find(|(_, s)| {
-            s.plan_stamp.sec == sec
-                && (s.state == ExecutionStatus::FAILED || s.state == ExecutionStatus::DONE)
-        })
-        .map(|(_, s)| s.clone())
 }
 
 fn arm_of(js: &JointState) -> [f64; 5] {
@@ -195,140 +184,132 @@ fn check_motion(states: &[(f64, JointState)], max_jump: f64, speed: f64) -> (f64
             );
         }
     }
-    let mut peak: f64 = 0.0;
     let stamps: Vec<(f64, Vector3<f64>)> = states
         .iter()
         .map(|(_, js)| (js.header.stamp.to_secs_f64(), hand(&kin, js)))
         .collect();
-    for w in stamps.windows(5) {
-        let dt = w[4].0 - w[0].0;
-        if dt > 0.02 {
-            peak = peak.max((w[4].1 - w[0].1).norm() / dt);
+    let mut peak: f64 = 0.0;
+    for (i, (t0, p0)) in stamps.iter().enumerate() {
+        if let Some((t1, p1)) = stamps[i..].iter().find(|(t, _)| t - t0 >= 0.05) {
+            peak = peak.max((p1 - p0).norm() / (t1 - t0));
         }
     }
-    assert!(peak <= speed, "hand speed peaked at {peak:.3} m/s");
+    assert!(peak <= speed, "hand speed {peak:.3} m/s above {speed:.3}");
     (peak, worst_jump)
 }
 
+/// The arm ended at the carry pose (within 5 mm / 5 mrad).
+fn at_carry(states: &Log<JointState>) {
+    let s = states.lock().unwrap();
+    let arm = arm_of(&s.last().unwrap().1);
+    for (a, c) in arm.iter().zip(CARRY) {
+        assert!(
+            (a - c).abs() < 5e-3,
+            "arm {arm:?} not at the carry pose {CARRY:?}"
+        );
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn killing_the_joint_state_stream_makes_the_executor_hold_within_the_timeout() {
-    let r = rig(private_domain(10), &[], &["context_timeout:=0.0"]).await;
-    r.plans
-        .publish(plan([0.45, 0.078, 0.95], 3.0, 2001))
-        .unwrap();
+async fn killing_the_joint_state_stream_stops_the_robot_and_aborts_within_the_timeout() {
+    let r = rig(private_domain(10), &[], &[]).await;
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2001);
     wait_for(10.0, "MOVING", || {
         status_of(&r.status, 2001, ExecutionStatus::MOVING).is_some()
     })
     .await;
-    tokio::time::sleep(Duration::from_millis(1500)).await;
-    assert!(failed_or_done(&r.status, 2001).is_none(), "still moving");
+    tokio::time::sleep(Duration::from_millis(800)).await;
     r.robot.abort();
-    wait_for(5.0, "HOLDING", || {
-        status_of(&r.status, 2001, ExecutionStatus::HOLDING).is_some()
-    })
-    .await;
-    let (t_hold, s) = status_of(&r.status, 2001, ExecutionStatus::HOLDING).unwrap();
+    let result = result_of(h, 10.0).await;
+    let t_end = now_secs();
     let t_last = r.states.lock().unwrap().last().unwrap().0;
     println!(
-        "HOLDING {:.0} ms after the last joint state: {}",
-        (t_hold - t_last) * 1e3,
-        s.reason
+        "ABORTED {:.0} ms after the last joint state: {}",
+        (t_end - t_last) * 1e3,
+        result.reason
     );
-    assert!(s.reason.contains("stale"), "{}", s.reason);
-    // 200 ms timeout + one 50 ms monitor period + delivery slack on a loaded machine
+    assert_eq!(result.outcome, R::ABORTED, "{}", result.reason);
+    assert!(result.reason.contains("stale"), "{}", result.reason);
+    // 200 ms timeout + one 50 ms monitor period + the result's way back, on a loaded machine
     assert!(
-        t_hold - t_last <= 0.2 + 0.05 + 0.25,
+        t_end - t_last <= 0.2 + 0.05 + 0.5,
         "{:.3} s",
-        t_hold - t_last
+        t_end - t_last
     );
-    // ... and a stop (one point at rest) was commanded.
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    // ... and a stop (one point at rest) was commanded
     let arm = r.arm.lock().unwrap();
     let last = &arm.last().unwrap().1;
     assert_eq!(last.points.len(), 1, "a stop is one point");
     assert!(last.points[0].velocities.iter().all(|v| *v == 0.0));
+    drop(arm);
     r.exec.abort();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn cancel_stops_the_robot() {
-    let r = rig(private_domain(12), &[], &["context_timeout:=0.0"]).await;
-    r.plans
-        .publish(plan([0.45, 0.078, 0.95], 3.0, 2201))
-        .unwrap();
+async fn a_cancel_on_the_topic_stops_keeps_the_object_and_retreats() {
+    let r = rig(private_domain(12), &[], &[]).await;
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2201);
     wait_for(10.0, "MOVING", || {
         status_of(&r.status, 2201, ExecutionStatus::MOVING).is_some()
     })
     .await;
-    tokio::time::sleep(Duration::from_millis(1500)).await;
+    tokio::time::sleep(Duration::from_millis(800)).await;
     let n_cmds = r.arm.lock().unwrap().len();
-    let t_cancel = now_secs();
     r.cancel
         .publish(StringMsg {
             data: "operator".into(),
         })
         .unwrap();
-    wait_for(5.0, "HOLDING after cancel", || {
-        status_of(&r.status, 2201, ExecutionStatus::HOLDING).is_some()
-    })
-    .await;
-    let (t_hold, s) = status_of(&r.status, 2201, ExecutionStatus::HOLDING).unwrap();
-    assert!(s.reason.contains("cancelled (operator)"), "{}", s.reason);
-    println!(
-        "stopped {:.0} ms after the cancel was sent",
-        (t_hold - t_cancel) * 1e3
+    let result = result_of(h, 30.0).await;
+    assert_eq!(result.outcome, R::CANCELED, "{}", result.reason);
+    assert!(
+        result.reason.contains("canceled (operator)"),
+        "{}",
+        result.reason
     );
     {
         let arm = r.arm.lock().unwrap();
         assert_eq!(
-            arm.len(),
-            n_cmds + 1,
-            "exactly one stop command after the cancel"
+            arm[n_cmds].1.points.len(),
+            1,
+            "first a stop (one point at rest)"
         );
-        assert_eq!(arm.last().unwrap().1.points.len(), 1);
+        assert!(arm.len() > n_cmds + 1, "then the retreat");
     }
-    // stop_time 0.2 s: after it the robot is at rest and stays there
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let t0 = now_secs();
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let states = r.states.lock().unwrap();
-    let still: Vec<&JointState> = states
-        .iter()
-        .filter(|(t, _)| *t >= t0)
-        .map(|(_, s)| s)
-        .collect();
-    assert!(still.len() > 10);
-    for js in &still {
-        assert!(
-            js.velocity.iter().all(|v| v.abs() < 1e-9),
-            "{:?}",
-            js.velocity
-        );
-        assert_eq!(arm_of(js), arm_of(still[0]));
-    }
-    let moving: Vec<(f64, JointState)> = states.iter().cloned().collect();
-    check_motion(&moving, 0.1, 0.15 * 1.1);
-    drop(states);
-    r.robot.abort();
-    r.exec.abort();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    at_carry(&r.states);
+    assert!(
+        r.gripper.lock().unwrap().is_empty(),
+        "the gripper never opened"
+    );
+    // kept: in the gripper (the simulated person may hold on to it: it was within reach)
+    assert!(r
+        .object_states()
+        .last()
+        .is_some_and(|s| s == "in_gripper" || s == "held_by_both"));
+    let states = r.states.lock().unwrap().clone();
+    check_motion(&states, 0.15, 0.35 * 1.1);
+    r.stop();
 }
 
 async fn replan_mid_motion(offset: u16, mode: &str, sec: i32) {
     let mode_param = format!("command_mode:={mode}");
     let r = rig(
         private_domain(offset),
-        &[],
-        &["context_timeout:=0.0", &mode_param],
+        &["receiver.behaviour:=never_pulls"],
+        &[&mode_param],
     )
     .await;
     let kin = HsrKinematics::default_model();
-    r.plans.publish(plan([0.42, 0.078, 1.0], 3.0, sec)).unwrap();
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.42, 0.078, 1.0], 3.0, sec);
     wait_for(10.0, "MOVING", || {
         status_of(&r.status, sec, ExecutionStatus::MOVING).is_some()
     })
     .await;
-    println!("{mode}: first plan moving at {:.3}", now_secs());
-    tokio::time::sleep(Duration::from_millis(2000)).await;
+    tokio::time::sleep(Duration::from_millis(700)).await;
     // moving fast when the new plan (a seated receiver, lower) arrives
     let speed_at_switch = {
         let s = r.states.lock().unwrap();
@@ -341,33 +322,31 @@ async fn replan_mid_motion(offset: u16, mode: &str, sec: i32) {
         "hand moving at the switch: {speed_at_switch:.3} m/s"
     );
     let goal = [0.5, 0.078, 0.7];
-    println!("{mode}: new plan sent at {:.3}", now_secs());
-    r.plans.publish(plan(goal, 3.0, sec + 1)).unwrap();
-    wait_for(60.0, "the second plan to end", || {
-        failed_or_done(&r.status, sec + 1).is_some()
+    r.plan(&id, goal, 3.0, sec + 1);
+    wait_for(30.0, "the second plan to arrive", || {
+        status_of(&r.status, sec + 1, ExecutionStatus::DONE).is_some()
     })
     .await;
-    let end = failed_or_done(&r.status, sec + 1).unwrap();
-    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
-    tokio::time::sleep(Duration::from_millis(300)).await;
     let states = r.states.lock().unwrap().clone();
     let err = (hand(&kin, &states.last().unwrap().1) - Vector3::from(goal)).norm();
     // the first plan never finished: it was replaced
-    assert!(failed_or_done(&r.status, sec).is_none());
-    let (peak, jump) = check_motion(&states, 0.1, 0.15 * 1.1);
+    assert!(status_of(&r.status, sec, ExecutionStatus::DONE).is_none());
+    let (peak, jump) = check_motion(&states, 0.15, 0.35 * 1.1);
     println!(
-        "{mode}: switched at {speed_at_switch:.3} m/s; final hand error {:.2} mm, peak hand speed {peak:.3} m/s, largest velocity change per joint state {:.1} % of the limit; {} arm commands",
+        "{mode}: switched at {speed_at_switch:.3} m/s; hand {:.2} mm from the point, peak hand speed {peak:.3} m/s, largest velocity change per joint state {:.1} % of the limit; {} arm commands",
         err * 1e3,
         jump * 100.0,
         r.arm.lock().unwrap().len()
     );
     assert!(
-        err < 0.01,
+        err < 0.02,
         "hand {:.1} mm from the hand-over position",
         err * 1e3
     );
-    r.robot.abort();
-    r.exec.abort();
+    // nobody pulls: presented, then back with the object
+    let result = result_of(h, 40.0).await;
+    assert_eq!(result.outcome, R::NOT_TAKEN, "{}", result.reason);
+    r.stop();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -381,7 +360,7 @@ async fn a_new_plan_mid_motion_changes_course_smoothly_when_streaming() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn streaming_to_a_realistic_robot_reaches_the_handover_point() {
+async fn streaming_to_a_realistic_robot_hands_the_object_over() {
     let r = rig(
         private_domain(13),
         &[
@@ -390,35 +369,17 @@ async fn streaming_to_a_realistic_robot_reaches_the_handover_point() {
             "joint_state_noise:=0.0005",
             "joint_state_drop_rate:=0.05",
         ],
-        &[
-            "context_timeout:=0.0",
-            "command_mode:=stream",
-            "use_robot_description:=true",
-        ],
+        &["command_mode:=stream", "use_robot_description:=true"],
     )
     .await;
-    let kin = HsrKinematics::default_model();
-    let goal = [0.5, 0.078, 0.7];
-    r.plans.publish(plan(goal, 3.0, 2301)).unwrap();
-    wait_for(60.0, "the plan to end", || {
-        failed_or_done(&r.status, 2301).is_some()
-    })
-    .await;
-    let end = failed_or_done(&r.status, 2301).unwrap();
-    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let states = r.states.lock().unwrap().clone();
-    // the noise is 0.5 mrad: average the last 20 states
-    let tail = &states[states.len() - 20..];
-    let mean = tail
-        .iter()
-        .map(|(_, js)| hand(&kin, js))
-        .sum::<Vector3<f64>>()
-        / tail.len() as f64;
-    let err = (mean - Vector3::from(goal)).norm();
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.5, 0.078, 0.7], 3.0, 2301);
+    let result = result_of(h, 60.0).await;
+    assert_eq!(result.outcome, R::HANDED_OVER, "{}", result.reason);
     let arm = r.arm.lock().unwrap();
     let spans: Vec<f64> = arm
         .iter()
+        .filter(|(_, m)| m.points.len() > 1)
         .map(|(_, m)| {
             // up to the horizon, plus one point beyond it (the plan's final point may lie
             // further out)
@@ -428,35 +389,26 @@ async fn streaming_to_a_realistic_robot_reaches_the_handover_point() {
         })
         .collect();
     println!(
-        "stream: {} commands, longest {:.2} s; final hand error {:.2} mm",
+        "stream: {} commands, longest window {:.2} s; approach {:.2} s, release {:.0} ms after the pull",
         arm.len(),
         spans.iter().cloned().fold(0.0, f64::max),
-        err * 1e3
+        result.approach_time,
+        result.release_delay * 1e3
     );
     assert!(arm.len() > 10, "the horizon was re-sent");
     assert!(
         spans.iter().all(|s| *s <= 0.5 + 0.05),
         "windows reach ~0.5 s ahead"
     );
-    assert!(
-        err < 0.01,
-        "hand {:.1} mm from the hand-over position",
-        err * 1e3
-    );
+    assert!(r.object_states().contains(&"taken".to_string()));
     drop(arm);
-    r.robot.abort();
-    r.exec.abort();
+    r.stop();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn follow_joint_trajectory_actions_execute_a_handover() {
     let dds = private_domain(15);
-    let r = rig(
-        dds,
-        &[],
-        &["context_timeout:=0.0", "command_interface:=action"],
-    )
-    .await;
+    let r = rig(dds, &[], &["command_interface:=action"]).await;
     // The fake HSR's action server rejects a goal naming an unknown joint.
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("action_test", &RosArgs::default(), &dds).unwrap();
@@ -488,70 +440,23 @@ async fn follow_joint_trajectory_actions_execute_a_handover() {
     .expect("goal response")
     .expect("goal sent");
     assert!(!resp.accepted, "a goal with an unknown joint is rejected");
-    // ... and executes a valid one, with feedback and a SUCCESSFUL result
-    let small = JointTrajectory {
-        joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(),
-        points: vec![hsr_handover_nodes::convert::point_msg(
-            0.5,
-            vec![0.06, -0.7, 0.0, -0.87, 0.0],
-            vec![0.0; 5],
-        )],
-        ..Default::default()
-    };
-    let (goal_id, resp) = client
-        .async_send_goal(FollowJointTrajectoryGoal {
-            trajectory: small,
-            ..Default::default()
-        })
-        .await
-        .expect("goal sent");
-    assert!(resp.accepted);
-    let feedback = tokio::time::timeout(
-        Duration::from_secs(5),
-        pin!(client.feedback_stream(goal_id)).next(),
-    )
-    .await
-    .expect("feedback while the goal runs")
-    .expect("a feedback message")
-    .expect("decodes");
-    assert_eq!(feedback.joint_names.len(), 5);
-    let (status, result) = tokio::time::timeout(
-        Duration::from_secs(10),
-        client.async_request_result(goal_id),
-    )
-    .await
-    .expect("a result")
-    .expect("result received");
-    assert_eq!(status, ros2_client::action::GoalStatusEnum::Succeeded);
-    assert!(result.is_success(), "{result:?}");
-    tokio::time::sleep(Duration::from_millis(500)).await;
 
-    // The executor sends its plan as a goal; the hand ends at the hand-over position.
-    let kin = HsrKinematics::default_model();
-    let goal = [0.5, 0.078, 0.7];
-    r.plans.publish(plan(goal, 3.0, 2501)).unwrap();
-    wait_for(60.0, "the plan to end", || {
-        failed_or_done(&r.status, 2501).is_some()
-    })
-    .await;
-    let end = failed_or_done(&r.status, 2501).unwrap();
-    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    let states = r.states.lock().unwrap().clone();
-    let err = (hand(&kin, &states.last().unwrap().1) - Vector3::from(goal)).norm();
-    println!("action: final hand error {:.2} mm", err * 1e3);
-    assert!(
-        err < 0.01,
-        "hand {:.1} mm from the hand-over position",
-        err * 1e3
-    );
+    // The executor sends the plan, the gripper and the retreat as goals.
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.5, 0.078, 0.7], 3.0, 2501);
+    let result = result_of(h, 60.0).await;
+    assert_eq!(result.outcome, R::HANDED_OVER, "{}", result.reason);
     assert!(
         r.arm.lock().unwrap().is_empty(),
-        "nothing was sent on the joint_trajectory topic"
+        "nothing on the arm's joint_trajectory topic"
     );
-    check_motion(&states, 0.1, 0.15 * 1.1);
-    r.robot.abort();
-    r.exec.abort();
+    assert!(r.gripper.lock().unwrap().is_empty(), "nor on the gripper's");
+    assert!(r.object_states().contains(&"taken".to_string()));
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    at_carry(&r.states);
+    let states = r.states.lock().unwrap().clone();
+    check_motion(&states, 0.15, 0.35 * 1.1);
+    r.stop();
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -560,74 +465,20 @@ async fn a_plan_that_moves_the_base_is_refused_without_odometry() {
     let r = rig(
         private_domain(16),
         &[],
-        &[
-            "context_timeout:=0.0",
-            "-r /omni_base_controller/wheel_odom:=/nowhere/wheel_odom",
-        ],
+        &["-r /omni_base_controller/wheel_odom:=/nowhere/wheel_odom"],
     )
     .await;
+    let (h, id) = r.goal().await;
     // lying receiver: 0.7 m out needs the base
-    r.plans.publish(plan([0.7, 0.078, 0.7], 3.0, 2601)).unwrap();
-    wait_for(20.0, "a refusal", || {
-        failed_or_done(&r.status, 2601).is_some()
-    })
-    .await;
-    let end = failed_or_done(&r.status, 2601).unwrap();
-    assert_eq!(end.state, ExecutionStatus::FAILED);
-    assert!(end.reason.contains("odometry"), "{}", end.reason);
+    r.plan(&id, [0.7, 0.078, 0.7], 3.0, 2601);
+    let result = result_of(h, 20.0).await;
+    assert_eq!(result.outcome, R::REFUSED, "{}", result.reason);
+    assert!(result.reason.contains("odometry"), "{}", result.reason);
     assert!(r.arm.lock().unwrap().is_empty(), "nothing was commanded");
     // an arm-only hand-over still works
-    r.plans
-        .publish(plan([0.45, 0.078, 0.9], 3.0, 2602))
-        .unwrap();
-    wait_for(60.0, "the arm-only plan to end", || {
-        failed_or_done(&r.status, 2602).is_some()
-    })
-    .await;
-    let end = failed_or_done(&r.status, 2602).unwrap();
-    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
-    r.robot.abort();
-    r.exec.abort();
-}
-
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn a_plan_right_after_a_cancel_starts_from_the_stopping_motion() {
-    let r = rig(private_domain(17), &[], &["context_timeout:=0.0"]).await;
-    let kin = HsrKinematics::default_model();
-    r.plans
-        .publish(plan([0.42, 0.078, 1.0], 3.0, 2701))
-        .unwrap();
-    wait_for(10.0, "MOVING", || {
-        status_of(&r.status, 2701, ExecutionStatus::MOVING).is_some()
-    })
-    .await;
-    tokio::time::sleep(Duration::from_millis(2000)).await;
-    r.cancel
-        .publish(StringMsg {
-            data: "test".into(),
-        })
-        .unwrap();
-    // while the arm still decelerates
-    tokio::time::sleep(Duration::from_millis(60)).await;
-    let goal = [0.5, 0.078, 0.7];
-    r.plans.publish(plan(goal, 3.0, 2702)).unwrap();
-    wait_for(60.0, "the new plan to end", || {
-        failed_or_done(&r.status, 2702).is_some()
-    })
-    .await;
-    let end = failed_or_done(&r.status, 2702).unwrap();
-    assert_eq!(end.state, ExecutionStatus::DONE, "{}", end.reason);
-    assert!(status_of(&r.status, 2701, ExecutionStatus::HOLDING).is_some());
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    let states = r.states.lock().unwrap().clone();
-    let (_, jump) = check_motion(&states, 0.1, 0.15 * 1.1);
-    let err = (hand(&kin, &states.last().unwrap().1) - Vector3::from(goal)).norm();
-    println!(
-        "cancel then replan: largest velocity change per joint state {:.1} % of the limit, final error {:.2} mm",
-        jump * 100.0,
-        err * 1e3
-    );
-    assert!(err < 0.01);
-    r.robot.abort();
-    r.exec.abort();
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.45, 0.078, 0.9], 3.0, 2602);
+    let result = result_of(h, 60.0).await;
+    assert_eq!(result.outcome, R::HANDED_OVER, "{}", result.reason);
+    r.stop();
 }

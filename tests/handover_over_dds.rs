@@ -1,7 +1,9 @@
-//! The four nodes over real DDS (loopback, private domain) with the fake HSR: a standing,
-//! sitting and lying receiver each get a hand-over that the fake robot executes to within
-//! 1 cm of the planned position; the recorded bag opens in our reader and in Python rosbags;
-//! no recorded joint state leaves its limits and the hand never exceeds the speed limit.
+//! The four nodes over real DDS (loopback, private domain) with the fake HSR, driven like an
+//! operator drives them (one ExecuteHandover goal per receiver): a standing, sitting and
+//! lying receiver each take the object (approach within 3 / 4 / 4 s, released on their
+//! pull, nothing falls); the recorded bag (with the wrist wrench, gripper commands and the
+//! action's status) opens in our reader and in Python rosbags; no recorded joint state
+//! leaves its limits and the hand never exceeds the speed limit.
 
 use hsr_handover::{
     io::bag::BagReader,
@@ -24,6 +26,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         domain: private_domain(1).domain_id,
         settle: 25.0,
         verbose: false,
+        receiver: "takes".into(),
     };
     let report = demo::run_demo(&opts).await.expect("demo runs");
     for o in &report.outcomes {
@@ -35,10 +38,31 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         vec![Posture::Standing, Posture::Sitting, Posture::Lying]
     );
     assert!(
-        demo::all_completed(&report, &expected, 0.01),
-        "every posture gets one completed hand-over within 1 cm: {:#?}",
-        report.outcomes
+        demo::all_handed_over(&report, &expected),
+        "every posture gets one hand-over that ends HANDED_OVER, nothing falls: {:#?} {:?}",
+        report.outcomes,
+        report.object_states
     );
+    for o in &report.outcomes {
+        // the original's 1 s hand-over is the yardstick: standing 3 s, sitting and lying 4 s
+        let limit = if o.posture == Posture::Standing {
+            3.0
+        } else {
+            4.0
+        };
+        assert!(
+            o.result.approach_time <= limit + 0.5,
+            "{}: approach {:.2} s",
+            o.posture,
+            o.result.approach_time
+        );
+        assert!(
+            o.result.release_delay <= 0.3,
+            "{}: pull to release {:.3} s",
+            o.posture,
+            o.result.release_delay
+        );
+    }
 
     // The bag: our reader...
     let bag = BagReader::open(&out).expect("the recorded bag opens");
@@ -50,6 +74,10 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         "/handover/receiver_context",
         "/arm_trajectory_controller/joint_trajectory",
         "/person_detections_3d",
+        "/wrist_wrench/raw",
+        "/gripper_controller/joint_trajectory",
+        "/handover/execute/_action/status",
+        "/handover/task",
     ] {
         let info = bag
             .topic(t)
@@ -127,7 +155,8 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         hand.len() > states.len() / 2,
         "joint states and odometry pair up by stamp"
     );
-    // Hand speed over 50 ms windows of measurement time, against the executor's 0.15 m/s.
+    // Hand speed over 50 ms windows of measurement time, against the fastest the executor
+    // allows (0.35 m/s far from the receiver).
     let mut peak: f64 = 0.0;
     for w in hand.windows(5) {
         let dt = w[4].1 - w[0].1;
@@ -135,7 +164,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
             peak = peak.max((w[4].2 - w[0].2).norm() / dt);
         }
     }
-    println!("peak measured hand speed {peak:.3} m/s (limit 0.15 m/s)");
-    assert!(peak <= 0.15 * 1.1, "hand speed peaked at {peak:.3} m/s");
+    println!("peak measured hand speed {peak:.3} m/s (limit 0.35 m/s)");
+    assert!(peak <= 0.35 * 1.1, "hand speed peaked at {peak:.3} m/s");
     let _ = std::fs::remove_dir_all(&out);
 }

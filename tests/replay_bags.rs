@@ -57,6 +57,8 @@ async fn replay(name: &str, offset: u16) {
         domain: private_domain(offset).domain_id,
         settle: expected.settle,
         verbose: false,
+        // the receiver never takes the object: the robot presents and follows them
+        receiver: "never_pulls".into(),
     };
     demo::run_demo_at(&opts, expected.replay_rate)
         .await
@@ -136,8 +138,8 @@ async fn replay(name: &str, offset: u16) {
             continue;
         }
         moved += 1;
-        if is_stop(m) {
-            continue; // stopping is what an unknown receiver must cause
+        if is_stop(m) || is_retreat(topic, m) {
+            continue; // stopping and going back is what an unknown receiver must cause
         }
         let Some(k) = contexts.iter().rposition(|c| c.0 <= *t) else {
             panic!("{name}: {topic} command at {t} before any context");
@@ -225,4 +227,24 @@ fn is_stop(m: &JointTrajectory) -> bool {
         [p] => p.velocities.iter().all(|v| *v == 0.0),
         _ => false,
     }
+}
+
+/// The retreat after a stop: a joint-space move ending at the carry pose (the arm) or where
+/// the base started (the origin, in the demo).
+fn is_retreat(topic: &str, m: &JointTrajectory) -> bool {
+    let Some(last) = m.points.last() else {
+        return false;
+    };
+    let target: &[f64] = if topic.starts_with("/arm") {
+        &[0.05, -0.7, 0.0, -0.87, 0.0]
+    } else {
+        &[0.0, 0.0, 0.0]
+    };
+    last.positions.len() == target.len()
+        && last
+            .positions
+            .iter()
+            .zip(target)
+            .all(|(a, b)| (a - b).abs() < 1e-6)
+        && last.velocities.iter().all(|v| *v == 0.0)
 }

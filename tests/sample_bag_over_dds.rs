@@ -31,6 +31,8 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
         domain: private_domain(37).domain_id,
         settle: 1.0,
         verbose: false,
+        // the receiver never takes the object: the robot presents and follows them
+        receiver: "never_pulls".into(),
     };
     demo::run_demo_at(&opts, 1.0).await.expect("the suite runs");
     let recorded = BagReader::open(&out).expect("the recorded bag opens");

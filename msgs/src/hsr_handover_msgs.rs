@@ -323,6 +323,7 @@ impl ExecuteHandoverResult {
 
 /// Feedback of [`ExecuteHandover`].
 #[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+#[serde(rename = "ExecuteHandover_Feedback")]
 pub struct ExecuteHandoverFeedback {
     /// One of the phase constants.
     pub phase: u8,
@@ -384,6 +385,23 @@ impl_action_part!(
     [Header, Point]
 );
 impl_action_part!(ExecuteHandoverFeedback, "ExecuteHandover_Feedback", 2, []);
+
+/// `hsr_handover_msgs/action/ExecuteHandover_FeedbackMessage`: what the action's
+/// `_action/feedback` topic carries (the bag records it).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct ExecuteHandoverFeedbackMessage {
+    pub goal_id: crate::action_msgs::UUID,
+    pub feedback: ExecuteHandoverFeedback,
+}
+
+impl_ros_message!(
+    ExecuteHandoverFeedbackMessage,
+    "hsr_handover_msgs",
+    "action",
+    "ExecuteHandover_FeedbackMessage",
+    "unique_identifier_msgs/UUID goal_id\nExecuteHandover_Feedback feedback\n",
+    [crate::action_msgs::UUID, ExecuteHandoverFeedback]
+);
 
 #[cfg(test)]
 mod tests {

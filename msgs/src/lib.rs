@@ -39,6 +39,7 @@ macro_rules! impl_ros_message {
     };
 }
 
+pub mod action_msgs;
 pub mod builtin_interfaces;
 pub mod control_msgs;
 pub mod geometry_msgs;
@@ -71,6 +72,17 @@ pub trait RosMessage: Serialize + DeserializeOwned {
     /// `.action` file, that part.
     fn msg_text() -> &'static str {
         Self::MSG_TEXT
+    }
+
+    /// The name of this type's `MSG:` section in a definition: `pkg/Type` for messages (as
+    /// rosbag2 writes it), the full name for action and service parts
+    /// (`pkg/action/Type_Feedback`), which readers resolve a part's sibling fields against.
+    fn section_name() -> String {
+        if Self::TYPE_NAME.contains("/msg/") {
+            format!("{}/{}", Self::PACKAGE, Self::NAME)
+        } else {
+            Self::TYPE_NAME.to_string()
+        }
     }
 
     /// Adds the message types used by the fields (in field order) to `builder`.
@@ -153,9 +165,7 @@ impl DefinitionBuilder {
         self.text.push_str(DEFINITION_SEPARATOR);
         self.text.push('\n');
         self.text.push_str("MSG: ");
-        self.text.push_str(T::PACKAGE);
-        self.text.push('/');
-        self.text.push_str(T::NAME);
+        self.text.push_str(&T::section_name());
         self.text.push('\n');
         self.text.push_str(&ensure_newline(T::msg_text()));
         T::visit_dependencies(self);

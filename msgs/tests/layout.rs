@@ -298,7 +298,7 @@ fn all_texts() -> BTreeMap<String, &'static str> {
     macro_rules! add {
         ($t:ty) => {
             map.insert(
-                format!("{}/{}", <$t>::PACKAGE, <$t>::NAME),
+                <$t as RosMessage>::section_name(),
                 <$t as RosMessage>::msg_text(),
             );
         };
@@ -312,7 +312,7 @@ fn check_definition<T: RosMessage>(texts: &BTreeMap<String, &'static str>) {
     let def = T::definition();
     let sections = split_definition(&def);
     assert_eq!(sections[0].1, T::msg_text(), "{name}: root section");
-    let mut present = vec![format!("{}/{}", T::PACKAGE, T::NAME)];
+    let mut present = vec![T::section_name()];
     for (section, text) in &sections[1..] {
         let section = section
             .as_ref()

@@ -63,6 +63,10 @@ pub fn vector(p: &Point) -> Vector3<f64> {
     Vector3::new(p.x, p.y, p.z)
 }
 
+pub fn vector3(v: &hsr_handover_msgs::geometry_msgs::Vector3) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
 pub fn quaternion(q: &UnitQuaternion<f64>) -> Quaternion {
     Quaternion {
         x: q.i,

@@ -3,29 +3,25 @@
 //! Starts `fake_hsr`, `context_estimator`, `handover_policy` and `dmp_executor` (each its own
 //! DDS participant, like nodes in a component container), records every suite topic to a
 //! rosbag2 MCAP bag, replays the receiver detections of a bag (default
-//! `bags/receiver_stand_sit_lie`), and reports one line per hand-over: posture, hand-over
-//! position, duration and the final hand position error measured from the fake robot's
-//! `/joint_states` and odometry (forward kinematics, independent of the executor).
+//! `bags/receiver_stand_sit_lie`) and acts as the operator: for each receiver whose posture
+//! it has not served yet it sends an `ExecuteHandover` goal on `/handover/execute`, waits for
+//! the result and then puts the next object into the gripper (closes it). One line per
+//! hand-over: posture, hand-over point, approach time, pull-to-release delay, outcome. The
+//! fake HSR's receiver takes the object (`receiver` option: another behaviour).
 
 use std::{
-    collections::BTreeMap,
     path::{Path, PathBuf},
     pin::pin,
     sync::{Arc, Mutex},
 };
 
 use futures::StreamExt;
-use hsr_handover::{
-    motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
-    perception::posture::Posture,
-};
+use hsr_handover::perception::posture::Posture;
 use hsr_handover_msgs::{
-    builtin_interfaces::Time,
-    hsr_handover_msgs::{ExecutionStatus, HandoverPlan},
-    nav_msgs::Odometry,
-    sensor_msgs::JointState,
+    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult, ReceiverContext},
+    std_msgs::{Header, String as StringMsg},
+    trajectory_msgs::JointTrajectory,
 };
-use nalgebra::Vector3;
 
 use crate::{
     bag_tools::{self, PlayOptions, Recorder},
@@ -44,10 +40,12 @@ pub struct DemoOptions {
     pub input: PathBuf,
     /// Private DDS domain.
     pub domain: u16,
-    /// Seconds to wait after the replay for the last motion to finish.
+    /// Seconds to wait after the replay for the last hand-over to end.
     pub settle: f64,
     /// Print progress to stderr.
     pub verbose: bool,
+    /// The fake receiver's behaviour (takes, never_pulls, grabs_early, bumps).
+    pub receiver: String,
 }
 
 /// The default input bag in the source tree.
@@ -63,40 +61,50 @@ pub fn params_file(node: &str) -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../params")).join(format!("{node}.yaml"))
 }
 
-/// One hand-over as observed from outside.
+/// One hand-over as the operator saw it.
 #[derive(Debug, Clone)]
 pub struct HandoverOutcome {
+    /// The posture the goal was sent for.
     pub posture: Posture,
-    /// Planned hand-over position (base_footprint at plan time, m).
-    pub goal: Vector3<f64>,
-    /// From plan to DONE/FAILED (s).
-    pub duration: f64,
-    /// Final distance of the measured hand (FK of /joint_states + odom) to the target (m).
-    pub error: f64,
-    /// Final executor state and reason.
-    pub state: u8,
-    pub reason: String,
+    pub result: ExecuteHandoverResult,
 }
 
 impl HandoverOutcome {
-    pub fn done(&self) -> bool {
-        self.state == ExecutionStatus::DONE
+    pub fn handed_over(&self) -> bool {
+        self.result.outcome == ExecuteHandoverResult::HANDED_OVER
     }
 }
 
 impl std::fmt::Display for HandoverOutcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.result;
+        let p = &r.handover_point;
+        let secs = |v: f64| {
+            if v.is_finite() {
+                format!("{v:5.2} s")
+            } else {
+                "   -   ".into()
+            }
+        };
+        let ms = |v: f64| {
+            if v.is_finite() {
+                format!("{:4.0} ms", v * 1e3)
+            } else {
+                "   -   ".into()
+            }
+        };
         write!(
             f,
-            "{:<8}  hand-over at ({:.3}, {:.3}, {:.3}) m  duration {:5.2} s  final error {:5.1} mm  {}{}",
+            "{:<8}  hand-over at ({:.3}, {:.3}, {:.3}) m  approach {}  pull to release {}  total {}  {}{}",
             self.posture.name(),
-            self.goal.x,
-            self.goal.y,
-            self.goal.z,
-            self.duration,
-            self.error * 1e3,
-            ExecutionStatus::state_name(self.state),
-            if self.done() { String::new() } else { format!(" ({})", self.reason) }
+            p.x,
+            p.y,
+            p.z,
+            secs(r.approach_time),
+            ms(r.release_delay),
+            secs(r.total_time),
+            ExecuteHandoverResult::outcome_name(r.outcome),
+            if self.handed_over() { String::new() } else { format!(" ({})", r.reason) }
         )
     }
 }
@@ -106,8 +114,15 @@ impl std::fmt::Display for HandoverOutcome {
 pub struct DemoReport {
     pub outcomes: Vec<HandoverOutcome>,
     pub bag: PathBuf,
-    /// Arm commands seen while no plan was active (must be 0).
     pub messages_played: usize,
+    /// Every state the fake HSR's object went through (`fell` must not be among them).
+    pub object_states: Vec<String>,
+}
+
+impl DemoReport {
+    pub fn object_fell(&self) -> bool {
+        self.object_states.iter().any(|s| s == "fell")
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -122,23 +137,14 @@ pub enum DemoError {
     Bag(#[from] bag_tools::BagToolError),
 }
 
-#[derive(Default)]
-struct Observed {
-    plans: BTreeMap<(i32, u32), (HandoverPlan, f64)>,
-    finals: BTreeMap<(i32, u32), (ExecutionStatus, f64, f64)>,
-    arm: Option<[f64; 5]>,
-    base: [f64; 3],
-}
-
-fn key(t: &Time) -> (i32, u32) {
-    (t.sec, t.nanosec)
-}
-
-fn node_args(name: &str) -> RosArgs {
+fn node_args(name: &str, overrides: &[(&str, &str)]) -> RosArgs {
     let f = params_file(name);
     let mut a = RosArgs::default();
     if f.exists() {
         a.params_files.push(f);
+    }
+    for (k, v) in overrides {
+        a.params.push((k.to_string(), v.to_string()));
     }
     a
 }
@@ -152,71 +158,99 @@ pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
 pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, DemoError> {
     let dds = DdsOptions::loopback(opts.domain);
     let mut nodes = Vec::new();
+    let receiver = opts.receiver.as_str();
     macro_rules! start {
-        ($m:ident) => {{
-            let (args, d) = (node_args($m::PARAMS_FILE), dds);
+        ($m:ident, $overrides:expr) => {{
+            let (args, d) = (node_args($m::PARAMS_FILE, $overrides), dds);
             nodes.push((
                 $m::NAME,
                 tokio::spawn(async move { $m::run(args, d).await }),
             ));
         }};
     }
-    start!(fake_hsr);
-    start!(context_estimator);
-    start!(handover_policy);
-    start!(dmp_executor);
+    start!(fake_hsr, &[("receiver.behaviour", receiver)]);
+    start!(context_estimator, &[]);
+    start!(handover_policy, &[]);
+    start!(dmp_executor, &[]);
 
     let (mut harness, _): (RosNode, crate::ros::params::NoParams) =
         RosNode::start("handover_demo", &RosArgs::default(), &dds)?;
     let recorder = Recorder::start(&mut harness, &opts.out, SUITE_TOPICS)?;
-    let kin = HsrKinematics::default_model();
-    let observed = Arc::new(Mutex::new(Observed::default()));
-    let status_sub =
-        harness.subscription::<ExecutionStatus>("/handover/status", qos::reliable(10))?;
-    let plan_sub = harness.subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))?;
-    let js_sub = harness.subscription::<JointState>("/joint_states", qos::reliable(10))?;
-    let odom_sub =
-        harness.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
-    let obs = observed.clone();
-    let kin2 = kin.clone();
+    let ctx_sub =
+        harness.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
+    let object_sub = harness.subscription::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
+    let gripper = harness
+        .publisher::<JointTrajectory>("/gripper_controller/joint_trajectory", qos::reliable(10))?;
+    let client = crate::handover_client::HandoverClient::new(
+        &mut harness,
+        "/handover/execute",
+        ros2_client::ServiceMapping::Enhanced,
+    )?;
+    let outcomes = Arc::new(Mutex::new(Vec::<HandoverOutcome>::new()));
+    let states = Arc::new(Mutex::new(Vec::<String>::new()));
+    let busy = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let verbose = opts.verbose;
-    let monitor = tokio::spawn(async move {
-        let mut st = pin!(status_sub.async_stream());
-        let mut pl = pin!(plan_sub.async_stream());
-        let mut js = pin!(js_sub.async_stream());
-        let mut od = pin!(odom_sub.async_stream());
+    let (outs, sts, bz) = (outcomes.clone(), states.clone(), busy.clone());
+    // The operator: a goal for each posture not served yet, one at a time.
+    let operator = tokio::spawn(async move {
+        let mut contexts = pin!(ctx_sub.async_stream());
+        let mut objects = pin!(object_sub.async_stream());
+        let mut served: Vec<Posture> = Vec::new();
         loop {
-            tokio::select! {
-                Some(Ok((p, _))) = pl.next() => {
-                    if verbose {
-                        eprintln!("[demo] plan for a {} receiver", hsr_handover_msgs::hsr_handover_msgs::ReceiverContext::posture_name(p.context.posture));
-                    }
-                    let mut o = obs.lock().unwrap_or_else(|e| e.into_inner());
-                    o.plans.insert(key(&p.header.stamp), (p, convert::now_secs()));
-                }
-                Some(Ok((s, _))) = st.next() => {
-                    if s.state == ExecutionStatus::DONE || s.state == ExecutionStatus::FAILED {
-                        let mut o = obs.lock().unwrap_or_else(|e| e.into_inner());
-                        let hand = o.arm.map(|arm| kin2.hand_pose(&whole_body(o.base, arm)).translation.vector);
-                        let err = hand.map(|h| (h - convert::vector(&s.target)).norm()).unwrap_or(f64::NAN);
-                        o.finals.entry(key(&s.plan_stamp)).or_insert((s, convert::now_secs(), err));
-                    }
-                }
-                Some(Ok((j, _))) = js.next() => {
-                    let mut arm = [0.0; 5];
-                    let complete = ARM_JOINTS.iter().enumerate().all(|(i, n)| j.position_of(n).map(|v| arm[i] = v).is_some());
-                    if complete {
-                        obs.lock().unwrap_or_else(|e| e.into_inner()).arm = Some(arm);
-                    }
-                }
-                Some(Ok((o, _))) = od.next() => {
-                    let p = &o.pose.pose;
-                    if let Some(yaw) = convert::yaw_of(&p.orientation) {
-                        obs.lock().unwrap_or_else(|e| e.into_inner()).base = [p.position.x, p.position.y, yaw];
-                    }
+            let posture = tokio::select! {
+                Some(Ok((c, _))) = contexts.next() => Posture::from_msg(c.posture).unwrap_or(Posture::Unknown),
+                Some(Ok((o, _))) = objects.next() => {
+                    sts.lock().unwrap_or_else(|e| e.into_inner()).push(o.data);
+                    continue;
                 }
                 else => break,
+            };
+            if posture == Posture::Unknown || served.contains(&posture) {
+                continue;
             }
+            served.push(posture);
+            bz.store(true, std::sync::atomic::Ordering::SeqCst);
+            if verbose {
+                eprintln!("[demo] a {posture} receiver: sending a hand-over goal");
+            }
+            let mut last_phase = u8::MAX;
+            let r = client
+                .execute(
+                    ExecuteHandoverGoal::default(),
+                    |f| {
+                        if verbose && f.phase != last_phase {
+                            eprintln!("[demo]   {}", crate::handover_client::feedback_line(f));
+                            last_phase = f.phase;
+                        }
+                    },
+                    std::time::Duration::from_secs(10),
+                    std::time::Duration::from_secs(120),
+                )
+                .await;
+            match r {
+                Ok(result) => {
+                    if verbose {
+                        eprintln!(
+                            "[demo]   {}: {}",
+                            ExecuteHandoverResult::outcome_name(result.outcome),
+                            result.reason
+                        );
+                    }
+                    outs.lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push(HandoverOutcome { posture, result });
+                }
+                Err(e) => eprintln!("[demo] the {posture} hand-over got no result: {e}"),
+            }
+            // the next object goes into the gripper (closing the empty gripper loads it)
+            let close = JointTrajectory {
+                header: Header::default(),
+                joint_names: vec![hsr_handover::handover::task::GRIPPER_JOINT.into()],
+                points: vec![convert::point_msg(1.3, vec![0.0], vec![0.0])],
+            };
+            let _ = gripper.publish(close);
+            tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+            bz.store(false, std::sync::atomic::Ordering::SeqCst);
         }
     });
 
@@ -239,19 +273,20 @@ pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, De
     };
     let played = bag_tools::play(&mut player, &opts.input, &play_opts).await?;
 
-    // Wait for the motions to finish.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs_f64(opts.settle);
+    // Wait for the running hand-over to end (and at least for the estimator to notice
+    // that the receiver has gone: its stale timeout is 1 s).
+    let t_end = std::time::Instant::now();
+    let deadline = t_end + std::time::Duration::from_secs_f64(opts.settle);
     loop {
-        let pending = {
-            let o = observed.lock().unwrap_or_else(|e| e.into_inner());
-            o.plans.keys().any(|k| !o.finals.contains_key(k))
-        };
-        if !pending || std::time::Instant::now() > deadline {
+        let now = std::time::Instant::now();
+        let waited = now - t_end;
+        let running = busy.load(std::sync::atomic::Ordering::SeqCst);
+        if (now >= deadline || !running) && waited >= std::time::Duration::from_millis(1500) {
             break;
         }
         tokio::time::sleep(std::time::Duration::from_millis(100)).await;
     }
-    monitor.abort();
+    operator.abort();
     for (name, h) in nodes {
         if h.is_finished() {
             if let Ok(Err(e)) = h.await {
@@ -265,47 +300,26 @@ pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, De
     recorder.finish()?;
     drop(harness);
 
-    let o = observed.lock().unwrap_or_else(|e| e.into_inner());
-    let mut outcomes = Vec::new();
-    for (k, (plan, t_plan)) in &o.plans {
-        let posture = Posture::from_msg(plan.context.posture).unwrap_or(Posture::Unknown);
-        let goal = convert::vector(&plan.goal);
-        match o.finals.get(k) {
-            Some((s, t_end, err)) => outcomes.push(HandoverOutcome {
-                posture,
-                goal,
-                duration: t_end - t_plan,
-                error: *err,
-                state: s.state,
-                reason: s.reason.clone(),
-            }),
-            None => outcomes.push(HandoverOutcome {
-                posture,
-                goal,
-                duration: f64::NAN,
-                error: f64::NAN,
-                state: ExecutionStatus::MOVING,
-                reason: "did not finish before the demo ended".into(),
-            }),
-        }
-    }
+    let outcomes = outcomes.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let object_states = states.lock().unwrap_or_else(|e| e.into_inner()).clone();
     Ok(DemoReport {
         outcomes,
         bag: opts.out.clone(),
         messages_played: played,
+        object_states,
     })
 }
 
-/// True if the report shows one completed hand-over per expected posture, in order, each
-/// ending within `tolerance` of its hand-over position. Superseded plans (a new context
-/// arrived before the motion ended) do not count against it.
-pub fn all_completed(report: &DemoReport, expected: &[Posture], tolerance: f64) -> bool {
-    let done: Vec<&HandoverOutcome> = report.outcomes.iter().filter(|o| o.done()).collect();
-    done.len() == expected.len()
-        && done
+/// True if the report shows one hand-over per expected posture, in order, each handed over,
+/// and the object never fell.
+pub fn all_handed_over(report: &DemoReport, expected: &[Posture]) -> bool {
+    report.outcomes.len() == expected.len()
+        && report
+            .outcomes
             .iter()
             .zip(expected)
-            .all(|(o, p)| o.posture == *p && o.error <= tolerance)
+            .all(|(o, p)| o.posture == *p && o.handed_over())
+        && !report.object_fell()
 }
 
 /// Postures expected from a scenario bag (`scenario.yaml` beside it), in order.

@@ -19,27 +19,47 @@
 //!
 //! Realism (parameters): command latency, first-order tracking lag, Gaussian joint-state
 //! noise and dropped `/joint_states` messages, so tests can exercise an executor's monitoring.
+//!
+//! The loop closes around a hand-over (`hsr_handover::robot::fake_hsr`): the gripper holds
+//! an object (`object.mass`), `wrist_wrench/raw` (`geometry_msgs/msg/WrenchStamped`, frame
+//! `wrist_ft_sensor_frame`, at `rate_hz`) carries its weight in the sensor frame, its
+//! inertial force, a bias and noise, and a simulated receiver — at `receiver.position`, or
+//! the nearest person of `/person_detections_3d` — grasps and pulls once the object is
+//! presented within reach (`receiver.behaviour`: takes, never_pulls, grabs_early, bumps).
+//! The object goes to the receiver when the gripper opens while they hold it and falls
+//! when nobody does; `/fake_hsr/object_state` (`std_msgs/msg/String`, transient-local) says
+//! which (`in_gripper`, `held_by_both`, `taken`, `fell`, `empty`). Closing the empty gripper
+//! loads the next object.
 
 use std::{collections::BTreeMap, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    motion::kinematics::{ARM_JOINTS, BASE_JOINTS},
-    motion::limits,
-    motion::limits::JointLimit,
-    robot::controller::TrajectoryFollower,
-    robot::joints::{Delayed, KinematicJoints, Sensor},
+    motion::kinematics::SENSOR_FRAME,
+    robot::{
+        fake_hsr::{
+            default_pose, Controller, FakeHsr, FakeHsrSettings, WorldEvent, ARM, BASE, CONTROLLERS,
+        },
+        joints::{Delayed, Sensor},
+        object::{ObjectSettings, ObjectState},
+        receiver::ReceiverSettings,
+        wrist::WristSettings,
+    },
 };
 use hsr_handover_msgs::{
     control_msgs::{
         FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
         FollowJointTrajectoryResult, JointTrajectoryControllerState,
     },
-    geometry_msgs::{Point, Pose, PoseWithCovariance, Twist, TwistWithCovariance, Vector3 as V3},
+    geometry_msgs::{
+        Point, Pose, PoseWithCovariance, Twist, TwistWithCovariance, Vector3 as V3, Wrench,
+        WrenchStamped,
+    },
     nav_msgs::Odometry,
     sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
+    vision_msgs::Detection3DArray,
 };
 use ros2_client::action::{AsyncActionServer, GoalEndStatus, GoalId};
 use serde::{Deserialize, Serialize};
@@ -179,11 +199,95 @@ pub const NAME: &str = "fake_hsr";
 /// The node's params file in `params/`.
 pub const PARAMS_FILE: &str = "fake_hsr";
 
+/// The held object.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectParams {
+    /// Mass (kg).
+    pub mass: f64,
+    /// The gripper holds one at the start.
+    pub in_gripper: bool,
+    /// It leaves the gripper above this aperture of hand_motor_joint (rad).
+    pub release_aperture: f64,
+}
+
+/// The wrist force/torque sensor.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WristParams {
+    /// Bias in the sensor frame (N).
+    pub bias: Vec<f64>,
+    /// Noise per axis (N).
+    pub noise: f64,
+}
+
+/// The simulated receiver.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReceiverParams {
+    /// takes, never_pulls, grabs_early or bumps.
+    pub behaviour: String,
+    /// Where they stand in odom (x, y; m); empty = the nearest person of `detections_topic`.
+    pub position: Vec<f64>,
+    /// The 3-D person detections (robot frame at the start = odom) that place them.
+    pub detections_topic: String,
+    /// Horizontal reach (m); `grabs_early` leans out to `early_reach`.
+    pub reach: f64,
+    pub early_reach: f64,
+    /// From presented to the grasp (s).
+    pub reaction_time: f64,
+    /// The pull: final force (N), rise time (s).
+    pub pull_force: f64,
+    pub pull_rise: f64,
+    /// The bump of `bumps`: peak force (N), duration (s).
+    pub bump_force: f64,
+    pub bump_duration: f64,
+}
+
+impl Default for ObjectParams {
+    fn default() -> Self {
+        let o = ObjectSettings::default();
+        ObjectParams {
+            mass: o.mass,
+            in_gripper: true,
+            release_aperture: o.release_aperture,
+        }
+    }
+}
+
+impl Default for WristParams {
+    fn default() -> Self {
+        let w = WristSettings::default();
+        WristParams {
+            bias: w.bias.as_slice().to_vec(),
+            noise: w.noise,
+        }
+    }
+}
+
+impl Default for ReceiverParams {
+    fn default() -> Self {
+        let r = ReceiverSettings::default();
+        ReceiverParams {
+            behaviour: "takes".into(),
+            position: vec![],
+            detections_topic: "/person_detections_3d".into(),
+            reach: r.reach,
+            early_reach: r.early_reach,
+            reaction_time: r.reaction_time,
+            pull_force: r.pull_force,
+            pull_rise: r.pull_rise,
+            bump_force: r.bump_force,
+            bump_duration: r.bump_duration,
+        }
+    }
+}
+
 /// Parameters (`params/fake_hsr.yaml`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// `/joint_states` rate (Hz).
+    /// `/joint_states` and `wrist_wrench/raw` rate (Hz).
     pub rate_hz: f64,
     /// Controller `state` topics rate (Hz).
     pub state_rate_hz: f64,
@@ -201,31 +305,14 @@ pub struct Params {
     pub joint_state_noise: f64,
     /// Share of `/joint_states` messages that are dropped, in [0, 1].
     pub joint_state_drop_rate: f64,
-    /// Seed of the noise and drop generator (runs are reproducible).
+    /// Seed of the noise and drop generators (runs are reproducible).
     pub noise_seed: i64,
     /// DDS mapping of the `follow_joint_trajectory` action services: `enhanced`
     /// (rmw_fastrtps), `cyclone` (rmw_cyclonedds) or `basic`.
     pub service_mapping: String,
-}
-
-/// The HSR "holding an object in front of the chest" pose the demo starts from.
-pub fn default_pose() -> BTreeMap<String, f64> {
-    [
-        ("odom_x", 0.0),
-        ("odom_y", 0.0),
-        ("odom_t", 0.0),
-        ("arm_lift_joint", 0.05),
-        ("arm_flex_joint", -0.7),
-        ("arm_roll_joint", 0.0),
-        ("wrist_flex_joint", -0.87),
-        ("wrist_roll_joint", 0.0),
-        ("head_pan_joint", 0.0),
-        ("head_tilt_joint", -0.3),
-        ("hand_motor_joint", 0.0),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect()
+    pub object: ObjectParams,
+    pub wrist: WristParams,
+    pub receiver: ReceiverParams,
 }
 
 impl Default for Params {
@@ -242,95 +329,136 @@ impl Default for Params {
             joint_state_drop_rate: 0.0,
             noise_seed: 1,
             service_mapping: "enhanced".into(),
+            object: ObjectParams::default(),
+            wrist: WristParams::default(),
+            receiver: ReceiverParams::default(),
         }
     }
 }
 
-/// One simulated controller.
-struct Controller {
-    name: &'static str,
-    follower: TrajectoryFollower,
-    joints: KinematicJoints,
+impl Params {
+    /// The world's settings, validated.
+    fn world(&self) -> Result<FakeHsrSettings, NodeError> {
+        let bad = |m: String| Err(NodeError::Config(m));
+        if !(self.rate_hz > 0.0 && self.rate_hz <= 1000.0) || !(self.state_rate_hz > 0.0) {
+            return bad("rate_hz must be in (0, 1000] and state_rate_hz > 0".into());
+        }
+        if !(self.command_latency >= 0.0 && self.command_latency <= 10.0)
+            || !(self.joint_state_noise >= 0.0 && self.joint_state_noise.is_finite())
+            || !(0.0..=1.0).contains(&self.joint_state_drop_rate)
+            || !(self.tracking_lag >= 0.0 && self.tracking_lag.is_finite())
+        {
+            return bad("command_latency must be in [0, 10] s, joint_state_noise and tracking_lag >= 0, joint_state_drop_rate in [0, 1]".into());
+        }
+        let base = match <[f64; 3]>::try_from(self.base_max_velocity.as_slice()) {
+            Ok(b) if b.iter().all(|v| *v > 0.0 && v.is_finite()) => b,
+            _ => return bad("base_max_velocity needs 3 positive numbers".into()),
+        };
+        let bias = match <[f64; 3]>::try_from(self.wrist.bias.as_slice()) {
+            Ok(b) if b.iter().all(|v| v.is_finite()) => b,
+            _ => return bad("wrist.bias needs 3 finite numbers".into()),
+        };
+        if !(self.wrist.noise >= 0.0 && self.wrist.noise.is_finite()) {
+            return bad("wrist.noise must be >= 0".into());
+        }
+        if !(self.object.mass >= 0.0 && self.object.mass.is_finite()) {
+            return bad("object.mass must be >= 0 kg".into());
+        }
+        let r = &self.receiver;
+        if !r.position.is_empty()
+            && (r.position.len() != 2 || r.position.iter().any(|v| !v.is_finite()))
+        {
+            return bad("receiver.position is empty (from the detections) or x, y".into());
+        }
+        let behaviour = r.behaviour.parse().map_err(NodeError::Config)?;
+        for (n, v) in [
+            ("receiver.reach", r.reach),
+            ("receiver.early_reach", r.early_reach),
+            ("receiver.pull_rise", r.pull_rise),
+            ("receiver.bump_duration", r.bump_duration),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return bad(format!("{n} must be positive"));
+            }
+        }
+        for (n, v) in [
+            ("receiver.reaction_time", r.reaction_time),
+            ("receiver.pull_force", r.pull_force),
+            ("receiver.bump_force", r.bump_force),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return bad(format!("{n} must be >= 0"));
+            }
+        }
+        Ok(FakeHsrSettings {
+            initial_pose: self.initial_pose.clone(),
+            tracking_lag: self.tracking_lag,
+            base_max_velocity: base,
+            object: ObjectSettings {
+                mass: self.object.mass,
+                release_aperture: self.object.release_aperture,
+                ..ObjectSettings::default()
+            },
+            object_in_gripper: self.object.in_gripper,
+            receiver: ReceiverSettings {
+                behaviour,
+                reach: r.reach,
+                early_reach: r.early_reach,
+                reaction_time: r.reaction_time,
+                pull_force: r.pull_force,
+                pull_rise: r.pull_rise,
+                bump_force: r.bump_force,
+                bump_duration: r.bump_duration,
+                ..ReceiverSettings::default()
+            },
+            wrist: WristSettings {
+                bias: nalgebra::Vector3::from(bias),
+                noise: self.wrist.noise,
+            },
+            seed: self.noise_seed as u64,
+        })
+    }
 }
 
-fn limits_from(
-    urdf: &BTreeMap<String, JointLimit>,
-    names: &[&str],
-    base_vel: &[f64],
-) -> Result<Vec<JointLimit>, NodeError> {
-    names
+/// The nearest person of a 3-D detection array (world frame = the robot's at the start).
+fn nearest_person(d: &Detection3DArray) -> Option<nalgebra::Vector3<f64>> {
+    d.detections
         .iter()
-        .enumerate()
-        .map(|(i, n)| match *n {
-            "odom_x" | "odom_y" | "odom_t" => Ok(JointLimit::unbounded(n, base_vel[i])),
-            _ => urdf
-                .get(*n)
-                .cloned()
-                .ok_or_else(|| NodeError::Config(format!("URDF has no joint {n}"))),
-        })
-        .collect()
+        .filter(|x| x.results.iter().any(|h| h.hypothesis.class_id == "person"))
+        .map(|x| convert::vector(&x.bbox.center.position))
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .min_by(|a, b| a.xy().norm().total_cmp(&b.xy().norm()))
 }
 
 /// Runs the node until the task is dropped.
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    if !(p.rate_hz > 0.0 && p.rate_hz <= 1000.0)
-        || !(p.state_rate_hz > 0.0)
-        || p.base_max_velocity.len() != 3
-        || p.base_max_velocity.iter().any(|v| !(*v > 0.0))
-    {
-        return Err(NodeError::Config(
-            "rate_hz must be in (0, 1000], state_rate_hz > 0, base_max_velocity 3 positive numbers"
-                .into(),
-        ));
-    }
-    if !(p.command_latency >= 0.0 && p.command_latency <= 10.0)
-        || !(p.joint_state_noise >= 0.0 && p.joint_state_noise.is_finite())
-        || !(0.0..=1.0).contains(&p.joint_state_drop_rate)
-        || !(p.tracking_lag >= 0.0 && p.tracking_lag.is_finite())
-    {
-        return Err(NodeError::Config(
-            "command_latency must be in [0, 10] s, joint_state_noise and tracking_lag >= 0, joint_state_drop_rate in [0, 1]"
-                .into(),
-        ));
-    }
+    let settings = p.world()?;
     let urdf_text = if p.urdf_file.is_empty() {
         hsr_handover::motion::kinematics::DEFAULT_URDF.to_string()
     } else {
         std::fs::read_to_string(&p.urdf_file)
             .map_err(|e| NodeError::Config(format!("cannot read urdf_file {}: {e}", p.urdf_file)))?
     };
-    let urdf_limits =
-        limits::from_urdf(&urdf_text).map_err(|e| NodeError::Config(format!("urdf: {e}")))?;
-    for name in p.initial_pose.keys() {
-        if !is_controlled(name) {
-            return Err(NodeError::Config(format!(
-                "initial_pose: unknown joint {name:?} (known: {:?})",
-                CONTROLLERS
-                    .iter()
-                    .flat_map(|(_, js)| js.iter())
-                    .collect::<Vec<_>>()
-            )));
-        }
-    }
-    let mut controllers = Vec::new();
-    for (name, joints) in CONTROLLERS {
-        let limits = limits_from(&urdf_limits, joints, &p.base_max_velocity)?;
-        let init: Vec<f64> = joints
-            .iter()
-            .map(|j| p.initial_pose.get(*j).copied().unwrap_or(0.0))
-            .collect();
-        controllers.push(Controller {
-            name,
-            follower: TrajectoryFollower::new(limits.clone(), &init),
-            joints: KinematicJoints::new(limits, &init, p.tracking_lag),
-        });
+    let mut world =
+        FakeHsr::new(&urdf_text, &settings).map_err(|e| NodeError::Config(e.to_string()))?;
+    if let [x, y] = p.receiver.position[..] {
+        world
+            .receiver
+            .set_position(Some(nalgebra::Vector3::new(x, y, 0.0)));
     }
 
     let js_pub = node.publisher::<JointState>("/joint_states", qos::reliable(10))?;
     let odom_pub =
         node.publisher::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
     let desc_pub = node.publisher::<StringMsg>("/robot_description", qos::latched())?;
+    let wrench_pub = node.publisher::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
+    let object_pub = node.publisher::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
+    let detections = if p.receiver.detections_topic.is_empty() || !p.receiver.position.is_empty() {
+        None
+    } else {
+        Some(node.subscription::<Detection3DArray>(&p.receiver.detections_topic, qos::sensor())?)
+    };
     let mut state_pubs = Vec::new();
     let mut subs = Vec::new();
     let mapping = crate::ros::session::service_mapping(&p.service_mapping)
@@ -369,10 +497,19 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         node.log
             .warn(format!("could not publish /robot_description: {e}"));
     }
+    let publish_object = |state: ObjectState| {
+        let _ = object_pub.publish(StringMsg {
+            data: state.name().to_string(),
+        });
+    };
+    publish_object(world.object.state());
     node.log.info(format!(
-        "fake HSR up: {} Hz joint states, controllers {:?}",
+        "fake HSR up: {} Hz joint states and wrist wrench, controllers {:?}, object {:.2} kg {}, receiver {}",
         p.rate_hz,
-        CONTROLLERS.iter().map(|c| c.0).collect::<Vec<_>>()
+        CONTROLLERS.iter().map(|c| c.0).collect::<Vec<_>>(),
+        p.object.mass,
+        world.object.state().name(),
+        p.receiver.behaviour
     ));
 
     // One merged stream of (controller index, message) so the loop can select on it.
@@ -381,6 +518,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         .enumerate()
         .map(|(i, s)| s.async_stream().map(move |m| (i, m)).boxed());
     let mut commands = pin!(futures::stream::select_all(streams));
+    let mut people = match &detections {
+        Some(s) => s.async_stream().boxed(),
+        None => futures::stream::pending().boxed(),
+    };
     let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.rate_hz));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     let state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
@@ -401,12 +542,11 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 // Commands whose latency has passed reach their controller now.
                 while let Some((due, cmd)) = inbox.pop_due(now) {
                     let (i, msg) = (cmd.controller, cmd.trajectory);
-                    let c = &mut controllers[i];
-                    let points = convert::waypoints(&msg);
-                    match c.follower.validate(&msg.joint_names, points, convert::start_time(&msg.header.stamp)) {
+                    let name = world.controllers[i].name;
+                    match world.validate(i, &msg.joint_names, convert::waypoints(&msg), convert::start_time(&msg.header.stamp)) {
                         Ok(t) => {
-                            node.log.debug(format!("{}: accepted a trajectory of {} points for {:?}", c.name, msg.points.len(), msg.joint_names));
-                            c.follower.accept(t, due);
+                            node.log.debug(format!("{name}: accepted a trajectory of {} points for {:?}", msg.points.len(), msg.joint_names));
+                            world.accept(i, t, due);
                             // a new trajectory (topic or action) preempts the running goal
                             generation[i] += 1;
                             if let Some(g) = goals[i].take() {
@@ -417,7 +557,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                             }
                         }
                         Err(e) => {
-                            node.log.error(format!("{}: trajectory rejected, robot holds: {e}", c.name));
+                            node.log.error(format!("{name}: trajectory rejected, robot holds: {e}"));
                             if let Some(done) = cmd.done {
                                 let _ = done.send(GoalDone { status: GoalEndStatus::Aborted, result: FollowJointTrajectoryResult { error_code: FollowJointTrajectoryResult::INVALID_GOAL, error_string: e.to_string() } });
                             }
@@ -426,7 +566,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 }
                 // action goals end when their trajectory has been executed (joints within
                 // 1 cm / 0.01 rad of the end within 1 s) or fail
-                for (i, c) in controllers.iter().enumerate() {
+                for (i, c) in world.controllers.iter().enumerate() {
                     let Some(g) = goals[i].as_mut() else { continue };
                     if c.follower.is_moving() {
                         continue;
@@ -439,22 +579,32 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                         if let Some(g) = goals[i].take() { g.finish(GoalEndStatus::Aborted, FollowJointTrajectoryResult::GOAL_TOLERANCE_VIOLATED, &format!("a joint is {err:.3} from the goal 1 s after the trajectory ended")); }
                     }
                 }
-                for c in controllers.iter_mut() {
-                    let reference = c.follower.sample(now).0.to_vec();
-                    c.joints.step(&reference, dt);
+                for e in world.step(now, dt) {
+                    let WorldEvent::Object(s) = e;
+                    match s {
+                        ObjectState::Fell => node.log.error("the object fell: the gripper opened while nobody held it"),
+                        ObjectState::Taken => node.log.info("the receiver took the object"),
+                        other => node.log.info(format!("object: {}", other.name())),
+                    }
+                    publish_object(s);
                 }
                 let stamp = stamp_now();
-                let mut js = joint_state(&controllers, &stamp);
+                let mut js = joint_state(&world, &stamp);
                 if let Some(noisy) = sensor.observe(&js.position) {
                     js.position = noisy;
                     if let Err(e) = js_pub.publish(js) {
                         node.log.warn(format!("joint_states publish failed: {e}"));
                     }
                 }
-                let _ = odom_pub.publish(odometry(&controllers[BASE], &stamp));
+                let f = world.wrench();
+                let _ = wrench_pub.publish(WrenchStamped {
+                    header: Header::new(SENSOR_FRAME, stamp),
+                    wrench: Wrench { force: V3 { x: f.x, y: f.y, z: f.z }, torque: V3::default() },
+                });
+                let _ = odom_pub.publish(odometry(&world.controllers[BASE], &stamp));
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {
-                    for ((c, pubr), fb) in controllers.iter().zip(&state_pubs).zip(&feedback_txs) {
+                    for ((c, pubr), fb) in world.controllers.iter().zip(&state_pubs).zip(&feedback_txs) {
                         let st = controller_state(c, &stamp);
                         // the same state is the feedback of a running action goal
                         fb.send_replace(FollowJointTrajectoryFeedback {
@@ -471,12 +621,12 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
             }
             Some(req) = action_rx.recv() => match req {
                 ActionRequest::Goal { controller, trajectory, reply } => {
-                    let c = &controllers[controller];
+                    let name = world.controllers[controller].name;
                     let checked = if trajectory.points.is_empty() {
                         Err("the goal's trajectory is empty".to_string())
                     } else {
-                        c.follower
-                            .validate(&trajectory.joint_names, convert::waypoints(&trajectory), convert::start_time(&trajectory.header.stamp))
+                        world
+                            .validate(controller, &trajectory.joint_names, convert::waypoints(&trajectory), convert::start_time(&trajectory.header.stamp))
                             .map(|_| ())
                             .map_err(|e| e.to_string())
                     };
@@ -487,66 +637,53 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                             let _ = reply.send(Ok(done_rx));
                         }
                         Err(e) => {
-                            node.log.error(format!("{}: follow_joint_trajectory goal rejected: {e}", c.name));
+                            node.log.error(format!("{name}: follow_joint_trajectory goal rejected: {e}"));
                             let _ = reply.send(Err(e));
                         }
                     }
                 }
                 ActionRequest::Cancel { controller } => {
-                    let c = &mut controllers[controller];
                     let now = now_secs();
-                    if let Ok(hold) = c.follower.validate(&[], vec![], None) {
-                        c.follower.accept(hold, now);
+                    if let Ok(hold) = world.validate(controller, &[], vec![], None) {
+                        world.accept(controller, hold, now);
                     }
                     generation[controller] += 1;
                     if let Some(g) = goals[controller].take() {
                         g.finish(GoalEndStatus::Canceled, FollowJointTrajectoryResult::SUCCESSFUL, "cancelled: holding position");
                     }
-                    node.log.info(format!("{}: goal cancelled, holding position", c.name));
+                    node.log.info(format!("{}: goal cancelled, holding position", world.controllers[controller].name));
                 }
             },
             Some((i, m)) = commands.next() => match m {
                 Ok((msg, _)) => inbox.push(now_secs(), Command { controller: i, trajectory: msg, done: None }),
-                Err(e) => node.log.error(format!("{}: undecodable trajectory message ignored: {e}", controllers[i].name)),
+                Err(e) => node.log.error(format!("{}: undecodable trajectory message ignored: {e}", world.controllers[i].name)),
             },
+            Some(m) = people.next() => {
+                if let Ok((d, _)) = m {
+                    world.receiver.set_position(nearest_person(&d));
+                }
+            }
         }
     }
 }
 
-const BASE: usize = 3;
-const CONTROLLERS: [(&str, &[&str]); 4] = [
-    ("arm_trajectory_controller", &ARM_JOINTS),
-    (
-        "head_trajectory_controller",
-        &["head_pan_joint", "head_tilt_joint"],
-    ),
-    ("gripper_controller", &["hand_motor_joint"]),
-    ("omni_base_controller", &BASE_JOINTS),
-];
-
-fn is_controlled(joint: &str) -> bool {
-    CONTROLLERS.iter().any(|(_, js)| js.contains(&joint))
-}
-
 /// `/joint_states`: arm, head, gripper and the torso (mimics arm_lift × 0.5), like the HSR.
-fn joint_state(
-    cs: &[Controller],
-    stamp: &hsr_handover_msgs::builtin_interfaces::Time,
-) -> JointState {
+fn joint_state(world: &FakeHsr, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> JointState {
     let mut msg = JointState {
         header: Header::new("", *stamp),
         ..Default::default()
     };
-    for (c, (_, names)) in cs.iter().zip(CONTROLLERS.iter()).take(BASE) {
+    for (c, (_, names)) in world.controllers.iter().zip(CONTROLLERS.iter()).take(BASE) {
         for (k, n) in names.iter().enumerate() {
             msg.name.push(n.to_string());
             msg.position.push(c.joints.positions()[k]);
             msg.velocity.push(c.joints.velocities()[k]);
         }
     }
+    let arm = &world.controllers[ARM].joints;
     msg.name.push("torso_lift_joint".into());
-    msg.position.push(0.5 * cs[0].joints.positions()[0]);
-    msg.velocity.push(0.5 * cs[0].joints.velocities()[0]);
+    msg.position.push(0.5 * arm.positions()[0]);
+    msg.velocity.push(0.5 * arm.velocities()[0]);
     msg.effort = vec![0.0; msg.name.len()];
     msg
 }

@@ -1,11 +1,15 @@
 //! `handover_policy`: receiver context → hand-over plan.
 //!
 //! Subscribes to `/handover/receiver_context` (`hsr_handover_msgs/msg/ReceiverContext`) and
-//! publishes `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, reliable) whenever the
-//! context calls for a new motion: the posture changed, the receiver moved more than
-//! `replan_distance`, or fragility/counter changed. The plan is the policy's mean
-//! `a + A phi(c)` applied to the demonstrated DMP (`hsr_handover::policy::upper_level`). Unknown postures,
-//! low confidence and malformed contexts are never planned for (logged once per change).
+//! `/handover/task` (`hsr_handover_msgs/msg/HandoverTask`, transient-local) and publishes
+//! `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, reliable) for the active task
+//! whenever the context calls for a new motion: a new task, the posture changed or the
+//! receiver moved more than `replan_distance`. The task gives the object's fragility and
+//! the counter; the plan carries the task's id. The plan is the policy's mean
+//! `a + A phi(c)` applied to the demonstrated DMP (`hsr_handover::policy::upper_level`).
+//! Without an active task nothing is planned (`plan_without_task: true` plans for every
+//! context with the context's own fragility and counter). Unknown postures, low confidence
+//! and malformed contexts are never planned for (logged once per change).
 
 use std::{path::PathBuf, pin::pin};
 
@@ -14,7 +18,10 @@ use hsr_handover::{
     perception::posture::Posture, policy::context::HandoverContext,
     policy::upper_level::LinearPolicy, skill::dmp::PositionDmp,
 };
-use hsr_handover_msgs::{hsr_handover_msgs::ReceiverContext, std_msgs::Header};
+use hsr_handover_msgs::{
+    hsr_handover_msgs::{HandoverTask, ReceiverContext},
+    std_msgs::Header,
+};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +45,8 @@ pub struct Params {
     pub replan_distance: f64,
     /// Ignore contexts below this posture confidence.
     pub min_confidence: f64,
+    /// Plan for every context, not only for an active hand-over task.
+    pub plan_without_task: bool,
 }
 
 impl Default for Params {
@@ -46,6 +55,7 @@ impl Default for Params {
             policy_file: String::new(),
             replan_distance: 0.15,
             min_confidence: 0.5,
+            plan_without_task: false,
         }
     }
 }
@@ -129,18 +139,61 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         dmp.params().num_basis
     ));
 
+    let task_sub = node.subscription::<HandoverTask>("/handover/task", qos::latched())?;
     let mut last_planned: Option<HandoverContext> = None;
     let mut last_refusal = String::new();
-    let mut stream = pin!(sub.async_stream());
-    while let Some(m) = stream.next().await {
-        let msg = match m {
-            Ok((msg, _)) => msg,
-            Err(e) => {
-                node.log
-                    .warn(format!("undecodable ReceiverContext ignored: {e}"));
+    let mut task: Option<HandoverTask> = None;
+    let mut last_context: Option<ReceiverContext> = None;
+    let mut contexts = pin!(sub.async_stream());
+    let mut tasks = pin!(task_sub.async_stream());
+    loop {
+        let msg = tokio::select! {
+            Some(m) = tasks.next() => {
+                match m {
+                    Ok((t, _)) => {
+                        let changed = task.as_ref().map(|x| (&x.task_id, x.active)) != Some((&t.task_id, t.active));
+                        if changed {
+                            if t.active {
+                                node.log.info(format!("hand-over task {}: planning for its receiver (fragility {:.2}, counter {})", t.task_id, t.fragility, t.counter_present));
+                            }
+                            last_planned = None;
+                        }
+                        task = t.active.then_some(t);
+                    }
+                    Err(e) => node.log.warn(format!("undecodable HandoverTask ignored: {e}")),
+                }
+                // plan for the context already known
+                match last_context.clone() {
+                    Some(c) => c,
+                    None => continue,
+                }
+            }
+            Some(m) = contexts.next() => match m {
+                Ok((msg, _)) => msg,
+                Err(e) => {
+                    node.log.warn(format!("undecodable ReceiverContext ignored: {e}"));
+                    continue;
+                }
+            },
+            else => break,
+        };
+        last_context = Some(msg.clone());
+        let mut msg = msg;
+        match (&task, p.plan_without_task) {
+            (Some(t), _) => {
+                msg.fragility = t.fragility;
+                msg.counter_present = t.counter_present;
+            }
+            (None, true) => {}
+            (None, false) => {
+                let reason = "no hand-over task is active: not planning".to_string();
+                if reason != last_refusal {
+                    node.log.info(&reason);
+                    last_refusal = reason;
+                }
                 continue;
             }
-        };
+        }
         let ctx = match to_context(&msg, p.min_confidence) {
             Ok(c) => c,
             Err(reason) => {
@@ -161,10 +214,11 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         match policy.plan(&dmp, &ctx) {
             Ok(planned) => {
                 let d = planned.dmp;
-                let plan = d.to_plan_msg(
+                let mut plan = d.to_plan_msg(
                     msg.clone(),
                     Header::new(policy.file.frame.clone(), stamp_now()),
                 );
+                plan.task_id = task.as_ref().map(|t| t.task_id.clone()).unwrap_or_default();
                 node.log.info(format!(
                     "plan for a {} receiver at ({:.2}, {:.2}): hand-over at ({:.3}, {:.3}, {:.3}) m, tau {:.2} s",
                     ctx.posture, ctx.receiver.x, ctx.receiver.y, plan.goal.x, plan.goal.y, plan.goal.z, plan.tau

@@ -16,6 +16,7 @@ pub mod convert;
 pub mod demo;
 pub mod dmp_executor;
 pub mod fake_hsr;
+pub mod handover_client;
 pub mod handover_policy;
 pub mod ros;
 pub mod topics;

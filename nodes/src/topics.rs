@@ -136,6 +136,31 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
     ),
     ("/handover/cancel", "std_msgs/msg/String", QosKind::Reliable),
     (
+        "/handover/task",
+        "hsr_handover_msgs/msg/HandoverTask",
+        QosKind::Latched,
+    ),
+    (
+        "/handover/execute/_action/status",
+        "action_msgs/msg/GoalStatusArray",
+        QosKind::Latched,
+    ),
+    (
+        "/handover/execute/_action/feedback",
+        "hsr_handover_msgs/action/ExecuteHandover_FeedbackMessage",
+        QosKind::Reliable,
+    ),
+    (
+        "/wrist_wrench/raw",
+        "geometry_msgs/msg/WrenchStamped",
+        QosKind::Sensor,
+    ),
+    (
+        "/fake_hsr/object_state",
+        "std_msgs/msg/String",
+        QosKind::Latched,
+    ),
+    (
         "/handover/markers",
         "visualization_msgs/msg/MarkerArray",
         QosKind::Reliable,
@@ -209,6 +234,9 @@ macro_rules! dispatch_msg_type {
             "hsr_handover_msgs/msg/ReceiverContext" => $f::<m::hsr_handover_msgs::ReceiverContext>($($arg),*),
             "hsr_handover_msgs/msg/HandoverPlan" => $f::<m::hsr_handover_msgs::HandoverPlan>($($arg),*),
             "hsr_handover_msgs/msg/ExecutionStatus" => $f::<m::hsr_handover_msgs::ExecutionStatus>($($arg),*),
+            "hsr_handover_msgs/msg/HandoverTask" => $f::<m::hsr_handover_msgs::HandoverTask>($($arg),*),
+            "hsr_handover_msgs/action/ExecuteHandover_FeedbackMessage" => $f::<m::hsr_handover_msgs::ExecuteHandoverFeedbackMessage>($($arg),*),
+            "action_msgs/msg/GoalStatusArray" => $f::<m::action_msgs::GoalStatusArray>($($arg),*),
             "visualization_msgs/msg/MarkerArray" => $f::<m::visualization_msgs::MarkerArray>($($arg),*),
             "sensor_msgs/msg/JointState" => $f::<m::sensor_msgs::JointState>($($arg),*),
             "nav_msgs/msg/Odometry" => $f::<m::nav_msgs::Odometry>($($arg),*),

@@ -36,6 +36,8 @@ pub struct SpeedParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReleaseParams {
+    /// `pull` (the suite's detector) or `cusum_fz` (the original work's, to compare).
+    pub detector: String,
     /// Residual below `max(drift, noise_factor × σ)` counts as no change (N).
     pub drift: f64,
     pub noise_factor: f64,
@@ -45,6 +47,9 @@ pub struct ReleaseParams {
     pub threshold: f64,
     /// The first samples after a goal only teach the payload model (s).
     pub baseline_window: f64,
+    /// The payload model keeps learning while the statistic is below this share of the
+    /// threshold.
+    pub adapt_below: f64,
     /// Wrist force noise per axis (N), before it is measured.
     pub sensor_noise: f64,
     /// Prior uncertainty of the object's mass (kg) and of the sensor bias (N).
@@ -196,11 +201,13 @@ impl Default for ExecutorParams {
             command_interface: "topic".into(),
             service_mapping: "enhanced".into(),
             release: ReleaseParams {
+                detector: "pull".into(),
                 drift: r.drift,
                 noise_factor: r.noise_factor,
                 clip: r.clip,
                 threshold: r.threshold,
                 baseline_window: r.baseline_window,
+                adapt_below: r.adapt_below,
                 sensor_noise: r.payload.noise,
                 mass_std: r.payload.mass_std,
                 bias_std: r.payload.bias_std,
@@ -419,6 +426,7 @@ impl ExecutorParams {
             clip: r.clip,
             threshold: r.threshold,
             baseline_window: r.baseline_window,
+            adapt_below: r.adapt_below,
             payload: PayloadSettings {
                 mass: self.object_mass,
                 mass_std: r.mass_std,
@@ -428,6 +436,7 @@ impl ExecutorParams {
             },
         };
         release.validate().map_err(|e| bad("release", e))?;
+        let detector = r.detector.parse().map_err(|e| bad("release.detector", e))?;
         Ok(TaskConfig {
             executor,
             mode,
@@ -444,6 +453,7 @@ impl ExecutorParams {
             stop_time: self.stop_time,
             max_tracking_error: self.max_tracking_error,
             release,
+            detector,
             gripper_open: self.gripper.open,
             gripper_open_time: self.gripper.open_time,
             gripper_holding_max: self.gripper.holding_max,

@@ -59,6 +59,9 @@ pub struct PullSettings {
     pub threshold: f64,
     /// After arming, this long the samples only teach the payload model (s).
     pub baseline_window: f64,
+    /// The payload model keeps learning while the statistic is below this share of the
+    /// threshold (and the sample below the clip).
+    pub adapt_below: f64,
     pub payload: PayloadSettings,
 }
 
@@ -66,10 +69,11 @@ impl Default for PullSettings {
     fn default() -> Self {
         PullSettings {
             drift: 0.75,
-            noise_factor: 2.0,
+            noise_factor: 2.5,
             clip: 4.0,
             threshold: 0.18,
             baseline_window: 0.3,
+            adapt_below: 0.5,
             payload: PayloadSettings::default(),
         }
     }
@@ -84,6 +88,7 @@ impl PullSettings {
             && self.clip > self.drift
             && self.threshold > 0.0
             && self.baseline_window >= 0.0
+            && (0.0..=1.0).contains(&self.adapt_below)
             && self.clip.is_finite()
             && self.threshold.is_finite()
             && self.baseline_window.is_finite()
@@ -220,9 +225,12 @@ impl ReleaseDetector for PullDetector {
         }
         if self.sum == 0.0 {
             self.onset = None;
-            if e < reference {
-                self.payload.update(t, motion, force);
-            }
+        }
+        // Keep learning while the evidence is weak: a model error that grows slowly (an
+        // unknown mass showing as the wrist turns) is absorbed, a pull — above the clip
+        // within tens of milliseconds — is not.
+        if e < s.clip && self.sum < s.adapt_below * s.threshold {
+            self.payload.update(t, motion, force);
         }
         let fired = !self.fired && self.sum >= s.threshold;
         self.fired |= fired;

@@ -9,13 +9,16 @@
 //! 1. **Waiting for a receiver**: the goal is accepted (the gripper must hold something,
 //!    the joint states must be fresh), the task goes to the policy, the release detector
 //!    learns the wrist force at rest. The policy plans only for a known receiver; no plan
-//!    within `receiver_timeout` → `NO_RECEIVER`. A refused plan → `REFUSED`.
+//!    within `receiver_timeout` → `NO_RECEIVER`. A plan out of reach (workspace, IK) is reported
+//!    (status FAILED with the reason) and the goal keeps waiting for the receiver to come
+//!    closer; any other refused plan → `REFUSED`.
 //! 2. **Approaching**: the plan runs (fast far from the receiver, slow near them). A new
 //!    plan for the same task replaces it from the running command. A lost receiver
 //!    (posture unknown or context older than `context_timeout`) → a smooth stop and the
 //!    retreat (`RECEIVER_LOST`); a pull already now (an early grab) → stop and release.
 //! 3. **Presenting**: the hand is within `goal_tolerance` of the hand-over point; the robot
-//!    holds still and waits `pull_timeout` for the pull (then `NOT_TAKEN`, retreat).
+//!    holds still and waits `pull_timeout` for the pull (then `NOT_TAKEN`, retreat). A new
+//!    plan (the receiver moved) sends it approaching again.
 //! 4. **Releasing**: the detector fired: the gripper opens (`gripper_open`, the URDF's upper
 //!    limit of `hand_motor_joint`), the arm holds; the object has left when the wrist no
 //!    longer carries its weight.
@@ -42,7 +45,7 @@ use hsr_handover_msgs::hsr_handover_msgs::{
 
 use super::{
     payload::SensorMotion,
-    release::{Detection, PullDetector, PullSettings, ReleaseDetector},
+    release::{CusumFz, Detection, PullDetector, PullSettings, ReleaseDetector},
 };
 use crate::{
     motion::{
@@ -90,6 +93,8 @@ pub struct TaskConfig {
     pub stop_time: f64,
     pub max_tracking_error: f64,
     pub release: PullSettings,
+    /// Which release detector decides (the suite's, or the original one for comparison).
+    pub detector: DetectorKind,
     /// Gripper command when releasing (rad) and how long the opening takes (s).
     pub gripper_open: f64,
     pub gripper_open_time: f64,
@@ -122,6 +127,7 @@ impl Default for TaskConfig {
             stop_time: 0.2,
             max_tracking_error: 0.1,
             release: PullSettings::default(),
+            detector: DetectorKind::Pull,
             gripper_open: 1.24,
             // hand_motor_joint's URDF velocity limit is 1 rad/s: fully open from closed
             gripper_open_time: 1.3,
@@ -129,6 +135,38 @@ impl Default for TaskConfig {
             release_confirm_time: 0.2,
             release_timeout: 3.0,
             auto_start: false,
+        }
+    }
+}
+
+/// Which release detector a hand-over uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DetectorKind {
+    /// [`PullDetector`]: payload-compensated, whole force vector, sequential test.
+    #[default]
+    Pull,
+    /// [`CusumFz`]: the original work's one-axis CUSUM (a baseline to compare with).
+    CusumFz,
+}
+
+impl DetectorKind {
+    fn make(self, settings: PullSettings) -> Box<dyn ReleaseDetector + Send> {
+        match self {
+            DetectorKind::Pull => Box::new(PullDetector::new(settings)),
+            DetectorKind::CusumFz => Box::new(CusumFz::new(settings.baseline_window)),
+        }
+    }
+}
+
+impl std::str::FromStr for DetectorKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<DetectorKind, String> {
+        match s {
+            "pull" => Ok(DetectorKind::Pull),
+            "cusum_fz" => Ok(DetectorKind::CusumFz),
+            other => Err(format!(
+                "release detector must be pull or cusum_fz, got {other:?}"
+            )),
         }
     }
 }
@@ -286,6 +324,8 @@ struct Active {
     gripper_commanded: Option<f64>,
     unloaded_since: Option<f64>,
     presenting_since: Option<f64>,
+    /// Waiting: why the last plan was out of reach (the receiver may still come closer).
+    out_of_reach: Option<String>,
 }
 
 /// The hand-over state machine.
@@ -301,7 +341,7 @@ pub struct HandoverTask {
     receiver: (Posture, Option<Vector3<f64>>),
     receiver_at: f64,
     wrench_at: f64,
-    detector: PullDetector,
+    detector: Box<dyn ReleaseDetector + Send>,
     last_detection: Detection,
     motion: Option<Motion>,
     /// The last stop (its start and motion), so a following plan starts from it.
@@ -318,7 +358,7 @@ const STOP_MEMORY: f64 = 1.0;
 
 impl HandoverTask {
     pub fn new(cfg: TaskConfig, kin: Option<HsrKinematics>) -> HandoverTask {
-        let detector = PullDetector::new(cfg.release);
+        let detector = cfg.detector.make(cfg.release);
         HandoverTask {
             cfg,
             kin,
@@ -378,6 +418,9 @@ impl HandoverTask {
                 }
                 if let Some(g) = gripper.filter(|g| g.is_finite()) {
                     self.gripper = Some(g);
+                }
+                if self.check_arrival() {
+                    self.feedback();
                 }
             }
             Event::Odometry(b) => {
@@ -572,8 +615,9 @@ impl HandoverTask {
             settings.payload.mass = goal.object_mass;
         }
         // the detector starts afresh for this object and learns it at rest
-        self.detector = PullDetector::new(settings);
+        self.detector = self.cfg.detector.make(settings);
         self.detector.arm(self.now);
+        self.last_detection = Detection::default();
         let or = |v: f64, d: f64| if v > 0.0 { v } else { d };
         self.active = Some(Active {
             receiver_timeout: or(goal.receiver_timeout, self.cfg.receiver_timeout),
@@ -592,6 +636,7 @@ impl HandoverTask {
             gripper_commanded: None,
             unloaded_since: None,
             presenting_since: None,
+            out_of_reach: None,
         });
         self.log(
             Level::Info,
@@ -674,7 +719,11 @@ impl HandoverTask {
             self.log(Level::Info, text);
             return;
         }
-        if !matches!(a.phase, Phase::WaitingForReceiver | Phase::Approaching) {
+        // (a new plan while presenting: the receiver moved; approach them again)
+        if !matches!(
+            a.phase,
+            Phase::WaitingForReceiver | Phase::Approaching | Phase::Presenting
+        ) {
             return;
         }
         let stamp = msg.header.stamp;
@@ -745,6 +794,27 @@ impl HandoverTask {
             &dmp,
         ) {
             Ok(p) => p,
+            Err(e) if e.is_out_of_reach() && self.motion.is_none() => {
+                // Not yet moving: a receiver out of reach may walk closer. Say why and keep
+                // waiting (until receiver_timeout).
+                let reason = format!("the {posture} receiver is out of reach: {e}");
+                self.status(
+                    ExecutionStatus::FAILED,
+                    reason.clone(),
+                    stamp,
+                    target_nominal,
+                    0.0,
+                );
+                let a = self.active.as_mut().expect("checked");
+                if a.out_of_reach.as_deref() != Some(reason.as_str()) {
+                    a.out_of_reach = Some(reason.clone());
+                    self.log(
+                        Level::Warn,
+                        format!("{reason}; waiting for them to come closer"),
+                    );
+                }
+                return;
+            }
             Err(e) => return refuse(self, e.to_string()),
         };
         if plan.uses_base
@@ -782,6 +852,7 @@ impl HandoverTask {
         if let Some(a) = self.active.as_mut() {
             a.phase = Phase::Approaching;
             a.posture = posture;
+            a.presenting_since = None;
             a.first_plan.get_or_insert(self.now);
             a.handover_point = Some(goal_odom);
             a.zone = Some(zone);
@@ -857,10 +928,11 @@ impl HandoverTask {
             Phase::WaitingForReceiver => {
                 if now - a.accepted > a.receiver_timeout {
                     let t = a.receiver_timeout;
-                    return self.end(
-                        Outcome::NO_RECEIVER,
-                        format!("no receiver to hand over to within {t:.0} s"),
-                    );
+                    let reason = match &a.out_of_reach {
+                        Some(why) => format!("no receiver within reach within {t:.0} s ({why})"),
+                        None => format!("no receiver to hand over to within {t:.0} s"),
+                    };
+                    return self.end(Outcome::NO_RECEIVER, reason);
                 }
             }
             Phase::Approaching => {
@@ -873,37 +945,13 @@ impl HandoverTask {
                     return self.retreat(Outcome::RECEIVER_LOST, why.into());
                 }
                 self.send(now);
+                if self.check_arrival() {
+                    return self.feedback();
+                }
                 if let (Some(m), Some(hand)) = (self.motion.as_ref(), self.hand()) {
                     let err = (hand - m.plan.goal_odom).norm();
                     let elapsed = now - m.started;
-                    // arrived: the plan is within the tolerance, and so is the hand
-                    let planned = m.plan.time_to_reach(self.cfg.goal_tolerance);
-                    if elapsed >= planned && err <= self.cfg.goal_tolerance {
-                        let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
-                        let a = self.active.as_mut().expect("checked");
-                        a.phase = Phase::Presenting;
-                        a.arrived = Some(now);
-                        a.presenting_since = Some(now);
-                        let took = now - a.first_plan.unwrap_or(a.accepted);
-                        let posture = a.posture;
-                        self.log(
-                            Level::Info,
-                            format!(
-                                "presenting to the {posture} receiver ({:.1} mm from the hand-over point, {took:.2} s after the first plan): waiting for the pull",
-                                err * 1e3
-                            ),
-                        );
-                        self.status(
-                            ExecutionStatus::DONE,
-                            format!(
-                                "hand-over position for the {posture} receiver reached ({:.1} mm)",
-                                err * 1e3
-                            ),
-                            stamp,
-                            goal,
-                            1.0,
-                        );
-                    } else if elapsed >= m.plan.duration() + self.cfg.goal_time_tolerance {
+                    if elapsed >= m.plan.duration() + self.cfg.goal_time_tolerance {
                         let reason = format!(
                             "goal tolerance violated: hand {:.1} mm from the hand-over point",
                             err * 1e3
@@ -975,6 +1023,51 @@ impl HandoverTask {
             }
         }
         self.feedback();
+    }
+
+    /// Approaching and arrived (the plan within the goal tolerance, and so the measured
+    /// hand): presenting from now on. Checked on every joint state, so the approach time is
+    /// exact to a control period.
+    fn check_arrival(&mut self) -> bool {
+        let now = self.now;
+        if self.phase() != Some(Phase::Approaching) {
+            return false;
+        }
+        let (Some(m), Some(hand)) = (self.motion.as_ref(), self.hand()) else {
+            return false;
+        };
+        let err = (hand - m.plan.goal_odom).norm();
+        let planned = m.plan.time_to_reach(self.cfg.goal_tolerance);
+        if now - m.started < planned || err > self.cfg.goal_tolerance {
+            return false;
+        }
+        let (stamp, goal) = (m.plan_stamp, m.plan.goal_odom);
+        let Some(a) = self.active.as_mut() else {
+            return false;
+        };
+        a.phase = Phase::Presenting;
+        a.arrived = Some(now);
+        a.presenting_since = Some(now);
+        let took = now - a.first_plan.unwrap_or(a.accepted);
+        let posture = a.posture;
+        self.log(
+            Level::Info,
+            format!(
+                "presenting to the {posture} receiver ({:.1} mm from the hand-over point, {took:.2} s after the first plan): waiting for the pull",
+                err * 1e3
+            ),
+        );
+        self.status(
+            ExecutionStatus::DONE,
+            format!(
+                "hand-over position for the {posture} receiver reached ({:.1} mm)",
+                err * 1e3
+            ),
+            stamp,
+            goal,
+            1.0,
+        );
+        true
     }
 
     /// Stops the robot and sends it back with `outcome` as the result.

@@ -35,3 +35,14 @@ pub enum PlanError {
     #[error("DMP: {0}")]
     Dmp(#[from] DmpError),
 }
+
+impl PlanError {
+    /// The plan itself is sound but its hand-over point is out of the robot's reach from
+    /// where it stands (workspace box, IK): a receiver who moves may come into reach.
+    pub fn is_out_of_reach(&self) -> bool {
+        matches!(
+            self,
+            PlanError::Workspace { .. } | PlanError::Unreachable { .. }
+        )
+    }
+}

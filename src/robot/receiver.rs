@@ -52,14 +52,18 @@ pub struct ReceiverSettings {
     pub still_speed: f64,
     /// From within reach (and presented) to the grasp (s).
     pub reaction_time: f64,
-    /// The pull's final force (N), its rise time (raised cosine, s), and how much it lifts
-    /// (vertical over horizontal component).
+    /// The pull's final force (N), its rise time (raised cosine, s), how much it lifts
+    /// (vertical over horizontal component) and how far it turns sideways from straight
+    /// toward the person (rad).
     pub pull_force: f64,
     pub pull_rise: f64,
     pub pull_lift: f64,
-    /// The bump of `Bumps`: peak force (N, toward the robot) and duration (half sine, s).
+    pub pull_sideways: f64,
+    /// The bump of `Bumps`: peak force (N), duration (half sine, s) and direction (rad about
+    /// the vertical, from the push toward the robot: π = a knock toward the person).
     pub bump_force: f64,
     pub bump_duration: f64,
+    pub bump_angle: f64,
     /// A grasp not answered by the gripper opening is given up after this (s).
     pub patience: f64,
 }
@@ -76,8 +80,10 @@ impl Default for ReceiverSettings {
             pull_force: 5.0,
             pull_rise: 0.1,
             pull_lift: 0.5,
+            pull_sideways: 0.0,
             bump_force: 8.0,
             bump_duration: 0.05,
+            bump_angle: 0.0,
             patience: 5.0,
         }
     }
@@ -196,7 +202,10 @@ impl SimReceiver {
         if let Some(b) = self.bump_at {
             let x = (now - b) / s.bump_duration;
             if (0.0..1.0).contains(&x) {
-                let push = -Vector3::new(toward_me.x, toward_me.y, 0.0).normalize();
+                let d = object.xy() - me.xy();
+                let d = d.try_normalize(1e-9).unwrap_or(nalgebra::Vector2::x());
+                let (sn, cs) = s.bump_angle.sin_cos();
+                let push = Vector3::new(cs * d.x - sn * d.y, sn * d.x + cs * d.y, 0.0);
                 force += push * s.bump_force * (std::f64::consts::PI * x).sin();
             }
         }

@@ -40,6 +40,12 @@ pub struct Scenario {
     pub goal_mass: f64,
     /// Wrist sensor noise per axis (N).
     pub noise: f64,
+    /// The receiver's pull: force (N), lift (vertical over horizontal), sideways turn (rad).
+    pub pull_force: f64,
+    pub pull_lift: f64,
+    pub pull_sideways: f64,
+    /// Direction of a bump (rad about the vertical from toward the robot).
+    pub bump_angle: f64,
     /// The receiver disappears from perception at this time (s after the goal).
     pub lose_receiver_at: Option<f64>,
     /// The goal is canceled at this time (s after the goal).
@@ -65,6 +71,10 @@ impl Default for Scenario {
             object_mass: 0.3,
             goal_mass: 0.0,
             noise: 0.5,
+            pull_force: 5.0,
+            pull_lift: 0.5,
+            pull_sideways: 0.0,
+            bump_angle: 0.0,
             lose_receiver_at: None,
             cancel_at: None,
             no_receiver: false,
@@ -118,6 +128,10 @@ pub fn world_settings(s: &Scenario) -> FakeHsrSettings {
     let mut w = FakeHsrSettings::default();
     w.object.mass = s.object_mass;
     w.receiver.behaviour = s.behaviour;
+    w.receiver.pull_force = s.pull_force;
+    w.receiver.pull_lift = s.pull_lift;
+    w.receiver.pull_sideways = s.pull_sideways;
+    w.receiver.bump_angle = s.bump_angle;
     w.wrist.noise = s.noise;
     w.seed = s.seed;
     w
@@ -403,6 +417,24 @@ mod tests {
         let delay = r.detection_delay().unwrap();
         assert!((0.0..0.2).contains(&delay), "{delay}");
         assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{r:?}");
+    }
+
+    #[test]
+    fn a_receiver_out_of_reach_is_waited_for_then_reported() {
+        let (p, d, c) = setup();
+        let s = Scenario {
+            receiver: Vector2::new(2.4, 0.0),
+            receiver_timeout: 2.0,
+            ..Default::default()
+        };
+        let r = run(&s, &p, &d, &c).unwrap();
+        let result = r.result.as_ref().expect("a result");
+        assert_eq!(result.outcome, R::NO_RECEIVER, "{r:?}");
+        assert!(result.reason.contains("out of reach"), "{}", result.reason);
+        assert!(r.duration >= 2.0, "waited for the receiver: {r:?}");
+        assert_eq!(r.gripper_command, None);
+        assert!(r.peak_hand_speed < 1e-6, "nothing moved: {r:?}");
+        assert_eq!(r.object, ObjectState::InGripper);
     }
 
     #[test]

@@ -48,6 +48,12 @@ pub fn straight_plan(
         context: ReceiverContext {
             posture: ReceiverContext::POSTURE_STANDING,
             confidence: 1.0,
+            // the training receiver (spec §2), for speed and separation monitoring
+            receiver_position: Point {
+                x: 1.0,
+                y: 0.078,
+                z: 0.9,
+            },
             ..Default::default()
         },
         goal: Point {
@@ -65,5 +71,140 @@ pub fn straight_plan(
         basis_overlap: 0.5,
         alpha_g: 12.5,
         ..Default::default()
+    }
+}
+
+/// Everything received on a subscription, with the wall time of arrival.
+pub type Log<T> = std::sync::Arc<std::sync::Mutex<Vec<(f64, T)>>>;
+
+/// Collects everything a subscription receives into a [`Log`].
+pub fn collect<T>(sub: ros2_client::Subscription<T>) -> Log<T>
+where
+    T: serde::de::DeserializeOwned + Send + Sync + 'static,
+{
+    use futures::StreamExt;
+    let log: Log<T> = Default::default();
+    let out = log.clone();
+    tokio::spawn(async move {
+        let mut s = std::pin::pin!(sub.async_stream());
+        while let Some(m) = s.next().await {
+            if let Ok((m, _)) = m {
+                out.lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push((hsr_handover_nodes::convert::now_secs(), m));
+            }
+        }
+    });
+    log
+}
+
+/// Polls `f` every 10 ms for at most `secs`, panicking with `what` on timeout.
+pub async fn wait_for(secs: f64, what: &str, mut f: impl FnMut() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !f() {
+        assert!(
+            t0.elapsed().as_secs_f64() < secs,
+            "timed out after {secs} s waiting for {what}"
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+}
+
+/// `name:=value` parameters, and `-r from:=to` for items starting with `-r `.
+pub fn ros_args(params: &[&str]) -> hsr_handover_nodes::RosArgs {
+    let mut a = vec!["--ros-args".to_string()];
+    for p in params {
+        match p.strip_prefix("-r ") {
+            Some(_) => a.push("-r".into()),
+            None => a.push("-p".into()),
+        }
+        a.push(p.trim_start_matches("-r ").to_string());
+    }
+    hsr_handover_nodes::RosArgs::parse(a).expect("test ros args parse")
+}
+
+/// An operator: the hand-over action's client and the task the executor announces.
+pub struct Operator {
+    pub client: std::sync::Arc<hsr_handover_nodes::handover_client::HandoverClient>,
+    pub tasks: Log<hsr_handover_msgs::hsr_handover_msgs::HandoverTask>,
+    sent_at: std::sync::Mutex<f64>,
+}
+
+/// A goal's outcome, awaited later.
+pub type GoalHandle = tokio::task::JoinHandle<
+    Result<
+        hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult,
+        hsr_handover_nodes::handover_client::ClientError,
+    >,
+>;
+
+impl Operator {
+    pub fn new(node: &mut hsr_handover_nodes::ros::RosNode) -> Operator {
+        use hsr_handover_nodes::ros::qos;
+        Operator {
+            client: std::sync::Arc::new(
+                hsr_handover_nodes::handover_client::HandoverClient::new(
+                    node,
+                    "/handover/execute",
+                    ros2_client::ServiceMapping::Enhanced,
+                )
+                .expect("an action client"),
+            ),
+            tasks: collect(
+                node.subscription("/handover/task", qos::latched())
+                    .expect("a task subscription"),
+            ),
+            sent_at: std::sync::Mutex::new(0.0),
+        }
+    }
+
+    /// Sends `goal`; the result comes from the returned handle.
+    pub fn send(
+        &self,
+        goal: hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverGoal,
+    ) -> GoalHandle {
+        *self.sent_at.lock().unwrap_or_else(|e| e.into_inner()) =
+            hsr_handover_nodes::convert::now_secs();
+        let c = self.client.clone();
+        tokio::spawn(async move {
+            c.execute(
+                goal,
+                |_| {},
+                Duration::from_secs(20),
+                Duration::from_secs(180),
+            )
+            .await
+        })
+    }
+
+    /// The id of the task that became active after the last [`Operator::send`] (waits).
+    pub async fn task_id(&self) -> String {
+        let since = *self.sent_at.lock().unwrap_or_else(|e| e.into_inner());
+        let mut id = String::new();
+        wait_for(20.0, "a new active hand-over task", || {
+            let t = self.tasks.lock().unwrap_or_else(|e| e.into_inner());
+            match t.iter().rev().find(|(at, t)| *at >= since && t.active) {
+                Some((_, t)) => {
+                    id = t.task_id.clone();
+                    true
+                }
+                None => false,
+            }
+        })
+        .await;
+        id
+    }
+}
+
+/// The result of a goal (panics on a client error or after `secs`).
+pub async fn result_of(
+    h: GoalHandle,
+    secs: f64,
+) -> hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult {
+    match tokio::time::timeout(Duration::from_secs_f64(secs), h).await {
+        Ok(Ok(Ok(r))) => r,
+        Ok(Ok(Err(e))) => panic!("the goal failed: {e}"),
+        Ok(Err(e)) => panic!("the goal task: {e}"),
+        Err(_) => panic!("no result within {secs} s"),
     }
 }

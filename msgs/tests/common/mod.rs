@@ -490,6 +490,49 @@ impl Sample for ExecuteHandoverResult {
         }
     }
 }
+impl Sample for ExecuteHandoverFeedbackMessage {
+    fn sample() -> Self {
+        ExecuteHandoverFeedbackMessage {
+            goal_id: hsr_handover_msgs::action_msgs::UUID { uuid: [7; 16] },
+            feedback: ExecuteHandoverFeedback::sample(),
+        }
+    }
+}
+impl Sample for hsr_handover_msgs::action_msgs::UUID {
+    fn sample() -> Self {
+        hsr_handover_msgs::action_msgs::UUID { uuid: [9; 16] }
+    }
+}
+impl Sample for hsr_handover_msgs::action_msgs::GoalInfo {
+    fn sample() -> Self {
+        hsr_handover_msgs::action_msgs::GoalInfo {
+            goal_id: Sample::sample(),
+            stamp: Time::new(1_700_000_000, 6),
+        }
+    }
+}
+impl Sample for hsr_handover_msgs::action_msgs::GoalStatus {
+    fn sample() -> Self {
+        hsr_handover_msgs::action_msgs::GoalStatus {
+            goal_info: Sample::sample(),
+            status: 4,
+        }
+    }
+}
+impl Sample for hsr_handover_msgs::action_msgs::GoalStatusArray {
+    fn sample() -> Self {
+        use hsr_handover_msgs::action_msgs::*;
+        GoalStatusArray {
+            status_list: vec![GoalStatus {
+                goal_info: GoalInfo {
+                    goal_id: UUID { uuid: [3; 16] },
+                    stamp: Time::new(1_700_000_000, 5),
+                },
+                status: GoalStatus::STATUS_EXECUTING,
+            }],
+        }
+    }
+}
 impl Sample for ExecuteHandoverFeedback {
     fn sample() -> Self {
         ExecuteHandoverFeedback {
@@ -571,6 +614,11 @@ macro_rules! for_all_types {
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverGoal);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverFeedback);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverFeedbackMessage);
+        $m!(hsr_handover_msgs::action_msgs::UUID);
+        $m!(hsr_handover_msgs::action_msgs::GoalInfo);
+        $m!(hsr_handover_msgs::action_msgs::GoalStatus);
+        $m!(hsr_handover_msgs::action_msgs::GoalStatusArray);
     };
 }
 

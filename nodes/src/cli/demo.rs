@@ -10,10 +10,11 @@ use crate::demo;
 
 pub fn commands() -> Vec<Command> {
     vec![Command::new("demo")
-        .about("Run the four nodes with the fake HSR on a private loopback domain, replay a receiver who stands, sits, lies; record everything")
+        .about("Run the four nodes with the fake HSR on a private loopback domain, replay a receiver who stands, sits, lies, hand each an object through the ExecuteHandover action; record everything")
         .arg(Arg::new("out").long("out").value_parser(value_parser!(PathBuf)).help("output bag directory [default: out/demo-<time>]"))
         .arg(Arg::new("input").long("input").value_parser(value_parser!(PathBuf)).help("detections bag [default: bags/receiver_stand_sit_lie]"))
-        .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]")),]
+        .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]"))
+        .arg(Arg::new("receiver").long("receiver").default_value("takes").help("the fake receiver: takes, never_pulls, grabs_early, bumps")),]
 }
 
 pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
@@ -51,6 +52,10 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
         domain,
         settle: 25.0,
         verbose: true,
+        receiver: a
+            .get_one::<String>("receiver")
+            .cloned()
+            .unwrap_or_else(|| "takes".into()),
     };
     let report = demo::run_demo(&opts).await.map_err(|e| e.to_string())?;
     for o in &report.outcomes {
@@ -61,12 +66,18 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
         report.bag.display(),
         report.bag.display()
     );
-    if demo::all_completed(&report, &expected, 0.02) {
-        println!("all {} hand-overs completed", expected.len());
+    if report.object_fell() {
+        println!("the object FELL: the gripper opened while nobody held it");
+    }
+    if demo::all_handed_over(&report, &expected) {
+        println!(
+            "all {} hand-overs ended HANDED_OVER, nothing fell",
+            expected.len()
+        );
         Ok(ExitCode::SUCCESS)
     } else {
         println!(
-            "NOT all hand-overs completed (expected {:?})",
+            "NOT every receiver got the object (expected {:?})",
             expected.iter().map(|p| p.name()).collect::<Vec<_>>()
         );
         Ok(ExitCode::FAILURE)

@@ -9,6 +9,7 @@ use tokio::runtime::Runtime;
 pub mod bag;
 pub mod demo;
 pub mod dmp;
+pub mod handover;
 pub mod kinematics;
 pub mod train;
 
@@ -21,6 +22,7 @@ type Dispatch = fn(&str, &ArgMatches, &Runtime) -> Option<CmdResult>;
 /// Every command group (add a module here and in the list).
 const GROUPS: &[(Commands, Dispatch)] = &[
     (demo::commands, demo::dispatch),
+    (handover::commands, handover::dispatch),
     (dmp::commands, dmp::dispatch),
     (bag::commands, bag::dispatch),
     (train::commands, train::dispatch),

@@ -345,7 +345,8 @@ pub fn plan_from(
             max: cfg.max_hand_acceleration,
         },
     ];
-    let (t, limiting, time_scale) = slow_down(cfg, &chain, &nominal_t, &q, &hand)?;
+    let moving = start.qd.amax() > BASE_STILL;
+    let (t, limiting, time_scale) = slow_down(cfg, &chain, &nominal_t, &q, &hand, moving)?;
 
     // Trim the slowly settling tail once the hand is within 2 mm of the goal, and end
     // exactly at the goal with one more point, timed so that the hand keeps decelerating
@@ -415,6 +416,7 @@ fn slow_down(
     nominal_t: &[f64],
     q: &[WholeBody],
     hand: &[Vector3<f64>],
+    moving_start: bool,
 ) -> Result<(Vec<f64>, String, f64), PlanError> {
     let caps = limiters::apply(
         chain,
@@ -425,7 +427,7 @@ fn slow_down(
         },
     )?;
     let dt: Vec<f64> = nominal_t.windows(2).map(|w| w[1] - w[0]).collect();
-    let w = retime::multipliers(&dt, &caps.cap, cfg.speed_change_rate);
+    let w = retime::multipliers(&dt, &caps.cap, cfg.speed_change_rate, moving_start);
     let t = retime::retimed(nominal_t, &w);
     let nominal = nominal_t.last().copied().unwrap_or(0.0);
     let actual = t.last().copied().unwrap_or(0.0);
@@ -538,6 +540,7 @@ pub fn plan_joint_move(
         &nominal_t,
         &q,
         &hand,
+        v0.amax() > BASE_STILL,
     )?;
     let qd = velocities(&t, &q, v0);
     let uses_base =

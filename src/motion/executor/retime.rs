@@ -4,12 +4,15 @@
 //! than its [`SpeedCaps`](crate::motion::limiters::SpeedCaps) cap. The multiplier changes
 //! at most `rate` per second of real time, in both directions (a backward pass slows down
 //! *before* a slow zone, a forward pass speeds up after it), so the velocity stays
-//! continuous and the extra acceleration is bounded by `rate · v`. The first segment keeps
-//! `w = 1` unless its own cap is lower, so a replan mid-motion starts at the running
-//! velocity. The segment then lasts `dt / w`: the path is unchanged, only its timing.
+//! continuous and the extra acceleration is bounded by `rate · v`. A motion that starts
+//! moving (a replan mid-motion) keeps `w = 1` on its first segment and lowers it no faster
+//! than the rate, so it starts at the running velocity (continuity wins over a cap the
+//! running motion already met); from rest any multiplier starts continuously. A segment
+//! lasts `dt / w`: the path is unchanged, only its timing.
 
-/// Speed multiplier per segment for `caps` on segments of nominal durations `dt`.
-pub fn multipliers(dt: &[f64], caps: &[f64], rate: f64) -> Vec<f64> {
+/// Speed multiplier per segment for `caps` on segments of nominal durations `dt`;
+/// `moving_start`: the first segment keeps the nominal speed.
+pub fn multipliers(dt: &[f64], caps: &[f64], rate: f64, moving_start: bool) -> Vec<f64> {
     let n = caps.len();
     let mut w: Vec<f64> = caps
         .iter()
@@ -29,12 +32,16 @@ pub fn multipliers(dt: &[f64], caps: &[f64], rate: f64) -> Vec<f64> {
         let after = w[k + 1] + rate * dt[k + 1] / w[k + 1];
         w[k] = w[k].min(after);
     }
-    // forward: speed up no faster than the rate allows, starting from w = 1
+    // forward: speed up no faster than the rate allows, starting from w = 1; from a moving
+    // start also slow down no faster than it
     let mut prev = 1.0;
     let mut prev_dt = 0.0;
     for k in 0..n {
         let up = prev + rate * prev_dt;
         w[k] = w[k].min(up);
+        if moving_start {
+            w[k] = w[k].max((prev - rate * prev_dt).max(1e-6));
+        }
         prev = w[k];
         prev_dt = dt[k] / w[k];
     }
@@ -81,7 +88,7 @@ mod tests {
         for c in &mut caps[200..300] {
             *c = 0.4;
         }
-        let w = multipliers(&dt, &caps, 2.0);
+        let w = multipliers(&dt, &caps, 2.0, false);
         for (wk, ck) in w.iter().zip(&caps) {
             assert!(*wk <= *ck + 1e-12);
         }
@@ -104,10 +111,14 @@ mod tests {
     }
 
     #[test]
-    fn a_tight_first_cap_is_met_at_once() {
-        let w = multipliers(&[0.01; 3], &[0.5, 1.0, 1.0], 1.0);
+    fn a_tight_first_cap_is_met_at_once_from_rest_and_gradually_in_motion() {
+        let w = multipliers(&[0.01; 3], &[0.5, 1.0, 1.0], 1.0, false);
         assert_eq!(w[0], 0.5);
         assert!(w[1] > 0.5 && w[1] <= 0.52 + 1e-12, "{w:?}");
+        let w = multipliers(&[0.01; 40], &[0.5; 40], 1.0, true);
+        assert_eq!(w[0], 1.0);
+        assert!((w[1] - 0.99).abs() < 1e-12, "{w:?}");
+        assert!(w.windows(2).all(|p| p[1] <= p[0]));
     }
 
     #[test]

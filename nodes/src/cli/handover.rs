@@ -1,0 +1,268 @@
+//! `handover execute` (a client of the hand-over action), `handover release-detect` (a
+//! recorded wrench through the release detector) and `handover simulate` (many simulated
+//! hand-overs, the detector's statistics).
+
+use std::{path::PathBuf, process::ExitCode, time::Duration};
+
+use clap::{value_parser, Arg, ArgAction, ArgMatches, Command};
+use hsr_handover::{
+    handover::{
+        params::ExecutorParams,
+        release::{self, CusumFz, PullDetector, PullSettings},
+        task::{DetectorKind, TaskConfig},
+    },
+    perception::posture::Posture,
+    robot::{
+        receiver::Behaviour,
+        simulation::{self, Scenario},
+    },
+};
+use hsr_handover_msgs::hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult};
+use tokio::runtime::Runtime;
+
+use super::CmdResult;
+use crate::{
+    handover_client::{feedback_line, HandoverClient},
+    ros::{DdsOptions, RosArgs, RosNode},
+};
+
+pub fn commands() -> Vec<Command> {
+    let f64_arg = |name: &'static str, help: &'static str| {
+        Arg::new(name)
+            .long(name)
+            .value_parser(value_parser!(f64))
+            .help(help)
+    };
+    vec![
+        Command::new("execute")
+            .about("Hand the held object over: send an ExecuteHandover goal (ROS_DOMAIN_ID), print its feedback and result; exit 0 if HANDED_OVER")
+            .arg(f64_arg("fragility", "object/situation fragility in [0, 1] (1 = full cup) [default: 0]"))
+            .arg(Arg::new("counter").long("counter").action(ArgAction::SetTrue).help("a counter stands between robot and receiver"))
+            .arg(f64_arg("object-mass", "kg [default: the executor's parameter]"))
+            .arg(f64_arg("receiver-timeout", "s to wait for a receiver [default: the executor's parameter]"))
+            .arg(f64_arg("pull-timeout", "s to wait for the pull [default: the executor's parameter]"))
+            .arg(Arg::new("action").long("action").default_value("/handover/execute").help("the action's name")),
+        Command::new("release-detect")
+            .about("Replay a wrench topic of a bag through the release detector (and the original CUSUM); print JSON with fired_at (s from the bag's first message)")
+            .arg(Arg::new("bag").long("bag").required(true).value_parser(value_parser!(PathBuf)))
+            .arg(Arg::new("topic").long("topic").required(true).help("a geometry_msgs/msg/WrenchStamped topic"))
+            .arg(f64_arg("start", "arm the detector at this time (s from the bag's first message) [default: 0]"))
+            .arg(f64_arg("end", "stop at this time (s) [default: the end]")),
+        Command::new("simulate")
+            .about("Many simulated hand-overs (task + fake HSR + policy, no DDS) per receiver behaviour, with the suite's release detector and the original CUSUM; print their statistics as JSON; exit 0 if the suite's never released falsely")
+            .arg(Arg::new("runs").long("runs").value_parser(value_parser!(usize)).default_value("1000").help("hand-overs per behaviour"))
+            .arg(f64_arg("noise", "wrist force noise per axis (N) [default: 0.5]"))
+            .arg(Arg::new("policy").long("policy").value_parser(value_parser!(PathBuf)).help("policy file [default: params/models/handover_policy.yaml]"))
+            .arg(Arg::new("params").long("params").value_parser(value_parser!(PathBuf)).help("dmp_executor params file [default: params/dmp_executor.yaml]")),
+    ]
+}
+
+pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
+    match name {
+        "execute" => Some(rt.block_on(execute(a))),
+        "release-detect" => Some(release_detect(a)),
+        "simulate" => Some(simulate(a)),
+        _ => None,
+    }
+}
+
+async fn execute(a: &ArgMatches) -> CmdResult {
+    let get = |n: &str| a.get_one::<f64>(n).copied().unwrap_or(0.0);
+    let goal = ExecuteHandoverGoal {
+        fragility: get("fragility"),
+        counter_present: a.get_flag("counter"),
+        object_mass: get("object-mass"),
+        receiver_timeout: get("receiver-timeout"),
+        pull_timeout: get("pull-timeout"),
+    };
+    let action = a
+        .get_one::<String>("action")
+        .cloned()
+        .unwrap_or_else(|| "/handover/execute".into());
+    let dds = DdsOptions::from_env().map_err(|e| e.to_string())?;
+    let (mut node, _): (RosNode, crate::ros::params::NoParams) =
+        RosNode::start("handover_execute", &RosArgs::default(), &dds).map_err(|e| e.to_string())?;
+    let client = HandoverClient::new(&mut node, &action, ros2_client::ServiceMapping::Enhanced)
+        .map_err(|e| e.to_string())?;
+    println!(
+        "goal: fragility {:.2}, counter {} on {action} (domain {})",
+        goal.fragility, goal.counter_present, dds.domain_id
+    );
+    let mut last = u8::MAX;
+    let result = client
+        .execute(
+            goal,
+            |f| {
+                if f.phase != last {
+                    println!("{}", feedback_line(f));
+                    last = f.phase;
+                }
+            },
+            Duration::from_secs(15),
+            Duration::from_secs(600),
+        )
+        .await
+        .map_err(|e| e.to_string())?;
+    let secs = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.2} s")
+        } else {
+            "-".into()
+        }
+    };
+    let p = &result.handover_point;
+    println!(
+        "result: {} ({})\n  receiver {}, hand-over point ({:.3}, {:.3}, {:.3}) m in {}\n  approach {}, pull onset to gripper open {}, total {}",
+        ExecuteHandoverResult::outcome_name(result.outcome),
+        result.reason,
+        hsr_handover_msgs::hsr_handover_msgs::ReceiverContext::posture_name(result.posture),
+        p.x,
+        p.y,
+        p.z,
+        result.header.frame_id,
+        secs(result.approach_time),
+        secs(result.release_delay),
+        secs(result.total_time)
+    );
+    Ok(if result.outcome == ExecuteHandoverResult::HANDED_OVER {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn release_detect(a: &ArgMatches) -> CmdResult {
+    let bag = a.get_one::<PathBuf>("bag").ok_or("--bag is required")?;
+    let topic = a.get_one::<String>("topic").ok_or("--topic is required")?;
+    let start = a.get_one::<f64>("start").copied().unwrap_or(0.0);
+    let end = a.get_one::<f64>("end").copied().unwrap_or(f64::INFINITY);
+    if !(start.is_finite() && start >= 0.0 && end > start) {
+        return Err(format!(
+            "--start {start} and --end {end}: need 0 <= start < end"
+        ));
+    }
+    let forces = release::bag_forces(bag, topic).map_err(|e| e.to_string())?;
+    if forces.is_empty() {
+        return Err(format!("{topic} has no messages in {}", bag.display()));
+    }
+    let pull = release::replay(
+        &mut PullDetector::new(PullSettings::default()),
+        &forces,
+        start,
+        end,
+    );
+    let original = release::replay(&mut CusumFz::new(0.3), &forces, start, end);
+    let out = serde_json::json!({
+        "bag": bag.display().to_string(),
+        "topic": topic,
+        "detector": pull.detector,
+        "armed_at": pull.armed_at,
+        "fired_at": pull.fired_at,
+        "onset": pull.onset,
+        "force_change_at_fire_n": pull.force_change_at_fire,
+        "peak_statistic": pull.peak_statistic,
+        "samples": pull.samples,
+        "original_cusum_fz": {
+            "fired_at": original.fired_at,
+            "onset": original.onset,
+            "peak_statistic": original.peak_statistic,
+        },
+    });
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn simulate(a: &ArgMatches) -> CmdResult {
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let runs = a.get_one::<usize>("runs").copied().unwrap_or(1000);
+    let noise = a.get_one::<f64>("noise").copied().unwrap_or(0.5);
+    let policy_path = a
+        .get_one::<PathBuf>("policy")
+        .cloned()
+        .unwrap_or_else(|| root.join("params/models/handover_policy.yaml"));
+    let params_path = a
+        .get_one::<PathBuf>("params")
+        .cloned()
+        .unwrap_or_else(|| root.join("params/dmp_executor.yaml"));
+    let (policy, dmp) =
+        crate::handover_policy::load_policy(&policy_path).map_err(|e| e.to_string())?;
+    let cfg = ExecutorParams::from_params_file(&params_path, "dmp_executor")
+        .map_err(|e| e.to_string())?
+        .task_config()
+        .map_err(|e| e.to_string())?;
+    let postures = Posture::KNOWN;
+    // receivers around the training one, every posture, random object masses (the goal
+    // does not say: the executor's prior is 0.3 kg), 5 N pulls in random directions
+    let make = |behaviour: Behaviour| {
+        move |seed: u64| {
+            let mut rng = hsr_handover::rng::Rng::new(seed ^ 0x51_u64);
+            Scenario {
+                posture: postures[(seed % postures.len() as u64) as usize],
+                receiver: nalgebra::Vector2::new(rng.range(0.9, 1.2), rng.range(-0.1, 0.25)),
+                behaviour,
+                fragility: rng.uniform(),
+                object_mass: rng.range(0.1, 1.0),
+                // receivers lift and pull sideways, not only straight toward them
+                pull_lift: rng.range(0.0, 1.5),
+                pull_sideways: rng.range(-1.0, 1.0),
+                // a bump knocks the object from any side
+                bump_angle: rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+                noise,
+                pull_timeout: 3.0,
+                seed,
+                ..Scenario::default()
+            }
+        }
+    };
+    let started = std::time::Instant::now();
+    let mut batches = Vec::new();
+    let mut ours_false = 0;
+    for (detector, name) in [
+        (DetectorKind::Pull, "pull"),
+        (DetectorKind::CusumFz, "cusum_fz"),
+    ] {
+        let cfg = TaskConfig {
+            detector,
+            ..cfg.clone()
+        };
+        for (label, b) in [
+            ("takes", Behaviour::Takes),
+            ("grabs_early", Behaviour::GrabsEarly),
+            ("bumps", Behaviour::Bumps),
+            ("never_pulls", Behaviour::NeverPulls),
+        ] {
+            eprintln!("[simulate] {runs} hand-overs, detector {name}, receiver {label}...");
+            let b = simulation::batch(
+                &format!("{name}: {label}"),
+                runs,
+                make(b),
+                &policy,
+                &dmp,
+                &cfg,
+            )
+            .map_err(|e| e.to_string())?;
+            if detector == DetectorKind::Pull {
+                ours_false += b.false_releases + b.fell;
+            }
+            batches.push(b);
+        }
+    }
+    let out = serde_json::json!({
+        "runs_per_behaviour": runs,
+        "sensor_noise_n": noise,
+        "seconds": started.elapsed().as_secs_f64(),
+        "batches": batches,
+    });
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+    );
+    Ok(if ours_false == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}

@@ -1,11 +1,15 @@
 //! Receiver context → arm command latency over loopback DDS, through the real nodes: a
 //! `handover_policy`, a `dmp_executor` (whole-trajectory mode) and a `fake_hsr` run
 //! in-process on a private domain. The harness publishes a `ReceiverContext` that alternates
-//! between a standing and a sitting receiver, so each one calls for a new plan, and measures
+//! between a standing and a sitting receiver who stands still in the world (reported in
+//! the moving robot's `base_footprint`, from odometry), so each one calls for a new plan,
+//! and measures
 //! from publishing it to receiving (a) the `/handover/plan` that carries it and (b) the
 //! arm's `JointTrajectory` that executes it (policy mean → DMP roll-out → IK at every point →
 //! limits → command, the robot moving, so every plan after the first replaces a running
-//! motion). Prints median and p99 of both; criterion reports the mean of (b).
+//! motion). It all runs inside one `ExecuteHandover` goal (the policy plans only for an
+//! active hand-over task) whose receiver never pulls and whose timeouts outlast the run.
+//! Prints median and p99 of both; criterion reports the mean of (b).
 //! Run: `cargo bench -p hsr_handover_tests --bench context_to_command`.
 
 use std::{
@@ -18,15 +22,16 @@ use futures::StreamExt;
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
     geometry_msgs::Point,
-    hsr_handover_msgs::{HandoverPlan, ReceiverContext},
+    hsr_handover_msgs::{ExecuteHandoverGoal, HandoverPlan, ReceiverContext},
+    nav_msgs::Odometry,
     std_msgs::Header,
     trajectory_msgs::JointTrajectory,
 };
 use hsr_handover_nodes::{
-    dmp_executor, fake_hsr, handover_policy,
+    convert, dmp_executor, fake_hsr, handover_policy,
     ros::{params::NoParams, qos, RosArgs, RosNode},
 };
-use hsr_handover_tests::{median_and_p99, private_domain};
+use hsr_handover_tests::{collect, median_and_p99, private_domain, Operator};
 
 fn args(params: &[(&str, &str)]) -> RosArgs {
     let mut a = RosArgs::default();
@@ -36,14 +41,20 @@ fn args(params: &[(&str, &str)]) -> RosArgs {
     a
 }
 
-fn context(posture: u8, stamp_ns: i64) -> ReceiverContext {
+/// The receiver stands still in the world at the training position: perception reports
+/// them in `base_footprint` of the robot's current base pose (`odom`: x, y, yaw).
+const RECEIVER_ODOM: [f64; 2] = [1.0, 0.078];
+
+fn context(posture: u8, stamp_ns: i64, base: [f64; 3]) -> ReceiverContext {
+    let (dx, dy) = (RECEIVER_ODOM[0] - base[0], RECEIVER_ODOM[1] - base[1]);
+    let (s, c) = base[2].sin_cos();
     ReceiverContext {
         header: Header::new("base_footprint", Time::from_nanos(stamp_ns)),
         posture,
         confidence: 1.0,
         receiver_position: Point {
-            x: 1.0,
-            y: 0.078,
+            x: c * dx + s * dy,
+            y: -s * dx + c * dy,
             z: 0.0,
         },
         ..Default::default()
@@ -61,7 +72,10 @@ fn bench(c: &mut Criterion) {
         .unwrap();
     let dds = private_domain(41);
     let _guard = rt.enter();
-    let robot = rt.spawn(fake_hsr::run(RosArgs::default(), dds));
+    let robot = rt.spawn(fake_hsr::run(
+        args(&[("receiver.behaviour", "never_pulls")]),
+        dds,
+    ));
     // The contexts come only on a change here, not at the estimator's rate: no staleness hold.
     let exec = rt.spawn(dmp_executor::run(
         args(&[("context_timeout", "0.0"), ("command_mode", "trajectory")]),
@@ -82,6 +96,23 @@ fn bench(c: &mut Criterion) {
             qos::reliable(10),
         )
         .unwrap();
+    let odom = collect::<Odometry>(
+        harness
+            .subscription("/omni_base_controller/wheel_odom", qos::reliable(10))
+            .unwrap(),
+    );
+    let base_now = move || -> [f64; 3] {
+        let o = odom.lock().unwrap();
+        o.last().map_or([0.0; 3], |(_, m)| {
+            let p = &m.pose.pose;
+            [
+                p.position.x,
+                p.position.y,
+                convert::yaw_of(&p.orientation).unwrap_or(0.0),
+            ]
+        })
+    };
+    let operator = Operator::new(&mut harness);
     let plans = Arc::new(tokio::sync::Mutex::new(Box::pin(plans.async_stream())));
     let arm = Arc::new(tokio::sync::Mutex::new(Box::pin(arm.async_stream())));
     let samples: Arc<Mutex<Vec<Sample>>> = Arc::default();
@@ -96,7 +127,7 @@ fn bench(c: &mut Criterion) {
             ReceiverContext::POSTURE_STANDING
         };
         stamp_ns += 500_000_000;
-        let msg = context(posture, stamp_ns);
+        let msg = context(posture, stamp_ns, base_now());
         let stamp = msg.header.stamp;
         let out = rt.block_on(async {
             let (mut plans, mut arm) = (plans.lock().await, arm.lock().await);
@@ -133,8 +164,14 @@ fn bench(c: &mut Criterion) {
         }
         out
     };
-    // Discovery and the first plans.
+    // Discovery, one hand-over goal for the whole run, and the first plans.
     std::thread::sleep(Duration::from_secs(3));
+    let goal = operator.send(ExecuteHandoverGoal {
+        receiver_timeout: 600.0,
+        pull_timeout: 600.0,
+        ..Default::default()
+    });
+    rt.block_on(operator.task_id());
     for _ in 0..3 {
         change(&rt).expect("a context becomes an arm command (are the nodes up?)");
     }
@@ -168,6 +205,7 @@ fn bench(c: &mut Criterion) {
         cmd_med * 1e3,
         cmd_p99 * 1e3
     );
+    goal.abort();
     for t in [robot, exec, policy] {
         t.abort();
     }

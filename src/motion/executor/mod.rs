@@ -79,9 +79,13 @@ impl Default for ExecutorConfig {
             // Tight tolerances: each point is solved warm-started from the previous one, a
             // step of about 1 mm; an IK that stopped anywhere within a 1 mm tolerance would
             // make the commanded path stair-step (velocity spikes of 0.1 m/s at 100 Hz).
+            // Arm and wrist roll rest at 0 (the carry pose's): repeated replans would
+            // otherwise drift them, with the base yaw, to a limit (see IkOptions::rest).
             ik: IkOptions {
                 position_tolerance: 1e-5,
                 orientation_tolerance: 1e-4,
+                rest: [None, None, None, None, None, Some(0.0), None, Some(0.0)],
+                rest_pull_gain: 0.01,
                 ..IkOptions::default()
             },
         }
@@ -209,6 +213,10 @@ pub fn plan(
 /// Base velocities below this (m/s, rad/s) count as "the base is still".
 const BASE_STILL: f64 = 1e-6;
 
+/// How far outside a joint limit a start state may be and still be planned from (clamped
+/// first): the overshoot of a cubic between two command points at a limit (m or rad).
+const START_LIMIT_SLACK: f64 = 1e-4;
+
 /// Plans the motion of a hand-over from `start` (positions and velocities). The DMP starts
 /// at the hand pose of `start.q` with the hand velocity `J(q) q̇` and ends at `goal_base`
 /// (in `base_footprint` of `start.q`, moved into `odom`).
@@ -235,7 +243,23 @@ pub fn plan_from(
         return Err(PlanError::Invalid("goal is not finite".into()));
     }
     cfg.validate()?;
-    let current = &start.q;
+    // A start sampled from a running command (cubic between its points, as a controller
+    // interpolates) may lie a hair outside a limit the path touched: clamp that, refuse
+    // anything more.
+    let limits = kin.limits();
+    let mut clamped = start.q;
+    for (j, l) in limits.iter().enumerate() {
+        if !l.contains(start.q[j], START_LIMIT_SLACK) {
+            return Err(PlanError::JointLimit {
+                joint: l.name.clone(),
+                value: start.q[j],
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
+        clamped[j] = start.q[j].clamp(l.lower, l.upper);
+    }
+    let current = &clamped;
     let base = base_pose(&base_of(current));
     let workspace = Workspace {
         min: cfg.workspace_min,
@@ -726,5 +750,46 @@ mod tests {
                 assert!(dq[j].abs() <= lim[j].velocity + 1e-9, "{}", lim[j].name);
             }
         }
+    }
+
+    #[test]
+    fn back_and_forth_replans_keep_the_redundant_joints_near_rest() {
+        // A receiver whose posture flickers between sitting and standing: every plan
+        // replaces the running one 150 ms in, between two hand-over points fixed in odom.
+        // Without the rest pull the arm roll settled near -1 rad (and with a goal that moved
+        // with the base, ran into its limit); with it, roll and wrist roll come back to 0.
+        let kin = HsrKinematics::default_model();
+        let cfg = ExecutorConfig::default();
+        let (learned, _) = crate::skill::dmp::CartesianDmp::load_yaml(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/params/models/handover_dmp.yaml"
+        ))
+        .unwrap();
+        let dmp = learned.position().clone();
+        let mut start = MotionStart::at_rest(carry());
+        let receiver_odom = Vector3::new(1.0, 0.078, 0.0);
+        for i in 0..60 {
+            let goal_odom = if i % 2 == 0 {
+                Vector3::new(0.5, 0.078, 0.7)
+            } else {
+                Vector3::new(0.4, 0.078, 1.0)
+            };
+            let b = base_pose(&base_of(&start.q));
+            let goal = b.inverse_transform_point(&goal_odom.into()).coords;
+            let receiver = b.inverse_transform_point(&receiver_odom.into()).coords;
+            let p = plan_from(&kin, &cfg, &start, &goal, Some(&receiver), &dmp)
+                .unwrap_or_else(|e| panic!("replan {i}: {e}"));
+            let (q, qd) = horizon::sample(&p, 0.15);
+            start = MotionStart {
+                q,
+                qd,
+                goal_from: Some(p.goal_odom),
+            };
+        }
+        let (roll, wrist_roll) = (start.q[5], start.q[7]);
+        assert!(
+            roll.abs() < 0.05 && wrist_roll.abs() < 0.05,
+            "roll {roll}, wrist roll {wrist_roll}"
+        );
     }
 }

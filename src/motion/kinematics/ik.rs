@@ -41,7 +41,9 @@
 //!   the limits.
 //! * **Seed.** The solver starts at the seed (clamped into the limits) and adds a pull
 //!   toward the seed projected onto the task null space (weighted metric), so among all
-//!   solutions it stays close to the current state.
+//!   solutions it stays close to the current state; `IkOptions::rest` adds a weak pull
+//!   toward a rest posture in the same null space (repeatability along back-and-forth
+//!   paths).
 //! * Task-space error is clamped per iteration (`max_position_step`,
 //!   `max_orientation_step`) and a backtracking line search on `|e_p|² + |e_r|²` makes every
 //!   accepted step decrease the error.
@@ -137,6 +139,14 @@ pub struct IkOptions {
     pub max_joint_step: f64,
     /// Gain (0..1) of the null-space pull toward the seed per iteration.
     pub seed_pull_gain: f64,
+    /// A preferred value per joint (`None` = no preference) and the gain (0..1) of a
+    /// null-space pull toward it per iteration. Redundant IK warm-started along a path is
+    /// not repeatable: going back and forth between two hand positions drifts the
+    /// redundant joints (the base yaw, arm roll and wrist roll of a hand whose yaw is free)
+    /// a little each time until one reaches its limit. A weak pull toward a rest posture,
+    /// in the null space so the hand is not disturbed, bounds that drift.
+    pub rest: [Option<f64>; 8],
+    pub rest_pull_gain: f64,
     /// Give up an attempt after this many consecutive iterations in which the squared
     /// residual fell by less than `stall_ratio` (relative).
     pub stall_iterations: usize,
@@ -162,6 +172,8 @@ impl Default for IkOptions {
             error_damping: 0.1,
             max_joint_step: 0.4,
             seed_pull_gain: 0.1,
+            rest: [None; 8],
+            rest_pull_gain: 0.0,
             stall_iterations: 10,
             stall_ratio: 1e-3,
             restarts: 16,
@@ -202,16 +214,20 @@ impl IkOptions {
             ("error_damping", self.error_damping),
             ("stall_ratio", self.stall_ratio),
             ("seed_pull_gain", self.seed_pull_gain),
+            ("rest_pull_gain", self.rest_pull_gain),
         ] {
             if !v.is_finite() || v < 0.0 {
                 return bad(format!("{name} must be non-negative and finite, got {v}"));
             }
         }
-        if self.seed_pull_gain > 1.0 {
+        if self.seed_pull_gain > 1.0 || self.rest_pull_gain > 1.0 {
             return bad(format!(
-                "seed_pull_gain must be at most 1, got {}",
-                self.seed_pull_gain
+                "seed_pull_gain and rest_pull_gain must be at most 1, got {} and {}",
+                self.seed_pull_gain, self.rest_pull_gain
             ));
+        }
+        if self.rest.iter().flatten().any(|v| !v.is_finite()) {
+            return bad(format!("rest values must be finite: {:?}", self.rest));
         }
         if self.max_iterations == 0 || self.stall_iterations == 0 {
             return bad("max_iterations and stall_iterations must be at least 1".into());
@@ -582,7 +598,8 @@ impl HsrKinematics {
             }
             let pull = WholeBody::from_fn(|i, _| {
                 if active0[i] {
-                    opts.seed_pull_gain * (seed[i] - q[i])
+                    let rest = opts.rest[i].map_or(0.0, |r| opts.rest_pull_gain * (r - q[i]));
+                    opts.seed_pull_gain * (seed[i] - q[i]) + rest
                 } else {
                     0.0
                 }
@@ -590,7 +607,7 @@ impl HsrKinematics {
 
             let mut accepted = None;
             for use_pull in [true, false] {
-                if !use_pull && opts.seed_pull_gain == 0.0 {
+                if !use_pull && pull.iter().all(|v| *v == 0.0) {
                     break;
                 }
                 let step = self.bounded_step(

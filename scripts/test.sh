@@ -1,10 +1,19 @@
 #!/usr/bin/env bash
 # README command 2: the whole test suite.
-# Installs the Python cross-checkers the tests compare against (rosbags, an independent
-# rosbag2/CDR implementation), then runs every Rust test (unit tests next to the code,
-# integration tests over real DDS on loopback in tests/). Release profile: the demo uses the
-# same build, and the DDS tests run at realistic speed.
+# Installs what the tests compare against (test-only):
+#   - rosbags, an independent rosbag2/CDR implementation (tests/python/requirements.txt);
+#   - rclpy of ROS 2 Jazzy with Fast DDS, a real ROS 2 peer, into .venv-ros
+#     (tests/python/requirements-ros.txt; the wheels need their own venv);
+# then runs every Rust test (unit tests next to the code, integration tests over real DDS on
+# loopback in tests/). Release profile: the demo uses the same build, and the DDS tests run
+# at realistic speed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+venv=.venv-ros
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements-ros.txt
+export HSR_ROS_PYTHON="$PWD/$venv/bin/python"
 cargo test --workspace --release "$@"

@@ -114,15 +114,40 @@ impl Params {
     }
 }
 
-pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
-    let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
-    if !(p.publish_rate_hz.is_finite() && p.publish_rate_hz > 0.0)
-        || !(0.0..=1.0).contains(&p.fragility)
-    {
-        return Err(NodeError::Config(
-            "publish_rate_hz > 0 and fragility in [0, 1]".into(),
-        ));
+impl crate::ros::NodeParams for Params {
+    const FILE: &'static str = include_str!("../../params/context_estimator.yaml");
+    const LIVE: &'static [&'static str] = &["publish_rate_hz", "fragility", "counter_present"];
+    fn check(&self) -> Result<(), String> {
+        if !(self.publish_rate_hz.is_finite() && self.publish_rate_hz > 0.0) {
+            return Err(format!(
+                "publish_rate_hz must be > 0, got {}",
+                self.publish_rate_hz
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.fragility) {
+            return Err(format!(
+                "fragility must be in [0, 1], got {}",
+                self.fragility
+            ));
+        }
+        ContextEstimator::new(self.estimator())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
     }
+    fn range(name: &str) -> Option<(f64, f64)> {
+        match name {
+            "publish_rate_hz" => Some((0.1, 100.0)),
+            "fragility" => Some((0.0, 1.0)),
+            _ => None,
+        }
+    }
+}
+
+pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
+    let (mut node, mut p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
+    let mut live = node
+        .live_params::<Params>()
+        .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let mut est =
         ContextEstimator::new(p.estimator()).map_err(|e| NodeError::Config(e.to_string()))?;
     let sub2 = node.subscription::<Detection2DArray>(&p.detections_2d_topic, qos::sensor())?;
@@ -161,6 +186,15 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Err(e) => { node.log.warn(format!("undecodable Detection3DArray ignored: {e}")); continue; }
             },
             _ = tick.tick() => { periodic = true; est.tick(clock.elapsed().as_secs_f64()) },
+            Ok(()) = live.changed() => {
+                let q = live.borrow_and_update().clone();
+                if q.publish_rate_hz != p.publish_rate_hz {
+                    tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / q.publish_rate_hz));
+                }
+                (p.publish_rate_hz, p.fragility, p.counter_present) = (q.publish_rate_hz, q.fragility, q.counter_present);
+                node.log.info(format!("publishing at {} Hz, fragility {}, counter {}", p.publish_rate_hz, p.fragility, p.counter_present));
+                continue;
+            }
         };
         let u = match update {
             Ok(u) => {

@@ -68,6 +68,59 @@ pub const PARAMS_FILE: &str = "dmp_executor";
 /// Parameters (`params/dmp_executor.yaml`), documented in `hsr_handover::handover::params`.
 pub type Params = ExecutorParams;
 
+impl crate::ros::NodeParams for Params {
+    const FILE: &'static str = include_str!("../../params/dmp_executor.yaml");
+    /// Applied between hand-overs (a running one keeps the settings it started with).
+    const LIVE: &'static [&'static str] = &[
+        "auto_start",
+        "receiver_timeout",
+        "pull_timeout",
+        "object_mass",
+        "speed.near",
+        "speed.far",
+        "speed.separation_near",
+        "speed.separation_far",
+        "speed.receiver_radius",
+        "goal_tolerance",
+        "goal_time_tolerance",
+        "joint_state_timeout",
+        "context_timeout",
+        "wrench_timeout",
+        "max_tracking_error",
+        "release.detector",
+        "release.drift",
+        "release.noise_factor",
+        "release.clip",
+        "release.threshold",
+        "release.confirm_time",
+        "release.timeout",
+    ];
+    fn check(&self) -> Result<(), String> {
+        crate::ros::session::service_mapping(&self.service_mapping)
+            .map_err(|e| format!("service_mapping: {e}"))?;
+        if !matches!(self.command_interface.as_str(), "topic" | "action") {
+            return Err(format!(
+                "command_interface must be \"topic\" or \"action\", got {:?}",
+                self.command_interface
+            ));
+        }
+        if !(self.monitor_rate_hz > 0.0 && self.monitor_rate_hz <= 1000.0) {
+            return Err(format!(
+                "monitor_rate_hz must be in (0, 1000], got {}",
+                self.monitor_rate_hz
+            ));
+        }
+        self.task_config().map(|_| ()).map_err(|e| e.to_string())
+    }
+    fn range(name: &str) -> Option<(f64, f64)> {
+        match name {
+            "speed.near" | "speed.far" => Some((0.0, 1.0)),
+            "object_mass" => Some((0.0, 1.2)),
+            _ => None,
+        }
+    }
+}
+
 type FjtClient = ActionClient<
     FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
@@ -514,6 +567,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.monitor_rate_hz));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut bad_state_reported = false;
+    let mut live = node
+        .live_params::<Params>()
+        .ok_or_else(|| NodeError::Config("live parameters".into()))?;
+    let mut pending: Option<Box<hsr_handover::handover::task::TaskConfig>> = None;
     loop {
         let now = now_secs();
         let cmds = tokio::select! {
@@ -588,7 +645,27 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 cmds.extend(task.handle(now, Event::Tick));
                 cmds
             },
+            Ok(()) = live.changed() => {
+                // checked by the parameter services exactly as at start-up
+                match live.borrow_and_update().task_config() {
+                    Ok(c) => {
+                        if task.busy() {
+                            io.log.info("parameter change accepted: it applies when the running hand-over ends");
+                        }
+                        pending = Some(Box::new(c));
+                    }
+                    Err(e) => io.log.error(format!("parameter change not applied: {e}")),
+                }
+                vec![]
+            }
         };
         io.execute(cmds);
+        if let Some(c) = pending.take() {
+            match task.reconfigure(*c) {
+                Ok(()) => io.log.info("new parameters in effect"),
+                // a hand-over is running: it keeps the settings it started with
+                Err(c) => pending = Some(c),
+            }
+        }
     }
 }

@@ -336,6 +336,33 @@ impl Default for Params {
     }
 }
 
+impl crate::ros::NodeParams for Params {
+    const FILE: &'static str = include_str!("../../params/fake_hsr.yaml");
+    const LIVE: &'static [&'static str] = &[
+        "rate_hz",
+        "state_rate_hz",
+        "joint_state_noise",
+        "joint_state_drop_rate",
+    ];
+    fn check(&self) -> Result<(), String> {
+        crate::ros::session::service_mapping(&self.service_mapping)
+            .map_err(|e| format!("service_mapping: {e}"))?;
+        self.world().map(|_| ()).map_err(|e| match e {
+            NodeError::Config(m) => m,
+            other => other.to_string(),
+        })
+    }
+    fn range(name: &str) -> Option<(f64, f64)> {
+        match name {
+            "rate_hz" => Some((1.0, 1000.0)),
+            "state_rate_hz" => Some((0.1, 1000.0)),
+            "joint_state_drop_rate" => Some((0.0, 1.0)),
+            "joint_state_noise" => Some((0.0, 0.1)),
+            _ => None,
+        }
+    }
+}
+
 impl Params {
     /// The world's settings, validated.
     fn world(&self) -> Result<FakeHsrSettings, NodeError> {
@@ -522,9 +549,16 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         Some(s) => s.async_stream().boxed(),
         None => futures::stream::pending().boxed(),
     };
-    let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.rate_hz));
-    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-    let state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
+    let ticker = |rate_hz: f64| {
+        let mut t = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / rate_hz));
+        t.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        t
+    };
+    let mut tick = ticker(p.rate_hz);
+    let mut state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
+    let mut live = node
+        .live_params::<Params>()
+        .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let mut last = now_secs();
     let mut ticks: u64 = 0;
     let mut inbox: Delayed<Command> = Delayed::new(p.command_latency);
@@ -662,6 +696,14 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 if let Ok((d, _)) = m {
                     world.receiver.set_position(nearest_person(&d));
                 }
+            }
+            Ok(()) = live.changed() => {
+                // the parameter services checked it exactly as at start-up
+                let q = live.borrow_and_update().clone();
+                tick = ticker(q.rate_hz);
+                state_every = (q.rate_hz / q.state_rate_hz).round().max(1.0) as u64;
+                sensor = Sensor::new(q.joint_state_noise, q.joint_state_drop_rate, q.noise_seed as u64);
+                node.log.info(format!("now {} Hz joint states, {} Hz controller states", q.rate_hz, q.state_rate_hz));
             }
         }
     }

@@ -60,6 +60,34 @@ impl Default for Params {
     }
 }
 
+impl crate::ros::NodeParams for Params {
+    const FILE: &'static str = include_str!("../../params/handover_policy.yaml");
+    const LIVE: &'static [&'static str] =
+        &["replan_distance", "min_confidence", "plan_without_task"];
+    fn check(&self) -> Result<(), String> {
+        if !(self.replan_distance >= 0.0 && self.replan_distance.is_finite()) {
+            return Err(format!(
+                "replan_distance must be >= 0 m, got {}",
+                self.replan_distance
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.min_confidence) {
+            return Err(format!(
+                "min_confidence must be in [0, 1], got {}",
+                self.min_confidence
+            ));
+        }
+        Ok(())
+    }
+    fn range(name: &str) -> Option<(f64, f64)> {
+        match name {
+            "replan_distance" => Some((0.0, 5.0)),
+            "min_confidence" => Some((0.0, 1.0)),
+            _ => None,
+        }
+    }
+}
+
 /// The suite's default policy file (in the source tree).
 pub fn default_policy_path() -> PathBuf {
     PathBuf::from(concat!(
@@ -119,7 +147,10 @@ fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance:
 }
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
-    let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
+    let (mut node, mut p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
+    let mut live = node
+        .live_params::<Params>()
+        .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let path = if p.policy_file.is_empty() {
         default_policy_path()
     } else {
@@ -175,6 +206,16 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     continue;
                 }
             },
+            Ok(()) = live.changed() => {
+                let q = live.borrow_and_update().clone();
+                (p.replan_distance, p.min_confidence, p.plan_without_task) = (q.replan_distance, q.min_confidence, q.plan_without_task);
+                node.log.info(format!("replan_distance {} m, min_confidence {}, plan_without_task {}", p.replan_distance, p.min_confidence, p.plan_without_task));
+                last_planned = None;
+                match last_context.clone() {
+                    Some(c) => c,
+                    None => continue,
+                }
+            }
             else => break,
         };
         last_context = Some(msg.clone());

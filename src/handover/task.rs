@@ -387,6 +387,18 @@ impl HandoverTask {
         &self.cfg
     }
 
+    /// Replaces the configuration (a parameter change) between hand-overs. While one runs it
+    /// keeps the limits, timeouts and detector it started with: the change is refused and
+    /// handed back, for the caller to apply when [`HandoverTask::busy`] turns false.
+    pub fn reconfigure(&mut self, cfg: TaskConfig) -> Result<(), Box<TaskConfig>> {
+        if self.busy() {
+            return Err(Box::new(cfg));
+        }
+        self.detector = cfg.detector.make(cfg.release);
+        self.cfg = cfg;
+        Ok(())
+    }
+
     /// The phase of the running goal, if any.
     pub fn phase(&self) -> Option<Phase> {
         self.active.as_ref().map(|a| a.phase)

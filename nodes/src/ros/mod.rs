@@ -3,10 +3,12 @@
 
 pub mod args;
 pub mod log;
+pub mod param_services;
 pub mod params;
 pub mod qos;
 pub mod session;
 
 pub use args::RosArgs;
 pub use log::Logger;
+pub use param_services::NodeParams;
 pub use session::{DdsOptions, RosNode, SessionError};

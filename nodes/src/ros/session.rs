@@ -11,7 +11,12 @@ use ros2_client::{
 };
 use serde::{de::DeserializeOwned, Serialize};
 
-use super::{args::RosArgs, log::Logger, params};
+use super::{
+    args::RosArgs,
+    log::Logger,
+    param_services::{self, NodeParams, ParamStore},
+    params,
+};
 
 /// Where the node's DDS participant talks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -42,6 +47,10 @@ pub enum SessionError {
     },
     #[error(transparent)]
     Params(#[from] params::ParamsError),
+    #[error("invalid parameters for node {node}: {reason}")]
+    Check { node: String, reason: String },
+    #[error("cannot serve the parameters of {node}: {reason}")]
+    ParamServices { node: String, reason: String },
 }
 
 impl DdsOptions {
@@ -88,7 +97,12 @@ impl DdsOptions {
 }
 
 /// A running ROS 2 node: its name, parameters, topics (remapped), and logger.
-/// Dropping it stops its spinner and leaves the ROS graph.
+/// Dropping it stops its parameter services and leaves the ROS graph.
+///
+/// ros2-client's `Spinner` is not run: the suite serves the parameter services itself
+/// ([`param_services`]), and the spinner's other work (graph events for `wait_for_service`,
+/// a `/clock` reader typed `builtin_interfaces/msg/Time` that real `rosgraph_msgs/msg/Clock`
+/// publishers never match) is not used.
 pub struct RosNode {
     pub node: Node,
     pub log: Logger,
@@ -96,29 +110,28 @@ pub struct RosNode {
     name: String,
     namespace: String,
     topics: HashMap<String, ros2_client::dds::rustdds::Topic>,
-    spinner: Option<tokio::task::JoinHandle<()>>,
+    param_services: Option<tokio::task::JoinHandle<()>>,
+    live: Box<dyn std::any::Any + Send + Sync>,
     _context: Context,
 }
 
 impl Drop for RosNode {
     fn drop(&mut self) {
-        if let Some(h) = self.spinner.take() {
+        if let Some(h) = self.param_services.take() {
             h.abort();
         }
     }
 }
 
 impl RosNode {
-    /// Creates the node `default_name` (or the `__node` remap) and loads its typed config.
-    /// Must be called inside a tokio runtime (the spinner is spawned on it).
-    pub fn start<P>(
+    /// Creates the node `default_name` (or the `__node` remap), loads its typed config,
+    /// checks it ([`NodeParams::check`], the same check every later set goes through) and
+    /// serves its parameters. Must be called inside a tokio runtime.
+    pub fn start<P: NodeParams>(
         default_name: &str,
         args: &RosArgs,
         dds: &DdsOptions,
-    ) -> Result<(RosNode, P), SessionError>
-    where
-        P: Serialize + DeserializeOwned + Default,
-    {
+    ) -> Result<(RosNode, P), SessionError> {
         let name = args
             .node_name
             .clone()
@@ -130,19 +143,15 @@ impl RosNode {
         })?;
         let fq = node_name.fully_qualified_name();
         let config: P = params::load(args, &fq, &name)?;
-
-        let mut options = NodeOptions::new()
-            .enable_rosout(true)
-            .start_parameter_services(true);
-        let as_yaml = serde_yaml::to_value(&config).map_err(|e| {
-            SessionError::Params(params::ParamsError::Value {
-                name: "<config>".into(),
-                reason: e.to_string(),
-            })
+        config.check().map_err(|reason| SessionError::Check {
+            node: fq.clone(),
+            reason,
         })?;
-        for (pname, v) in params::flatten(&as_yaml) {
-            options = options.declare_parameter(&pname, to_parameter_value(&v));
-        }
+        let store = ParamStore::new(config.clone())?;
+
+        let options = NodeOptions::new()
+            .enable_rosout(true)
+            .start_parameter_services(false);
         let context = dds.context()?;
         let mut node =
             context
@@ -151,15 +160,20 @@ impl RosNode {
                     name: name.clone(),
                     reason: e.to_string(),
                 })?;
-        let spinner = node.spinner().map_err(|e| SessionError::Create {
-            what: "spinner",
-            topic: String::new(),
-            reason: e.to_string(),
-        })?;
-        let spinner = tokio::spawn(async move {
-            let _ = spinner.spin().await;
-        });
         let log = Logger::new(&node, &fq, args.log_level.as_deref());
+        let (live_tx, live_rx) = tokio::sync::watch::channel(config.clone());
+        let services = param_services::serve(
+            &mut node,
+            &context.get_parameter_events_topic(),
+            &fq,
+            store,
+            live_tx,
+            log.clone(),
+        )
+        .map_err(|reason| SessionError::ParamServices {
+            node: fq.clone(),
+            reason,
+        })?;
         Ok((
             RosNode {
                 node,
@@ -168,11 +182,20 @@ impl RosNode {
                 name,
                 namespace,
                 topics: HashMap::new(),
-                spinner: Some(spinner),
+                param_services: Some(services),
+                live: Box::new(live_rx),
                 _context: context,
             },
             config,
         ))
+    }
+
+    /// The node's config as accepted parameter sets change it (see [`NodeParams::LIVE`]).
+    /// `P` must be the type the node was started with.
+    pub fn live_params<P: NodeParams>(&self) -> Option<tokio::sync::watch::Receiver<P>> {
+        self.live
+            .downcast_ref::<tokio::sync::watch::Receiver<P>>()
+            .cloned()
     }
 
     /// Topics discovered on the domain so far, as ROS names and types
@@ -370,37 +393,6 @@ pub fn ros_topic_of_dds(topic: &str, type_name: &str) -> Option<(String, String)
         return None;
     }
     Some((format!("/{name}"), format!("{pkg}/msg/{ty}")))
-}
-
-fn to_parameter_value(v: &serde_yaml::Value) -> ros2_client::ParameterValue {
-    use ros2_client::ParameterValue as P;
-    use serde_yaml::Value as V;
-    match v {
-        V::Bool(b) => P::Boolean(*b),
-        V::Number(n) if n.is_i64() => P::Integer(n.as_i64().unwrap_or_default()),
-        V::Number(n) => P::Double(n.as_f64().unwrap_or(f64::NAN)),
-        V::String(s) => P::String(s.clone()),
-        V::Sequence(s) if s.iter().all(|x| x.is_bool()) && !s.is_empty() => {
-            P::BooleanArray(s.iter().filter_map(V::as_bool).collect())
-        }
-        V::Sequence(s) if s.iter().all(|x| x.is_i64()) && !s.is_empty() => {
-            P::IntegerArray(s.iter().filter_map(V::as_i64).collect())
-        }
-        V::Sequence(s) if s.iter().all(|x| x.is_number()) && !s.is_empty() => {
-            P::DoubleArray(s.iter().filter_map(V::as_f64).collect())
-        }
-        V::Sequence(s) if s.iter().all(|x| x.is_string()) => P::StringArray(
-            s.iter()
-                .filter_map(|x| x.as_str().map(str::to_string))
-                .collect(),
-        ),
-        other => P::String(
-            serde_yaml::to_string(other)
-                .unwrap_or_default()
-                .trim()
-                .to_string(),
-        ),
-    }
 }
 
 #[cfg(test)]

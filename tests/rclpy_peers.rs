@@ -1,0 +1,101 @@
+//! The suite's nodes against a real ROS 2 peer: rclpy (Jazzy, Fast DDS, from the PyPI
+//! wheels `scripts/test.sh` installs), each test on its own loopback-only domain. The Python
+//! side (`tests/python/ros2_peer.py`) does what `ros2 node list`, `ros2 topic echo` and
+//! `ros2 param list/describe/get/set` do and checks the answers.
+
+use std::path::PathBuf;
+
+use hsr_handover_nodes::{context_estimator, dmp_executor, fake_hsr, handover_policy, DdsOptions};
+use hsr_handover_tests::{private_domain, repo, ros_args};
+
+/// The rclpy interpreter: `HSR_ROS_PYTHON` (set by scripts/test.sh) or the venv it makes.
+fn ros_python() -> PathBuf {
+    std::env::var_os("HSR_ROS_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo(".venv-ros/bin/python"))
+}
+
+/// Starts the named nodes in this process, each on its own participant.
+fn start(nodes: &[&str], dds: DdsOptions) {
+    for n in nodes {
+        let args = ros_args(&[]);
+        match *n {
+            "fake_hsr" => drop(tokio::spawn(async move { fake_hsr::run(args, dds).await })),
+            "dmp_executor" => drop(tokio::spawn(
+                async move { dmp_executor::run(args, dds).await },
+            )),
+            "context_estimator" => drop(tokio::spawn(async move {
+                context_estimator::run(args, dds).await
+            })),
+            "handover_policy" => drop(tokio::spawn(async move {
+                handover_policy::run(args, dds).await
+            })),
+            other => panic!("no node {other}"),
+        }
+    }
+}
+
+/// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.
+async fn peer(dds: DdsOptions, check: &[&str]) -> String {
+    let py = ros_python();
+    assert!(
+        py.exists(),
+        "{} missing: run scripts/test.sh (it installs rclpy, ROS 2 Jazzy, into .venv-ros)",
+        py.display()
+    );
+    let mut cmd = std::process::Command::new(&py);
+    cmd.arg(repo("tests/python/ros2_peer.py"))
+        .args(check)
+        .env("ROS_DOMAIN_ID", dds.domain_id.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        // rcl warns about the deprecated variable; the range above is the Jazzy way
+        .env_remove("ROS_LOCALHOST_ONLY")
+        // the wheels' bootstrapper sets these for its own interpreter
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH");
+    let out = tokio::task::spawn_blocking(move || cmd.output())
+        .await
+        .expect("the peer ran")
+        .expect("the rclpy interpreter starts");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "rclpy peer {check:?} failed:\n{text}");
+    println!("{text}");
+    text
+}
+
+/// `ros2 node list` / `ros2 topic list -t` / `ros2 topic echo /joint_states`: the four nodes
+/// are in the graph with their parameter services, every topic has one type (no `/clock`
+/// typed `builtin_interfaces/msg/Time`), and joint states reach default and sensor-data QoS
+/// subscribers.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn rclpy_sees_the_nodes_topics_and_joint_states() {
+    let dds = private_domain(50);
+    let nodes = [
+        "fake_hsr",
+        "dmp_executor",
+        "context_estimator",
+        "handover_policy",
+    ];
+    start(&nodes, dds);
+    let mut check = vec!["graph"];
+    check.extend(nodes);
+    peer(dds, &check).await;
+    peer(dds, &["echo"]).await;
+}
+
+/// `ros2 param`: a live parameter takes effect (fake_hsr `rate_hz` 100 -> 50 halves the
+/// measured `/joint_states` rate) and is reported on `/parameter_events`; out-of-range,
+/// mistyped, read-only, unknown values and `use_sim_time` are refused with their reasons and
+/// change nothing; the executor refuses what its start-up check refuses.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn rclpy_parameters_tell_the_truth() {
+    let dds = private_domain(51);
+    start(&["fake_hsr", "dmp_executor"], dds);
+    let out = peer(dds, &["params"]).await;
+    assert!(out.contains("refused sets changed nothing"), "{out}");
+}

@@ -17,8 +17,13 @@ fn ros_python() -> PathBuf {
 
 /// Starts the named nodes in this process, each on its own participant.
 fn start(nodes: &[&str], dds: DdsOptions) {
+    start_with(nodes, dds, &[]);
+}
+
+/// [`start`] with the same `-p` parameters for every node.
+fn start_with(nodes: &[&str], dds: DdsOptions, params: &[&str]) {
     for n in nodes {
-        let args = ros_args(&[]);
+        let args = ros_args(params);
         match *n {
             "fake_hsr" => drop(tokio::spawn(async move { fake_hsr::run(args, dds).await })),
             "dmp_executor" => drop(tokio::spawn(
@@ -98,4 +103,14 @@ async fn rclpy_parameters_tell_the_truth() {
     start(&["fake_hsr", "dmp_executor"], dds);
     let out = peer(dds, &["params"]).await;
     assert!(out.contains("refused sets changed nothing"), "{out}");
+}
+
+/// `use_sim_time`: a node follows a real `/clock` publisher (rclpy, `rosgraph_msgs/msg/Clock`
+/// as `ros2 bag play --clock` and simulators publish it): the fake HSR's joint states are
+/// stamped on the simulated time, `/clock` has that one type, and the parameter reads true.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn rclpy_clock_drives_a_node_on_simulated_time() {
+    let dds = private_domain(52);
+    start_with(&["fake_hsr"], dds, &["use_sim_time:=true"]);
+    peer(dds, &["clock"]).await;
 }

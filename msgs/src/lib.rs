@@ -46,6 +46,7 @@ pub mod geometry_msgs;
 pub mod hsr_handover_msgs;
 pub mod msgdef;
 pub mod nav_msgs;
+pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;
 pub mod trajectory_msgs;

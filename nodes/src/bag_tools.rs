@@ -209,6 +209,9 @@ pub struct PlayOptions {
     pub topics: Vec<String>,
     /// Print a progress line to stderr every this many seconds of bag time (0 = never).
     pub progress_every: f64,
+    /// Publish the bag's time on `/clock` (`rosgraph_msgs/msg/Clock`, ClockQoS) at this rate
+    /// (Hz), as `ros2 bag play --clock` does, for nodes with `use_sim_time`.
+    pub clock_hz: Option<f64>,
 }
 
 impl Default for PlayOptions {
@@ -217,6 +220,7 @@ impl Default for PlayOptions {
             rate: 1.0,
             topics: vec![],
             progress_every: 0.0,
+            clock_hz: None,
         }
     }
 }
@@ -283,10 +287,31 @@ pub async fn play_stats(
         )?;
         pubs.insert(t.name.clone(), p);
     }
-    // Give subscribers a moment to match the new writers.
-    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
     let start_bag = reader.start_time_ns();
+    let clock = match opts.clock_hz {
+        Some(hz) if hz.is_finite() && hz > 0.0 => Some((
+            node.publisher::<hsr_handover_msgs::rosgraph_msgs::Clock>(
+                "/clock",
+                crate::ros::qos::clock(),
+            )?,
+            1.0 / hz,
+        )),
+        _ => None,
+    };
+    let publish_clock = |wall: f64| {
+        if let Some((p, _)) = &clock {
+            let ns = start_bag as f64 + wall * opts.rate.max(1e-6) * 1e9;
+            let _ = p.publish(hsr_handover_msgs::rosgraph_msgs::Clock {
+                clock: hsr_handover_msgs::builtin_interfaces::Time::from_nanos(ns as i64),
+            });
+        }
+    };
+    // Give subscribers a moment to match the new writers (the clock already runs: nodes
+    // on simulated time see the bag's start).
+    publish_clock(0.0);
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
     let start_wall = std::time::Instant::now();
+    let mut next_clock = 0.0;
     let mut count = 0;
     let mut last_bag_t = 0.0;
     let mut next_progress = opts.progress_every;
@@ -298,9 +323,25 @@ pub async fn play_stats(
         };
         let bag_t = (m.log_time_ns.saturating_sub(start_bag)) as f64 * 1e-9;
         let wall_t = bag_t / opts.rate.max(1e-6);
-        let elapsed = start_wall.elapsed().as_secs_f64();
-        if wall_t > elapsed {
-            tokio::time::sleep(std::time::Duration::from_secs_f64(wall_t - elapsed)).await;
+        loop {
+            let elapsed = start_wall.elapsed().as_secs_f64();
+            if let Some((_, period)) = &clock {
+                if elapsed >= next_clock {
+                    publish_clock(elapsed);
+                    while next_clock <= elapsed {
+                        next_clock += period;
+                    }
+                }
+            }
+            if wall_t <= elapsed {
+                break;
+            }
+            let until = if clock.is_some() {
+                wall_t.min(next_clock)
+            } else {
+                wall_t
+            };
+            tokio::time::sleep(std::time::Duration::from_secs_f64(until - elapsed)).await;
         }
         if let Err(e) = p(&m.data) {
             node.log.warn(format!(

@@ -9,7 +9,7 @@
 //! and id tracking, censored/occluded box evidence, hysteresis in kappa and time, unknown when
 //! stale or when the sources disagree); this node only moves messages and time into it.
 
-use std::{pin::pin, time::Instant};
+use std::pin::pin;
 
 use futures::StreamExt;
 use hsr_handover::{
@@ -167,7 +167,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         p.class_id
     ));
 
-    let clock = Instant::now();
+    let clock = node.clock();
     let mut s2 = pin!(sub2.async_stream());
     let mut s3 = pin!(sub3.async_stream());
     let mut tick =
@@ -178,14 +178,14 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         let mut periodic = false;
         let update = tokio::select! {
             Some(m) = s2.next(), if p.use_2d => match m {
-                Ok((msg, _)) => est.update_2d(clock.elapsed().as_secs_f64(), &msg),
+                Ok((msg, _)) => est.update_2d(clock.span_secs(), &msg),
                 Err(e) => { node.log.warn(format!("undecodable Detection2DArray ignored: {e}")); continue; }
             },
             Some(m) = s3.next(), if p.use_3d => match m {
-                Ok((msg, _)) => est.update_3d(clock.elapsed().as_secs_f64(), &msg),
+                Ok((msg, _)) => est.update_3d(clock.span_secs(), &msg),
                 Err(e) => { node.log.warn(format!("undecodable Detection3DArray ignored: {e}")); continue; }
             },
-            _ = tick.tick() => { periodic = true; est.tick(clock.elapsed().as_secs_f64()) },
+            _ = tick.tick() => { periodic = true; est.tick(clock.span_secs()) },
             Ok(()) = live.changed() => {
                 let q = live.borrow_and_update().clone();
                 if q.publish_rate_hz != p.publish_rate_hz {

@@ -8,7 +8,8 @@ use hsr_handover_msgs::{
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// Wall-clock time in seconds since the epoch (the suite runs on wall time).
+/// System-clock time in seconds since the epoch (tests, tools). Nodes take time from their
+/// [`crate::ros::Clock`], which follows `/clock` with `use_sim_time`.
 pub fn now_secs() -> f64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)

@@ -270,6 +270,7 @@ pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, De
         rate,
         topics: vec!["/person_detections".into(), "/person_detections_3d".into()],
         progress_every: if opts.verbose { 5.0 } else { 0.0 },
+        clock_hz: None,
     };
     let played = bag_tools::play(&mut player, &opts.input, &play_opts).await?;
 

@@ -57,7 +57,7 @@ use ros2_client::{
 use tokio::sync::{mpsc, oneshot};
 
 use crate::{
-    convert::{self, now_secs, stamp_now},
+    convert,
     ros::{qos, DdsOptions, Logger, RosArgs, RosNode},
     NodeError,
 };
@@ -306,6 +306,7 @@ async fn serve_action(
 /// The node's ROS side: publishers, controller links, the action channel.
 struct Io {
     log: Logger,
+    clock: crate::ros::Clock,
     arm: Link,
     base: Link,
     gripper: Link,
@@ -353,7 +354,7 @@ impl Io {
                     counter_present,
                 } => {
                     let msg = TaskMsg {
-                        header: Header::new("", stamp_now()),
+                        header: Header::new("", self.clock.stamp()),
                         active,
                         task_id: id,
                         fragility,
@@ -372,7 +373,7 @@ impl Io {
                     let _ = self.action.try_send(ActionOut::Result(id, result));
                 }
                 Command::Status(mut s) => {
-                    s.header.stamp = stamp_now();
+                    s.header.stamp = self.clock.stamp();
                     if let Err(e) = self.status.publish(s) {
                         self.log.warn(format!("status publish failed: {e}"));
                     }
@@ -388,7 +389,7 @@ impl Io {
     }
 
     fn markers(&self, plan: &JointPlan) {
-        let header = Header::new("odom", stamp_now());
+        let header = Header::new("odom", self.clock.stamp());
         let unit = Quaternion {
             x: 0.0,
             y: 0.0,
@@ -531,6 +532,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     ));
     let mut io = Io {
         log: node.log.clone(),
+        clock: node.clock(),
         arm,
         base,
         gripper,
@@ -572,7 +574,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let mut pending: Option<Box<hsr_handover::handover::task::TaskConfig>> = None;
     loop {
-        let now = now_secs();
+        let now = io.clock.now_secs();
         let cmds = tokio::select! {
             // a cancel is served first: it must stop the robot within one control period
             biased;

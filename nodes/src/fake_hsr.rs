@@ -66,7 +66,7 @@ use serde::{Deserialize, Serialize};
 use tokio::sync::{mpsc, oneshot};
 
 use crate::{
-    convert::{self, now_secs, stamp_now},
+    convert,
     ros::{qos, DdsOptions, Logger, RosArgs, RosNode},
     NodeError,
 };
@@ -559,6 +559,8 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
+    let clock = node.clock();
+    let now_secs = || clock.now_secs();
     let mut last = now_secs();
     let mut ticks: u64 = 0;
     let mut inbox: Delayed<Command> = Delayed::new(p.command_latency);
@@ -622,7 +624,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     }
                     publish_object(s);
                 }
-                let stamp = stamp_now();
+                let stamp = clock.stamp();
                 let mut js = joint_state(&world, &stamp);
                 if let Some(noisy) = sensor.observe(&js.position) {
                     js.position = noisy;

@@ -26,7 +26,6 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    convert::stamp_now,
     ros::{qos, DdsOptions, RosArgs, RosNode},
     NodeError,
 };
@@ -148,6 +147,7 @@ fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance:
 
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, mut p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
+    let clock = node.clock();
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
@@ -257,7 +257,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let d = planned.dmp;
                 let mut plan = d.to_plan_msg(
                     msg.clone(),
-                    Header::new(policy.file.frame.clone(), stamp_now()),
+                    Header::new(policy.file.frame.clone(), clock.stamp()),
                 );
                 plan.task_id = task.as_ref().map(|t| t.task_id.clone()).unwrap_or_default();
                 node.log.info(format!(

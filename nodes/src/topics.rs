@@ -246,6 +246,7 @@ macro_rules! dispatch_msg_type {
             "geometry_msgs/msg/PoseStamped" => $f::<m::geometry_msgs::PoseStamped>($($arg),*),
             "geometry_msgs/msg/WrenchStamped" => $f::<m::geometry_msgs::WrenchStamped>($($arg),*),
             "geometry_msgs/msg/Twist" => $f::<m::geometry_msgs::Twist>($($arg),*),
+            "rosgraph_msgs/msg/Clock" => $f::<m::rosgraph_msgs::Clock>($($arg),*),
             _ => $otherwise,
         }
     }};

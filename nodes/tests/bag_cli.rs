@@ -1,6 +1,6 @@
 //! `handover bag` as an operator uses it, over loopback DDS on a private domain: record
 //! `--all` picks up a topic it has never heard of (a remapped replay) with the QoS its
-//! publisher offers; play honours `--rate`, `--topics` and `-r` and reports the achieved
+//! publisher offers; play honours `--rate`, `--clock`, `--topics` and `-r` and reports the achieved
 //! speed; bad input is refused with a clear message and leaves nothing behind.
 
 use std::process::Command;
@@ -35,7 +35,14 @@ fn record_all_gets_a_remapped_replay_with_its_offered_qos() {
     let play = handover()
         .args(["bag", "play"])
         .arg(repo("bags/receiver_standing"))
-        .args(["--rate", "4", "--topics", "/person_detections_3d"])
+        .args([
+            "--rate",
+            "4",
+            "--clock",
+            "50",
+            "--topics",
+            "/person_detections_3d",
+        ])
         .args(["-r", "/person_detections_3d:=/camera/people_3d"])
         .output()
         .expect("handover bag play runs");
@@ -61,6 +68,31 @@ fn record_all_gets_a_remapped_replay_with_its_offered_qos() {
     );
     // --topics: the 2-D detections were not played.
     assert_eq!(bag.topic("/person_detections").unwrap().message_count, 0);
+    // --clock: the bag's own time on /clock, as rosgraph_msgs/msg/Clock, never going back.
+    let source = BagReader::open(repo("bags/receiver_standing")).unwrap();
+    let (start, end) = (
+        source.start_time_ns() as i64,
+        source.start_time_ns() as i64 + source.duration().as_nanos() as i64,
+    );
+    let clock: Vec<i64> = bag
+        .read_topic::<hsr_handover_msgs::rosgraph_msgs::Clock>("/clock")
+        .expect("/clock recorded")
+        .into_iter()
+        .map(|(_, c)| c.clock.to_nanos())
+        .collect();
+    assert!(clock.len() > 20, "{} /clock messages", clock.len());
+    assert!(
+        clock
+            .iter()
+            .all(|t| (start..=end + 100_000_000).contains(t)),
+        "/clock outside the bag's time [{start}, {end}]: {:?}",
+        &clock[..3]
+    );
+    assert!(clock.windows(2).all(|w| w[1] >= w[0]), "/clock went back");
+    assert!(
+        clock.last().unwrap() - clock[0] > (end - start) / 4,
+        "/clock covers the bag"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -6,6 +6,7 @@ private, loopback-only domain (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCA
     python ros2_peer.py params                  list/describe/get/set on /fake_hsr, live effect,
                                                 refusals with reasons, /parameter_events
     python ros2_peer.py echo                    /joint_states with default and sensor-data QoS
+    python ros2_peer.py clock                   /fake_hsr with use_sim_time follows our /clock
 
 Prints one line per check and exits 1 at the first failure (with the reason).
 """
@@ -144,7 +145,7 @@ def params(node):
         (Parameter("rate_hz", value=-5.0), "range"),
         (Parameter("rate_hz", value=5), "type"),
         (Parameter("urdf_file", value="/tmp/x.urdf"), "read-only"),
-        (Parameter("use_sim_time", value=True), "system clock"),
+        (Parameter("use_sim_time", value=True), "start-up"),
         (Parameter("receiver.behaviour", value="no-such-behaviour"), "read-only"),
         (Parameter("no_such_parameter", value=1.0), "not declared"),
     ]
@@ -187,6 +188,45 @@ def echo(node):
     ok(f"/joint_states with default and sensor-data QoS: {got}")
 
 
+def clock(node):
+    from rosgraph_msgs.msg import Clock
+    from builtin_interfaces.msg import Time
+
+    t0 = 1000.0
+    pub = node.create_publisher(Clock, "/clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    start = time.monotonic()
+
+    def sim_now():
+        return t0 + (time.monotonic() - start)
+
+    def tick():
+        t = sim_now()
+        pub.publish(Clock(clock=Time(sec=int(t), nanosec=int((t % 1) * 1e9))))
+
+    node.create_timer(0.01, tick)
+    stamps = []
+    node.create_subscription(JointState, "/joint_states",
+                             lambda m: stamps.append((sim_now(), m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)), 10)
+    if not spin_until(node, lambda: len([1 for _, s in stamps if s >= t0]) >= 50):
+        fail(f"no /joint_states stamped on the simulated clock: last {stamps[-3:]}")
+    recent = [(ours, theirs) for ours, theirs in stamps if theirs >= t0][-20:]
+    worst = max(abs(ours - theirs) for ours, theirs in recent)
+    if worst > 0.5:
+        fail(f"/joint_states stamps {worst:.3f} s off the simulated clock: {recent[-3:]}")
+    ok(f"/joint_states stamped on /clock (t0 {t0} s): within {worst * 1000:.0f} ms of it")
+    types = dict(node.get_topic_names_and_types()).get("/clock")
+    if types != ["rosgraph_msgs/msg/Clock"]:
+        fail(f"/clock types {types}")
+    ok("/clock has the one type rosgraph_msgs/msg/Clock")
+    client = AsyncParameterClient(node, "/fake_hsr")
+    if not client.wait_for_services(timeout_sec=TIMEOUT):
+        fail("the parameter services of /fake_hsr are not available")
+    v = wait_future(node, client.get_parameters(["use_sim_time"]), "get").values[0]
+    if not v.bool_value:
+        fail(f"use_sim_time reads {v}")
+    ok("use_sim_time reads true")
+
+
 def main():
     if len(sys.argv) < 2:
         fail(__doc__)
@@ -200,6 +240,8 @@ def main():
             params(node)
         elif what == "echo":
             echo(node)
+        elif what == "clock":
+            clock(node)
         else:
             fail(f"unknown check {what!r}")
     finally:

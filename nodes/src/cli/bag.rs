@@ -23,6 +23,7 @@ pub fn commands() -> Vec<Command> {
                 .arg(Arg::new("bag").required(true).value_parser(value_parser!(PathBuf)))
                 .arg(Arg::new("rate").long("rate").value_parser(value_parser!(f64)).default_value("1.0"))
                 .arg(Arg::new("loop").long("loop").action(ArgAction::SetTrue))
+                .arg(Arg::new("clock").long("clock").num_args(0..=1).default_missing_value("40").value_parser(value_parser!(f64)).help("publish the bag's time on /clock at HZ (default 40, as ros2 bag play) for nodes with use_sim_time"))
                 .arg(Arg::new("topics").long("topics").num_args(1..).help("only these topics"))
                 .arg(Arg::new("remap").short('r').action(ArgAction::Append).help("FROM:=TO topic remapping")),
         )
@@ -85,7 +86,13 @@ async fn play(a: &ArgMatches) -> CmdResult {
             .cloned()
             .collect(),
         progress_every: 2.0,
+        clock_hz: a.get_one::<f64>("clock").copied(),
     };
+    if let Some(hz) = opts.clock_hz {
+        if !(hz.is_finite() && hz > 0.0) {
+            return Err(format!("--clock {hz}: must be > 0 Hz"));
+        }
+    }
     loop {
         let st = bag_tools::play_stats(&mut node, bag, &opts)
             .await

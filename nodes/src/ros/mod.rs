@@ -2,6 +2,7 @@
 //! QoS profiles and logging. Nothing hand-over specific lives here.
 
 pub mod args;
+pub mod clock;
 pub mod log;
 pub mod param_services;
 pub mod params;
@@ -9,6 +10,7 @@ pub mod qos;
 pub mod session;
 
 pub use args::RosArgs;
+pub use clock::Clock;
 pub use log::Logger;
 pub use param_services::NodeParams;
 pub use session::{DdsOptions, RosNode, SessionError};

@@ -49,7 +49,7 @@ impl NodeParams for params::NoParams {
     }
 }
 
-/// `use_sim_time` is declared by every ROS 2 node; this suite runs on the system clock.
+/// `use_sim_time` is declared by every ROS 2 node; it is chosen at start-up.
 const USE_SIM_TIME: &str = "use_sim_time";
 
 struct Declared {
@@ -66,7 +66,7 @@ pub struct ParamStore<P> {
 
 impl<P: NodeParams> ParamStore<P> {
     /// Declares every field of `config` (dotted names) plus `use_sim_time`.
-    pub fn new(config: P) -> Result<ParamStore<P>, ParamsError> {
+    pub fn new(config: P, use_sim_time: bool) -> Result<ParamStore<P>, ParamsError> {
         let yaml = serde_yaml::to_value(&config).map_err(|e| ParamsError::Value {
             name: "<config>".into(),
             reason: e.to_string(),
@@ -80,21 +80,16 @@ impl<P: NodeParams> ParamStore<P> {
             let descriptor = descriptor::<P>(&name, &value, description, live);
             declared.insert(name, Declared { value, descriptor });
         }
-        let sim = ParameterValue::Boolean(false);
+        let sim = ParameterValue::Boolean(use_sim_time);
         declared.insert(
             USE_SIM_TIME.into(),
             Declared {
-                descriptor: raw::ParameterDescriptor {
-                    additional_constraints:
-                        "read-only: this node runs on the system clock (simulated time is not supported)"
-                            .into(),
-                    ..descriptor::<P>(
-                        USE_SIM_TIME,
-                        &sim,
-                        "follow /clock instead of the system clock".into(),
-                        false,
-                    )
-                },
+                descriptor: descriptor::<P>(
+                    USE_SIM_TIME,
+                    &sim,
+                    "follow /clock (rosgraph_msgs/msg/Clock) instead of the system clock".into(),
+                    false,
+                ),
                 value: sim,
             },
         );
@@ -190,7 +185,7 @@ impl<P: NodeParams> ParamStore<P> {
                 return Ok(yaml.clone());
             }
             return Err(if name == USE_SIM_TIME {
-                "use_sim_time is read-only: this node runs on the system clock".into()
+                "use_sim_time is read-only: the clock is chosen at start-up (-p use_sim_time:=true follows /clock); restart the node to change it".into()
             } else {
                 format!(
                     "parameter {name:?} is read-only: it is read at start-up only; set it in the params file or with -p {name}:=VALUE and restart the node"
@@ -673,7 +668,7 @@ mod tests {
 
     #[test]
     fn a_live_set_takes_effect_and_a_bad_one_is_refused_with_the_start_up_check() {
-        let mut s = ParamStore::new(Cfg::default()).unwrap();
+        let mut s = ParamStore::new(Cfg::default(), false).unwrap();
         let (r, changed) = s.set(vec![p("rate_hz", ParameterValue::Double(50.0))]);
         assert!(r[0].successful, "{:?}", r[0]);
         assert_eq!(changed.len(), 1);
@@ -699,7 +694,7 @@ mod tests {
 
     #[test]
     fn read_only_and_unknown_parameters_are_refused_with_the_reason() {
-        let mut s = ParamStore::new(Cfg::default()).unwrap();
+        let mut s = ParamStore::new(Cfg::default(), false).unwrap();
         let (r, _) = s.set(vec![
             p("mode", ParameterValue::String("b".into())),
             p("use_sim_time", ParameterValue::Boolean(true)),
@@ -707,7 +702,7 @@ mod tests {
             p("use_sim_time", ParameterValue::Boolean(false)),
         ]);
         assert!(!r[0].successful && r[0].reason.contains("read-only"));
-        assert!(!r[1].successful && r[1].reason.contains("system clock"));
+        assert!(!r[1].successful && r[1].reason.contains("start-up"));
         assert!(!r[2].successful && r[2].reason.contains("not declared"));
         assert!(
             r[3].successful,
@@ -729,7 +724,7 @@ mod tests {
 
     #[test]
     fn atomic_sets_are_all_or_nothing() {
-        let mut s = ParamStore::new(Cfg::default()).unwrap();
+        let mut s = ParamStore::new(Cfg::default(), false).unwrap();
         let (r, changed) = s.set_atomically(vec![
             p("rate_hz", ParameterValue::Double(20.0)),
             p("pose.lift", ParameterValue::Double(2.0)),
@@ -750,7 +745,7 @@ mod tests {
 
     #[test]
     fn list_follows_rclcpp_prefix_and_depth_rules() {
-        let s = ParamStore::new(Cfg::default()).unwrap();
+        let s = ParamStore::new(Cfg::default(), false).unwrap();
         let all = s.list(&[], 0);
         assert_eq!(all.names, ["mode", "pose.lift", "rate_hz", "use_sim_time"]);
         assert_eq!(all.prefixes, ["pose"]);

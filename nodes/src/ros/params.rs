@@ -172,17 +172,10 @@ pub fn load<P: Serialize + DeserializeOwned + Default>(
         source,
     })?;
     let overrides = load_overrides(args, fq_name, base_name)?;
-    // use_sim_time is a ROS-wide parameter every node accepts; we run on wall time.
+    // use_sim_time is a ROS-wide parameter every node has: see `use_sim_time`.
     let overrides = match overrides {
         Value::Mapping(mut m) => {
-            if let Some(v) = m.remove("use_sim_time") {
-                if v.as_bool() == Some(true) {
-                    return Err(ParamsError::Value {
-                        name: "use_sim_time".into(),
-                        reason: "simulated time is not supported by this node".into(),
-                    });
-                }
-            }
+            m.remove("use_sim_time");
             Value::Mapping(m)
         }
         v => v,
@@ -192,6 +185,18 @@ pub fn load<P: Serialize + DeserializeOwned + Default>(
         node: fq_name.into(),
         source,
     })
+}
+
+/// `use_sim_time` (every ROS 2 node's parameter: follow `/clock`), from files and `-p`.
+pub fn use_sim_time(args: &RosArgs, fq_name: &str, base_name: &str) -> Result<bool, ParamsError> {
+    match load_overrides(args, fq_name, base_name)?.get("use_sim_time") {
+        None => Ok(false),
+        Some(Value::Bool(b)) => Ok(*b),
+        Some(other) => Err(ParamsError::Value {
+            name: "use_sim_time".into(),
+            reason: format!("must be true or false, got {other:?}"),
+        }),
+    }
 }
 
 /// Flattens a config into `(dotted name, value)` pairs for declaring ROS parameters.

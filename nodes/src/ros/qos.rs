@@ -25,6 +25,11 @@ pub const fn sensor() -> QosProfile {
         .history(History::KeepLast { depth: 5 })
 }
 
+/// rclcpp's `ClockQoS`: best-effort, volatile, keep-last 1. `/clock`.
+pub const fn clock() -> QosProfile {
+    sensor().history(History::KeepLast { depth: 1 })
+}
+
 /// Latched (transient-local, reliable, keep-last 1): `/robot_description`, last plan.
 pub const fn latched() -> QosProfile {
     reliable(1).durability(Durability::TransientLocal)

@@ -11,8 +11,11 @@ use ros2_client::{
 };
 use serde::{de::DeserializeOwned, Serialize};
 
+use hsr_handover_msgs::rosgraph_msgs::Clock as ClockMsg;
+
 use super::{
     args::RosArgs,
+    clock::Clock,
     log::Logger,
     param_services::{self, NodeParams, ParamStore},
     params,
@@ -111,13 +114,18 @@ pub struct RosNode {
     namespace: String,
     topics: HashMap<String, ros2_client::dds::rustdds::Topic>,
     param_services: Option<tokio::task::JoinHandle<()>>,
+    clock_task: Option<tokio::task::JoinHandle<()>>,
+    clock: Clock,
     live: Box<dyn std::any::Any + Send + Sync>,
     _context: Context,
 }
 
 impl Drop for RosNode {
     fn drop(&mut self) {
-        if let Some(h) = self.param_services.take() {
+        for h in [self.param_services.take(), self.clock_task.take()]
+            .into_iter()
+            .flatten()
+        {
             h.abort();
         }
     }
@@ -147,7 +155,8 @@ impl RosNode {
             node: fq.clone(),
             reason,
         })?;
-        let store = ParamStore::new(config.clone())?;
+        let sim_time = params::use_sim_time(args, &fq, &name)?;
+        let store = ParamStore::new(config.clone(), sim_time)?;
 
         let options = NodeOptions::new()
             .enable_rosout(true)
@@ -174,20 +183,53 @@ impl RosNode {
             node: fq.clone(),
             reason,
         })?;
-        Ok((
-            RosNode {
-                node,
-                log,
-                args: args.clone(),
-                name,
-                namespace,
-                topics: HashMap::new(),
-                param_services: Some(services),
-                live: Box::new(live_rx),
-                _context: context,
-            },
-            config,
-        ))
+        let mut ros = RosNode {
+            node,
+            log,
+            args: args.clone(),
+            name,
+            namespace,
+            topics: HashMap::new(),
+            param_services: Some(services),
+            clock_task: None,
+            clock: Clock::system(),
+            live: Box::new(live_rx),
+            _context: context,
+        };
+        if sim_time {
+            ros.follow_clock()?;
+        }
+        Ok((ros, config))
+    }
+
+    /// `use_sim_time`: the node's clock follows `/clock`.
+    fn follow_clock(&mut self) -> Result<(), SessionError> {
+        use futures::StreamExt;
+        let sub = self.subscription::<ClockMsg>("/clock", super::qos::clock())?;
+        let (tx, rx) = tokio::sync::watch::channel(None);
+        let log = self.log.clone();
+        self.clock = Clock::simulated(rx);
+        self.clock_task = Some(tokio::spawn(async move {
+            let mut stream = std::pin::pin!(sub.async_stream());
+            while let Some(m) = stream.next().await {
+                match m {
+                    Ok((c, _)) => {
+                        let _ = tx.send(Some(c.clock));
+                    }
+                    Err(e) => log.warn(format!("undecodable /clock ignored: {e}")),
+                }
+            }
+        }));
+        self.log.info(format!(
+            "use_sim_time: following {}",
+            self.resolve("/clock")
+        ));
+        Ok(())
+    }
+
+    /// The node's clock: the system clock, or `/clock` with `use_sim_time`.
+    pub fn clock(&self) -> Clock {
+        self.clock.clone()
     }
 
     /// The node's config as accepted parameter sets change it (see [`NodeParams::LIVE`]).

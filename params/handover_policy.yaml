@@ -1,7 +1,7 @@
 # handover_policy: receiver context + hand-over task -> hand-over plan (defaults shown).
 handover_policy:
   ros__parameters:
-    policy_file: ""           # "" = params/models/handover_policy.yaml of the source tree
+    policy_file: ""           # "" = the shipped params/models/handover_policy.yaml (install share dir or source tree)
     replan_distance: 0.15     # re-plan when the receiver moved more than this (m)
     min_confidence: 0.5       # ignore less confident posture estimates
     plan_without_task: false  # true: plan for every context, not only for an active hand-over goal

@@ -48,17 +48,15 @@ pub struct DemoOptions {
     pub receiver: String,
 }
 
-/// The default input bag in the source tree.
+/// The bundled input bag (see [`crate::share`] for where it is looked up).
 pub fn default_input() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../bags/receiver_stand_sit_lie"
-    ))
+    let rel = "bags/receiver_stand_sit_lie";
+    crate::share::find(rel).unwrap_or_else(|_| crate::share::source_tree().join(rel))
 }
 
-/// A params file in the source tree for a node, if present.
-pub fn params_file(node: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../params")).join(format!("{node}.yaml"))
+/// The shipped params file of a node (see [`crate::share`]), if there is one.
+pub fn params_file(node: &str) -> Option<PathBuf> {
+    crate::share::find(&format!("params/{node}.yaml")).ok()
 }
 
 /// One hand-over as the operator saw it.
@@ -138,9 +136,8 @@ pub enum DemoError {
 }
 
 fn node_args(name: &str, overrides: &[(&str, &str)]) -> RosArgs {
-    let f = params_file(name);
     let mut a = RosArgs::default();
-    if f.exists() {
+    if let Some(f) = params_file(name) {
         a.params_files.push(f);
     }
     for (k, v) in overrides {

@@ -38,7 +38,7 @@ pub const PARAMS_FILE: &str = "handover_policy";
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Params {
-    /// Policy file (`policy.rs` format); empty = the suite's default `params/models/handover_policy.yaml`.
+    /// Policy file (`policy.rs` format); empty = the shipped `params/models/handover_policy.yaml` (see `share`).
     pub policy_file: String,
     /// Re-plan when the receiver moved more than this (m).
     pub replan_distance: f64,
@@ -87,12 +87,9 @@ impl crate::ros::NodeParams for Params {
     }
 }
 
-/// The suite's default policy file (in the source tree).
-pub fn default_policy_path() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../params/models/handover_policy.yaml"
-    ))
+/// The suite's shipped policy (looked up as [`crate::share`] says).
+pub fn default_policy_path() -> Result<PathBuf, crate::share::NotFound> {
+    crate::share::find("params/models/handover_policy.yaml")
 }
 
 /// Loads the policy and its DMP.
@@ -152,7 +149,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let path = if p.policy_file.is_empty() {
-        default_policy_path()
+        default_policy_path().map_err(|e| NodeError::Config(e.to_string()))?
     } else {
         PathBuf::from(&p.policy_file)
     };

@@ -19,6 +19,7 @@ pub mod fake_hsr;
 pub mod handover_client;
 pub mod handover_policy;
 pub mod ros;
+pub mod share;
 pub mod topics;
 
 use std::{future::Future, process::ExitCode};

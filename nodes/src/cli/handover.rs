@@ -176,17 +176,17 @@ fn release_detect(a: &ArgMatches) -> CmdResult {
 }
 
 fn simulate(a: &ArgMatches) -> CmdResult {
-    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let shipped = |rel: &str| crate::share::find(rel).map_err(|e| e.to_string());
     let runs = a.get_one::<usize>("runs").copied().unwrap_or(1000);
     let noise = a.get_one::<f64>("noise").copied().unwrap_or(0.5);
     let policy_path = a
         .get_one::<PathBuf>("policy")
         .cloned()
-        .unwrap_or_else(|| root.join("params/models/handover_policy.yaml"));
+        .map_or_else(|| shipped("params/models/handover_policy.yaml"), Ok)?;
     let params_path = a
         .get_one::<PathBuf>("params")
         .cloned()
-        .unwrap_or_else(|| root.join("params/dmp_executor.yaml"));
+        .map_or_else(|| shipped("params/dmp_executor.yaml"), Ok)?;
     let (policy, dmp) =
         crate::handover_policy::load_policy(&policy_path).map_err(|e| e.to_string())?;
     let cfg = ExecutorParams::from_params_file(&params_path, "dmp_executor")

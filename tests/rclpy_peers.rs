@@ -5,8 +5,19 @@
 
 use std::path::PathBuf;
 
-use hsr_handover_nodes::{context_estimator, dmp_executor, fake_hsr, handover_policy, DdsOptions};
-use hsr_handover_tests::{private_domain, repo, ros_args};
+use hsr_handover_msgs::{
+    geometry_msgs::Point,
+    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, ReceiverContext},
+    std_msgs::Header,
+};
+use hsr_handover_nodes::{
+    context_estimator,
+    convert::stamp_now,
+    dmp_executor, fake_hsr, handover_policy,
+    ros::{params::NoParams, qos, RosArgs, RosNode},
+    DdsOptions,
+};
+use hsr_handover_tests::{private_domain, repo, result_of, ros_args, Operator};
 
 /// The rclpy interpreter: `HSR_ROS_PYTHON` (set by scripts/test.sh) or the venv it makes.
 fn ros_python() -> PathBuf {
@@ -40,8 +51,8 @@ fn start_with(nodes: &[&str], dds: DdsOptions, params: &[&str]) {
     }
 }
 
-/// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.
-async fn peer(dds: DdsOptions, check: &[&str]) -> String {
+/// `ros2_peer.py CHECK ARGS` on the domain, with the environment an rclpy node needs.
+fn peer_command(dds: DdsOptions, check: &[&str]) -> std::process::Command {
     let py = ros_python();
     assert!(
         py.exists(),
@@ -59,6 +70,12 @@ async fn peer(dds: DdsOptions, check: &[&str]) -> String {
         // the wheels' bootstrapper sets these for its own interpreter
         .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
         .env_remove("LD_LIBRARY_PATH");
+    cmd
+}
+
+/// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.
+async fn peer(dds: DdsOptions, check: &[&str]) -> String {
+    let mut cmd = peer_command(dds, check);
     let out = tokio::task::spawn_blocking(move || cmd.output())
         .await
         .expect("the peer ran")
@@ -113,4 +130,80 @@ async fn rclpy_clock_drives_a_node_on_simulated_time() {
     let dds = private_domain(52);
     start_with(&["fake_hsr"], dds, &["use_sim_time:=true"]);
     peer(dds, &["clock"]).await;
+}
+
+/// The HSR played by an rclpy node (joint states, odometry, wrist wrench; it follows the
+/// trajectories it gets): a whole goal — approach, present, nobody pulls, retreat — ends
+/// NOT_TAKEN, and every arm, base and gripper trajectory the executor sent was one a real
+/// joint_trajectory_controller accepts (known joints, times forward, positions and
+/// velocities within the URDF's limits).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
+    use std::process::Stdio;
+    let dds = private_domain(53);
+    // the stand-in's wrench is zero: an object of no weight (nothing to baseline away)
+    start_with(&["dmp_executor"], dds, &["object_mass:=0.0"]);
+    start(&["handover_policy"], dds);
+    let urdf = repo("urdf/hsrb.urdf").display().to_string();
+    let mut hsr = peer_command(dds, &["hsr", &urdf])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the rclpy HSR starts");
+    let (mut h, _): (RosNode, NoParams) =
+        RosNode::start("rclpy_hsr_operator", &RosArgs::default(), &dds).unwrap();
+    let contexts = h
+        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
+        .unwrap();
+    let operator = Operator::new(&mut h);
+    let perception = tokio::spawn(async move {
+        loop {
+            let _ = contexts.publish(ReceiverContext {
+                header: Header::new("base_footprint", stamp_now()),
+                posture: ReceiverContext::POSTURE_STANDING,
+                confidence: 1.0,
+                receiver_position: Point {
+                    x: 1.0,
+                    y: 0.078,
+                    z: 0.9,
+                },
+                ..Default::default()
+            });
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        }
+    });
+    // rclpy starts in about 0.5 s; discovery both ways
+    tokio::time::sleep(std::time::Duration::from_secs(3)).await;
+    let result = result_of(
+        operator.send(ExecuteHandoverGoal {
+            pull_timeout: 1.0,
+            ..Default::default()
+        }),
+        120.0,
+    )
+    .await;
+    perception.abort();
+    drop(hsr.stdin.take());
+    let out = tokio::task::spawn_blocking(move || hsr.wait_with_output())
+        .await
+        .unwrap()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    println!("{text}");
+    assert_eq!(
+        result.outcome,
+        R::NOT_TAKEN,
+        "{}: {}\n{text}",
+        R::outcome_name(result.outcome),
+        result.reason
+    );
+    assert!(
+        out.status.success(),
+        "the rclpy HSR found invalid commands:\n{text}"
+    );
 }

@@ -7,10 +7,15 @@ private, loopback-only domain (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCA
                                                 refusals with reasons, /parameter_events
     python ros2_peer.py echo                    /joint_states with default and sensor-data QoS
     python ros2_peer.py clock                   /fake_hsr with use_sim_time follows our /clock
+    python ros2_peer.py hsr URDF                plays the HSR until stdin closes: joint states,
+                                                odometry and a wrist wrench at 100 Hz; follows the
+                                                arm, base and gripper trajectories it is sent,
+                                                checking each against the URDF's limits
 
 Prints one line per check and exits 1 at the first failure (with the reason).
 """
 
+import json
 import sys
 import time
 
@@ -227,6 +232,123 @@ def clock(node):
     ok("use_sim_time reads true")
 
 
+def urdf_limits(path):
+    import xml.etree.ElementTree as ET
+    limits = {}
+    for j in ET.parse(path).getroot().iter("joint"):
+        lim = j.find("limit")
+        if lim is not None and j.get("type") in ("revolute", "prismatic"):
+            limits[j.get("name")] = (float(lim.get("lower")), float(lim.get("upper")), float(lim.get("velocity")))
+    return limits
+
+
+def hsr(node, urdf):
+    """A stand-in for the HSR's controllers, in rclpy: what the executor commands must be valid
+    for a real joint_trajectory_controller, and the joint states it reads come from here."""
+    import threading
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from trajectory_msgs.msg import JointTrajectory
+
+    limits = urdf_limits(urdf)
+    q = {"arm_lift_joint": 0.05, "arm_flex_joint": -0.7, "arm_roll_joint": 0.0, "wrist_flex_joint": -0.87,
+         "wrist_roll_joint": 0.0, "head_pan_joint": 0.0, "head_tilt_joint": -0.3, "hand_motor_joint": 0.0,
+         "odom_x": 0.0, "odom_y": 0.0, "odom_t": 0.0}
+    running = {}  # controller -> (start time, names, [(t, positions)], start positions)
+    problems = []
+    got = {"arm": 0, "base": 0, "gripper": 0, "points": 0}
+    done = threading.Event()
+    threading.Thread(target=lambda: (sys.stdin.read(), done.set()), daemon=True).start()
+
+    def on_trajectory(controller):
+        def cb(msg):
+            got[controller] += 1
+            now = time.time()
+            t0 = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            start = t0 if t0 > 0 else now
+            pts = [(p.time_from_start.sec + p.time_from_start.nanosec * 1e-9, list(p.positions)) for p in msg.points]
+            unknown = [n for n in msg.joint_names if n not in q]
+            if unknown or not pts:
+                problems.append(f"{controller}: unknown joints {unknown} or no points")
+                return
+            prev_t, prev = 0.0, [q[n] for n in msg.joint_names]
+            for t, pos in pts:
+                got["points"] += 1
+                if len(pos) != len(msg.joint_names) or any(x != x for x in pos):
+                    problems.append(f"{controller}: bad point {pos}")
+                    return
+                if t < prev_t:
+                    problems.append(f"{controller}: time_from_start goes back at {t}")
+                for n, x, x0 in zip(msg.joint_names, pos, prev):
+                    if n in limits:
+                        lo, hi, v = limits[n]
+                        if not (lo - 1e-6 <= x <= hi + 1e-6):
+                            problems.append(f"{controller}: {n} = {x:.4f} outside [{lo}, {hi}]")
+                        if t - prev_t > 1e-6 and abs(x - x0) / (t - prev_t) > v * 1.05:
+                            problems.append(f"{controller}: {n} at {abs(x - x0) / (t - prev_t):.3f} over its {v} limit")
+                prev_t, prev = t, pos
+            running[controller] = (start, list(msg.joint_names), pts, [q[n] for n in msg.joint_names])
+        return cb
+
+    for c in ["arm", "omni_base", "gripper"]:
+        name = {"arm": "arm_trajectory_controller", "omni_base": "omni_base_controller", "gripper": "gripper_controller"}[c]
+        node.create_subscription(JointTrajectory, f"/{name}/joint_trajectory",
+                                 on_trajectory("base" if c == "omni_base" else c), 10)
+    js_pub = node.create_publisher(JointState, "/joint_states", 10)
+    odom_pub = node.create_publisher(Odometry, "/omni_base_controller/wheel_odom", 10)
+    wrench_pub = node.create_publisher(WrenchStamped, "wrist_wrench/raw", qos_profile_sensor_data)
+
+    def step():
+        now = time.time()
+        for c, (start, names, pts, q0) in list(running.items()):
+            t = now - start
+            if t < 0:
+                continue
+            seg_t, seg_q = 0.0, q0
+            for pt, pq in pts:
+                if t <= pt:
+                    a = (t - seg_t) / (pt - seg_t) if pt > seg_t else 1.0
+                    for n, x0, x1 in zip(names, seg_q, pq):
+                        q[n] = x0 + a * (x1 - x0)
+                    break
+                seg_t, seg_q = pt, pq
+            else:
+                for n, x in zip(names, pts[-1][1]):
+                    q[n] = x
+                del running[c]
+        stamp = node.get_clock().now().to_msg()
+        js = JointState()
+        js.header.stamp = stamp
+        js.name = [n for n in q if not n.startswith("odom")]
+        js.position = [q[n] for n in js.name]
+        js.velocity = [0.0] * len(js.name)
+        js.effort = [0.0] * len(js.name)
+        js_pub.publish(js)
+        import math
+        o = Odometry()
+        o.header.stamp = stamp
+        o.header.frame_id = "odom"
+        o.child_frame_id = "base_footprint"
+        o.pose.pose.position.x, o.pose.pose.position.y = q["odom_x"], q["odom_y"]
+        o.pose.pose.orientation.z, o.pose.pose.orientation.w = math.sin(q["odom_t"] / 2), math.cos(q["odom_t"] / 2)
+        odom_pub.publish(o)
+        w = WrenchStamped()
+        w.header.stamp = stamp
+        w.header.frame_id = "wrist_ft_sensor_frame"
+        wrench_pub.publish(w)
+
+    node.create_timer(0.01, step)
+    while not done.is_set():
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print(json.dumps({"trajectories": got, "problems": problems[:20]}), flush=True)
+    if problems:
+        fail(f"{len(problems)} invalid commands: {problems[:5]}")
+    if got["arm"] == 0:
+        fail("no arm trajectory was sent to the rclpy HSR")
+    ok(f"the rclpy HSR followed {got['arm']} arm, {got['base']} base and {got['gripper']} gripper trajectories "
+       f"({got['points']} points), all within the URDF limits")
+
+
 def main():
     if len(sys.argv) < 2:
         fail(__doc__)
@@ -242,6 +364,8 @@ def main():
             echo(node)
         elif what == "clock":
             clock(node)
+        elif what == "hsr":
+            hsr(node, sys.argv[2])
         else:
             fail(f"unknown check {what!r}")
     finally:

@@ -18,6 +18,7 @@ pub mod dmp_executor;
 pub mod fake_hsr;
 pub mod handover_client;
 pub mod handover_policy;
+pub mod launch;
 pub mod ros;
 pub mod share;
 pub mod topics;
@@ -90,7 +91,8 @@ where
     })
 }
 
-async fn shutdown_signal() {
+/// Ctrl-C or SIGTERM.
+pub async fn shutdown_signal() {
     #[cfg(unix)]
     {
         let mut term =

@@ -11,6 +11,7 @@ pub mod demo;
 pub mod dmp;
 pub mod handover;
 pub mod kinematics;
+pub mod launch;
 pub mod train;
 
 /// What a command returns: its exit code, or an error message for stderr.
@@ -27,6 +28,7 @@ const GROUPS: &[(Commands, Dispatch)] = &[
     (bag::commands, bag::dispatch),
     (train::commands, train::dispatch),
     (kinematics::commands, kinematics::dispatch),
+    (launch::commands, launch::dispatch),
 ];
 
 pub fn command() -> Command {

@@ -70,7 +70,26 @@ fn peer_command(dds: DdsOptions, check: &[&str]) -> std::process::Command {
         // the wheels' bootstrapper sets these for its own interpreter
         .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
         .env_remove("LD_LIBRARY_PATH");
+    // the suite's interface package, built by scripts/test.sh with the wheels' rosidl
+    let msgs = ros_msgs_prefix();
+    if let Some(site) = std::fs::read_dir(msgs.join("lib"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path().join("site-packages"))
+        .find(|p| p.exists())
+    {
+        cmd.env("PYTHONPATH", site)
+            .env("LD_LIBRARY_PATH", msgs.join("lib"));
+    }
     cmd
+}
+
+/// Where scripts/test.sh installs `msgs/hsr_handover_msgs` built by rosidl.
+fn ros_msgs_prefix() -> PathBuf {
+    std::env::var_os("HSR_ROS_MSGS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo(".venv-ros/ws/hsr_handover_msgs"))
 }
 
 /// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.
@@ -206,4 +225,48 @@ async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
         out.status.success(),
         "the rclpy HSR found invalid commands:\n{text}"
     );
+}
+
+/// `ros2 action send_goal /handover/execute` from rclpy, with `hsr_handover_msgs` built from
+/// `msgs/hsr_handover_msgs` by the real rosidl generators: the goal is accepted, feedback goes
+/// approaching -> presenting -> releasing -> retracting, the result is HANDED_OVER, and
+/// `/handover/plan` decodes in rclpy (what `ros2 topic echo` needs).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_package() {
+    assert!(
+        ros_msgs_prefix().join("share/hsr_handover_msgs/package.xml").exists(),
+        "{} missing: run scripts/test.sh (it builds msgs/hsr_handover_msgs with rosidl)",
+        ros_msgs_prefix().display()
+    );
+    let dds = private_domain(54);
+    start(&["dmp_executor", "handover_policy"], dds);
+    start_with(
+        &["fake_hsr"],
+        dds,
+        &["receiver.position:=[1.0, 0.078]", "receiver.behaviour:=takes"],
+    );
+    let (mut h, _): (RosNode, NoParams) =
+        RosNode::start("rclpy_action_perception", &RosArgs::default(), &dds).unwrap();
+    let contexts = h
+        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
+        .unwrap();
+    let perception = tokio::spawn(async move {
+        loop {
+            let _ = contexts.publish(ReceiverContext {
+                header: Header::new("base_footprint", stamp_now()),
+                posture: ReceiverContext::POSTURE_STANDING,
+                confidence: 1.0,
+                receiver_position: Point {
+                    x: 1.0,
+                    y: 0.078,
+                    z: 0.9,
+                },
+                ..Default::default()
+            });
+            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
+        }
+    });
+    let out = peer(dds, &["action"]).await;
+    perception.abort();
+    assert!(out.contains("HANDED_OVER"), "{out}");
 }

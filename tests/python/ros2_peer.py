@@ -7,6 +7,9 @@ private, loopback-only domain (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCA
                                                 refusals with reasons, /parameter_events
     python ros2_peer.py echo                    /joint_states with default and sensor-data QoS
     python ros2_peer.py clock                   /fake_hsr with use_sim_time follows our /clock
+    python ros2_peer.py action                  `ros2 action send_goal /handover/execute` with the
+                                                suite's own interface package built by rosidl:
+                                                feedback phases, result, /handover/plan echoed
     python ros2_peer.py hsr URDF                plays the HSR until stdin closes: joint states,
                                                 odometry and a wrist wrench at 100 Hz; follows the
                                                 arm, base and gripper trajectories it is sent,
@@ -349,6 +352,51 @@ def hsr(node, urdf):
        f"({got['points']} points), all within the URDF limits")
 
 
+def action(node):
+    from rclpy.action import ActionClient
+    from hsr_handover_msgs.action import ExecuteHandover
+    from hsr_handover_msgs.msg import HandoverPlan
+
+    plans = []
+    node.create_subscription(HandoverPlan, "/handover/plan", plans.append, 10)
+    client = ActionClient(node, ExecuteHandover, "/handover/execute")
+    if not client.wait_for_server(timeout_sec=TIMEOUT):
+        fail("/handover/execute is not available")
+    phases = []
+
+    def feedback(fb):
+        p = fb.feedback.phase
+        if not phases or phases[-1] != p:
+            phases.append(p)
+
+    goal = ExecuteHandover.Goal(fragility=0.3, pull_timeout=10.0)
+    fut = client.send_goal_async(goal, feedback_callback=feedback)
+    handle = wait_future(node, fut, "send_goal")
+    if not handle.accepted:
+        fail("the goal was rejected")
+    ok("goal accepted")
+    end = time.monotonic() + 90
+    res = handle.get_result_async()
+    while not res.done() and time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if not res.done():
+        fail(f"no result in 90 s; phases {phases}")
+    r = res.result().result
+    R = ExecuteHandover.Result
+    if r.outcome != R.HANDED_OVER:
+        fail(f"outcome {r.outcome}: {r.reason}; phases {phases}")
+    F = ExecuteHandover.Feedback
+    want = [F.APPROACHING, F.PRESENTING, F.RELEASING, F.RETRACTING]
+    if [p for p in phases if p in want] != want:
+        fail(f"feedback phases {phases}, want them in the order {want}")
+    ok(f"HANDED_OVER ({r.reason}): approach {r.approach_time:.2f} s, pull -> release {r.release_delay * 1000:.0f} ms, "
+       f"total {r.total_time:.2f} s; feedback phases {phases}")
+    if not plans or abs(plans[-1].context.fragility - 0.3) > 1e-9:
+        fail(f"/handover/plan not echoed with the goal's fragility: {len(plans)} plans")
+    ok(f"/handover/plan echoed: {len(plans)} plans, goal ({plans[-1].goal.x:.3f}, {plans[-1].goal.y:.3f}, "
+       f"{plans[-1].goal.z:.3f}), tau {plans[-1].tau:.2f} s")
+
+
 def main():
     if len(sys.argv) < 2:
         fail(__doc__)
@@ -364,6 +412,8 @@ def main():
             echo(node)
         elif what == "clock":
             clock(node)
+        elif what == "action":
+            action(node)
         elif what == "hsr":
             hsr(node, sys.argv[2])
         else:

@@ -5,19 +5,15 @@
 
 use std::path::PathBuf;
 
-use hsr_handover_msgs::{
-    geometry_msgs::Point,
-    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, ReceiverContext},
-    std_msgs::Header,
-};
+use hsr_handover_msgs::hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R};
 use hsr_handover_nodes::{
-    context_estimator,
-    convert::stamp_now,
-    dmp_executor, fake_hsr, handover_policy,
-    ros::{params::NoParams, qos, RosArgs, RosNode},
+    context_estimator, dmp_executor, fake_hsr, handover_policy,
+    ros::{params::NoParams, RosArgs, RosNode},
     DdsOptions,
 };
-use hsr_handover_tests::{private_domain, repo, result_of, ros_args, Operator};
+use hsr_handover_tests::{
+    perceive_training_receiver, private_domain, repo, result_of, ros_args, Operator,
+};
 
 /// The rclpy interpreter: `HSR_ROS_PYTHON` (set by scripts/test.sh) or the venv it makes.
 fn ros_python() -> PathBuf {
@@ -172,26 +168,8 @@ async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
         .expect("the rclpy HSR starts");
     let (mut h, _): (RosNode, NoParams) =
         RosNode::start("rclpy_hsr_operator", &RosArgs::default(), &dds).unwrap();
-    let contexts = h
-        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
-        .unwrap();
     let operator = Operator::new(&mut h);
-    let perception = tokio::spawn(async move {
-        loop {
-            let _ = contexts.publish(ReceiverContext {
-                header: Header::new("base_footprint", stamp_now()),
-                posture: ReceiverContext::POSTURE_STANDING,
-                confidence: 1.0,
-                receiver_position: Point {
-                    x: 1.0,
-                    y: 0.078,
-                    z: 0.9,
-                },
-                ..Default::default()
-            });
-            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-        }
-    });
+    let perception = perceive_training_receiver(&mut h);
     // rclpy starts in about 0.5 s; discovery both ways
     tokio::time::sleep(std::time::Duration::from_secs(3)).await;
     let result = result_of(
@@ -234,7 +212,9 @@ async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_package() {
     assert!(
-        ros_msgs_prefix().join("share/hsr_handover_msgs/package.xml").exists(),
+        ros_msgs_prefix()
+            .join("share/hsr_handover_msgs/package.xml")
+            .exists(),
         "{} missing: run scripts/test.sh (it builds msgs/hsr_handover_msgs with rosidl)",
         ros_msgs_prefix().display()
     );
@@ -243,29 +223,14 @@ async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_packa
     start_with(
         &["fake_hsr"],
         dds,
-        &["receiver.position:=[1.0, 0.078]", "receiver.behaviour:=takes"],
+        &[
+            "receiver.position:=[1.0, 0.078]",
+            "receiver.behaviour:=takes",
+        ],
     );
     let (mut h, _): (RosNode, NoParams) =
         RosNode::start("rclpy_action_perception", &RosArgs::default(), &dds).unwrap();
-    let contexts = h
-        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
-        .unwrap();
-    let perception = tokio::spawn(async move {
-        loop {
-            let _ = contexts.publish(ReceiverContext {
-                header: Header::new("base_footprint", stamp_now()),
-                posture: ReceiverContext::POSTURE_STANDING,
-                confidence: 1.0,
-                receiver_position: Point {
-                    x: 1.0,
-                    y: 0.078,
-                    z: 0.9,
-                },
-                ..Default::default()
-            });
-            tokio::time::sleep(std::time::Duration::from_millis(100)).await;
-        }
-    });
+    let perception = perceive_training_receiver(&mut h);
     let out = peer(dds, &["action"]).await;
     perception.abort();
     assert!(out.contains("HANDED_OVER"), "{out}");

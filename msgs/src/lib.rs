@@ -50,6 +50,7 @@ pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;
 pub mod trajectory_msgs;
+pub mod type_hash;
 pub mod vision_msgs;
 pub mod visualization_msgs;
 

@@ -69,14 +69,10 @@ where
             return ExitCode::from(2);
         }
     };
-    let rt = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-    {
+    let rt = match runtime() {
         Ok(rt) => rt,
         Err(e) => {
-            eprintln!("[ERROR] [{name}]: cannot start the async runtime: {e}");
+            eprintln!("[ERROR] [{name}]: {e}");
             return ExitCode::FAILURE;
         }
     };
@@ -89,6 +85,16 @@ where
             _ = shutdown_signal() => { eprintln!("[INFO] [{name}]: shutting down"); ExitCode::SUCCESS }
         }
     })
+}
+
+/// The async runtime of every binary: two workers (the HSR's PC and the test machine have
+/// few cores to spare).
+pub fn runtime() -> Result<tokio::runtime::Runtime, String> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the async runtime: {e}"))
 }
 
 /// Ctrl-C or SIGTERM.

@@ -17,17 +17,18 @@
 use std::time::Duration;
 
 use hsr_handover_msgs::{
-    geometry_msgs::Point,
-    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, ReceiverContext},
+    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R},
     std_msgs::{Header, String as StringMsg},
     trajectory_msgs::JointTrajectory,
 };
 use hsr_handover_nodes::{
-    convert::{self, stamp_now},
-    dmp_executor, fake_hsr, handover_policy,
+    convert, dmp_executor, fake_hsr, handover_policy,
     ros::{params::NoParams, qos, RosArgs, RosNode},
 };
-use hsr_handover_tests::{collect, median_and_p99, private_domain, result_of, ros_args, Operator};
+use hsr_handover_tests::{
+    collect, median_and_p99, perceive_training_receiver, private_domain, result_of, ros_args,
+    Operator,
+};
 
 fn main() {
     let runs: usize = std::env::var("HANDOVER_BENCH_RUNS")
@@ -51,9 +52,6 @@ fn main() {
         ];
         let (mut h, _): (RosNode, NoParams) =
             RosNode::start("pull_to_release_bench", &RosArgs::default(), &dds).unwrap();
-        let contexts = h
-            .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
-            .unwrap();
         let gripper_pub = h
             .publisher::<JointTrajectory>("/gripper_controller/joint_trajectory", qos::reliable(10))
             .unwrap();
@@ -66,22 +64,7 @@ fn main() {
                 .unwrap(),
         );
         let operator = Operator::new(&mut h);
-        tokio::spawn(async move {
-            loop {
-                let _ = contexts.publish(ReceiverContext {
-                    header: Header::new("base_footprint", stamp_now()),
-                    posture: ReceiverContext::POSTURE_STANDING,
-                    confidence: 1.0,
-                    receiver_position: Point {
-                        x: 1.0,
-                        y: 0.078,
-                        z: 0.9,
-                    },
-                    ..Default::default()
-                });
-                tokio::time::sleep(Duration::from_millis(100)).await;
-            }
-        });
+        let _perception = perceive_training_receiver(&mut h);
         tokio::time::sleep(Duration::from_secs(3)).await;
         let mut delays = vec![];
         for run in 0..runs {

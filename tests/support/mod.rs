@@ -33,29 +33,56 @@ pub fn repo(path: &str) -> std::path::PathBuf {
 
 /// A plan with no shape (two zero weights per dimension) to `goal` for a standing receiver:
 /// the executor's input in tests that are about the executor, not the policy.
+/// The training receiver (spec §2): standing at (1.0, 0.078) m in base_footprint.
+pub fn training_receiver() -> hsr_handover_msgs::hsr_handover_msgs::ReceiverContext {
+    use hsr_handover_msgs::{geometry_msgs::Point, hsr_handover_msgs::ReceiverContext};
+    ReceiverContext {
+        posture: ReceiverContext::POSTURE_STANDING,
+        confidence: 1.0,
+        receiver_position: Point {
+            x: 1.0,
+            y: 0.078,
+            z: 0.9,
+        },
+        ..Default::default()
+    }
+}
+
+/// Perception seeing [`training_receiver`]: publishes it on `/handover/receiver_context` at
+/// 10 Hz, stamped now, until the task is aborted.
+pub fn perceive_training_receiver(
+    node: &mut hsr_handover_nodes::ros::RosNode,
+) -> tokio::task::JoinHandle<()> {
+    use hsr_handover_msgs::{hsr_handover_msgs::ReceiverContext, std_msgs::Header};
+    let contexts = node
+        .publisher::<ReceiverContext>(
+            "/handover/receiver_context",
+            hsr_handover_nodes::ros::qos::reliable(10),
+        )
+        .expect("a context publisher");
+    tokio::spawn(async move {
+        loop {
+            let _ = contexts.publish(ReceiverContext {
+                header: Header::new("base_footprint", hsr_handover_nodes::convert::stamp_now()),
+                ..training_receiver()
+            });
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    })
+}
+
 pub fn straight_plan(
     goal: [f64; 3],
     tau: f64,
     stamp: hsr_handover_msgs::builtin_interfaces::Time,
 ) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
     use hsr_handover_msgs::{
-        geometry_msgs::Point,
-        hsr_handover_msgs::{HandoverPlan, ReceiverContext},
-        std_msgs::Header,
+        geometry_msgs::Point, hsr_handover_msgs::HandoverPlan, std_msgs::Header,
     };
     HandoverPlan {
         header: Header::new("base_footprint", stamp),
-        context: ReceiverContext {
-            posture: ReceiverContext::POSTURE_STANDING,
-            confidence: 1.0,
-            // the training receiver (spec §2), for speed and separation monitoring
-            receiver_position: Point {
-                x: 1.0,
-                y: 0.078,
-                z: 0.9,
-            },
-            ..Default::default()
-        },
+        // for speed and separation monitoring
+        context: training_receiver(),
         goal: Point {
             x: goal[0],
             y: goal[1],

@@ -7,14 +7,10 @@ use hsr_handover_nodes::cli;
 
 fn main() -> ExitCode {
     let m = cli::command().get_matches();
-    let rt = match tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()
-    {
+    let rt = match hsr_handover_nodes::runtime() {
         Ok(rt) => rt,
         Err(e) => {
-            eprintln!("error: cannot start the async runtime: {e}");
+            eprintln!("error: {e}");
             return ExitCode::FAILURE;
         }
     };

@@ -1,5 +1,6 @@
-//! Stage 1 — files the suite reads and writes: rosbag2 MCAP bags ([`bag`]) and SVG plots
-//! ([`plot`]).
+//! Stage 1 — files the suite reads and writes: rosbag2 MCAP bags ([`bag`]), SVG plots
+//! ([`plot`]) and fast CSV number formatting ([`csv`]).
 
 pub mod bag;
+pub mod csv;
 pub mod plot;

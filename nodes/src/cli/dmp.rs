@@ -298,16 +298,22 @@ fn write_pose_csv(
     let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
     let prefix = index_name.map(|n| format!("{n},")).unwrap_or_default();
     writeln!(w, "{prefix}t,x,y,z,qx,qy,qz,qw").map_err(io)?;
+    // one row buffer, numbers formatted without allocating (hsr_handover::io::csv)
+    let mut row = Vec::with_capacity(128);
     for (i, (t, p, q)) in rows {
+        use hsr_handover::io::csv::{push_fixed, push_u64};
+        row.clear();
         if let Some(i) = i {
-            write!(w, "{i},").map_err(io)?;
+            push_u64(&mut row, i as u64);
+            row.push(b',');
         }
-        writeln!(
-            w,
-            "{t:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-            p.x, p.y, p.z, q.i, q.j, q.k, q.w
-        )
-        .map_err(io)?;
+        push_fixed(&mut row, t, 4);
+        for v in [p.x, p.y, p.z, q.i, q.j, q.k, q.w] {
+            row.push(b',');
+            push_fixed(&mut row, v, 6);
+        }
+        row.push(b'\n');
+        w.write_all(&row).map_err(io)?;
     }
     w.flush().map_err(io)
 }

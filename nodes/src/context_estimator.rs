@@ -196,6 +196,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 continue;
             }
         };
+        // a wrong set-up the estimator noticed (and worked around), said once each
+        for w in est.take_warnings() {
+            node.log.warn(w);
+        }
         let u = match update {
             Ok(u) => {
                 last_input_error.clear();

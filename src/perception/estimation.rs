@@ -257,7 +257,7 @@ impl EstimatorParams {
 pub enum InputError {
     #[error("time {0} is not finite")]
     Time(f64),
-    #[error("{kind} detections in frame {got:?}, expected {expected:?}")]
+    #[error("{kind} detections in frame {got:?}, expected {expected:?}: set the frame parameter (camera.frame for 2-D, robot_frame for 3-D) to the detector's frame, or '' to accept any")]
     Frame {
         kind: &'static str,
         got: String,
@@ -531,6 +531,30 @@ pub struct ContextEstimator {
     position: Option<[f64; 3]>,
     stamp: Time,
     now: f64,
+    /// Set-up problems noticed in the input, for the node to log once each.
+    warnings: Vec<String>,
+}
+
+/// Common camera resolutions (px), which a too-small configured image size is raised to.
+const RESOLUTIONS: [(f64, f64); 11] = [
+    (640.0, 480.0),
+    (800.0, 600.0),
+    (848.0, 480.0),
+    (960.0, 540.0),
+    (1024.0, 768.0),
+    (1280.0, 720.0),
+    (1280.0, 960.0),
+    (1280.0, 1024.0),
+    (1920.0, 1080.0),
+    (2560.0, 1440.0),
+    (3840.0, 2160.0),
+];
+
+/// How far a box may reach past an image border (detectors round outwards) before it counts
+/// as a wrong set-up: 3 % of that side (the sample bag's detector reaches 1.4 % past the
+/// bottom), at least 2 px.
+fn image_slack(side: f64) -> f64 {
+    (0.03 * side).max(2.0)
 }
 
 fn has_class(results: &[ObjectHypothesisWithPose], class: &str, min_score: f64) -> Option<f64> {
@@ -562,7 +586,53 @@ impl ContextEstimator {
             position: None,
             stamp: Time::default(),
             now: f64::NEG_INFINITY,
+            warnings: Vec::new(),
         })
+    }
+
+    /// Set-up problems noticed since the last call (each once), e.g. image boxes beyond the
+    /// configured image size.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
+    }
+
+    /// Image boxes beyond the configured image mean the camera is bigger than configured:
+    /// every box near the configured border would count as cut by it, and the posture
+    /// evidence would silently lose weight. Raise the image size to the smallest common
+    /// resolution that holds the boxes (or to the boxes) and say so once.
+    fn check_image_size(&mut self, msg: &Detection2DArray) {
+        let c = &self.p.camera;
+        let (w, h) = (c.image_width, c.image_height);
+        if !(w > 0.0 && h > 0.0) {
+            return;
+        }
+        let (mut u1, mut v1) = (0.0_f64, 0.0_f64);
+        for d in &msg.detections {
+            let b = &d.bbox;
+            let (u, v) = (
+                b.center.position.x + b.size_x / 2.0,
+                b.center.position.y + b.size_y / 2.0,
+            );
+            if u.is_finite() && v.is_finite() {
+                u1 = u1.max(u);
+                v1 = v1.max(v);
+            }
+        }
+        if u1 <= w + image_slack(w) && v1 <= h + image_slack(h) {
+            return;
+        }
+        let (nw, nh) = RESOLUTIONS
+            .iter()
+            .copied()
+            .find(|&(rw, rh)| {
+                rw >= w && rh >= h && rw + image_slack(rw) >= u1 && rh + image_slack(rh) >= v1
+            })
+            .unwrap_or((w.max(u1).ceil(), h.max(v1).ceil()));
+        self.p.camera.image_width = nw;
+        self.p.camera.image_height = nh;
+        self.warnings.push(format!(
+            "image detections reach ({u1:.0}, {v1:.0}) px, outside the configured {w:.0}x{h:.0} image: treating it as {nw:.0}x{nh:.0}; set camera.image_width and camera.image_height to the camera's resolution"
+        ));
     }
 
     pub fn params(&self) -> &EstimatorParams {
@@ -650,6 +720,7 @@ impl ContextEstimator {
                 expected: self.p.camera.frame.clone(),
             });
         }
+        self.check_image_size(msg);
         let cands = self.candidates_2d(msg);
         let span = self.s2.span(t);
         // With 3-D in use, the receiver is the 3-D track's person: an image box with its id.

@@ -304,7 +304,7 @@ mod tests {
     use super::*;
     use crate::{
         io::bag::BagReader,
-        perception::estimation::{ContextEstimator, EstimatorParams},
+        perception::estimation::{CameraParams, ContextEstimator, EstimatorParams},
     };
     use hsr_handover_msgs::vision_msgs::{Detection2DArray, Detection3DArray};
 
@@ -356,6 +356,16 @@ mod tests {
     /// rosbags), feeding each message at its recorded time (only frames `keep` accepts), and
     /// scores it against the bag's `ground_truth.json`.
     fn run_sample(params: EstimatorParams, keep: impl Fn(usize) -> bool) -> (Score, usize) {
+        run_sample_scaled(params, keep, 1.0).0
+    }
+
+    /// [`run_sample`] with the image detections scaled by `scale` (a camera of another
+    /// resolution), also returning the estimator's set-up warnings.
+    fn run_sample_scaled(
+        params: EstimatorParams,
+        keep: impl Fn(usize) -> bool,
+        scale: f64,
+    ) -> ((Score, usize), Vec<String>) {
         let dir =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bags/posture_detections_sample");
         let (truth, t0) = Truth::from_json_file(&dir.join("ground_truth.json"))
@@ -380,7 +390,14 @@ mod tests {
             }
             let u = match m.topic.as_str() {
                 "/person_detections" if use_2d => {
-                    est.update_2d(t, &m.decode::<Detection2DArray>().unwrap())
+                    let mut d = m.decode::<Detection2DArray>().unwrap();
+                    for b in d.detections.iter_mut().map(|x| &mut x.bbox) {
+                        b.center.position.x *= scale;
+                        b.center.position.y *= scale;
+                        b.size_x *= scale;
+                        b.size_y *= scale;
+                    }
+                    est.update_2d(t, &d)
                 }
                 "/person_detections_3d" if use_3d => {
                     est.update_3d(t, &m.decode::<Detection3DArray>().unwrap())
@@ -395,7 +412,8 @@ mod tests {
                 _ => samples.push((t, u.estimate.posture)),
             }
         }
-        (score(&truth, &samples), frame + 1)
+        let warnings = est.take_warnings();
+        ((score(&truth, &samples), frame + 1), warnings)
     }
 
     /// The criteria on the sample: >= 97 % of scored frames, at most one change per
@@ -408,6 +426,38 @@ mod tests {
         assert_eq!(sc.changes.len(), 4);
         sc.check(0.97, 0.5, 0.5)
             .unwrap_or_else(|e| panic!("{e}\n{sc}"));
+    }
+
+    /// A camera of another resolution than configured (the sample's image boxes scaled to a
+    /// 1280x960 image, the defaults saying 640x480), image detections only: the estimator
+    /// says so once, with the fix, adapts its image bounds and still meets the criteria.
+    #[test]
+    fn a_bigger_camera_than_configured_is_noticed_and_does_not_cost_accuracy() {
+        let p = EstimatorParams {
+            use_3d: false,
+            ..EstimatorParams::default()
+        };
+        let ((sc, _), warnings) = run_sample_scaled(p, |_| true, 2.0);
+        println!("sample bag, 2-D only, 1280x960 boxes, 640x480 configured: {sc}");
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("1280x960") && warnings[0].contains("camera.image_width"),
+            "{warnings:?}"
+        );
+        sc.check(0.97, 0.5, 0.5)
+            .unwrap_or_else(|e| panic!("{e}\n{sc}"));
+        // the right size configured: no warning
+        let p = EstimatorParams {
+            use_3d: false,
+            camera: CameraParams {
+                image_width: 1280.0,
+                image_height: 960.0,
+                ..CameraParams::default()
+            },
+            ..EstimatorParams::default()
+        };
+        let (_, warnings) = run_sample_scaled(p, |_| true, 2.0);
+        assert!(warnings.is_empty(), "{warnings:?}");
     }
 
     /// The same with one source only, and at half the frame rate (the filter works in time,

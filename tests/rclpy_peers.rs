@@ -3,8 +3,6 @@
 //! side (`tests/python/ros2_peer.py`) does what `ros2 node list`, `ros2 topic echo` and
 //! `ros2 param list/describe/get/set` do and checks the answers.
 
-use std::path::PathBuf;
-
 use hsr_handover_msgs::hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R};
 use hsr_handover_nodes::{
     context_estimator, dmp_executor, fake_hsr, handover_policy,
@@ -12,15 +10,9 @@ use hsr_handover_nodes::{
     DdsOptions,
 };
 use hsr_handover_tests::{
-    perceive_training_receiver, private_domain, repo, result_of, ros_args, Operator,
+    perceive_training_receiver, private_domain, rclpy, repo, result_of, ros_args, ros_msgs_prefix,
+    Operator,
 };
-
-/// The rclpy interpreter: `HSR_ROS_PYTHON` (set by scripts/test.sh) or the venv it makes.
-fn ros_python() -> PathBuf {
-    std::env::var_os("HSR_ROS_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo(".venv-ros/bin/python"))
-}
 
 /// Starts the named nodes in this process, each on its own participant.
 fn start(nodes: &[&str], dds: DdsOptions) {
@@ -47,45 +39,9 @@ fn start_with(nodes: &[&str], dds: DdsOptions, params: &[&str]) {
     }
 }
 
-/// `ros2_peer.py CHECK ARGS` on the domain, with the environment an rclpy node needs.
+/// `ros2_peer.py CHECK ARGS` on the domain.
 fn peer_command(dds: DdsOptions, check: &[&str]) -> std::process::Command {
-    let py = ros_python();
-    assert!(
-        py.exists(),
-        "{} missing: run scripts/test.sh (it installs rclpy, ROS 2 Jazzy, into .venv-ros)",
-        py.display()
-    );
-    let mut cmd = std::process::Command::new(&py);
-    cmd.arg(repo("tests/python/ros2_peer.py"))
-        .args(check)
-        .env("ROS_DOMAIN_ID", dds.domain_id.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        // rcl warns about the deprecated variable; the range above is the Jazzy way
-        .env_remove("ROS_LOCALHOST_ONLY")
-        // the wheels' bootstrapper sets these for its own interpreter
-        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
-        .env_remove("LD_LIBRARY_PATH");
-    // the suite's interface package, built by scripts/test.sh with the wheels' rosidl
-    let msgs = ros_msgs_prefix();
-    if let Some(site) = std::fs::read_dir(msgs.join("lib"))
-        .into_iter()
-        .flatten()
-        .flatten()
-        .map(|e| e.path().join("site-packages"))
-        .find(|p| p.exists())
-    {
-        cmd.env("PYTHONPATH", site)
-            .env("LD_LIBRARY_PATH", msgs.join("lib"));
-    }
-    cmd
-}
-
-/// Where scripts/test.sh installs `msgs/hsr_handover_msgs` built by rosidl.
-fn ros_msgs_prefix() -> PathBuf {
-    std::env::var_os("HSR_ROS_MSGS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo(".venv-ros/ws/hsr_handover_msgs"))
+    rclpy(dds, "tests/python/ros2_peer.py", check)
 }
 
 /// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.

@@ -6,14 +6,10 @@
 use std::path::PathBuf;
 
 use hsr_handover_msgs::{type_hash::rihs01, RosMessage};
-use hsr_handover_tests::repo;
+use hsr_handover_tests::{ros_msgs_prefix, ros_venv};
 
 fn share_dirs() -> Vec<PathBuf> {
-    let venv = std::env::var_os("HSR_ROS_PYTHON")
-        .map(PathBuf::from)
-        .and_then(|p| p.parent().and_then(|b| b.parent()).map(PathBuf::from))
-        .unwrap_or_else(|| repo(".venv-ros"));
-    vec![venv.join("share"), venv.join("ws/hsr_handover_msgs/share")]
+    vec![ros_venv().join("share"), ros_msgs_prefix().join("share")]
 }
 
 /// rosidl's hash of `type_name` (`pkg/msg/Type`), if its package is installed.

@@ -10,31 +10,19 @@
 //! is in RustDDS (see the README's Known limits).
 //! Run: `cargo bench -p hsr_handover_tests --bench ros2_discovery`.
 
-use std::{path::PathBuf, process::Command};
-
 use hsr_handover_msgs::std_msgs::String as StringMsg;
 use hsr_handover_nodes::{
     fake_hsr,
     ros::{params::NoParams, qos, RosArgs, RosNode},
     DdsOptions,
 };
-use hsr_handover_tests::{collect, median_and_p99, private_domain, repo, ros_args};
+use hsr_handover_tests::{collect, median_and_p99, private_domain, rclpy, ros_args};
 
 fn python(dds: DdsOptions, args: &[String]) -> String {
-    let py = std::env::var_os("HSR_ROS_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo(".venv-ros/bin/python"));
-    let out = Command::new(&py)
-        .arg(repo("tests/python/ros2_discovery.py"))
-        .args(args)
-        .env("ROS_DOMAIN_ID", dds.domain_id.to_string())
-        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .env_remove("ROS_LOCALHOST_ONLY")
-        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
-        .env_remove("LD_LIBRARY_PATH")
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let out = rclpy(dds, "tests/python/ros2_discovery.py", &args)
         .output()
-        .unwrap_or_else(|e| panic!("{} (run scripts/test.sh first): {e}", py.display()));
+        .expect("the rclpy interpreter starts");
     assert!(
         out.status.success(),
         "{}",

@@ -235,3 +235,59 @@ pub async fn result_of(
         Err(_) => panic!("no result within {secs} s"),
     }
 }
+
+/// The venv scripts/test.sh makes for the ROS 2 Jazzy wheels (rclpy): the parent of
+/// `HSR_ROS_PYTHON`'s `bin/`, or `.venv-ros` in the repository.
+pub fn ros_venv() -> std::path::PathBuf {
+    std::env::var_os("HSR_ROS_PYTHON")
+        .map(std::path::PathBuf::from)
+        .and_then(|p| {
+            p.parent()
+                .and_then(|b| b.parent())
+                .map(std::path::PathBuf::from)
+        })
+        .unwrap_or_else(|| repo(".venv-ros"))
+}
+
+/// Where scripts/test.sh installs `msgs/hsr_handover_msgs` built by rosidl.
+pub fn ros_msgs_prefix() -> std::path::PathBuf {
+    ros_venv().join("ws/hsr_handover_msgs")
+}
+
+/// `python SCRIPT ARGS` in the rclpy venv on `dds`'s domain, loopback only, with the
+/// suite's rosidl-built interface package importable.
+pub fn rclpy(
+    dds: hsr_handover_nodes::DdsOptions,
+    script: &str,
+    args: &[&str],
+) -> std::process::Command {
+    let py = ros_venv().join("bin/python");
+    assert!(
+        py.exists(),
+        "{} missing: run scripts/test.sh (it installs rclpy, ROS 2 Jazzy, into .venv-ros)",
+        py.display()
+    );
+    let mut cmd = std::process::Command::new(&py);
+    cmd.arg(repo(script))
+        .args(args)
+        .env("ROS_DOMAIN_ID", dds.domain_id.to_string())
+        .env("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        // rcl warns about the deprecated variable; the range above is the Jazzy way
+        .env_remove("ROS_LOCALHOST_ONLY")
+        // the wheels' bootstrapper sets these for its own interpreter
+        .env_remove("_ROS_WHEELS_BOOTSTRAP_COMPLETE")
+        .env_remove("LD_LIBRARY_PATH");
+    let msgs = ros_msgs_prefix();
+    if let Some(site) = std::fs::read_dir(msgs.join("lib"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path().join("site-packages"))
+        .find(|p| p.exists())
+    {
+        cmd.env("PYTHONPATH", site)
+            .env("LD_LIBRARY_PATH", msgs.join("lib"));
+    }
+    cmd
+}

@@ -1,5 +1,6 @@
-//! The ROS 2 plumbing every node shares: CLI (`--ros-args`), params files, DDS session,
-//! QoS profiles and logging. Nothing hand-over specific lives here.
+//! The ROS 2 plumbing every node shares: CLI (`--ros-args`), params files, the parameter
+//! services, the clock (system or `/clock`), DDS session, QoS profiles and logging. Nothing
+//! hand-over specific lives here.
 
 pub mod args;
 pub mod clock;

@@ -166,8 +166,14 @@ impl<P: NodeParams> ParamStore<P> {
             .collect()
     }
 
-    /// Why `value` may not become `name`'s value, or the typed config it makes.
-    fn try_one(&self, yaml: &Value, name: &str, value: &ParameterValue) -> Result<Value, String> {
+    /// Why `value` may not become `name`'s value, or the config it makes (with its YAML);
+    /// `None` when it is the value already (accepted, no change — also for read-only ones).
+    fn try_one(
+        &self,
+        yaml: &Value,
+        name: &str,
+        value: &ParameterValue,
+    ) -> Result<Option<(Value, P)>, String> {
         let Some(d) = self.declared.get(name) else {
             return Err(format!("parameter {name:?} is not declared by this node"));
         };
@@ -180,10 +186,10 @@ impl<P: NodeParams> ParamStore<P> {
                 type_name(got)
             ));
         }
+        if &d.value == value {
+            return Ok(None);
+        }
         if d.descriptor.read_only {
-            if &d.value == value {
-                return Ok(yaml.clone());
-            }
             return Err(if name == USE_SIM_TIME {
                 "use_sim_time is read-only: the clock is chosen at start-up (-p use_sim_time:=true follows /clock); restart the node to change it".into()
             } else {
@@ -210,17 +216,15 @@ impl<P: NodeParams> ParamStore<P> {
                 format!("parameter {name:?}: {e}")
             }
         })?;
-        Ok(next)
+        Ok(Some((next, config)))
     }
 
-    fn commit(&mut self, yaml: Value, changed: &[(String, ParameterValue)]) {
-        if let Ok(config) = serde_yaml::from_value::<P>(yaml.clone()) {
-            self.config = config;
-            self.yaml = yaml;
-            for (n, v) in changed {
-                if let Some(d) = self.declared.get_mut(n) {
-                    d.value = v.clone();
-                }
+    fn commit(&mut self, (yaml, config): (Value, P), changed: &[raw::Parameter]) {
+        self.config = config;
+        self.yaml = yaml;
+        for p in changed {
+            if let Some(d) = self.declared.get_mut(&p.name) {
+                d.value = p.value.clone().into();
             }
         }
     }
@@ -235,13 +239,11 @@ impl<P: NodeParams> ParamStore<P> {
         let mut changed = Vec::new();
         for p in params {
             let value = ParameterValue::from(p.value.clone());
-            let r = self.try_one(&self.yaml, &p.name, &value);
-            results.push(match r {
-                Ok(yaml) => {
-                    if self.declared.get(&p.name).map(|d| &d.value) != Some(&value) {
-                        self.commit(yaml, &[(p.name.clone(), value)]);
-                        changed.push(p);
-                    }
+            results.push(match self.try_one(&self.yaml, &p.name, &value) {
+                Ok(None) => ok(),
+                Ok(Some(next)) => {
+                    self.commit(next, std::slice::from_ref(&p));
+                    changed.push(p);
                     ok()
                 }
                 Err(reason) => refused(reason),
@@ -255,23 +257,23 @@ impl<P: NodeParams> ParamStore<P> {
         &mut self,
         params: Vec<raw::Parameter>,
     ) -> (raw::SetParametersResult, Vec<raw::Parameter>) {
-        let mut yaml = self.yaml.clone();
-        let mut values = Vec::new();
-        for p in &params {
+        let mut next: Option<(Value, P)> = None;
+        let mut changed = Vec::new();
+        for p in params {
             let value = ParameterValue::from(p.value.clone());
-            match self.try_one(&yaml, &p.name, &value) {
-                Ok(next) => yaml = next,
+            let yaml = next.as_ref().map_or(&self.yaml, |(y, _)| y);
+            match self.try_one(yaml, &p.name, &value) {
+                Ok(None) => {}
+                Ok(Some(n)) => {
+                    next = Some(n);
+                    changed.push(p);
+                }
                 Err(reason) => return (refused(reason), vec![]),
             }
-            values.push((p.name.clone(), value));
         }
-        let changed: Vec<raw::Parameter> = params
-            .into_iter()
-            .zip(&values)
-            .filter(|(_, (n, v))| self.declared.get(n).map(|d| &d.value) != Some(v))
-            .map(|(p, _)| p)
-            .collect();
-        self.commit(yaml, &values);
+        if let Some(n) = next {
+            self.commit(n, &changed);
+        }
         (ok(), changed)
     }
 }

@@ -167,36 +167,40 @@ pub fn load<P: Serialize + DeserializeOwned + Default>(
     fq_name: &str,
     base_name: &str,
 ) -> Result<P, ParamsError> {
+    load_with_sim_time(args, fq_name, base_name).map(|(p, _)| p)
+}
+
+/// [`load`], and `use_sim_time` (every ROS 2 node's parameter: follow `/clock`), from one
+/// reading of the files and `-p`.
+pub fn load_with_sim_time<P: Serialize + DeserializeOwned + Default>(
+    args: &RosArgs,
+    fq_name: &str,
+    base_name: &str,
+) -> Result<(P, bool), ParamsError> {
     let mut base = serde_yaml::to_value(P::default()).map_err(|source| ParamsError::Invalid {
         node: fq_name.into(),
         source,
     })?;
-    let overrides = load_overrides(args, fq_name, base_name)?;
-    // use_sim_time is a ROS-wide parameter every node has: see `use_sim_time`.
-    let overrides = match overrides {
-        Value::Mapping(mut m) => {
-            m.remove("use_sim_time");
-            Value::Mapping(m)
+    let mut overrides = load_overrides(args, fq_name, base_name)?;
+    let sim_time = match overrides
+        .as_mapping_mut()
+        .and_then(|m| m.remove("use_sim_time"))
+    {
+        None => false,
+        Some(Value::Bool(b)) => b,
+        Some(other) => {
+            return Err(ParamsError::Value {
+                name: "use_sim_time".into(),
+                reason: format!("must be true or false, got {other:?}"),
+            })
         }
-        v => v,
     };
     merge(&mut base, overrides);
-    serde_yaml::from_value(base).map_err(|source| ParamsError::Invalid {
+    let config = serde_yaml::from_value(base).map_err(|source| ParamsError::Invalid {
         node: fq_name.into(),
         source,
-    })
-}
-
-/// `use_sim_time` (every ROS 2 node's parameter: follow `/clock`), from files and `-p`.
-pub fn use_sim_time(args: &RosArgs, fq_name: &str, base_name: &str) -> Result<bool, ParamsError> {
-    match load_overrides(args, fq_name, base_name)?.get("use_sim_time") {
-        None => Ok(false),
-        Some(Value::Bool(b)) => Ok(*b),
-        Some(other) => Err(ParamsError::Value {
-            name: "use_sim_time".into(),
-            reason: format!("must be true or false, got {other:?}"),
-        }),
-    }
+    })?;
+    Ok((config, sim_time))
 }
 
 /// Flattens a config into `(dotted name, value)` pairs for declaring ROS parameters.

@@ -150,12 +150,11 @@ impl RosNode {
             reason: e.to_string(),
         })?;
         let fq = node_name.fully_qualified_name();
-        let config: P = params::load(args, &fq, &name)?;
+        let (config, sim_time): (P, bool) = params::load_with_sim_time(args, &fq, &name)?;
         config.check().map_err(|reason| SessionError::Check {
             node: fq.clone(),
             reason,
         })?;
-        let sim_time = params::use_sim_time(args, &fq, &name)?;
         let store = ParamStore::new(config.clone(), sim_time)?;
 
         let options = NodeOptions::new()

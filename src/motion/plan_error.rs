@@ -23,6 +23,8 @@ pub enum PlanError {
         #[source]
         source: IkError,
     },
+    #[error("discontinuous: at t = {t:.2} s the IK solution jumps (the arm would reconfigure, its hand leaving the path by {:.0} mm between two points)", deviation * 1e3)]
+    Discontinuous { t: f64, deviation: f64 },
     #[error("joint limit: {joint} would reach {value:.3} outside [{lower:.3}, {upper:.3}]")]
     JointLimit {
         joint: String,
@@ -38,11 +40,14 @@ pub enum PlanError {
 
 impl PlanError {
     /// The plan itself is sound but its hand-over point is out of the robot's reach from
-    /// where it stands (workspace box, IK): a receiver who moves may come into reach.
+    /// where it stands (workspace box, IK, no continuous IK path): a receiver who moves
+    /// may come into reach.
     pub fn is_out_of_reach(&self) -> bool {
         matches!(
             self,
-            PlanError::Workspace { .. } | PlanError::Unreachable { .. }
+            PlanError::Workspace { .. }
+                | PlanError::Unreachable { .. }
+                | PlanError::Discontinuous { .. }
         )
     }
 }

@@ -213,6 +213,11 @@ pub fn plan(
 /// Base velocities below this (m/s, rad/s) count as "the base is still".
 const BASE_STILL: f64 = 1e-6;
 
+/// How far the hand may leave the straight line between two consecutive path points when
+/// the joints move linearly between them (m): far more than a small IK step's curvature
+/// (well under 0.1 mm), far less than a reconfiguration's sweep.
+const MAX_PATH_DEVIATION: f64 = 2e-3;
+
 /// How far outside a joint limit a start state may be and still be planned from (clamped
 /// first): the overshoot of a cubic between two command points at a limit (m or rad).
 const START_LIMIT_SLACK: f64 = 1e-4;
@@ -340,9 +345,24 @@ pub fn plan_from(
                     target: p,
                     source: e,
                 })?;
+            let h = kin.hand_pose(&sol.q).translation.vector;
+            // Continuity: between two points the controller interpolates the joints, so
+            // the hand follows the path only if the joints moved a small step. An IK that
+            // converged to another branch (a wrist flip, a restart) would sweep the hand
+            // off the path, at a speed no limiter sees.
+            let prev_hand = hand.last().copied().unwrap_or(h);
+            let mid_q = (seed + sol.q) * 0.5;
+            let deviation =
+                (kin.hand_pose(&mid_q).translation.vector - (prev_hand + h) * 0.5).norm();
+            if deviation > MAX_PATH_DEVIATION {
+                return Err(PlanError::Discontinuous {
+                    t: state.t,
+                    deviation,
+                });
+            }
             seed = sol.q;
             q.push(sol.q);
-            hand.push(kin.hand_pose(&sol.q).translation.vector);
+            hand.push(h);
         }
         Ok((q, hand))
     };

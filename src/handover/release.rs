@@ -16,7 +16,10 @@
 //!   `threshold`. Clipping bounds what a short impulse can add (a bump of `clip` for less
 //!   than `threshold / (clip − drift)` seconds does not fire), the drift keeps sensor noise
 //!   from accumulating, and the statistic's last departure from zero estimates the pull's
-//!   onset. Units are seconds and newtons, so the sensor's rate does not matter.
+//!   onset. Units are seconds and newtons, so the sensor's rate does not matter; a sample
+//!   counts for at most the sensor's typical period (the median of the recent intervals),
+//!   so a lost sample adds no evidence instead of stretching its neighbour's over the gap
+//!   (a bump next to a lost sample would otherwise count twice).
 
 use nalgebra::Vector3;
 
@@ -126,7 +129,13 @@ pub struct PullDetector {
     noise: (usize, Vector3<f64>, Vector3<f64>),
     /// `max(drift, noise_factor σ)` once the baseline is over.
     reference: f64,
+    /// The last intervals between samples (s), for the sensor's typical period.
+    gaps: [f64; GAP_HISTORY],
+    gaps_seen: usize,
 }
+
+/// How many intervals the typical sample period is the median of.
+const GAP_HISTORY: usize = 15;
 
 impl PullDetector {
     pub fn new(settings: PullSettings) -> PullDetector {
@@ -140,7 +149,26 @@ impl PullDetector {
             fired: false,
             noise: (0, Vector3::zeros(), Vector3::zeros()),
             reference: settings.drift,
+            gaps: [0.0; GAP_HISTORY],
+            gaps_seen: 0,
         }
+    }
+
+    /// How long a sample after a gap of `gap` seconds counts for: the gap, but at most
+    /// 1.25 × the median of the recent intervals (and [`Self::MAX_GAP`]).
+    fn sample_weight(&mut self, gap: f64) -> f64 {
+        if gap > 0.0 {
+            self.gaps[self.gaps_seen % GAP_HISTORY] = gap;
+            self.gaps_seen += 1;
+        }
+        let n = self.gaps_seen.min(GAP_HISTORY);
+        if n == 0 {
+            return gap.min(Self::MAX_GAP);
+        }
+        let mut recent = self.gaps;
+        let recent = &mut recent[..n];
+        recent.sort_by(f64::total_cmp);
+        gap.min(1.25 * recent[n / 2]).min(Self::MAX_GAP)
     }
 
     /// The residual level below which a sample counts as no change (N).
@@ -178,9 +206,8 @@ impl ReleaseDetector for PullDetector {
                 ..Detection::default()
             };
         }
-        let dt = self
-            .last_t
-            .map_or(0.0, |t0| (t - t0).clamp(0.0, Self::MAX_GAP));
+        let gap = self.last_t.map_or(0.0, |t0| (t - t0).max(0.0));
+        let dt = self.sample_weight(gap);
         self.last_t = Some(t);
         let residual = force - self.payload.predict(motion);
         let e = residual.norm();
@@ -463,6 +490,58 @@ mod tests {
         }
         let mut c = CusumFz::new(0.3);
         assert!(first_fire(&mut c, 3.0, bump, 1).is_some());
+    }
+
+    /// [`first_fire`] with the samples where `lost(k)` never arriving.
+    fn first_fire_lossy(
+        d: &mut dyn ReleaseDetector,
+        f: impl Fn(f64) -> Vector3<f64>,
+        lost: impl Fn(usize) -> bool,
+        seed: u64,
+    ) -> Option<f64> {
+        let mut rng = Rng::new(seed);
+        let base = Vector3::new(0.3, -0.2, -2.9);
+        let m = SensorMotion::still();
+        d.arm(0.0);
+        for k in 0..300 {
+            let t = k as f64 * 0.01;
+            let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.5;
+            if !lost(k) && d.update(t, &(base + f(t) + noise), &m).fired {
+                return Some(t);
+            }
+        }
+        None
+    }
+
+    /// Found by the lossy-network property (tests/properties.rs, hand-over 467): a bump
+    /// next to lost samples counted for the whole gap and fired. A lost sample now adds
+    /// nothing, and a pull is still found with a fifth of the samples lost.
+    #[test]
+    fn lost_samples_neither_stretch_a_bump_into_a_pull_nor_hide_a_pull() {
+        // a sharp 8 N knock for 40 ms (four samples)
+        let bump = |t: f64| {
+            if (0.995..1.035).contains(&t) {
+                Vector3::new(0.0, 0.0, -8.0)
+            } else {
+                Vector3::zeros()
+            }
+        };
+        // the four samples before it lost: its first sample follows a 50 ms gap
+        let around_bump = |k: usize| (96..100).contains(&k);
+        for seed in 0..20 {
+            let mut d = PullDetector::new(PullSettings::default());
+            assert_eq!(
+                first_fire_lossy(&mut d, bump, around_bump, seed),
+                None,
+                "seed {seed}"
+            );
+            let mut d = PullDetector::new(PullSettings::default());
+            let mut rng = Rng::new(100 + seed);
+            let lost: Vec<bool> = (0..300).map(|_| rng.uniform() < 0.2).collect();
+            let at = first_fire_lossy(&mut d, pull(1.5, 5.0, Vector3::z()), |k| lost[k], seed)
+                .expect("a pull is found");
+            assert!((1.5..=1.7).contains(&at), "seed {seed}: {at}");
+        }
     }
 
     #[test]

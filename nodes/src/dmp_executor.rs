@@ -574,12 +574,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
     let mut pending: Option<Box<hsr_handover::handover::task::TaskConfig>> = None;
     loop {
-        let now = io.clock.now_secs();
+        // Every event is handled at the time it arrives (`io.clock.now_secs()` in each
+        // arm), not when the wait for it began.
         let cmds = tokio::select! {
             // a cancel is served first: it must stop the robot within one control period
             biased;
             Some(m) = cancels.next() => match m {
-                Ok((c, _)) => task.handle(now, Event::Cancel { id: String::new(), reason: c.data }),
+                Ok((c, _)) => task.handle(io.clock.now_secs(), Event::Cancel { id: String::new(), reason: c.data }),
                 Err(e) => { io.log.warn(format!("undecodable cancel ignored: {e}")); vec![] }
             },
             Some(a) = action_in.recv() => match a {
@@ -588,16 +589,20 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     let _ = reply.send(accept);
                     if accept {
                         io.running = id.clone();
-                        task.handle(now, Event::Goal { id, goal })
+                        task.handle(io.clock.now_secs(), Event::Goal { id, goal })
                     } else {
                         vec![]
                     }
                 }
-                ActionIn::Cancel { id } => task.handle(now, Event::Cancel { id, reason: "action cancel".into() }),
+                ActionIn::Cancel { id } => task.handle(io.clock.now_secs(), Event::Cancel { id, reason: "action cancel".into() }),
             },
             Some(m) = states.next() => match m {
                 Ok((js, _)) => match joints_from(&js) {
-                    Ok((Some(arm), gripper)) => { bad_state_reported = false; task.handle(now, Event::JointState { arm, gripper }) }
+                    Ok((Some(arm), gripper)) => {
+                        bad_state_reported = false;
+                        let stamp = (js.header.stamp.to_nanos() != 0).then(|| js.header.stamp.to_nanos() as f64 * 1e-9);
+                        task.handle(io.clock.now_secs(), Event::JointState { arm, gripper, stamp })
+                    }
                     Ok((None, _)) => vec![],
                     Err(e) => { if !bad_state_reported { io.log.error(format!("joint state ignored: {e}")); bad_state_reported = true; } vec![] }
                 },
@@ -607,31 +612,35 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Ok((o, _)) => {
                     let q = &o.pose.pose;
                     match convert::yaw_of(&q.orientation) {
-                        Some(yaw) if q.position.x.is_finite() && q.position.y.is_finite() => task.handle(now, Event::Odometry([q.position.x, q.position.y, yaw])),
+                        Some(yaw) if q.position.x.is_finite() && q.position.y.is_finite() => task.handle(io.clock.now_secs(), Event::Odometry([q.position.x, q.position.y, yaw])),
                         _ => { io.log.warn("odometry with a non-finite pose ignored"); vec![] }
                     }
                 }
                 Err(e) => { io.log.warn(format!("undecodable odometry ignored: {e}")); vec![] }
             },
             Some(m) = wrenches.next() => match m {
-                Ok((w, _)) => task.handle(now, Event::Wrench(convert::vector3(&w.wrench.force))),
+                Ok((w, _)) => {
+                    // the sensor's stamp: late, repeated and reordered readings are told apart
+                    let stamp = (w.header.stamp.to_nanos() != 0).then(|| w.header.stamp.to_nanos() as f64 * 1e-9);
+                    task.handle(io.clock.now_secs(), Event::Wrench { force: convert::vector3(&w.wrench.force), stamp })
+                }
                 Err(e) => { io.log.warn(format!("undecodable wrist wrench ignored: {e}")); vec![] }
             },
             Some(m) = plans.next() => match m {
-                Ok((msg, _)) => task.handle(now, Event::Plan(&msg)),
+                Ok((msg, _)) => task.handle(io.clock.now_secs(), Event::Plan(&msg)),
                 Err(e) => { io.log.warn(format!("undecodable plan ignored: {e}")); vec![] }
             },
             Some(m) = contexts.next() => match m {
                 Ok((c, _)) => {
                     let posture = Posture::from_msg(c.posture).unwrap_or(Posture::Unknown);
                     let r = convert::vector(&c.receiver_position);
-                    task.handle(now, Event::Context { posture, position: r.iter().all(|v| v.is_finite()).then_some(r) })
+                    task.handle(io.clock.now_secs(), Event::Context { posture, position: r.iter().all(|v| v.is_finite()).then_some(r) })
                 }
                 Err(e) => { io.log.warn(format!("undecodable receiver context ignored: {e}")); vec![] }
             },
             Some(m) = descriptions.next() => match m {
                 Ok((d, _)) if p.use_robot_description => match HsrKinematics::from_urdf_str(&d.data) {
-                    Ok(k) => { io.log.info("robot model from /robot_description"); task.handle(now, Event::Model(Box::new(k))) }
+                    Ok(k) => { io.log.info("robot model from /robot_description"); task.handle(io.clock.now_secs(), Event::Model(Box::new(k))) }
                     Err(e) => { io.log.error(format!("/robot_description ignored ({} bytes): {e}", d.data.len())); vec![] }
                 },
                 Ok(_) => vec![],
@@ -641,10 +650,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let mut cmds = Vec::new();
                 for (c, l) in [("arm", &mut io.arm), ("base", &mut io.base), ("gripper", &mut io.gripper)] {
                     if let Some(reason) = l.poll() {
-                        cmds.extend(task.handle(now, Event::ControllerFailed(format!("the {c} controller: {reason}"))));
+                        cmds.extend(task.handle(io.clock.now_secs(), Event::ControllerFailed(format!("the {c} controller: {reason}"))));
                     }
                 }
-                cmds.extend(task.handle(now, Event::Tick));
+                cmds.extend(task.handle(io.clock.now_secs(), Event::Tick));
                 cmds
             },
             Ok(()) = live.changed() => {

@@ -178,8 +178,13 @@ pub enum Event<'a> {
     Tick,
     /// The robot model (at start or from `/robot_description`).
     Model(Box<HsrKinematics>),
-    /// Measured arm joints (ARM_JOINTS order) and the gripper joint, if in the message.
-    JointState { arm: [f64; 5], gripper: Option<f64> },
+    /// Measured arm joints (ARM_JOINTS order) and the gripper joint, if in the message, and
+    /// when they were measured (the stamp, s on the task's clock; `None`: on arrival).
+    JointState {
+        arm: [f64; 5],
+        gripper: Option<f64>,
+        stamp: Option<f64>,
+    },
     /// The base pose `(x, y, yaw)` in `odom`.
     Odometry([f64; 3]),
     /// The receiver context: posture and position in `base_footprint`.
@@ -187,8 +192,12 @@ pub enum Event<'a> {
         posture: Posture,
         position: Option<Vector3<f64>>,
     },
-    /// The wrist force in the sensor frame (N).
-    Wrench(Vector3<f64>),
+    /// The wrist force in the sensor frame (N), and when the sensor measured it (the
+    /// message's stamp, s on the task's clock; `None`: when it arrives).
+    Wrench {
+        force: Vector3<f64>,
+        stamp: Option<f64>,
+    },
     /// A plan from the policy.
     Plan(&'a HandoverPlan),
     /// A new goal with its id.
@@ -340,7 +349,10 @@ pub struct HandoverTask {
     odom_at: f64,
     receiver: (Posture, Option<Vector3<f64>>),
     receiver_at: f64,
+    /// When the newest wrist force the detector used was measured.
     wrench_at: f64,
+    /// A message stamp from another clock was reported.
+    clock_warned: bool,
     detector: Box<dyn ReleaseDetector + Send>,
     last_detection: Detection,
     motion: Option<Motion>,
@@ -355,6 +367,15 @@ pub struct HandoverTask {
 
 /// How long after a stop has ended a new plan still starts from the stopping point (s).
 const STOP_MEMORY: f64 = 1.0;
+
+/// A wrist force measured longer ago than this when it arrives describes an arm that has
+/// moved on (its orientation and acceleration are not the ones the detector would
+/// compensate): it is skipped (s).
+const MAX_WRENCH_AGE: f64 = 0.1;
+
+/// Message stamps further than this from the task's clock come from another clock (one
+/// node on simulated time, the other not): arrival times are used instead (s).
+const CLOCK_TOLERANCE: f64 = 1.0;
 
 impl HandoverTask {
     pub fn new(cfg: TaskConfig, kin: Option<HsrKinematics>) -> HandoverTask {
@@ -371,6 +392,7 @@ impl HandoverTask {
             receiver: (Posture::Unknown, None),
             receiver_at: f64::NEG_INFINITY,
             wrench_at: f64::NEG_INFINITY,
+            clock_warned: false,
             detector,
             last_detection: Detection::default(),
             motion: None,
@@ -423,10 +445,21 @@ impl HandoverTask {
             Event::Model(k) => {
                 self.kin = Some(*k);
             }
-            Event::JointState { arm, gripper } => {
+            Event::JointState {
+                arm,
+                gripper,
+                stamp,
+            } => {
+                let t = self.message_time(stamp, "joint state");
+                if t <= self.joints_at && self.joints_at - t < CLOCK_TOLERANCE {
+                    // older than (or the same as) a state already used: a late or
+                    // repeated message would move the robot back in time (a stamp far
+                    // behind is the clock jumping back, a replay restarting: taken)
+                    return std::mem::take(&mut self.out);
+                }
                 if arm.iter().all(|v| v.is_finite()) {
                     self.arm = Some(arm);
-                    self.joints_at = now;
+                    self.joints_at = t;
                 }
                 if let Some(g) = gripper.filter(|g| g.is_finite()) {
                     self.gripper = Some(g);
@@ -453,7 +486,7 @@ impl HandoverTask {
                     }
                 }
             }
-            Event::Wrench(f) => self.on_wrench(f),
+            Event::Wrench { force, stamp } => self.on_wrench(force, stamp),
             Event::Plan(p) => self.on_plan(p),
             Event::Goal { id, goal } => self.on_goal(id, goal),
             Event::Cancel { id, reason } => self.on_cancel(&id, &reason),
@@ -475,8 +508,8 @@ impl HandoverTask {
         Some(k.hand_pose(&q).translation.vector)
     }
 
-    /// Where the wrist sensor is and how the hand accelerates (from the command).
-    fn sensor_motion(&self) -> SensorMotion {
+    /// Where the wrist sensor is and how the hand accelerates at `t` (from the command).
+    fn sensor_motion(&self, t: f64) -> SensorMotion {
         let (Some(q), Some(k)) = (self.joints(), self.kin.as_ref()) else {
             return SensorMotion::still();
         };
@@ -484,14 +517,14 @@ impl HandoverTask {
             .sensor_pose(&q)
             .map(|p| p.rotation)
             .unwrap_or_else(|| k.hand_pose(&q).rotation);
-        let acceleration = match self.commanded_at(self.now) {
+        let acceleration = match self.commanded_at(t) {
             Some(_) => {
                 let h = 0.01;
                 let at = |t: f64| {
                     self.commanded_at(t)
                         .map(|(q, _)| k.hand_pose(&q).translation.vector)
                 };
-                match (at(self.now - h), at(self.now), at(self.now + h)) {
+                match (at(t - h), at(t), at(t + h)) {
                     (Some(a), Some(b), Some(c)) => (a - 2.0 * b + c) / (h * h),
                     _ => Vector3::zeros(),
                 }
@@ -504,14 +537,45 @@ impl HandoverTask {
         }
     }
 
-    fn on_wrench(&mut self, f: Vector3<f64>) {
+    /// When a message's content was measured: its stamp, or its arrival if it has none
+    /// or one from another clock (said once).
+    fn message_time(&mut self, stamp: Option<f64>, what: &str) -> f64 {
+        match stamp.filter(|s| s.is_finite()) {
+            Some(s) if (s - self.now).abs() <= CLOCK_TOLERANCE => s,
+            Some(s) => {
+                if !self.clock_warned {
+                    self.clock_warned = true;
+                    self.log(
+                        Level::Warn,
+                        format!(
+                            "{what} stamps are {:.1} s off this node's clock (use_sim_time set on one node only?): using arrival times",
+                            s - self.now
+                        ),
+                    );
+                }
+                self.now
+            }
+            None => self.now,
+        }
+    }
+
+    fn on_wrench(&mut self, f: Vector3<f64>, stamp: Option<f64>) {
         if !f.iter().all(|v| v.is_finite()) {
             self.log(Level::Warn, "wrist force with a non-finite value ignored");
             return;
         }
-        self.wrench_at = self.now;
-        let motion = self.sensor_motion();
-        let d = self.detector.update(self.now, &f, &motion);
+        let t = self.message_time(stamp, "wrist wrench");
+        // A repeated or reordered reading (the detector has seen a newer one), or one too
+        // old to compensate: skipped, the detector's statistic stays as it is.
+        // (A stamp far behind the last is the clock jumping back, a replay restarting:
+        // taken.)
+        let reordered = t <= self.wrench_at && self.wrench_at - t < CLOCK_TOLERANCE;
+        if reordered || self.now - t > MAX_WRENCH_AGE {
+            return;
+        }
+        self.wrench_at = t;
+        let motion = self.sensor_motion(t);
+        let d = self.detector.update(t, &f, &motion);
         self.last_detection = d;
         let Some(a) = self.active.as_ref() else {
             return;
@@ -684,12 +748,19 @@ impl HandoverTask {
         match a.phase {
             Phase::WaitingForReceiver => self.end(Outcome::CANCELED, why),
             Phase::Retracting => {
-                // already on the way back: keep going, report the cancel at the end
-                if let Some(a) = self.active.as_mut() {
-                    if a.ending
-                        .as_ref()
-                        .is_none_or(|e| e.0 == Outcome::HANDED_OVER)
-                    {
+                // already on the way back: keep going, report the cancel at the end, unless
+                // the object is with the receiver already: the result says what happened
+                let handed_over = a
+                    .ending
+                    .as_ref()
+                    .is_some_and(|e| e.0 == Outcome::HANDED_OVER);
+                if handed_over {
+                    self.log(
+                        Level::Info,
+                        format!("{why} after the hand-over: it ends HANDED_OVER"),
+                    );
+                } else if let Some(a) = self.active.as_mut() {
+                    if a.ending.is_none() {
                         a.ending = Some((Outcome::CANCELED, why));
                     }
                 }
@@ -1110,7 +1181,13 @@ impl HandoverTask {
         let (Some(kin), Some(a)) = (self.kin.clone(), self.active.as_ref()) else {
             return;
         };
-        let start_at = self.now + self.cfg.start_delay;
+        let mut start_at = self.now + self.cfg.start_delay;
+        if let Some((stopped, stop)) = self.stop.as_ref() {
+            // From where the stop ends, at rest: a move that began while still stopping
+            // would have to keep the stop's velocity (continuity) and could not slow the
+            // hand down to the speed limit in time.
+            start_at = start_at.max(stopped + stop.duration());
+        }
         let from = match self.commanded_at(start_at) {
             Some((q, qd)) => MotionStart {
                 q,

@@ -8,7 +8,9 @@ use nalgebra::{Vector2, Vector3};
 
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
-    hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult, ReceiverContext},
+    hsr_handover_msgs::{
+        ExecuteHandoverGoal, ExecuteHandoverResult, HandoverPlan, ReceiverContext,
+    },
     std_msgs::Header,
 };
 
@@ -23,6 +25,7 @@ use crate::{
     motion::kinematics::{base_pose, DEFAULT_URDF},
     perception::posture::Posture,
     policy::{context::HandoverContext, upper_level::LinearPolicy},
+    rng::Rng,
     skill::dmp::PositionDmp,
 };
 
@@ -58,6 +61,96 @@ pub struct Scenario {
     pub pull_timeout: f64,
     /// Give up after this much simulated time (s).
     pub max_time: f64,
+    /// Lost, duplicated, late and reordered measurements and plans.
+    pub faults: MessageFaults,
+}
+
+/// What a lossy, duplicating, reordering network does to the messages the task receives
+/// (joint states, odometry, wrist wrench, receiver contexts and plans). All zero: every
+/// message arrives once, in order, at once.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MessageFaults {
+    /// Probability that a message is lost.
+    pub drop: f64,
+    /// Probability that a message arrives twice.
+    pub duplicate: f64,
+    /// Probability that a message arrives late, after newer ones, by up to `max_delay`.
+    pub delay: f64,
+    /// (s)
+    pub max_delay: f64,
+    /// Deliver each step's messages in a random order.
+    pub shuffle: bool,
+}
+
+impl MessageFaults {
+    fn any(&self) -> bool {
+        self.drop > 0.0 || self.duplicate > 0.0 || self.delay > 0.0 || self.shuffle
+    }
+}
+
+/// A measurement or perception message in flight.
+#[derive(Debug, Clone)]
+enum Message {
+    JointState {
+        arm: [f64; 5],
+        gripper: Option<f64>,
+        stamp: f64,
+    },
+    Odometry([f64; 3]),
+    /// The force and when it was measured.
+    Wrench(Vector3<f64>, f64),
+    Context {
+        posture: Posture,
+        position: Option<Vector3<f64>>,
+    },
+    Plan(Box<HandoverPlan>),
+}
+
+/// The network between the world and the task.
+struct Network {
+    faults: MessageFaults,
+    rng: Rng,
+    late: Vec<(f64, Message)>,
+}
+
+impl Network {
+    /// The messages that arrive at `now`: late ones now due, then `sent` after the faults.
+    fn deliver(&mut self, now: f64, mut sent: Vec<Message>) -> Vec<Message> {
+        if !self.faults.any() {
+            return sent;
+        }
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < self.late.len() {
+            if self.late[k].0 <= now {
+                out.push(self.late.remove(k).1);
+            } else {
+                k += 1;
+            }
+        }
+        if self.faults.shuffle {
+            for i in (1..sent.len()).rev() {
+                let j = (self.rng.next_u64() % (i as u64 + 1)) as usize;
+                sent.swap(i, j);
+            }
+        }
+        let f = self.faults;
+        for m in sent {
+            if self.rng.uniform() < f.drop {
+                continue;
+            }
+            if self.rng.uniform() < f.delay {
+                let due = now + self.rng.range(0.0, f.max_delay);
+                self.late.push((due, m));
+                continue;
+            }
+            if self.rng.uniform() < f.duplicate {
+                out.push(m.clone());
+            }
+            out.push(m);
+        }
+        out
+    }
 }
 
 impl Default for Scenario {
@@ -82,6 +175,7 @@ impl Default for Scenario {
             receiver_timeout: 0.0,
             pull_timeout: 0.0,
             max_time: 60.0,
+            faults: MessageFaults::default(),
         }
     }
 }
@@ -137,7 +231,10 @@ pub fn world_settings(s: &Scenario) -> FakeHsrSettings {
     w
 }
 
-/// Runs one hand-over: the goal is sent at t = 0.5 s (after the sensor has settled).
+/// When the goal is sent (simulated s): after the wrist sensor has settled.
+pub const GOAL_AT: f64 = 0.5;
+
+/// Runs one hand-over: the goal is sent at [`GOAL_AT`].
 pub fn run(
     scenario: &Scenario,
     policy: &LinearPolicy,
@@ -151,7 +248,7 @@ pub fn run(
     }
     let mut task = HandoverTask::new(cfg.clone(), Some(world.kin.clone()));
     let dt = 0.01;
-    let goal_at = 0.5;
+    let goal_at = GOAL_AT;
     let mut now = 0.0;
     let mut report = Report {
         result: None,
@@ -169,6 +266,11 @@ pub fn run(
     let mut cancel_sent = false;
     let mut last_hand = world.hand();
     let mut step: u64 = 0;
+    let mut network = Network {
+        faults: scenario.faults,
+        rng: Rng::new(scenario.seed ^ 0x4E_7707),
+        late: Vec::new(),
+    };
     while now < scenario.max_time {
         now += dt;
         step += 1;
@@ -187,18 +289,18 @@ pub fn run(
         }
         let mut commands = Vec::new();
         let arm = [q[3], q[4], q[5], q[6], q[7]];
-        commands.extend(task.handle(
-            now,
-            Event::JointState {
+        let mut sent = vec![
+            Message::JointState {
                 arm,
                 gripper: Some(world.gripper()),
+                stamp: now,
             },
-        ));
-        commands.extend(task.handle(now, Event::Odometry([q[0], q[1], q[2]])));
-        let f = world.wrench();
-        commands.extend(task.handle(now, Event::Wrench(f)));
+            Message::Odometry([q[0], q[1], q[2]]),
+            Message::Wrench(world.wrench(), now),
+        ];
         let since_goal = now - goal_at;
-        if step.is_multiple_of(5) {
+        let perceive = step.is_multiple_of(5);
+        if perceive {
             // perception at 20 Hz: the receiver in base_footprint
             let lost =
                 scenario.no_receiver || scenario.lose_receiver_at.is_some_and(|t| since_goal >= t);
@@ -213,7 +315,7 @@ pub fn run(
             } else {
                 (scenario.posture, Some(rel))
             };
-            commands.extend(task.handle(now, Event::Context { posture, position }));
+            sent.push(Message::Context { posture, position });
             // the policy: a plan for the active task when the receiver is known and new
             if let Some((id, fragility, counter)) = task_active.clone() {
                 if posture != Posture::Unknown && planned_posture != Some(posture) {
@@ -243,10 +345,36 @@ pub fn run(
                         );
                         msg.task_id = id;
                         planned_posture = Some(posture);
-                        commands.extend(task.handle(now, Event::Plan(&msg)));
+                        sent.push(Message::Plan(Box::new(msg)));
                     }
                 }
             }
+        }
+        for m in network.deliver(now, sent) {
+            let event = match &m {
+                Message::JointState {
+                    arm,
+                    gripper,
+                    stamp,
+                } => Event::JointState {
+                    arm: *arm,
+                    gripper: *gripper,
+                    stamp: Some(*stamp),
+                },
+                Message::Odometry(b) => Event::Odometry(*b),
+                Message::Wrench(force, stamp) => Event::Wrench {
+                    force: *force,
+                    stamp: Some(*stamp),
+                },
+                Message::Context { posture, position } => Event::Context {
+                    posture: *posture,
+                    position: *position,
+                },
+                Message::Plan(msg) => Event::Plan(msg),
+            };
+            commands.extend(task.handle(now, event));
+        }
+        if perceive {
             if !goal_sent && now >= goal_at {
                 goal_sent = true;
                 commands.extend(task.handle(

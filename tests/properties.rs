@@ -1,0 +1,632 @@
+//! Properties over the input space (no DDS): random receivers from random start poses,
+//! through the policy, the executor's planning and the fake HSR's controllers and joints,
+//! the way the `handover_policy` and `dmp_executor` nodes and `fake_hsr` chain them.
+//!
+//! For every context the suite either plans (and then no commanded or measured joint
+//! position leaves its URDF limits, no joint velocity exceeds its limit, the hand never
+//! moves faster than speed and separation monitoring allows where it is, and the fake
+//! robot accepts every command) or refuses with a reason. Deterministic per seed: set
+//! `HSR_PROPERTY_SEED` to replay a failure (the seed is in every failure message);
+//! `HSR_PROPERTY_CONTEXTS` changes how many contexts are tried (default 10,000).
+
+use std::collections::BTreeMap;
+
+use nalgebra::{Vector2, Vector3};
+
+use hsr_handover::{
+    handover::params::ExecutorParams,
+    motion::{
+        executor::{self, ExecutorConfig, JointPlan},
+        kinematics::{base_pose, HsrKinematics, WholeBody, DEFAULT_URDF},
+        limiters::SeparationZone,
+    },
+    perception::posture::Posture,
+    policy::{context::HandoverContext, upper_level::LinearPolicy},
+    rng::Rng,
+    robot::{
+        controller::Waypoint,
+        fake_hsr::{FakeHsr, FakeHsrSettings, ARM, BASE},
+        object::ObjectState,
+        receiver::Behaviour,
+        simulation::{self, MessageFaults, Scenario},
+    },
+    skill::dmp::PositionDmp,
+};
+use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult;
+use hsr_handover_nodes::handover_policy::load_policy;
+use hsr_handover_tests::repo;
+
+/// Start poses; contexts are spread evenly over them.
+const START_POSES: usize = 100;
+/// Receivers this close (m, in `base_footprint`) are within the arm's reach.
+const NEAR: f64 = 1.3;
+/// Joint position and velocity slack for rounding (rad, m, rad/s, m/s).
+const EPS: f64 = 1e-9;
+
+fn env_u64(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// A start pose: the whole arm range (half of them) or around the carry pose the demo
+/// starts from (the other half); the base anywhere in a 4 m square, any heading.
+fn start_pose(kin: &HsrKinematics, rng: &mut Rng, k: usize) -> WholeBody {
+    let mut q = kin.random_configuration(rng, 2.0);
+    if k % 2 == 1 {
+        let carry = [0.05, -0.7, 0.0, -0.87, 0.0];
+        let l = kin.limits();
+        for (i, c) in carry.iter().enumerate() {
+            let j = 3 + i;
+            let spread = 0.15 * (l[j].upper - l[j].lower);
+            q[j] = (c + rng.range(-spread, spread)).clamp(l[j].lower, l[j].upper);
+        }
+    }
+    q
+}
+
+fn random_context(rng: &mut Rng) -> HandoverContext {
+    HandoverContext {
+        posture: Posture::KNOWN[(rng.next_u64() % Posture::KNOWN.len() as u64) as usize],
+        receiver: Vector2::new(rng.range(0.4, 3.0), rng.range(-1.5, 1.5)),
+        fragility: rng.uniform(),
+        counter: rng.uniform() < 0.5,
+    }
+}
+
+/// The plan's points around `t`, for a failure message.
+fn plan_near(plan: &JointPlan, t: f64) -> String {
+    let k = plan.t.partition_point(|&pt| pt < t);
+    (k.saturating_sub(3)..(k + 3).min(plan.t.len()))
+        .map(|i| {
+            let v = if i > 0 {
+                (plan.hand[i] - plan.hand[i - 1]).norm() / (plan.t[i] - plan.t[i - 1])
+            } else {
+                0.0
+            };
+            format!(
+                "  point {i}: t {:.4} s, hand speed from the previous point {v:.4} m/s, q {:?}, qd {:?}",
+                plan.t[i],
+                plan.q[i].as_slice(),
+                plan.qd[i].as_slice()
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// What one context led to.
+enum Outcome {
+    /// Planned and executed on the fake robot: commanded points, simulated steps.
+    Executed { points: usize, steps: usize },
+    /// Refused, with the kind of refusal (the message up to its first ':').
+    Refused(String),
+}
+
+/// The first part of a refusal message, which names the kind of limit.
+fn kind_of(reason: &str) -> String {
+    reason
+        .split(':')
+        .next()
+        .unwrap_or(reason)
+        .trim()
+        .to_string()
+}
+
+struct Checker<'a> {
+    kin: &'a HsrKinematics,
+    cfg: &'a ExecutorConfig,
+    seed: u64,
+    case: String,
+}
+
+impl Checker<'_> {
+    fn fail(&self, what: String) -> ! {
+        panic!(
+            "{what}\n  {}\n  replay with HSR_PROPERTY_SEED={}",
+            self.case, self.seed
+        )
+    }
+
+    fn joints_ok(&self, q: &WholeBody, qd: &[f64], source: &str, t: f64) {
+        for (j, l) in self.kin.limits().iter().enumerate() {
+            if !(q[j] >= l.lower - EPS && q[j] <= l.upper + EPS) {
+                self.fail(format!(
+                    "{source} {} = {} at t = {t:.3} s is outside [{}, {}]",
+                    l.name, q[j], l.lower, l.upper
+                ));
+            }
+            let within = qd[j].abs() <= l.velocity * (1.0 + 1e-9) + EPS; // false for NaN
+            if !within {
+                self.fail(format!(
+                    "{source} {} velocity {} at t = {t:.3} s is over its limit {}",
+                    l.name, qd[j], l.velocity
+                ));
+            }
+        }
+    }
+
+    /// The commanded plan: every point within the joint limits, and the hand speed
+    /// between points within what speed and separation monitoring allows there.
+    fn plan_ok(&self, plan: &JointPlan, zone: &SeparationZone) {
+        let speed = self.cfg.hand_speed(Some(*zone));
+        for k in 0..plan.t.len() {
+            self.joints_ok(&plan.q[k], plan.qd[k].as_slice(), "commanded", plan.t[k]);
+            if k > 0 {
+                let dt = plan.t[k] - plan.t[k - 1];
+                if dt.is_nan() || dt <= 0.0 {
+                    self.fail(format!("plan point {k}: time does not increase ({dt} s)"));
+                }
+                let v = (plan.hand[k] - plan.hand[k - 1]).norm() / dt;
+                let allowed = speed
+                    .allowed_at(&plan.hand[k - 1])
+                    .min(speed.allowed_at(&plan.hand[k]));
+                if v > allowed * (1.0 + 1e-6) {
+                    self.fail(format!(
+                        "commanded hand speed {v:.4} m/s at t = {:.3} s is over the {allowed:.4} m/s allowed there",
+                        plan.t[k]
+                    ));
+                }
+            }
+        }
+    }
+
+    /// Sends the plan to the fake HSR's arm and base controllers as the executor does
+    /// (point 0 is the start state) and follows it at the controller period: the robot
+    /// accepts the commands, and the measured joints and hand stay within the limits.
+    fn execute(&self, start: &WholeBody, plan: &JointPlan, zone: &SeparationZone) -> usize {
+        let mut settings = FakeHsrSettings::default();
+        let names = [
+            "odom_x",
+            "odom_y",
+            "odom_t",
+            "arm_lift_joint",
+            "arm_flex_joint",
+            "arm_roll_joint",
+            "wrist_flex_joint",
+            "wrist_roll_joint",
+        ];
+        let mut pose: BTreeMap<String, f64> = settings.initial_pose.clone();
+        for (i, n) in names.iter().enumerate() {
+            pose.insert(n.to_string(), start[i]);
+        }
+        settings.initial_pose = pose;
+        // base speed limits as the executor plans them
+        for (i, l) in self.kin.limits()[..3].iter().enumerate() {
+            settings.base_max_velocity[i] = l.velocity;
+        }
+        let mut world = FakeHsr::new(DEFAULT_URDF, &settings)
+            .unwrap_or_else(|e| self.fail(format!("the fake HSR: {e}")));
+        let t0 = 0.0;
+        for (i, range) in [(ARM, 3..8), (BASE, 0..3)] {
+            if i == BASE && !plan.uses_base {
+                continue;
+            }
+            let points: Vec<Waypoint> = (1..plan.t.len())
+                .map(|k| Waypoint {
+                    t: plan.t[k],
+                    positions: plan.q[k].as_slice()[range.clone()].to_vec(),
+                    velocities: plan.qd[k].as_slice()[range.clone()].to_vec(),
+                    accelerations: vec![],
+                })
+                .collect();
+            if points.is_empty() {
+                return 0;
+            }
+            let joint_names = world.controllers[i].follower.joint_names();
+            let traj = world
+                .validate(i, &joint_names, points, Some(t0))
+                .unwrap_or_else(|e| self.fail(format!("the fake HSR refused the plan: {e}")));
+            world.accept(i, traj, t0);
+        }
+        let speed = self.cfg.hand_speed(Some(*zone));
+        let dt = self.cfg.dt;
+        let steps = (plan.duration() / dt).ceil() as usize + 2;
+        let mut hand = world.hand();
+        for s in 1..=steps {
+            let now = t0 + s as f64 * dt;
+            world.step(now, dt);
+            let q = world.whole_body();
+            let mut qd = [0.0; 8];
+            qd[..3].copy_from_slice(world.controllers[BASE].joints.velocities());
+            qd[3..].copy_from_slice(world.controllers[ARM].joints.velocities());
+            self.joints_ok(&q, &qd, "measured", now);
+            let h = world.hand();
+            let v = (h - hand).norm() / dt;
+            let allowed = speed.allowed_at(&hand).min(speed.allowed_at(&h));
+            if v > allowed * (1.0 + 1e-6) {
+                self.fail(format!(
+                    "measured hand speed {v:.4} m/s at t = {now:.3} s is over the {allowed:.4} m/s allowed there\n{}",
+                    plan_near(plan, now)
+                ));
+            }
+            hand = h;
+        }
+        steps
+    }
+
+    fn run(
+        &self,
+        policy: &LinearPolicy,
+        dmp: &PositionDmp,
+        start: &WholeBody,
+        ctx: &HandoverContext,
+    ) -> Outcome {
+        let planned = match policy.plan(dmp, ctx) {
+            Ok(p) => p,
+            Err(e) => return self.refused(format!("policy: {e}")),
+        };
+        let goal = planned.dmp.goal();
+        let receiver = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
+        let plan = match executor::plan(
+            self.kin,
+            self.cfg,
+            start,
+            &goal,
+            Some(&receiver),
+            &planned.dmp,
+        ) {
+            Ok(p) => p,
+            Err(e) => return self.refused(e.to_string()),
+        };
+        let base = base_pose(&[start[0], start[1], start[2]]);
+        let zone = SeparationZone {
+            handover_point: base.transform_point(&goal.into()).coords,
+            receiver: Some(base.transform_point(&receiver.into()).coords),
+        };
+        self.plan_ok(&plan, &zone);
+        let steps = self.execute(start, &plan, &zone);
+        Outcome::Executed {
+            points: plan.t.len(),
+            steps,
+        }
+    }
+
+    fn refused(&self, reason: String) -> Outcome {
+        if kind_of(&reason).is_empty() || reason.len() < 10 {
+            self.fail(format!("a refusal without a reason: {reason:?}"));
+        }
+        Outcome::Refused(reason)
+    }
+}
+
+/// The shipped policy, its DMP, the executor's settings and the robot model.
+fn suite() -> (LinearPolicy, PositionDmp, ExecutorConfig, HsrKinematics) {
+    let (policy, dmp) = load_policy(&repo("params/models/handover_policy.yaml")).expect("policy");
+    let cfg = ExecutorParams::from_params_file(&repo("params/dmp_executor.yaml"), "dmp_executor")
+        .expect("params")
+        .task_config()
+        .expect("config")
+        .executor;
+    let kin = HsrKinematics::from_urdf_str(DEFAULT_URDF).expect("URDF");
+    (policy, dmp, cfg, kin)
+}
+
+/// Found by the property below (seed 2026, start pose 40, context 1): the wrist at its
+/// flex limit, the path IK restarted on the flipped wrist branch and the plan joined the
+/// two branches by one 3 s segment; the robot's joint interpolation then swept the hand
+/// off the path at 0.226 m/s where 0.224 m/s was allowed (a 150 mm sweep no limiter saw).
+/// The planner now refuses a path whose IK jumps.
+#[test]
+fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
+    let (policy, dmp, cfg, kin) = suite();
+    let (seed, k) = (2026, 40);
+    let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
+    let start = start_pose(&kin, &mut rng, k);
+    let _ = random_context(&mut rng);
+    let ctx = random_context(&mut rng);
+    assert_eq!(ctx.posture, Posture::Lying, "the recorded case");
+    let checker = Checker {
+        kin: &kin,
+        cfg: &cfg,
+        seed,
+        case: format!("start pose {k}, context 1: {ctx:?}"),
+    };
+    match checker.run(&policy, &dmp, &start, &ctx) {
+        Outcome::Refused(reason) => assert!(
+            reason.starts_with("discontinuous: "),
+            "refused for another reason: {reason}"
+        ),
+        Outcome::Executed { .. } => {} // a continuous plan that passed every check
+    }
+}
+
+#[test]
+fn random_receivers_from_random_poses_stay_within_every_limit() {
+    let seed = env_u64("HSR_PROPERTY_SEED", 2026);
+    let contexts = env_u64("HSR_PROPERTY_CONTEXTS", 10_000) as usize;
+    let (policy, dmp, cfg, kin) = suite();
+    let started = std::time::Instant::now();
+
+    // The same work split over the cores, deterministically: pose k gets contexts from
+    // its own generator.
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(4);
+    let per_pose = contexts.div_ceil(START_POSES);
+    type Tally = (
+        usize,
+        usize,
+        usize,
+        BTreeMap<String, (usize, String)>,
+        [usize; 2],
+    );
+    let results: Vec<Tally> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+                .map(|w| {
+                    let (policy, dmp, cfg, kin) = (&policy, &dmp, &cfg, &kin);
+                    s.spawn(move || {
+                        let (mut executed, mut points, mut steps) = (0, 0, 0);
+                        let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
+                        // receivers within reach of the arm without driving: tried, executed
+                        let mut near = [0, 0];
+                        for k in (w..START_POSES).step_by(threads) {
+                            let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
+                            let start = start_pose(kin, &mut rng, k);
+                            for c in 0..per_pose.min(contexts.saturating_sub(k * per_pose)) {
+                                let ctx = random_context(&mut rng);
+                                let checker = Checker {
+                                    kin,
+                                    cfg,
+                                    seed,
+                                    case: format!(
+                                        "start pose {k} {:?}, context {c}: {:?} receiver at ({:.3}, {:.3}) m, fragility {:.3}, counter {}",
+                                        start.as_slice(),
+                                        ctx.posture,
+                                        ctx.receiver.x,
+                                        ctx.receiver.y,
+                                        ctx.fragility,
+                                        ctx.counter
+                                    ),
+                                };
+                                let is_near = ctx.receiver.norm() <= NEAR;
+                                near[0] += usize::from(is_near);
+                                match checker.run(policy, dmp, &start, &ctx) {
+                                    Outcome::Executed { points: p, steps: n } => {
+                                        executed += 1;
+                                        near[1] += usize::from(is_near);
+                                        points += p;
+                                        steps += n;
+                                    }
+                                    Outcome::Refused(reason) => {
+                                        let e = refusals
+                                            .entry(kind_of(&reason))
+                                            .or_insert((0, reason));
+                                        e.0 += 1;
+                                    }
+                                }
+                            }
+                        }
+                        (executed, points, steps, refusals, near)
+                    })
+                })
+                .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+
+    let mut executed = 0;
+    let mut points = 0;
+    let mut steps = 0;
+    let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
+    let mut near = [0, 0];
+    for (e, p, s, r, n) in results {
+        near[0] += n[0];
+        near[1] += n[1];
+        executed += e;
+        points += p;
+        steps += s;
+        for (k, (n, example)) in r {
+            refusals.entry(k).or_insert((0, example)).0 += n;
+        }
+    }
+    let refused: usize = refusals.values().map(|r| r.0).sum();
+    println!(
+        "{contexts} contexts from {START_POSES} start poses (seed {seed}) in {:.1} s: {executed} executed on the fake HSR ({points} commanded points, {steps} controller steps checked), {refused} refused, 0 limit violations",
+        started.elapsed().as_secs_f64()
+    );
+    for (kind, (n, example)) in &refusals {
+        println!("  refused {n:5}: {kind} (e.g. {example})");
+    }
+    assert_eq!(executed + refused, contexts, "every context was tried");
+    println!(
+        "  receivers within {NEAR} m: {} of {} executed",
+        near[1], near[0]
+    );
+    // The properties are about limits, but a suite that refused everything would have
+    // them too: most receivers within the arm's reach get a hand-over (further ones are
+    // out of the workspace box: the task waits for them to come closer).
+    assert!(
+        near[1] * 2 >= near[0],
+        "only {} of {} receivers within {NEAR} m were planned (seed {seed})",
+        near[1],
+        near[0]
+    );
+}
+
+/// A random hand-over: any receiver behaviour and posture, mostly within reach, random
+/// object, pull and bump, sometimes a receiver who leaves, an operator who cancels or
+/// nobody at all; and a lossy network: measurements, contexts and plans lost,
+/// duplicated, late and reordered.
+fn random_scenario(seed: u64, i: u64) -> Scenario {
+    let mut rng = Rng::new(seed ^ i.wrapping_mul(0x5851_F42D_4C95_7F2D));
+    let behaviours = [
+        Behaviour::Takes,
+        Behaviour::NeverPulls,
+        Behaviour::GrabsEarly,
+        Behaviour::Bumps,
+    ];
+    let receiver = if rng.uniform() < 0.8 {
+        Vector2::new(rng.range(0.9, 1.2), rng.range(-0.1, 0.25))
+    } else {
+        Vector2::new(rng.range(0.4, 3.0), rng.range(-1.5, 1.5))
+    };
+    let mut maybe = |p: f64, lo: f64, hi: f64| (rng.uniform() < p).then(|| rng.range(lo, hi));
+    let lose_receiver_at = maybe(0.15, 0.5, 8.0);
+    let cancel_at = maybe(0.1, 0.2, 8.0);
+    Scenario {
+        posture: Posture::KNOWN[(rng.next_u64() % Posture::KNOWN.len() as u64) as usize],
+        receiver,
+        behaviour: behaviours[(rng.next_u64() % 4) as usize],
+        fragility: rng.uniform(),
+        counter: rng.uniform() < 0.5,
+        object_mass: rng.range(0.1, 1.0),
+        pull_lift: rng.range(0.0, 1.5),
+        pull_sideways: rng.range(-1.0, 1.0),
+        bump_angle: rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+        lose_receiver_at,
+        cancel_at,
+        no_receiver: rng.uniform() < 0.05,
+        receiver_timeout: 5.0,
+        pull_timeout: 3.0,
+        faults: MessageFaults {
+            drop: rng.range(0.0, 0.2),
+            duplicate: rng.range(0.0, 0.2),
+            delay: rng.range(0.0, 0.2),
+            max_delay: rng.range(0.02, 0.3),
+            shuffle: rng.uniform() < 0.5,
+        },
+        seed: i,
+        ..Scenario::default()
+    }
+}
+
+/// The hand-over task (with the release detector) over a lossy network, against every
+/// kind of receiver: the fake robot accepts every command it sends, every goal ends with
+/// one result, the object is never dropped nor released to someone not holding it, it
+/// is handed over exactly when the result says so, and no joint or hand speed limit is
+/// exceeded.
+#[test]
+fn handovers_over_a_lossy_network_keep_every_promise() {
+    let seed = env_u64("HSR_PROPERTY_SEED", 2026);
+    let n = env_u64("HSR_PROPERTY_HANDOVERS", 1_000);
+    let (policy, dmp, _, _) = suite();
+    let task = ExecutorParams::from_params_file(&repo("params/dmp_executor.yaml"), "dmp_executor")
+        .expect("params")
+        .task_config()
+        .expect("config");
+    let speed_far = task.executor.speed.speed_far;
+    // HSR_PROPERTY_ONLY=i replays hand-over i alone
+    let only = std::env::var("HSR_PROPERTY_ONLY")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok());
+    let started = std::time::Instant::now();
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(4) as u64;
+    let tallies: Vec<BTreeMap<String, usize>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|w| {
+                let (policy, dmp, task, only) = (&policy, &dmp, &task, only);
+                s.spawn(move || {
+                    let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
+                    for i in (w..n).step_by(threads as usize) {
+                        if only.is_some_and(|o| o != i) {
+                            continue;
+                        }
+                        let mut sc = random_scenario(seed, i);
+                        if std::env::var_os("HSR_PROPERTY_NO_FAULTS").is_some() {
+                            sc.faults = MessageFaults::default();
+                        }
+                        let fail = |what: String| -> ! {
+                            panic!(
+                                "hand-over {i}: {what}\n  {sc:?}\n  replay with HSR_PROPERTY_SEED={seed}"
+                            )
+                        };
+                        let r = simulation::run(&sc, policy, dmp, task)
+                            .unwrap_or_else(|e| fail(format!("{e}")));
+                        let Some(result) = &r.result else {
+                            fail(format!("no result after {} s", sc.max_time));
+                        };
+                        // A receiver who walks away while the gripper opens lets go of the
+                        // object (the simulated person vanishes): theirs, not the robot's.
+                        let let_go = sc.lose_receiver_at.is_some_and(|t| {
+                            r.gripper_command.is_some_and(|g| {
+                                let lost = simulation::GOAL_AT + t;
+                                lost >= g - 0.05 && lost <= g + task.gripper_open_time + 0.1
+                            })
+                        });
+                        if let_go {
+                            if r.false_release {
+                                fail("the gripper opened with nobody holding the object".into());
+                            }
+                            *outcomes.entry("(receiver left while the gripper opened)".into()).or_default() += 1;
+                            continue;
+                        }
+                        if r.false_release || r.object == ObjectState::Fell {
+                            fail(format!(
+                                "released to nobody (object {}): {result:?}",
+                                r.object.name()
+                            ));
+                        }
+                        let handed = result.outcome == ExecuteHandoverResult::HANDED_OVER;
+                        if handed != (r.object == ObjectState::Taken) {
+                            fail(format!(
+                                "the result says {} but the object is {}",
+                                ExecuteHandoverResult::outcome_name(result.outcome),
+                                r.object.name()
+                            ));
+                        }
+                        if handed && (sc.behaviour == Behaviour::NeverPulls || sc.no_receiver) {
+                            fail("handed over to a receiver who never took it".into());
+                        }
+                        if result.reason.trim().is_empty() {
+                            fail(format!("a result without a reason: {result:?}"));
+                        }
+                        if r.peak_joint_speed_ratio > 1.0 + 1e-6 {
+                            fail(format!(
+                                "a joint moved at {:.4}x its velocity limit",
+                                r.peak_joint_speed_ratio
+                            ));
+                        }
+                        if r.peak_hand_speed > speed_far * (1.0 + 1e-6) {
+                            fail(format!(
+                                "the hand moved at {:.4} m/s, over the {speed_far} m/s allowed anywhere",
+                                r.peak_hand_speed
+                            ));
+                        }
+                        let name = ExecuteHandoverResult::outcome_name(result.outcome);
+                        let key = match result.outcome {
+                            // the faults: say which
+                            ExecuteHandoverResult::ABORTED | ExecuteHandoverResult::REFUSED => {
+                                format!("{name} ({})", kind_of(&result.reason))
+                            }
+                            _ => name.to_string(),
+                        };
+                        *outcomes.entry(key).or_default() += 1;
+                    }
+                    outcomes
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
+    for t in tallies {
+        for (k, v) in t {
+            *outcomes.entry(k).or_default() += v;
+        }
+    }
+    println!(
+        "{n} hand-overs over a lossy network (seed {seed}) in {:.1} s: outcomes {outcomes:?}; 0 refused commands, 0 missing results, 0 false releases, 0 speed violations",
+        started.elapsed().as_secs_f64()
+    );
+    if only.is_some() {
+        return;
+    }
+    assert_eq!(
+        outcomes.values().sum::<usize>() as u64,
+        n,
+        "every hand-over was tried"
+    );
+    assert!(
+        outcomes.get("HANDED_OVER").copied().unwrap_or(0) * 3 >= n as usize,
+        "too few hand-overs succeed under faults: {outcomes:?}"
+    );
+}

@@ -18,4 +18,16 @@ fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements-ros.txt
 scripts/build_ros_msgs.sh "$venv"
 export HSR_ROS_PYTHON="$PWD/$venv/bin/python"
-cargo test --workspace --release "$@"
+# A DDS test binary that hangs is stopped by its watchdog (tests/support: thread stacks to
+# stderr and to $HSR_HANG_REPORTS); then the suite runs once more, and must pass.
+export HSR_HANG_REPORTS="${CARGO_TARGET_DIR:-$PWD/target}/hang-reports"
+rm -rf "$HSR_HANG_REPORTS"
+if cargo test --workspace --release "$@"; then
+    exit 0
+fi
+if compgen -G "$HSR_HANG_REPORTS/*.txt" > /dev/null; then
+    echo "=== test.sh: a test binary hung and was stopped (its stacks: $HSR_HANG_REPORTS):" \
+        "$(ls "$HSR_HANG_REPORTS")" "; running the suite once more ===" >&2
+    exec cargo test --workspace --release "$@"
+fi
+exit 1

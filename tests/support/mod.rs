@@ -3,10 +3,86 @@
 use std::{future::Future, time::Duration};
 
 /// A DDS domain only this test uses (tests run in parallel in one process; each picks its
-/// own id, and every participant is restricted to the loopback interface).
+/// own id, and every participant is restricted to the loopback interface). Also starts the
+/// binary's [hang watchdog](start_hang_watchdog).
 pub fn private_domain(offset: u16) -> hsr_handover_nodes::DdsOptions {
+    start_hang_watchdog();
     // 120..=170 is outside the range `handover demo` picks by default (60..99).
     hsr_handover_nodes::DdsOptions::loopback(120 + offset)
+}
+
+/// Exit status of a test binary the watchdog stopped.
+pub const HANG_EXIT: i32 = 86;
+
+/// Turns a hung DDS test binary into a quick failure with evidence: if the process still
+/// runs `HSR_TEST_HANG_SECS` (default 300 s, several times the slowest binary's run) after
+/// its first DDS test started, the stacks of all its threads (gdb, when installed) go to
+/// stderr and to `$HSR_HANG_REPORTS/<binary>-<pid>.txt`, and it exits with [`HANG_EXIT`].
+/// `scripts/test.sh` shows the reports and runs the suite once more.
+pub fn start_hang_watchdog() {
+    static STARTED: std::sync::Once = std::sync::Once::new();
+    STARTED.call_once(|| {
+        let limit = std::env::var("HSR_TEST_HANG_SECS")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .unwrap_or(300.0);
+        let spawned = std::thread::Builder::new()
+            .name("hang-watchdog".into())
+            .spawn(move || {
+                std::thread::sleep(Duration::from_secs_f64(limit));
+                report_hang(limit);
+                std::process::exit(HANG_EXIT);
+            });
+        if let Err(e) = spawned {
+            eprintln!("[watchdog] not started: {e}");
+        }
+    });
+}
+
+fn report_hang(limit: f64) {
+    let pid = std::process::id();
+    let exe = std::env::current_exe()
+        .ok()
+        .and_then(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "test".into());
+    let mut text = format!(
+        "[watchdog] {exe} (pid {pid}) still runs {limit} s after its first DDS test started: it hangs.\n"
+    );
+    let dir = std::env::var_os("HSR_HANG_REPORTS")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("hsr-hang-reports"));
+    let _ = std::fs::create_dir_all(&dir);
+    // gdb writes to a file, not a pipe: it stops this process (this thread too), so a
+    // pipe this thread reads would fill up and block it
+    let stacks = dir.join(format!("{exe}-{pid}.gdb"));
+    let ran = std::fs::File::create(&stacks).and_then(|f| {
+        std::process::Command::new("gdb")
+            .args([
+                "-p",
+                &pid.to_string(),
+                "-batch",
+                "-ex",
+                "thread apply all bt",
+            ])
+            .stdin(std::process::Stdio::null())
+            .stdout(f)
+            .stderr(std::process::Stdio::null())
+            .status()
+    });
+    match ran {
+        Ok(_) => {
+            text.push_str("[watchdog] the stacks of its threads (gdb):\n");
+            text.push_str(&std::fs::read_to_string(&stacks).unwrap_or_default());
+        }
+        Err(e) => text.push_str(&format!("[watchdog] no stacks: gdb did not run ({e})\n")),
+    }
+    let _ = std::fs::remove_file(&stacks);
+    // straight to the process's stderr (eprintln! would go to the test's captured output,
+    // which is lost when the process exits)
+    use std::io::Write;
+    let _ = std::io::stderr().write_all(text.as_bytes());
+    let _ = std::fs::write(dir.join(format!("{exe}-{pid}.txt")), text);
 }
 
 /// Awaits `f` for at most `secs`, panicking with `what` on timeout.

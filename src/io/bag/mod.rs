@@ -15,6 +15,7 @@
 
 mod cdr;
 mod info;
+mod mcap_records;
 mod metadata;
 mod qos;
 mod reader;
@@ -88,6 +89,15 @@ pub enum BagError {
         path: PathBuf,
         /// What is wrong.
         reason: String,
+    },
+    /// A record's length field claims more than the record holds (checked before the MCAP
+    /// library parses the file: it would believe the claim).
+    #[error("{} is corrupt: {source}", path.display())]
+    BadRecord {
+        /// The file.
+        path: PathBuf,
+        #[source]
+        source: mcap_records::LengthError,
     },
     /// The MCAP file is damaged (truncated, bad CRC, bad record).
     #[error("{} is corrupt or truncated: {source}", path.display())]

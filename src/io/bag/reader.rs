@@ -187,6 +187,10 @@ pub(super) fn load_mcap(path: &Path) -> Result<McapFile, BagError> {
             hint,
         });
     }
+    super::mcap_records::check(&data).map_err(|source| BagError::BadRecord {
+        path: path.to_owned(),
+        source,
+    })?;
     Ok(McapFile {
         path: path.to_owned(),
         data,

@@ -588,6 +588,31 @@ fn unknown_topic_and_type_mismatch() {
     assert!(r.topic_messages("/nope").is_err());
 }
 
+/// Found by tests/fuzz_decoders.rs: one corrupt length byte in a channel record made the
+/// MCAP library reserve 1.9 GB for a 170 kB bag. Such a bag is now refused, with where.
+#[test]
+fn a_length_field_claiming_too_much_is_refused_before_parsing() {
+    let data = fs::read(Path::new(shared(KTH)).join("kth_handover_demo.mcap")).expect("read");
+    // the first channel record (opcode 0x04) after the magic; its topic length after the
+    // channel and schema ids
+    let mut at = MCAP_MAGIC.len();
+    while data[at] != 0x04 {
+        let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().unwrap()) as usize;
+        at += 9 + len;
+    }
+    let mut bad = data.clone();
+    bad[at + 13..at + 17].copy_from_slice(&0x7000_0000u32.to_le_bytes());
+    let tmp = TempDir::new("bad_record");
+    let path = tmp.0.join("bad.mcap");
+    fs::write(&path, &bad).expect("write");
+    let e = BagReader::open(&path).unwrap_err();
+    assert!(matches!(e, BagError::BadRecord { .. }), "{e}");
+    assert!(
+        e.to_string().contains("the topic claims 1879048192 bytes"),
+        "{e}"
+    );
+}
+
 #[test]
 fn truncated_and_damaged_files_give_errors() {
     let data = fs::read(Path::new(shared(KTH)).join("kth_handover_demo.mcap")).expect("read");

@@ -1,0 +1,364 @@
+//! A structural check of an MCAP file's records before the `mcap` crate parses it.
+//!
+//! The `mcap` crate parses records with `binrw`, which reserves a string's or byte array's
+//! claimed length before reading it: one flipped length byte in a corrupt bag asks for
+//! gigabytes (found by `tests/fuzz_decoders.rs`: 1.9 GB for a 170 kB bag). This walks the
+//! records (and those inside uncompressed chunks) and checks every length prefix of the
+//! record types of the MCAP specification against the bytes its record really has. Unknown
+//! opcodes are skipped, as the specification asks; a record cut off by the end of the file
+//! is left to the reader, which reports the truncation without parsing it.
+
+/// The 8 bytes an MCAP file starts and ends with.
+const MCAP_MAGIC: &[u8] = mcap::MAGIC;
+
+/// Where a length prefix claims more than its record holds.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("record at byte {offset} (opcode 0x{opcode:02x}): {what} claims {claimed} bytes, only {available} are left")]
+pub struct LengthError {
+    pub offset: usize,
+    pub opcode: u8,
+    pub what: &'static str,
+    pub claimed: u64,
+    pub available: usize,
+}
+
+/// Reads the fields of one record, checking each length against the record's end.
+struct Fields<'a> {
+    data: &'a [u8],
+    at: usize,
+    offset: usize,
+    opcode: u8,
+}
+
+impl<'a> Fields<'a> {
+    fn error(&self, what: &'static str, claimed: u64) -> LengthError {
+        LengthError {
+            offset: self.offset,
+            opcode: self.opcode,
+            what,
+            claimed,
+            available: self.data.len() - self.at,
+        }
+    }
+
+    /// Skips `n` fixed bytes (a short record is the reader's to report: stop here).
+    fn skip(&mut self, n: usize) -> Option<()> {
+        if self.data.len() - self.at < n {
+            self.at = self.data.len();
+            return None;
+        }
+        self.at += n;
+        Some(())
+    }
+
+    fn uint(&mut self, n: usize) -> Option<u64> {
+        let bytes = self.data.get(self.at..self.at + n)?;
+        self.at += n;
+        let mut v = [0u8; 8];
+        v[..n].copy_from_slice(bytes);
+        Some(u64::from_le_bytes(v))
+    }
+
+    /// A length prefix of `n` bytes and that many bytes after it; returns them.
+    fn prefixed(&mut self, n: usize, what: &'static str) -> Result<Option<&'a [u8]>, LengthError> {
+        let Some(len) = self.uint(n) else {
+            self.at = self.data.len();
+            return Ok(None);
+        };
+        let left = self.data.len() - self.at;
+        if len > left as u64 {
+            return Err(self.error(what, len));
+        }
+        let body = &self.data[self.at..self.at + len as usize];
+        self.at += len as usize;
+        Ok(Some(body))
+    }
+
+    fn string(&mut self, what: &'static str) -> Result<Option<()>, LengthError> {
+        Ok(self.prefixed(4, what)?.map(|_| ()))
+    }
+
+    /// A map with a 4-byte byte length; `entry` checks one entry inside it.
+    fn map(
+        &mut self,
+        what: &'static str,
+        entry: fn(&mut Fields<'a>) -> Result<Option<()>, LengthError>,
+    ) -> Result<Option<()>, LengthError> {
+        let Some(body) = self.prefixed(4, what)? else {
+            return Ok(None);
+        };
+        let mut inner = Fields {
+            data: body,
+            at: 0,
+            offset: self.offset,
+            opcode: self.opcode,
+        };
+        while inner.at < body.len() {
+            if entry(&mut inner)?.is_none() {
+                break;
+            }
+        }
+        Ok(Some(()))
+    }
+}
+
+fn string_pair<'a>(f: &mut Fields<'a>) -> Result<Option<()>, LengthError> {
+    if f.string("a map key")?.is_none() {
+        return Ok(None);
+    }
+    f.string("a map value")
+}
+
+fn fixed_pair<'a>(f: &mut Fields<'a>, n: usize) -> Option<()> {
+    f.skip(n)
+}
+
+/// Checks one record's content (`body`, opcode `op`, at byte `offset` of the file).
+fn check_record(op: u8, body: &[u8], offset: usize) -> Result<(), LengthError> {
+    let mut f = Fields {
+        data: body,
+        at: 0,
+        offset,
+        opcode: op,
+    };
+    // `?` on Option: a record too short for its fixed fields ends the check (the reader
+    // reports it); `?` on Result: a length claiming too much is the error.
+    let _: Option<()> = (|| -> Result<Option<()>, LengthError> {
+        match op {
+            // Header: profile, library
+            0x01 => {
+                if f.string("the profile")?.is_none() {
+                    return Ok(None);
+                }
+                f.string("the library")
+            }
+            // Schema: id, name, encoding, data
+            0x03 => {
+                if f.skip(2).is_none() || f.string("the schema name")?.is_none() {
+                    return Ok(None);
+                }
+                if f.string("the schema encoding")?.is_none() {
+                    return Ok(None);
+                }
+                Ok(f.prefixed(4, "the schema data")?.map(|_| ()))
+            }
+            // Channel: id, schema id, topic, message encoding, metadata
+            0x04 => {
+                if f.skip(4).is_none() || f.string("the topic")?.is_none() {
+                    return Ok(None);
+                }
+                if f.string("the message encoding")?.is_none() {
+                    return Ok(None);
+                }
+                f.map("the channel metadata", string_pair)
+            }
+            // Chunk: times, uncompressed size and CRC, compression, records
+            0x06 => {
+                if f.skip(16).is_none() {
+                    return Ok(None);
+                }
+                let Some(uncompressed) = f.uint(8) else {
+                    return Ok(None);
+                };
+                if f.skip(4).is_none() {
+                    return Ok(None);
+                }
+                let start = f.at;
+                if f.string("the compression")?.is_none() {
+                    return Ok(None);
+                }
+                let plain = f.data[start + 4..f.at].is_empty();
+                let Some(records) = f.prefixed(8, "the chunk's records")? else {
+                    return Ok(None);
+                };
+                if plain {
+                    // uncompressed: its records are checked like the file's
+                    if uncompressed != records.len() as u64 {
+                        return Err(f.error("the uncompressed size", uncompressed));
+                    }
+                    let base = offset + 9 + (f.at - records.len());
+                    check_records(records, base)?;
+                } else if uncompressed > 256 * records.len() as u64 + (1 << 20) {
+                    // no compressor reaches 256:1 on messages; a claim beyond is corruption
+                    return Err(f.error("the uncompressed size", uncompressed));
+                }
+                Ok(Some(()))
+            }
+            // Message Index: channel id, (time, offset) pairs
+            0x07 => {
+                if f.skip(2).is_none() {
+                    return Ok(None);
+                }
+                f.map("the message index", |f| Ok(fixed_pair(f, 16)))
+            }
+            // Chunk Index: times, offset, length, index offsets, index length,
+            // compression, sizes
+            0x08 => {
+                if f.skip(32).is_none()
+                    || f.map("the index offsets", |f| Ok(fixed_pair(f, 10)))?
+                        .is_none()
+                {
+                    return Ok(None);
+                }
+                if f.skip(8).is_none() {
+                    return Ok(None);
+                }
+                f.string("the compression")
+            }
+            // Attachment: times, name, media type, data, CRC
+            0x09 => {
+                if f.skip(16).is_none() || f.string("the attachment name")?.is_none() {
+                    return Ok(None);
+                }
+                if f.string("the media type")?.is_none() {
+                    return Ok(None);
+                }
+                Ok(f.prefixed(8, "the attachment data")?.map(|_| ()))
+            }
+            // Attachment Index: offset, length, times, size, name, media type
+            0x0A => {
+                if f.skip(40).is_none() || f.string("the attachment name")?.is_none() {
+                    return Ok(None);
+                }
+                f.string("the media type")
+            }
+            // Statistics: counts, times, per-channel counts
+            0x0B => {
+                if f.skip(42).is_none() {
+                    return Ok(None);
+                }
+                f.map("the channel message counts", |f| Ok(fixed_pair(f, 10)))
+            }
+            // Metadata: name, map
+            0x0C => {
+                if f.string("the metadata name")?.is_none() {
+                    return Ok(None);
+                }
+                f.map("the metadata", string_pair)
+            }
+            // Metadata Index: offset, length, name
+            0x0D => {
+                if f.skip(16).is_none() {
+                    return Ok(None);
+                }
+                f.string("the metadata name")
+            }
+            // Footer, Message, Summary Offset, Data End, unknown: no length prefixes
+            _ => Ok(Some(())),
+        }
+    })()?;
+    Ok(())
+}
+
+/// Checks a sequence of records (a file's after its magic, or a chunk's); `base` is the
+/// file offset of `data[0]`.
+fn check_records(data: &[u8], base: usize) -> Result<(), LengthError> {
+    let mut at = 0;
+    while data.len() - at >= 9 {
+        let op = data[at];
+        if op == 0x89 && data[at..].starts_with(MCAP_MAGIC) {
+            return Ok(()); // the closing magic
+        }
+        let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().expect("8 bytes"));
+        let start = at + 9;
+        if len > (data.len() - start) as u64 {
+            // cut off: the reader reports it without parsing the record
+            return Ok(());
+        }
+        let end = start + len as usize;
+        check_record(op, &data[start..end], base + at)?;
+        at = end;
+    }
+    Ok(())
+}
+
+/// Checks every record of an MCAP file (`data` starts with the magic).
+pub fn check(data: &[u8]) -> Result<(), LengthError> {
+    let Some(records) = data.get(MCAP_MAGIC.len()..) else {
+        return Ok(());
+    };
+    check_records(records, MCAP_MAGIC.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(op: u8, body: &[u8]) -> Vec<u8> {
+        let mut v = vec![op];
+        v.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        v.extend_from_slice(body);
+        v
+    }
+
+    fn string(s: &str) -> Vec<u8> {
+        let mut v = (s.len() as u32).to_le_bytes().to_vec();
+        v.extend_from_slice(s.as_bytes());
+        v
+    }
+
+    fn file(records: &[Vec<u8>]) -> Vec<u8> {
+        let mut v = MCAP_MAGIC.to_vec();
+        for r in records {
+            v.extend_from_slice(r);
+        }
+        v.extend_from_slice(MCAP_MAGIC);
+        v
+    }
+
+    fn channel(topic_len_claim: Option<u32>) -> Vec<u8> {
+        let mut body = vec![1, 0, 1, 0];
+        let mut topic = string("/joint_states");
+        if let Some(c) = topic_len_claim {
+            topic[..4].copy_from_slice(&c.to_le_bytes());
+        }
+        body.extend(topic);
+        body.extend(string("cdr"));
+        let mut meta = string("offered_qos_profiles");
+        meta.extend(string("- history: 1"));
+        body.extend((meta.len() as u32).to_le_bytes());
+        body.extend(meta);
+        record(0x04, &body)
+    }
+
+    #[test]
+    fn a_sound_file_passes_and_a_string_claiming_too_much_is_named() {
+        let header = record(0x01, &[string("ros2"), string("test")].concat());
+        assert_eq!(check(&file(&[header.clone(), channel(None)])), Ok(()));
+        let e = check(&file(&[header, channel(Some(0x7000_0000))])).unwrap_err();
+        assert_eq!(
+            (e.opcode, e.what, e.claimed),
+            (0x04, "the topic", 0x7000_0000)
+        );
+        assert!(
+            e.to_string().contains("the topic claims 1879048192 bytes"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn records_inside_an_uncompressed_chunk_are_checked_too() {
+        let chunk = |inner: Vec<u8>, size_claim: Option<u64>| {
+            let mut body = vec![0u8; 16];
+            body.extend(size_claim.unwrap_or(inner.len() as u64).to_le_bytes());
+            body.extend([0u8; 4]);
+            body.extend(string(""));
+            body.extend((inner.len() as u64).to_le_bytes());
+            body.extend(inner);
+            record(0x06, &body)
+        };
+        assert_eq!(check(&file(&[chunk(channel(None), None)])), Ok(()));
+        let e = check(&file(&[chunk(channel(Some(u32::MAX)), None)])).unwrap_err();
+        assert_eq!(e.what, "the topic");
+        let e = check(&file(&[chunk(channel(None), Some(1 << 40))])).unwrap_err();
+        assert_eq!(e.what, "the uncompressed size");
+    }
+
+    #[test]
+    fn a_file_cut_inside_a_record_is_left_to_the_reader() {
+        let f = file(&[channel(None)]);
+        for cut in MCAP_MAGIC.len()..f.len() {
+            assert_eq!(check(&f[..cut]), Ok(()), "cut at {cut}");
+        }
+    }
+}

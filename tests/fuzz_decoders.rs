@@ -1,7 +1,7 @@
 //! Mutation fuzzing of every decoder that faces input, on the stable toolchain: CDR of each
 //! message type the suite subscribes to or records, the rosbag2 MCAP reader (the MCAP
-//! bytes and `metadata.yaml`), the nodes' ROS 2 params files, and the DMP and policy
-//! files. Seeds are real: the scenario bags in `bags/` and `../shared/bags/`, the
+//! bytes and `metadata.yaml`), the nodes' ROS 2 params files and command lines
+//! (`--ros-args`), the `handover` command line, and the DMP and policy files. Seeds are real: the scenario bags in `bags/` and `../shared/bags/`, the
 //! shipped params and model files, and the message types' encodings.
 //!
 //! Every mutated input must give a value or a clear error: no panic, and no single
@@ -585,6 +585,54 @@ fn node_params<P: NodeParams>(path: &Path, node: &str) -> bool {
     }
 }
 
+/// Command lines: `args` joined by NUL, mutated, split again, then given to `parse`.
+fn fuzz_args(
+    name: &str,
+    seeds: &[Vec<String>],
+    n: usize,
+    seed: u64,
+    parse: impl Fn(Vec<String>) -> bool,
+) -> Result<Tally, String> {
+    let mut rng = Rng::new(seed ^ name.len() as u64 ^ 0xA265);
+    let mut tally = Tally {
+        corpus: seeds.len(),
+        ..Tally::default()
+    };
+    let started = Instant::now();
+    for s in seeds {
+        if !parse(s.clone()) {
+            return Err(format!("{name}: the seed {s:?} is refused"));
+        }
+    }
+    for k in 0..n {
+        let joined = seeds[k % seeds.len()].join("\0");
+        let input = mutate(&mut rng, joined.as_bytes());
+        let args: Vec<String> = String::from_utf8_lossy(&input)
+            .split('\0')
+            .map(str::to_string)
+            .collect();
+        check(name, &input, seed, &mut tally, || parse(args))?;
+    }
+    tally.seconds = started.elapsed().as_secs_f64();
+    Ok(tally)
+}
+
+/// A node's command line as the node reads it: ROS arguments, then its params (defaults,
+/// files, `-p`), checked, and a remapped topic resolved.
+fn node_command_line(args: Vec<String>) -> bool {
+    let Ok(ros) = RosArgs::parse(args) else {
+        return false;
+    };
+    let _ = ros.resolve_topic("fake_hsr", "/", "/joint_states");
+    match params::load::<fake_hsr::Params>(&ros, "/fake_hsr", "fake_hsr") {
+        Ok(p) => p.check().is_ok(),
+        Err(e) => {
+            assert!(!e.to_string().is_empty());
+            false
+        }
+    }
+}
+
 #[test]
 fn mutated_inputs_get_a_value_or_a_clear_error() {
     let seed: u64 = std::env::var("HSR_FUZZ_SEED")
@@ -661,6 +709,74 @@ fn mutated_inputs_get_a_value_or_a_clear_error() {
         let t = fuzz_file(name, &[p(file)], 400 * k, seed, load).unwrap_or_else(|e| panic!("{e}"));
         report.push((name.to_string(), t));
     }
+    let strings = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let file = p("fake_hsr.yaml").display().to_string();
+    let node_seeds = vec![
+        strings(&["--ros-args", "--params-file", &file]),
+        strings(&[
+            "--ros-args",
+            "-p",
+            "rate_hz:=50.0",
+            "-p",
+            "receiver.behaviour:=takes",
+            "-r",
+            "/joint_states:=/hsr/joint_states",
+            "-r",
+            "__ns:=/robot",
+            "-r",
+            "__node:=hsr",
+        ]),
+        strings(&[
+            "--ros-args",
+            "--params-file",
+            &file,
+            "-p",
+            "use_sim_time:=true",
+            "--",
+        ]),
+    ];
+    let t = fuzz_args(
+        "node command line",
+        &node_seeds,
+        1_000 * k,
+        seed,
+        node_command_line,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    report.push(("node command line (--ros-args)".into(), t));
+    let cli_seeds = vec![
+        strings(&[
+            "handover",
+            "bag",
+            "play",
+            "bags/receiver_standing",
+            "--rate",
+            "2",
+        ]),
+        strings(&["handover", "execute", "--fragility", "0.5", "--counter"]),
+        strings(&["handover", "simulate", "--runs", "10", "--noise", "0.5"]),
+        strings(&[
+            "handover",
+            "bag",
+            "record",
+            "--all",
+            "-o",
+            "/tmp/x",
+            "--duration",
+            "5",
+        ]),
+    ];
+    let cli = hsr_handover_nodes::cli::command();
+    let t = fuzz_args(
+        "handover command line",
+        &cli_seeds,
+        1_000 * k,
+        seed,
+        |args| cli.clone().try_get_matches_from(args).is_ok(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    report.push(("handover command line (parsing)".into(), t));
+
     let (mut inputs, mut seconds) = (0, 0.0);
     for (name, t) in &report {
         println!(

@@ -171,7 +171,7 @@ fn rollout_command() -> Command {
         .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("roll-out length (s) [default: tau]"))
         .arg(Arg::new("independent").long("independent").action(clap::ArgAction::SetTrue).help("roll each goal out from scratch instead of sharing the goal-independent phase and forcing (for benchmarking)"))
         .arg(Arg::new("position-only").long("position-only").action(clap::ArgAction::SetTrue).help("drop the orientation part (the quaternion columns stay at the start orientation)"))
-        .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)))
+        .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)).help("CSV file, or NumPy array if it ends in .npy (float64, the same columns, no header row)"))
 }
 
 fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
@@ -270,7 +270,15 @@ fn rollout(a: &ArgMatches) -> CmdResult {
             (batch.then_some(i), (tr.t[k], tr.pos[k], q))
         })
     });
-    write_pose_csv(out, batch.then_some("goal"), rows)?;
+    if out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+    {
+        let n: usize = trajectories.iter().map(|t| t.len()).sum();
+        write_pose_npy(out, batch, n, rows)?;
+    } else {
+        write_pose_csv(out, batch.then_some("goal"), rows)?;
+    }
     let steps = trajectories.first().map_or(0, |t| t.len());
     eprintln!(
         "rolled out {} trajectories of {} steps ({}orientation) in {:.3} ms: {:.0} roll-outs/s; wrote {}",
@@ -285,6 +293,42 @@ fn rollout(a: &ArgMatches) -> CmdResult {
 }
 
 type PoseRow = (f64, nalgebra::Vector3<f64>, nalgebra::UnitQuaternion<f64>);
+
+/// The first `.1` values of `.0` (a row without allocating).
+struct Row([f64; 9], usize);
+
+impl AsRef<[f64]> for Row {
+    fn as_ref(&self) -> &[f64] {
+        &self.0[..self.1]
+    }
+}
+
+/// Writes the rows of [`write_pose_csv`] as an `n × (8 or 9)` float64 NumPy array.
+fn write_pose_npy(
+    path: &std::path::Path,
+    indexed: bool,
+    n: usize,
+    rows: impl Iterator<Item = (Option<usize>, PoseRow)>,
+) -> Result<(), String> {
+    use std::io::Write;
+    let io = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let cols = if indexed { 9 } else { 8 };
+    let rows = rows.map(|(i, (t, p, q))| {
+        let mut r = [0.0; 9];
+        let v = [t, p.x, p.y, p.z, q.i, q.j, q.k, q.w];
+        match i {
+            Some(i) if indexed => {
+                r[0] = i as f64;
+                r[1..].copy_from_slice(&v);
+            }
+            _ => r[..8].copy_from_slice(&v),
+        }
+        Row(r, cols)
+    });
+    hsr_handover::io::npy::write_f64(&mut w, n, cols, rows).map_err(io)?;
+    w.flush().map_err(io)
+}
 
 /// Writes `[index,]t,x,y,z,qx,qy,qz,qw` rows; the index column (named `index_name`) is
 /// written for rows that carry an index.

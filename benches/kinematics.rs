@@ -84,6 +84,29 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let cold = IkOptions::default();
+    {
+        // what the cold solves do: success rate and iterations (all attempts)
+        let mut iters: Vec<usize> = Vec::new();
+        let mut ok = 0;
+        for (t, seed) in &cases {
+            match k.ik(t, seed, &cold) {
+                Ok(sol) => {
+                    ok += 1;
+                    iters.push(sol.iterations);
+                }
+                Err(_) => iters.push(usize::MAX),
+            }
+        }
+        iters.sort();
+        let solved: Vec<usize> = iters.iter().copied().filter(|&i| i != usize::MAX).collect();
+        let mean = solved.iter().sum::<usize>() as f64 / solved.len().max(1) as f64;
+        println!(
+            "ik cold: {ok}/{} solved; iterations of the solved: mean {mean:.1}, median {}, p95 {}",
+            cases.len(),
+            solved.get(solved.len() / 2).copied().unwrap_or(0),
+            solved.get(solved.len() * 95 / 100).copied().unwrap_or(0)
+        );
+    }
     let mut n = 0;
     g.bench_function("ik cold from a random seed (whole body, upright)", |b| {
         b.iter(|| {

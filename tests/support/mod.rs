@@ -19,14 +19,23 @@ pub const HANG_EXIT: i32 = 86;
 /// its first DDS test started, the stacks of all its threads (gdb, when installed) go to
 /// stderr and to `$HSR_HANG_REPORTS/<binary>-<pid>.txt`, and it exits with [`HANG_EXIT`].
 /// `scripts/test.sh` shows the reports and runs the suite once more.
+///
+/// Not in benchmarks (`cargo bench` passes `--bench`; a long bench run is no hang), nor
+/// with `HSR_TEST_HANG_SECS=0`.
 pub fn start_hang_watchdog() {
     static STARTED: std::sync::Once = std::sync::Once::new();
     STARTED.call_once(|| {
-        let limit = std::env::var("HSR_TEST_HANG_SECS")
+        if std::env::args().any(|a| a == "--bench") {
+            return;
+        }
+        let limit = match std::env::var("HSR_TEST_HANG_SECS")
             .ok()
             .and_then(|v| v.parse::<f64>().ok())
-            .filter(|v| v.is_finite() && *v > 0.0)
-            .unwrap_or(300.0);
+        {
+            Some(0.0) => return,
+            Some(v) if v.is_finite() && v > 0.0 => v,
+            _ => 300.0,
+        };
         let spawned = std::thread::Builder::new()
             .name("hang-watchdog".into())
             .spawn(move || {

@@ -198,18 +198,13 @@ fn bag_samples(dirs: &[PathBuf]) -> HashMap<String, Vec<Vec<u8>>> {
         let Ok(bag) = BagReader::open(d) else {
             continue;
         };
-        let types: HashMap<String, String> = bag
-            .topics()
-            .into_iter()
-            .map(|t| (t.name, t.type_name))
-            .collect();
         let mut per_topic: HashMap<String, usize> = HashMap::new();
         for m in bag.messages().flatten() {
             let n = per_topic.entry(m.topic.clone()).or_default();
             if *n < 20 {
                 *n += 1;
-                if let Some(ty) = types.get(&m.topic) {
-                    out.entry(ty.clone()).or_default().push(m.data);
+                if let Ok(t) = bag.topic(&m.topic) {
+                    out.entry(t.type_name.clone()).or_default().push(m.data);
                 }
             }
         }
@@ -453,11 +448,6 @@ where
 
 /// Decodes every message of an opened bag as its topic's type.
 fn read_all(bag: &BagReader) -> bool {
-    let types: std::collections::HashMap<String, String> = bag
-        .topics()
-        .into_iter()
-        .map(|t| (t.name, t.type_name))
-        .collect();
     fn decode<T: DeserializeOwned>(data: &[u8]) -> bool {
         cdr_decode::<T>(data).is_ok()
     }
@@ -465,7 +455,7 @@ fn read_all(bag: &BagReader) -> bool {
     for m in bag.messages() {
         match m {
             Ok(m) => {
-                let ty = types.get(&m.topic).map(String::as_str).unwrap_or("");
+                let ty = bag.topic(&m.topic).map_or("", |t| t.type_name.as_str());
                 all &= dispatch_msg_type!(ty, decode(&m.data), false);
             }
             Err(_) => return false,

@@ -14,10 +14,10 @@ use std::collections::BTreeMap;
 use nalgebra::{Vector2, Vector3};
 
 use hsr_handover::{
-    handover::params::ExecutorParams,
+    handover::{params::ExecutorParams, task::TaskConfig},
     motion::{
         executor::{self, ExecutorConfig, JointPlan},
-        kinematics::{base_pose, HsrKinematics, WholeBody, DEFAULT_URDF},
+        kinematics::{base_pose, HsrKinematics, WholeBody, DEFAULT_URDF, WHOLE_BODY_JOINTS},
         limiters::SeparationZone,
     },
     perception::posture::Posture,
@@ -55,7 +55,7 @@ fn env_u64(name: &str, default: u64) -> u64 {
 fn start_pose(kin: &HsrKinematics, rng: &mut Rng, k: usize) -> WholeBody {
     let mut q = kin.random_configuration(rng, 2.0);
     if k % 2 == 1 {
-        let carry = [0.05, -0.7, 0.0, -0.87, 0.0];
+        let carry = TaskConfig::default().carry_pose;
         let l = kin.limits();
         for (i, c) in carry.iter().enumerate() {
             let j = 3 + i;
@@ -177,18 +177,8 @@ impl Checker<'_> {
     /// accepts the commands, and the measured joints and hand stay within the limits.
     fn execute(&self, start: &WholeBody, plan: &JointPlan, zone: &SeparationZone) -> usize {
         let mut settings = FakeHsrSettings::default();
-        let names = [
-            "odom_x",
-            "odom_y",
-            "odom_t",
-            "arm_lift_joint",
-            "arm_flex_joint",
-            "arm_roll_joint",
-            "wrist_flex_joint",
-            "wrist_roll_joint",
-        ];
         let mut pose: BTreeMap<String, f64> = settings.initial_pose.clone();
-        for (i, n) in names.iter().enumerate() {
+        for (i, n) in WHOLE_BODY_JOINTS.iter().enumerate() {
             pose.insert(n.to_string(), start[i]);
         }
         settings.initial_pose = pose;
@@ -291,16 +281,16 @@ impl Checker<'_> {
     }
 }
 
-/// The shipped policy, its DMP, the executor's settings and the robot model.
-fn suite() -> (LinearPolicy, PositionDmp, ExecutorConfig, HsrKinematics) {
+/// The shipped policy, its DMP, the `dmp_executor` node's task settings and the robot
+/// model.
+fn suite() -> (LinearPolicy, PositionDmp, TaskConfig, HsrKinematics) {
     let (policy, dmp) = load_policy(&repo("params/models/handover_policy.yaml")).expect("policy");
-    let cfg = ExecutorParams::from_params_file(&repo("params/dmp_executor.yaml"), "dmp_executor")
+    let task = ExecutorParams::from_params_file(&repo("params/dmp_executor.yaml"), "dmp_executor")
         .expect("params")
         .task_config()
-        .expect("config")
-        .executor;
+        .expect("config");
     let kin = HsrKinematics::from_urdf_str(DEFAULT_URDF).expect("URDF");
-    (policy, dmp, cfg, kin)
+    (policy, dmp, task, kin)
 }
 
 /// Found by the property below (seed 2026, start pose 40, context 1): the wrist at its
@@ -310,7 +300,8 @@ fn suite() -> (LinearPolicy, PositionDmp, ExecutorConfig, HsrKinematics) {
 /// The planner now refuses a path whose IK jumps.
 #[test]
 fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
-    let (policy, dmp, cfg, kin) = suite();
+    let (policy, dmp, task, kin) = suite();
+    let cfg = task.executor;
     let (seed, k) = (2026, 40);
     let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
     let start = start_pose(&kin, &mut rng, k);
@@ -336,7 +327,8 @@ fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
 fn random_receivers_from_random_poses_stay_within_every_limit() {
     let seed = env_u64("HSR_PROPERTY_SEED", 2026);
     let contexts = env_u64("HSR_PROPERTY_CONTEXTS", 10_000) as usize;
-    let (policy, dmp, cfg, kin) = suite();
+    let (policy, dmp, task, kin) = suite();
+    let cfg = task.executor;
     let started = std::time::Instant::now();
 
     // The same work split over the cores, deterministically: pose k gets contexts from
@@ -503,11 +495,7 @@ fn random_scenario(seed: u64, i: u64) -> Scenario {
 fn handovers_over_a_lossy_network_keep_every_promise() {
     let seed = env_u64("HSR_PROPERTY_SEED", 2026);
     let n = env_u64("HSR_PROPERTY_HANDOVERS", 1_000);
-    let (policy, dmp, _, _) = suite();
-    let task = ExecutorParams::from_params_file(&repo("params/dmp_executor.yaml"), "dmp_executor")
-        .expect("params")
-        .task_config()
-        .expect("config");
+    let (policy, dmp, task, _) = suite();
     let speed_far = task.executor.speed.speed_far;
     // HSR_PROPERTY_ONLY=i replays hand-over i alone
     let only = std::env::var("HSR_PROPERTY_ONLY")

@@ -21,8 +21,9 @@ pub fn stamp_now() -> Time {
     Time::from_secs_f64(now_secs())
 }
 
-/// `None` for the zero stamp ("start now").
-pub fn start_time(t: &Time) -> Option<f64> {
+/// A stamp in seconds; `None` for the zero stamp (a trajectory's "start now", a message
+/// its sender did not stamp).
+pub fn stamp_secs(t: &Time) -> Option<f64> {
     if t.sec == 0 && t.nanosec == 0 {
         None
     } else {

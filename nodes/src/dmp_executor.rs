@@ -600,7 +600,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Ok((js, _)) => match joints_from(&js) {
                     Ok((Some(arm), gripper)) => {
                         bad_state_reported = false;
-                        let stamp = (js.header.stamp.to_nanos() != 0).then(|| js.header.stamp.to_nanos() as f64 * 1e-9);
+                        let stamp = convert::stamp_secs(&js.header.stamp);
                         task.handle(io.clock.now_secs(), Event::JointState { arm, gripper, stamp })
                     }
                     Ok((None, _)) => vec![],
@@ -621,7 +621,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
             Some(m) = wrenches.next() => match m {
                 Ok((w, _)) => {
                     // the sensor's stamp: late, repeated and reordered readings are told apart
-                    let stamp = (w.header.stamp.to_nanos() != 0).then(|| w.header.stamp.to_nanos() as f64 * 1e-9);
+                    let stamp = convert::stamp_secs(&w.header.stamp);
                     task.handle(io.clock.now_secs(), Event::Wrench { force: convert::vector3(&w.wrench.force), stamp })
                 }
                 Err(e) => { io.log.warn(format!("undecodable wrist wrench ignored: {e}")); vec![] }

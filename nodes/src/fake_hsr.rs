@@ -579,7 +579,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 while let Some((due, cmd)) = inbox.pop_due(now) {
                     let (i, msg) = (cmd.controller, cmd.trajectory);
                     let name = world.controllers[i].name;
-                    match world.validate(i, &msg.joint_names, convert::waypoints(&msg), convert::start_time(&msg.header.stamp)) {
+                    match world.validate(i, &msg.joint_names, convert::waypoints(&msg), convert::stamp_secs(&msg.header.stamp)) {
                         Ok(t) => {
                             node.log.debug(format!("{name}: accepted a trajectory of {} points for {:?}", msg.points.len(), msg.joint_names));
                             world.accept(i, t, due);
@@ -662,7 +662,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                         Err("the goal's trajectory is empty".to_string())
                     } else {
                         world
-                            .validate(controller, &trajectory.joint_names, convert::waypoints(&trajectory), convert::start_time(&trajectory.header.stamp))
+                            .validate(controller, &trajectory.joint_names, convert::waypoints(&trajectory), convert::stamp_secs(&trajectory.header.stamp))
                             .map(|_| ())
                             .map_err(|e| e.to_string())
                     };

@@ -377,6 +377,12 @@ const MAX_WRENCH_AGE: f64 = 0.1;
 /// node on simulated time, the other not): arrival times are used instead (s).
 const CLOCK_TOLERANCE: f64 = 1.0;
 
+/// A reading measured at `t` adds nothing after one measured at `last`: it is the same or
+/// older. (A stamp far behind the last is the clock jumping back, a replay restarting: new.)
+fn not_newer(t: f64, last: f64) -> bool {
+    t <= last && last - t < CLOCK_TOLERANCE
+}
+
 impl HandoverTask {
     pub fn new(cfg: TaskConfig, kin: Option<HsrKinematics>) -> HandoverTask {
         let detector = cfg.detector.make(cfg.release);
@@ -451,10 +457,8 @@ impl HandoverTask {
                 stamp,
             } => {
                 let t = self.message_time(stamp, "joint state");
-                if t <= self.joints_at && self.joints_at - t < CLOCK_TOLERANCE {
-                    // older than (or the same as) a state already used: a late or
-                    // repeated message would move the robot back in time (a stamp far
-                    // behind is the clock jumping back, a replay restarting: taken)
+                if not_newer(t, self.joints_at) {
+                    // a late or repeated state would move the robot back in time
                     return std::mem::take(&mut self.out);
                 }
                 if arm.iter().all(|v| v.is_finite()) {
@@ -567,10 +571,7 @@ impl HandoverTask {
         let t = self.message_time(stamp, "wrist wrench");
         // A repeated or reordered reading (the detector has seen a newer one), or one too
         // old to compensate: skipped, the detector's statistic stays as it is.
-        // (A stamp far behind the last is the clock jumping back, a replay restarting:
-        // taken.)
-        let reordered = t <= self.wrench_at && self.wrench_at - t < CLOCK_TOLERANCE;
-        if reordered || self.now - t > MAX_WRENCH_AGE {
+        if not_newer(t, self.wrench_at) || self.now - t > MAX_WRENCH_AGE {
             return;
         }
         self.wrench_at = t;

@@ -281,15 +281,15 @@ impl TrajectoryFollower {
         if let Some(a) = &self.active {
             let t = now - a.start;
             let last = a.points.last().map(|p| p.t).unwrap_or(0.0);
-            let (p0, p1) =
-                match Some(a.points.partition_point(|p| p.t < t)).filter(|&k| k < a.points.len()) {
-                    Some(0) => (&a.from, &a.points[0]),
-                    Some(k) => (&a.points[k - 1], &a.points[k]),
-                    None => {
-                        let end = a.points.last().unwrap_or(&a.from);
-                        (end, end)
-                    }
-                };
+            // the first point at or after t (times increase: validated)
+            let (p0, p1) = match a.points.partition_point(|p| p.t < t) {
+                k if k == a.points.len() => {
+                    let end = a.points.last().unwrap_or(&a.from);
+                    (end, end)
+                }
+                0 => (&a.from, &a.points[0]),
+                k => (&a.points[k - 1], &a.points[k]),
+            };
             for (k, &j) in a.map.iter().enumerate() {
                 let (q, v) = interpolate(p0, p1, k, t);
                 self.pos[j] = q.clamp(self.limits[j].lower, self.limits[j].upper);

@@ -88,21 +88,11 @@ impl MessageFaults {
     }
 }
 
-/// A measurement or perception message in flight.
+/// A measurement or perception message in flight: an event the task takes as it is, or a
+/// plan (which the event borrows).
 #[derive(Debug, Clone)]
 enum Message {
-    JointState {
-        arm: [f64; 5],
-        gripper: Option<f64>,
-        stamp: f64,
-    },
-    Odometry([f64; 3]),
-    /// The force and when it was measured.
-    Wrench(Vector3<f64>, f64),
-    Context {
-        posture: Posture,
-        position: Option<Vector3<f64>>,
-    },
+    Event(Event<'static>),
     Plan(Box<HandoverPlan>),
 }
 
@@ -290,13 +280,16 @@ pub fn run(
         let mut commands = Vec::new();
         let arm = [q[3], q[4], q[5], q[6], q[7]];
         let mut sent = vec![
-            Message::JointState {
+            Message::Event(Event::JointState {
                 arm,
                 gripper: Some(world.gripper()),
-                stamp: now,
-            },
-            Message::Odometry([q[0], q[1], q[2]]),
-            Message::Wrench(world.wrench(), now),
+                stamp: Some(now),
+            }),
+            Message::Event(Event::Odometry([q[0], q[1], q[2]])),
+            Message::Event(Event::Wrench {
+                force: world.wrench(),
+                stamp: Some(now),
+            }),
         ];
         let since_goal = now - goal_at;
         let perceive = step.is_multiple_of(5);
@@ -315,7 +308,7 @@ pub fn run(
             } else {
                 (scenario.posture, Some(rel))
             };
-            sent.push(Message::Context { posture, position });
+            sent.push(Message::Event(Event::Context { posture, position }));
             // the policy: a plan for the active task when the receiver is known and new
             if let Some((id, fragility, counter)) = task_active.clone() {
                 if posture != Posture::Unknown && planned_posture != Some(posture) {
@@ -351,28 +344,10 @@ pub fn run(
             }
         }
         for m in network.deliver(now, sent) {
-            let event = match &m {
-                Message::JointState {
-                    arm,
-                    gripper,
-                    stamp,
-                } => Event::JointState {
-                    arm: *arm,
-                    gripper: *gripper,
-                    stamp: Some(*stamp),
-                },
-                Message::Odometry(b) => Event::Odometry(*b),
-                Message::Wrench(force, stamp) => Event::Wrench {
-                    force: *force,
-                    stamp: Some(*stamp),
-                },
-                Message::Context { posture, position } => Event::Context {
-                    posture: *posture,
-                    position: *position,
-                },
-                Message::Plan(msg) => Event::Plan(msg),
-            };
-            commands.extend(task.handle(now, event));
+            commands.extend(match m {
+                Message::Event(e) => task.handle(now, e),
+                Message::Plan(msg) => task.handle(now, Event::Plan(&msg)),
+            });
         }
         if perceive {
             if !goal_sent && now >= goal_at {

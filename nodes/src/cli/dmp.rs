@@ -318,11 +318,11 @@ fn write_pose_npy(
         let mut r = [0.0; 9];
         let v = [t, p.x, p.y, p.z, q.i, q.j, q.k, q.w];
         match i {
-            Some(i) if indexed => {
+            Some(i) => {
                 r[0] = i as f64;
                 r[1..].copy_from_slice(&v);
             }
-            _ => r[..8].copy_from_slice(&v),
+            None => r[..8].copy_from_slice(&v),
         }
         Row(r, cols)
     });

@@ -22,6 +22,15 @@ pub struct LengthError {
     pub available: usize,
 }
 
+/// Why the check of a record stops early: the record is too short for its fixed fields
+/// (the reader's to report), or a length claims too much.
+enum Stop {
+    Short,
+    Bad(LengthError),
+}
+
+type Step<T> = Result<T, Stop>;
+
 /// Reads the fields of one record, checking each length against the record's end.
 struct Fields<'a> {
     data: &'a [u8],
@@ -31,62 +40,49 @@ struct Fields<'a> {
 }
 
 impl<'a> Fields<'a> {
-    fn error(&self, what: &'static str, claimed: u64) -> LengthError {
-        LengthError {
+    fn bad(&self, what: &'static str, claimed: u64) -> Stop {
+        Stop::Bad(LengthError {
             offset: self.offset,
             opcode: self.opcode,
             what,
             claimed,
             available: self.data.len() - self.at,
-        }
+        })
     }
 
-    /// Skips `n` fixed bytes (a short record is the reader's to report: stop here).
-    fn skip(&mut self, n: usize) -> Option<()> {
-        if self.data.len() - self.at < n {
-            self.at = self.data.len();
-            return None;
-        }
-        self.at += n;
-        Some(())
+    /// Skips `n` fixed bytes.
+    fn skip(&mut self, n: usize) -> Step<()> {
+        self.take(n).map(|_| ())
     }
 
-    fn uint(&mut self, n: usize) -> Option<u64> {
-        let bytes = self.data.get(self.at..self.at + n)?;
+    fn take(&mut self, n: usize) -> Step<&'a [u8]> {
+        let bytes = self.data.get(self.at..self.at + n).ok_or(Stop::Short)?;
         self.at += n;
+        Ok(bytes)
+    }
+
+    fn uint(&mut self, n: usize) -> Step<u64> {
         let mut v = [0u8; 8];
-        v[..n].copy_from_slice(bytes);
-        Some(u64::from_le_bytes(v))
+        v[..n].copy_from_slice(self.take(n)?);
+        Ok(u64::from_le_bytes(v))
     }
 
     /// A length prefix of `n` bytes and that many bytes after it; returns them.
-    fn prefixed(&mut self, n: usize, what: &'static str) -> Result<Option<&'a [u8]>, LengthError> {
-        let Some(len) = self.uint(n) else {
-            self.at = self.data.len();
-            return Ok(None);
-        };
-        let left = self.data.len() - self.at;
-        if len > left as u64 {
-            return Err(self.error(what, len));
+    fn prefixed(&mut self, n: usize, what: &'static str) -> Step<&'a [u8]> {
+        let len = self.uint(n)?;
+        if len > (self.data.len() - self.at) as u64 {
+            return Err(self.bad(what, len));
         }
-        let body = &self.data[self.at..self.at + len as usize];
-        self.at += len as usize;
-        Ok(Some(body))
+        self.take(len as usize)
     }
 
-    fn string(&mut self, what: &'static str) -> Result<Option<()>, LengthError> {
-        Ok(self.prefixed(4, what)?.map(|_| ()))
+    fn string(&mut self, what: &'static str) -> Step<()> {
+        self.prefixed(4, what).map(|_| ())
     }
 
     /// A map with a 4-byte byte length; `entry` checks one entry inside it.
-    fn map(
-        &mut self,
-        what: &'static str,
-        entry: fn(&mut Fields<'a>) -> Result<Option<()>, LengthError>,
-    ) -> Result<Option<()>, LengthError> {
-        let Some(body) = self.prefixed(4, what)? else {
-            return Ok(None);
-        };
+    fn map(&mut self, what: &'static str, entry: fn(&mut Fields<'a>) -> Step<()>) -> Step<()> {
+        let body = self.prefixed(4, what)?;
         let mut inner = Fields {
             data: body,
             at: 0,
@@ -94,26 +90,109 @@ impl<'a> Fields<'a> {
             opcode: self.opcode,
         };
         while inner.at < body.len() {
-            if entry(&mut inner)?.is_none() {
-                break;
-            }
+            entry(&mut inner)?;
         }
-        Ok(Some(()))
+        Ok(())
     }
 }
 
-fn string_pair<'a>(f: &mut Fields<'a>) -> Result<Option<()>, LengthError> {
-    if f.string("a map key")?.is_none() {
-        return Ok(None);
-    }
+fn string_pair(f: &mut Fields) -> Step<()> {
+    f.string("a map key")?;
     f.string("a map value")
 }
 
-fn fixed_pair<'a>(f: &mut Fields<'a>, n: usize) -> Option<()> {
-    f.skip(n)
+/// The fields of a record of type `op` (the MCAP specification's layouts; only those with
+/// length prefixes matter).
+fn check_fields(f: &mut Fields, op: u8) -> Step<()> {
+    match op {
+        // Header: profile, library
+        0x01 => {
+            f.string("the profile")?;
+            f.string("the library")
+        }
+        // Schema: id, name, encoding, data
+        0x03 => {
+            f.skip(2)?;
+            f.string("the schema name")?;
+            f.string("the schema encoding")?;
+            f.prefixed(4, "the schema data").map(|_| ())
+        }
+        // Channel: id, schema id, topic, message encoding, metadata
+        0x04 => {
+            f.skip(4)?;
+            f.string("the topic")?;
+            f.string("the message encoding")?;
+            f.map("the channel metadata", string_pair)
+        }
+        // Chunk: times, uncompressed size and CRC, compression, records
+        0x06 => {
+            f.skip(16)?;
+            let uncompressed = f.uint(8)?;
+            f.skip(4)?;
+            let plain = f.prefixed(4, "the compression")?.is_empty();
+            let records = f.prefixed(8, "the chunk's records")?;
+            if plain {
+                // uncompressed: its records are checked like the file's
+                if uncompressed != records.len() as u64 {
+                    return Err(f.bad("the uncompressed size", uncompressed));
+                }
+                let base = f.offset + 9 + (f.at - records.len());
+                check_records(records, base).map_err(Stop::Bad)
+            } else if uncompressed > 256 * records.len() as u64 + (1 << 20) {
+                // no compressor reaches 256:1 on messages; a claim beyond is corruption
+                Err(f.bad("the uncompressed size", uncompressed))
+            } else {
+                Ok(())
+            }
+        }
+        // Message Index: channel id, (time, offset) pairs
+        0x07 => {
+            f.skip(2)?;
+            f.map("the message index", |f| f.skip(16))
+        }
+        // Chunk Index: times, offset, length, index offsets, index length,
+        // compression, sizes
+        0x08 => {
+            f.skip(32)?;
+            f.map("the index offsets", |f| f.skip(10))?;
+            f.skip(8)?;
+            f.string("the compression")
+        }
+        // Attachment: times, name, media type, data, CRC
+        0x09 => {
+            f.skip(16)?;
+            f.string("the attachment name")?;
+            f.string("the media type")?;
+            f.prefixed(8, "the attachment data").map(|_| ())
+        }
+        // Attachment Index: offset, length, times, size, name, media type
+        0x0A => {
+            f.skip(40)?;
+            f.string("the attachment name")?;
+            f.string("the media type")
+        }
+        // Statistics: counts, times, per-channel counts
+        0x0B => {
+            f.skip(42)?;
+            f.map("the channel message counts", |f| f.skip(10))
+        }
+        // Metadata: name, map
+        0x0C => {
+            f.string("the metadata name")?;
+            f.map("the metadata", string_pair)
+        }
+        // Metadata Index: offset, length, name
+        0x0D => {
+            f.skip(16)?;
+            f.string("the metadata name")
+        }
+        // Footer, Message, Summary Offset, Data End, unknown: no length prefixes
+        _ => Ok(()),
+    }
 }
 
-/// Checks one record's content (`body`, opcode `op`, at byte `offset` of the file).
+/// Checks one record's content (`body`, opcode `op`, at byte `offset` of the file). A
+/// record too short for its fixed fields is the reader's to report.
 fn check_record(op: u8, body: &[u8], offset: usize) -> Result<(), LengthError> {
     let mut f = Fields {
         data: body,
@@ -121,133 +200,10 @@ fn check_record(op: u8, body: &[u8], offset: usize) -> Result<(), LengthError> {
         offset,
         opcode: op,
     };
-    // `?` on Option: a record too short for its fixed fields ends the check (the reader
-    // reports it); `?` on Result: a length claiming too much is the error.
-    let _: Option<()> = (|| -> Result<Option<()>, LengthError> {
-        match op {
-            // Header: profile, library
-            0x01 => {
-                if f.string("the profile")?.is_none() {
-                    return Ok(None);
-                }
-                f.string("the library")
-            }
-            // Schema: id, name, encoding, data
-            0x03 => {
-                if f.skip(2).is_none() || f.string("the schema name")?.is_none() {
-                    return Ok(None);
-                }
-                if f.string("the schema encoding")?.is_none() {
-                    return Ok(None);
-                }
-                Ok(f.prefixed(4, "the schema data")?.map(|_| ()))
-            }
-            // Channel: id, schema id, topic, message encoding, metadata
-            0x04 => {
-                if f.skip(4).is_none() || f.string("the topic")?.is_none() {
-                    return Ok(None);
-                }
-                if f.string("the message encoding")?.is_none() {
-                    return Ok(None);
-                }
-                f.map("the channel metadata", string_pair)
-            }
-            // Chunk: times, uncompressed size and CRC, compression, records
-            0x06 => {
-                if f.skip(16).is_none() {
-                    return Ok(None);
-                }
-                let Some(uncompressed) = f.uint(8) else {
-                    return Ok(None);
-                };
-                if f.skip(4).is_none() {
-                    return Ok(None);
-                }
-                let start = f.at;
-                if f.string("the compression")?.is_none() {
-                    return Ok(None);
-                }
-                let plain = f.data[start + 4..f.at].is_empty();
-                let Some(records) = f.prefixed(8, "the chunk's records")? else {
-                    return Ok(None);
-                };
-                if plain {
-                    // uncompressed: its records are checked like the file's
-                    if uncompressed != records.len() as u64 {
-                        return Err(f.error("the uncompressed size", uncompressed));
-                    }
-                    let base = offset + 9 + (f.at - records.len());
-                    check_records(records, base)?;
-                } else if uncompressed > 256 * records.len() as u64 + (1 << 20) {
-                    // no compressor reaches 256:1 on messages; a claim beyond is corruption
-                    return Err(f.error("the uncompressed size", uncompressed));
-                }
-                Ok(Some(()))
-            }
-            // Message Index: channel id, (time, offset) pairs
-            0x07 => {
-                if f.skip(2).is_none() {
-                    return Ok(None);
-                }
-                f.map("the message index", |f| Ok(fixed_pair(f, 16)))
-            }
-            // Chunk Index: times, offset, length, index offsets, index length,
-            // compression, sizes
-            0x08 => {
-                if f.skip(32).is_none()
-                    || f.map("the index offsets", |f| Ok(fixed_pair(f, 10)))?
-                        .is_none()
-                {
-                    return Ok(None);
-                }
-                if f.skip(8).is_none() {
-                    return Ok(None);
-                }
-                f.string("the compression")
-            }
-            // Attachment: times, name, media type, data, CRC
-            0x09 => {
-                if f.skip(16).is_none() || f.string("the attachment name")?.is_none() {
-                    return Ok(None);
-                }
-                if f.string("the media type")?.is_none() {
-                    return Ok(None);
-                }
-                Ok(f.prefixed(8, "the attachment data")?.map(|_| ()))
-            }
-            // Attachment Index: offset, length, times, size, name, media type
-            0x0A => {
-                if f.skip(40).is_none() || f.string("the attachment name")?.is_none() {
-                    return Ok(None);
-                }
-                f.string("the media type")
-            }
-            // Statistics: counts, times, per-channel counts
-            0x0B => {
-                if f.skip(42).is_none() {
-                    return Ok(None);
-                }
-                f.map("the channel message counts", |f| Ok(fixed_pair(f, 10)))
-            }
-            // Metadata: name, map
-            0x0C => {
-                if f.string("the metadata name")?.is_none() {
-                    return Ok(None);
-                }
-                f.map("the metadata", string_pair)
-            }
-            // Metadata Index: offset, length, name
-            0x0D => {
-                if f.skip(16).is_none() {
-                    return Ok(None);
-                }
-                f.string("the metadata name")
-            }
-            // Footer, Message, Summary Offset, Data End, unknown: no length prefixes
-            _ => Ok(Some(())),
-        }
-    })()?;
-    Ok(())
+    match check_fields(&mut f, op) {
+        Ok(()) | Err(Stop::Short) => Ok(()),
+        Err(Stop::Bad(e)) => Err(e),
+    }
 }
 
 /// Checks a sequence of records (a file's after its magic, or a chunk's); `base` is the

@@ -18,6 +18,11 @@
 //! with the controller's reason), `/handover/status` (`hsr_handover_msgs/msg/ExecutionStatus`)
 //! and `/handover/markers` (`visualization_msgs/msg/MarkerArray`: the planned hand path and
 //! hand-over point).
+//!
+//! Joint states and wrist wrenches are ordered by their header stamps: a repeated, late or
+//! reordered message is skipped (wrenches older than 0.1 s too); unstamped messages, or
+//! stamps more than 1 s off this node's clock (`use_sim_time` on one node only: warned
+//! once), count at their arrival.
 
 use std::{collections::BTreeMap, pin::pin, sync::Arc};
 

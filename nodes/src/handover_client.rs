@@ -7,7 +7,11 @@ use futures::StreamExt;
 use hsr_handover_msgs::hsr_handover_msgs::{
     ExecuteHandover, ExecuteHandoverFeedback, ExecuteHandoverGoal, ExecuteHandoverResult,
 };
-use ros2_client::{action::ActionClient, ServiceMapping};
+use ros2_client::{
+    action::{ActionClient, GoalId, GoalStatusEnum, SendGoalRequest},
+    action_msgs::GoalStatus,
+    ReadResult, ServiceMapping,
+};
 
 use crate::ros::{RosNode, SessionError};
 
@@ -51,6 +55,13 @@ impl HandoverClient {
     }
 
     /// Sends `goal`, calls `feedback` for each feedback message and returns the result.
+    ///
+    /// A request written before DDS has matched the server's reader is lost (the services
+    /// are volatile), and a server that was just restarted is matched later than the dead
+    /// one's reader lingers (its lease). So the goal is sent again, with the same goal id,
+    /// every [`RESEND`] until the server answers or lists the goal in its status (an
+    /// accepted goal's id is never run twice: the server drops repeats), for at most
+    /// `accept_timeout`; the result request likewise once the status says the goal ended.
     pub async fn execute(
         &self,
         goal: ExecuteHandoverGoal,
@@ -58,24 +69,21 @@ impl HandoverClient {
         accept_timeout: Duration,
         result_timeout: Duration,
     ) -> Result<ExecuteHandoverResult, ClientError> {
-        let (id, response) =
-            tokio::time::timeout(accept_timeout, self.client.async_send_goal(goal))
-                .await
-                .map_err(|_| ClientError::NoServer(accept_timeout))?
-                .map_err(|e| ClientError::Call(format!("sending the goal: {e:?}")))?;
-        if !response.accepted {
-            return Err(ClientError::Rejected);
-        }
-        let result = self.client.async_request_result(id);
+        let id = GoalId::new_random();
+        let mut statuses = std::pin::pin!(self.client.status_stream(id));
+        self.send_goal(id, goal, accept_timeout, &mut statuses)
+            .await?;
+        let deadline = tokio::time::Instant::now() + result_timeout;
         let mut fb = std::pin::pin!(self.client.feedback_stream(id));
-        let mut result = std::pin::pin!(tokio::time::timeout(result_timeout, result));
+        let mut result = Box::pin(self.client.async_request_result(id));
+        let mut ended: Option<tokio::time::Instant> = None;
         loop {
+            let resend = ended.map_or(deadline, |t| (t + RESEND).min(deadline));
             tokio::select! {
                 r = &mut result => {
                     return match r {
-                        Err(_) => Err(ClientError::Timeout(result_timeout)),
-                        Ok(Err(e)) => Err(ClientError::Call(format!("the result: {e:?}"))),
-                        Ok(Ok((_status, r))) => Ok(r),
+                        Err(e) => Err(ClientError::Call(format!("the result: {e:?}"))),
+                        Ok((_status, r)) => Ok(r),
                     };
                 }
                 Some(f) = fb.next() => {
@@ -83,10 +91,64 @@ impl HandoverClient {
                         feedback(&f);
                     }
                 }
+                Some(Ok(s)) = statuses.next() => {
+                    let done = matches!(
+                        s.status,
+                        GoalStatusEnum::Succeeded | GoalStatusEnum::Canceled | GoalStatusEnum::Aborted
+                    );
+                    if done && ended.is_none() {
+                        ended = Some(tokio::time::Instant::now());
+                    }
+                }
+                _ = tokio::time::sleep_until(resend) => {
+                    if tokio::time::Instant::now() >= deadline {
+                        return Err(ClientError::Timeout(result_timeout));
+                    }
+                    // the goal ended and its result did not come: ask again
+                    result = Box::pin(self.client.async_request_result(id));
+                    ended = Some(tokio::time::Instant::now());
+                }
+            }
+        }
+    }
+
+    async fn send_goal(
+        &self,
+        id: GoalId,
+        goal: ExecuteHandoverGoal,
+        timeout: Duration,
+        statuses: &mut (impl futures::Stream<Item = ReadResult<GoalStatus>> + Unpin),
+    ) -> Result<(), ClientError> {
+        let deadline = tokio::time::Instant::now() + timeout;
+        let goals = self.client.goal_client();
+        loop {
+            let req = goals
+                .async_send_request(SendGoalRequest {
+                    goal_id: id,
+                    goal: goal.clone(),
+                })
+                .await
+                .map_err(|e| ClientError::Call(format!("sending the goal: {e:?}")))?;
+            let next = (tokio::time::Instant::now() + RESEND).min(deadline);
+            tokio::select! {
+                r = goals.async_receive_response(req) => {
+                    let r = r.map_err(|e| ClientError::Call(format!("the goal's answer: {e:?}")))?;
+                    return if r.accepted { Ok(()) } else { Err(ClientError::Rejected) };
+                }
+                // listed by the server: accepted (a rejected goal is never listed)
+                Some(Ok(_)) = statuses.next() => return Ok(()),
+                _ = tokio::time::sleep_until(next) => {
+                    if next >= deadline {
+                        return Err(ClientError::NoServer(timeout));
+                    }
+                }
             }
         }
     }
 }
+
+/// How long a goal or result request waits for its answer before it is sent again.
+pub const RESEND: Duration = Duration::from_secs(1);
 
 /// One line for a feedback message.
 pub fn feedback_line(f: &ExecuteHandoverFeedback) -> String {

@@ -58,6 +58,11 @@ pub struct PayloadModel {
 pub struct SensorMotion {
     pub rotation: UnitQuaternion<f64>,
     pub acceleration: Vector3<f64>,
+    /// Horizontal unit vector in the world from the hand toward the receiver, when known.
+    /// A receiver takes the object by pulling it toward themselves or lifting it, so the
+    /// pull detector (`release.rs`) does not count a force change that
+    /// points back toward the robot (a hold that began before it was armed ending, a push).
+    pub toward_receiver: Option<Vector3<f64>>,
 }
 
 impl SensorMotion {
@@ -66,6 +71,7 @@ impl SensorMotion {
         SensorMotion {
             rotation: UnitQuaternion::identity(),
             acceleration: Vector3::zeros(),
+            toward_receiver: None,
         }
     }
 }
@@ -159,6 +165,7 @@ mod tests {
             let motion = SensorMotion {
                 rotation: UnitQuaternion::from_euler_angles(0.6 * (t * 2.0).sin(), 0.4 * t, 0.0),
                 acceleration: Vector3::new(0.3 * (3.0 * t).cos(), 0.0, 0.1),
+                toward_receiver: None,
             };
             let truth = motion.rotation.inverse() * (GRAVITY - motion.acceleration) * m + b;
             let noisy = truth + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.5;
@@ -174,6 +181,7 @@ mod tests {
         let motion = SensorMotion {
             rotation: UnitQuaternion::from_euler_angles(0.3, -1.2, 0.0),
             acceleration: Vector3::zeros(),
+            toward_receiver: None,
         };
         let truth = motion.rotation.inverse() * GRAVITY * 1.0 + Vector3::new(0.5, 0.5, -3.0);
         for k in 0..50 {

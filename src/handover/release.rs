@@ -16,7 +16,12 @@
 //!   `threshold`. Clipping bounds what a short impulse can add (a bump of `clip` for less
 //!   than `threshold / (clip − drift)` seconds does not fire), the drift keeps sensor noise
 //!   from accumulating, and the statistic's last departure from zero estimates the pull's
-//!   onset. Units are seconds and newtons, so the sensor's rate does not matter; a sample
+//!   onset. When the receiver's direction is known, a residual pointing back at the robot
+//!   (more than 120° from the hand → receiver direction, horizontally) adds no evidence
+//!   and is learned into the model: people take by pulling toward themselves or lifting,
+//!   and a hold that began before arming (in the baseline) shows as exactly such a change
+//!   when it ends. Forces follow the payload model's convention: what the load applies to
+//!   the sensor (its weight points down). Units are seconds and newtons, so the sensor's rate does not matter; a sample
 //!   counts for at most the sensor's typical period (the median of the recent intervals),
 //!   so a lost sample adds no evidence instead of stretching its neighbour's over the gap
 //!   (a bump next to a lost sample would otherwise count twice).
@@ -211,6 +216,10 @@ impl ReleaseDetector for PullDetector {
         self.last_t = Some(t);
         let residual = force - self.payload.predict(motion);
         let e = residual.norm();
+        // more than 120° away from the receiver's direction: pointing back at the robot
+        let toward_robot = motion
+            .toward_receiver
+            .is_some_and(|u| (motion.rotation * residual).dot(&u) < -0.5 * e);
         let Some(armed) = self.armed_at else {
             // not deciding: keep learning what "nobody touches it" looks like
             self.payload.update(t, motion, force);
@@ -246,7 +255,8 @@ impl ReleaseDetector for PullDetector {
         let s = &self.settings;
         let reference = self.reference;
         let before = self.sum;
-        self.sum = (self.sum + (e.min(s.clip) - reference) * dt).max(0.0);
+        let evidence = if toward_robot { 0.0 } else { e.min(s.clip) };
+        self.sum = (self.sum + (evidence - reference) * dt).max(0.0);
         if self.sum > 0.0 && before == 0.0 {
             self.onset = Some(t - dt);
         }
@@ -255,8 +265,10 @@ impl ReleaseDetector for PullDetector {
         }
         // Keep learning while the evidence is weak: a model error that grows slowly (an
         // unknown mass showing as the wrist turns) is absorbed, a pull — above the clip
-        // within tens of milliseconds — is not.
-        if e < s.clip && self.sum < s.adapt_below * s.threshold {
+        // within tens of milliseconds — is not. A change toward the robot is no pull and
+        // is learned whatever its size: when a hold that was in the baseline ends, the
+        // model returns to the bare object, so a later pull is seen.
+        if (e < s.clip || toward_robot) && self.sum < s.adapt_below * s.threshold {
             self.payload.update(t, motion, force);
         }
         let fired = !self.fired && self.sum >= s.threshold;
@@ -452,6 +464,41 @@ mod tests {
             let s = ((t - t0) / 0.1).clamp(0.0, 1.0);
             dir.normalize() * n * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
         }
+    }
+
+    /// A receiver who held the object before the detector was armed (their pull is in its
+    /// baseline) lets go at 1 s, then grasps and pulls again at 5 s: with their direction
+    /// known the letting go is no pull (it points back at the robot) and the new pull is
+    /// found; without it the letting go looks like a pull (the gripper would open with
+    /// nobody holding the object).
+    #[test]
+    fn letting_go_of_a_hold_from_before_arming_is_no_pull() {
+        let hold = Vector3::new(5.0, 0.0, 0.5); // toward the receiver (+x), lifting a little
+        let force = |t: f64| {
+            let weight = Vector3::new(0.3, -0.2, -2.9);
+            let held = if t < 1.0 { hold } else { Vector3::zeros() };
+            weight + held + pull(5.0, 5.0, hold)(t)
+        };
+        let run = |toward: Option<Vector3<f64>>| {
+            let mut d = PullDetector::new(PullSettings::default());
+            let m = SensorMotion {
+                toward_receiver: toward,
+                ..SensorMotion::still()
+            };
+            let mut rng = Rng::new(3);
+            d.arm(0.0);
+            (0..700).map(|k| k as f64 * 0.01).find(|&t| {
+                let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.5;
+                d.update(t, &(force(t) + noise), &m).fired
+            })
+        };
+        let at = run(Some(Vector3::x())).expect("the new pull is found");
+        assert!((5.0..=5.15).contains(&at), "{at}");
+        let blind = run(None).expect("fires");
+        assert!(
+            blind < 1.2,
+            "without a direction the letting go fires: {blind}"
+        );
     }
 
     #[test]

@@ -50,7 +50,9 @@ use super::{
 use crate::{
     motion::{
         executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
-        kinematics::{whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS},
+        kinematics::{
+            base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
+        },
         limiters::SeparationZone,
     },
     perception::posture::Posture,
@@ -535,9 +537,19 @@ impl HandoverTask {
             }
             None => Vector3::zeros(),
         };
+        // the receiver's detected position (base frame) seen from the hand, horizontally;
+        // none when the hand is (nearly) above them
+        let toward_receiver = self.receiver.1.and_then(|r| {
+            let r = base_pose(&base_of(&q)) * nalgebra::Point3::from(r);
+            let hand = k.hand_pose(&q).translation.vector;
+            let d = Vector3::new(r.x - hand.x, r.y - hand.y, 0.0);
+            let n = d.norm();
+            (n > 0.1).then(|| d / n)
+        });
         SensorMotion {
             rotation,
             acceleration,
+            toward_receiver,
         }
     }
 

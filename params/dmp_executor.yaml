@@ -41,6 +41,7 @@ dmp_executor:
     max_tracking_error: 0.1   # m or rad between command and measurement -> stop
     command_interface: topic  # topic: <controller>/joint_trajectory; action: <controller>/follow_joint_trajectory
     service_mapping: enhanced # action services on DDS: enhanced (rmw_fastrtps), cyclone, basic
+    plan_source: handover_policy  # execute /handover/plan only from this node (relative to this node's namespace, or /ns/name); '' = any
     release:                  # the release detector (src/handover/release.rs)
       detector: pull          # pull (the suite's) or cusum_fz (the original work's one-axis CUSUM)
       drift: 0.75             # N: residual below max(drift, noise_factor x sigma) is no change

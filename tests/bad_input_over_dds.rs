@@ -23,7 +23,10 @@ use hsr_handover_tests::{private_domain, result_of, ros_args, straight_plan, wit
 async fn malformed_plans_are_refused_and_nothing_is_commanded() {
     let dds = private_domain(2);
     let robot = tokio::spawn(fake_hsr::run(RosArgs::default(), dds));
-    let exec = tokio::spawn(dmp_executor::run(ros_args(&["context_timeout:=0.0"]), dds));
+    let exec = tokio::spawn(dmp_executor::run(
+        ros_args(&["context_timeout:=0.0", "plan_source:=/bad_input_test"]),
+        dds,
+    ));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("bad_input_test", &RosArgs::default(), &dds).unwrap();
     let plans = t

@@ -57,7 +57,12 @@ struct Rig {
 async fn rig(dds: DdsOptions, robot_params: &[&str], exec_params: &[&str]) -> Rig {
     let mut rp = vec!["receiver.position:=[1.0, 0.078]"];
     rp.extend_from_slice(robot_params);
-    let mut ep = vec!["context_timeout:=0.0", "pull_timeout:=3.0"];
+    // the test node plays the policy
+    let mut ep = vec![
+        "context_timeout:=0.0",
+        "pull_timeout:=3.0",
+        "plan_source:=/executor_test",
+    ];
     ep.extend_from_slice(exec_params);
     let robot = tokio::spawn(fake_hsr::run(ros_args(&rp), dds));
     let exec = tokio::spawn(dmp_executor::run(ros_args(&ep), dds));
@@ -480,5 +485,60 @@ async fn a_plan_that_moves_the_base_is_refused_without_odometry() {
     r.plan(&id, [0.45, 0.078, 0.9], 3.0, 2602);
     let result = result_of(h, 60.0).await;
     assert_eq!(result.outcome, R::HANDED_OVER, "{}", result.reason);
+    r.stop();
+}
+
+/// Plans are executed only from `plan_source` (here the test node): another node's plan for
+/// the running task moves nothing, the right node's next plan runs.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_plan_from_another_node_is_ignored() {
+    let dds = private_domain(17);
+    let r = rig(dds, &[], &[]).await;
+    let (mut other, _): (RosNode, NoParams) =
+        RosNode::start("intruder", &RosArgs::default(), &dds).unwrap();
+    let theirs = other
+        .publisher::<HandoverPlan>("/handover/plan", qos::reliable(10))
+        .unwrap();
+    let (h, id) = r.goal().await;
+    // their plan reaches the executor (they have matched it) for the running task
+    wait_for(10.0, "the intruder to match the executor", || {
+        other.node.subscription_count("/handover/plan") > 0
+    })
+    .await;
+    let mut p = straight_plan(
+        [0.45, 0.078, 0.95],
+        3.0,
+        Time {
+            sec: 2401,
+            nanosec: 0,
+        },
+    );
+    p.task_id = id.clone();
+    for _ in 0..3 {
+        theirs.publish(p.clone()).unwrap();
+        tokio::time::sleep(Duration::from_millis(500)).await;
+    }
+    tokio::time::sleep(Duration::from_millis(1000)).await;
+    assert!(
+        r.arm.lock().unwrap().is_empty(),
+        "another node's plan moved the arm"
+    );
+    assert!(r
+        .status
+        .lock()
+        .unwrap()
+        .iter()
+        .all(|(_, s)| s.plan_stamp.sec != 2401));
+    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2402);
+    wait_for(10.0, "MOVING on the test's plan", || {
+        status_of(&r.status, 2402, ExecutionStatus::MOVING).is_some()
+    })
+    .await;
+    let result = result_of(h, 60.0).await;
+    assert!(
+        [R::HANDED_OVER, R::NOT_TAKEN].contains(&result.outcome),
+        "{}",
+        result.reason
+    );
     r.stop();
 }

@@ -5,7 +5,7 @@
 //! Serves `/handover/execute` (`hsr_handover_msgs/action/ExecuteHandover`, the name is the
 //! `action_name` parameter; a second goal while one runs is rejected). Subscribes to
 //! `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, only plans for the running
-//! goal's task are executed), `/joint_states` (`sensor_msgs/msg/JointState`, arm and
+//! goal's task, and only from the `plan_source` node: see [`PlanSource`]), `/joint_states` (`sensor_msgs/msg/JointState`, arm and
 //! `hand_motor_joint`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`),
 //! `/handover/receiver_context`, `wrist_wrench/raw` (`geometry_msgs/msg/WrenchStamped`,
 //! best effort), `/handover/cancel` (`std_msgs/msg/String`, the reason: cancels whatever
@@ -57,13 +57,13 @@ use hsr_handover_msgs::{
 };
 use ros2_client::{
     action::{ActionClient, AsyncActionServer, GoalEndStatus, GoalId, GoalStatusEnum},
-    RmwRequestId,
+    Gid, RmwRequestId,
 };
 use tokio::sync::{mpsc, oneshot};
 
 use crate::{
     convert,
-    ros::{qos, DdsOptions, Logger, RosArgs, RosNode},
+    ros::{qos, writers::WriterOwners, DdsOptions, Logger, RosArgs, RosNode},
     NodeError,
 };
 
@@ -479,6 +479,128 @@ fn joints_from(js: &JointState) -> Result<(Option<[f64; 5]>, Option<f64>), Strin
     Ok((complete.then_some(arm), gripper))
 }
 
+/// Plans are executed only from the `plan_source` node's writers, as the nodes announce
+/// them on `ros_discovery_info` ([`crate::ros::writers`]); plans from other nodes are
+/// ignored (said once per writer). A plan from a writer nobody has announced yet waits up
+/// to [`PlanSource::ANNOUNCE_WAIT`] for the announcement (it normally comes with
+/// discovery, long before the first plan).
+pub struct PlanSource {
+    /// Fully qualified node name; `None`: any node.
+    want: Option<String>,
+    owners: WriterOwners,
+    waiting: Option<(f64, Gid, Box<HandoverPlan>)>,
+    told: std::collections::HashSet<Gid>,
+}
+
+/// What to do with a plan.
+#[derive(Debug, PartialEq)]
+pub enum Verdict {
+    Execute,
+    /// Not from `plan_source`: the reason.
+    Ignore(String),
+    /// Its writer is not announced yet.
+    Wait,
+}
+
+impl PlanSource {
+    /// How long a plan from an unannounced writer waits for its announcement (s).
+    pub const ANNOUNCE_WAIT: f64 = 1.0;
+
+    /// `plan_source` resolved against `namespace` (`""`: any node).
+    pub fn new(plan_source: &str, namespace: &str, owners: WriterOwners) -> PlanSource {
+        let want = match plan_source.trim() {
+            "" => None,
+            s if s.starts_with('/') => Some(s.to_string()),
+            s => Some(crate::ros::writers::fully_qualified(namespace, s)),
+        };
+        PlanSource {
+            want,
+            owners,
+            waiting: None,
+            told: Default::default(),
+        }
+    }
+
+    /// The node plans are taken from (`None`: any).
+    pub fn wanted(&self) -> Option<&str> {
+        self.want.as_deref()
+    }
+
+    /// Whether a plan from `writer` is executed.
+    pub fn judge(&self, writer: &Gid) -> Verdict {
+        let Some(want) = &self.want else {
+            return Verdict::Execute;
+        };
+        match self.owners.owner(writer) {
+            Some(node) if &node == want => Verdict::Execute,
+            Some(node) => Verdict::Ignore(format!(
+                "plan from {node} ignored: plans are executed only from {want} (parameter plan_source)"
+            )),
+            None => Verdict::Wait,
+        }
+    }
+
+    /// A plan arrived at `now`: the plan to execute now, if any; a warning goes to `warn`
+    /// (once per writer).
+    pub fn offer(
+        &mut self,
+        now: f64,
+        writer: Gid,
+        plan: HandoverPlan,
+        warn: impl FnMut(String),
+    ) -> Option<HandoverPlan> {
+        match self.judge(&writer) {
+            Verdict::Execute => {
+                self.waiting = None;
+                Some(plan)
+            }
+            Verdict::Ignore(why) => {
+                self.tell(writer, why, warn);
+                None
+            }
+            Verdict::Wait => {
+                self.waiting = Some((now, writer, Box::new(plan)));
+                None
+            }
+        }
+    }
+
+    /// The waiting plan, once its writer is announced as `plan_source` (or dropped, once
+    /// announced as another node or after [`Self::ANNOUNCE_WAIT`]).
+    pub fn poll(&mut self, now: f64, warn: impl FnMut(String)) -> Option<HandoverPlan> {
+        let (since, writer, _) = self.waiting.as_ref()?;
+        let (since, writer) = (*since, *writer);
+        match self.judge(&writer) {
+            Verdict::Execute => self.waiting.take().map(|(_, _, p)| *p),
+            Verdict::Ignore(why) => {
+                self.waiting = None;
+                self.tell(writer, why, warn);
+                None
+            }
+            Verdict::Wait if now - since > Self::ANNOUNCE_WAIT => {
+                self.waiting = None;
+                let want = self.want.clone().unwrap_or_default();
+                self.tell(
+                    writer,
+                    format!(
+                        "plan from writer {writer:?} ignored: no ROS node has announced it on ros_discovery_info within {} s (plans are executed only from {want}, parameter plan_source)",
+                        Self::ANNOUNCE_WAIT
+                    ),
+                    warn,
+                );
+                None
+            }
+            Verdict::Wait => None,
+        }
+    }
+
+    fn tell(&mut self, writer: Gid, why: String, mut warn: impl FnMut(String)) {
+        if self.told.insert(writer) {
+            warn(why);
+        }
+    }
+}
+
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
     let cfg = p
@@ -495,6 +617,8 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         )
     };
     let plan_sub = node.subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))?;
+    let owners = WriterOwners::follow(node.discovery_info()?);
+    let mut sources = PlanSource::new(&p.plan_source, node.namespace(), owners);
     let js_sub = node.subscription::<JointState>("/joint_states", qos::reliable(10))?;
     let odom_sub =
         node.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))?;
@@ -563,6 +687,14 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         p.speed.far,
         if p.auto_start { "; auto_start: hand-overs start without a goal" } else { "" }
     ));
+    match sources.wanted() {
+        Some(n) => io
+            .log
+            .info(format!("executing plans from {n} only (plan_source)")),
+        None => io
+            .log
+            .warn("plan_source is empty: executing plans from any node"),
+    }
     let mut plans = pin!(plan_sub.async_stream());
     let mut states = pin!(js_sub.async_stream());
     let mut odoms = pin!(odom_sub.async_stream());
@@ -632,7 +764,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Err(e) => { io.log.warn(format!("undecodable wrist wrench ignored: {e}")); vec![] }
             },
             Some(m) = plans.next() => match m {
-                Ok((msg, _)) => task.handle(io.clock.now_secs(), Event::Plan(&msg)),
+                Ok((msg, info)) => match sources.offer(io.clock.now_secs(), info.publisher_gid(), msg, |w| io.log.warn(w)) {
+                    Some(msg) => task.handle(io.clock.now_secs(), Event::Plan(&msg)),
+                    None => vec![],
+                },
                 Err(e) => { io.log.warn(format!("undecodable plan ignored: {e}")); vec![] }
             },
             Some(m) = contexts.next() => match m {
@@ -657,6 +792,9 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     if let Some(reason) = l.poll() {
                         cmds.extend(task.handle(io.clock.now_secs(), Event::ControllerFailed(format!("the {c} controller: {reason}"))));
                     }
+                }
+                if let Some(msg) = sources.poll(io.clock.now_secs(), |w| io.log.warn(w)) {
+                    cmds.extend(task.handle(io.clock.now_secs(), Event::Plan(&msg)));
                 }
                 cmds.extend(task.handle(io.clock.now_secs(), Event::Tick));
                 cmds
@@ -683,5 +821,87 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 Err(c) => pending = Some(c),
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gid(b: u8) -> Gid {
+        Gid::from([b; 16])
+    }
+
+    fn sources(plan_source: &str) -> (PlanSource, WriterOwners) {
+        let owners = WriterOwners::default();
+        owners.update(
+            gid(1),
+            [
+                ("/handover_policy".to_string(), vec![gid(10)]),
+                ("/intruder".to_string(), vec![gid(11)]),
+            ],
+        );
+        (PlanSource::new(plan_source, "/", owners.clone()), owners)
+    }
+
+    #[test]
+    fn only_the_plan_source_is_obeyed_and_each_other_writer_is_told_once() {
+        let (mut s, _) = sources("handover_policy");
+        assert_eq!(s.wanted(), Some("/handover_policy"));
+        let mut warned = Vec::new();
+        assert!(s
+            .offer(0.0, gid(10), HandoverPlan::default(), |w| warned.push(w))
+            .is_some());
+        for t in [0.1, 0.2] {
+            assert!(s
+                .offer(t, gid(11), HandoverPlan::default(), |w| warned.push(w))
+                .is_none());
+        }
+        assert_eq!(warned.len(), 1, "{warned:?}");
+        assert!(
+            warned[0].contains("/intruder") && warned[0].contains("plan_source"),
+            "{}",
+            warned[0]
+        );
+        // empty: anyone
+        let (mut any, _) = sources("");
+        assert!(any
+            .offer(0.0, gid(11), HandoverPlan::default(), |_| {})
+            .is_some());
+        // relative names resolve against the executor's namespace
+        let ns = PlanSource::new("handover_policy", "/robot", WriterOwners::default());
+        assert_eq!(ns.wanted(), Some("/robot/handover_policy"));
+        assert_eq!(
+            PlanSource::new("/a/b", "/robot", WriterOwners::default()).wanted(),
+            Some("/a/b")
+        );
+    }
+
+    #[test]
+    fn a_plan_from_an_unannounced_writer_waits_for_its_announcement_then_gives_up() {
+        let (mut s, owners) = sources("/handover_policy");
+        let mut warned = Vec::new();
+        assert!(s
+            .offer(0.0, gid(20), HandoverPlan::default(), |w| warned.push(w))
+            .is_none());
+        assert!(s.poll(0.5, |w| warned.push(w)).is_none());
+        // announced as the policy: executed now
+        owners.update(gid(2), [("/handover_policy".to_string(), vec![gid(20)])]);
+        assert!(s.poll(0.6, |w| warned.push(w)).is_some());
+        assert!(s.poll(0.7, |w| warned.push(w)).is_none(), "once");
+        // never announced: dropped after the wait, with the reason
+        assert!(s
+            .offer(1.0, gid(30), HandoverPlan::default(), |w| warned.push(w))
+            .is_none());
+        assert!(s.poll(1.9, |w| warned.push(w)).is_none());
+        assert!(warned.is_empty());
+        assert!(s.poll(2.1, |w| warned.push(w)).is_none());
+        assert_eq!(warned.len(), 1);
+        assert!(
+            warned[0].contains("no ROS node has announced"),
+            "{}",
+            warned[0]
+        );
+        assert!(s.poll(5.0, |w| warned.push(w)).is_none());
     }
 }

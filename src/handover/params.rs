@@ -135,6 +135,9 @@ pub struct ExecutorParams {
     pub command_interface: String,
     /// DDS mapping of the action services: `enhanced` (rmw_fastrtps), `cyclone`, `basic`.
     pub service_mapping: String,
+    /// The node whose `/handover/plan`s are executed (fully qualified, or relative to the
+    /// executor's namespace); plans from other nodes are logged and ignored. `""`: any.
+    pub plan_source: String,
     pub release: ReleaseParams,
     pub gripper: GripperParams,
 }
@@ -200,6 +203,7 @@ impl Default for ExecutorParams {
             max_tracking_error: t.max_tracking_error,
             command_interface: "topic".into(),
             service_mapping: "enhanced".into(),
+            plan_source: "handover_policy".into(),
             release: ReleaseParams {
                 detector: "pull".into(),
                 drift: r.drift,

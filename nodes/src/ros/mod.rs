@@ -9,6 +9,7 @@ pub mod param_services;
 pub mod params;
 pub mod qos;
 pub mod session;
+pub mod writers;
 
 pub use args::RosArgs;
 pub use clock::Clock;

@@ -305,6 +305,39 @@ impl RosNode {
         Ok(t)
     }
 
+    /// A reader of `ros_discovery_info` (every participant's nodes and their readers and
+    /// writers; see [`super::writers`]): reliable and transient-local like its writers, with
+    /// room for a burst of announcements.
+    pub fn discovery_info(
+        &mut self,
+    ) -> Result<
+        ros2_client::Subscription<ros2_client::entities_info::ParticipantEntitiesInfo>,
+        SessionError,
+    > {
+        let qos = super::qos::reliable(64).durability(ros2_client::qos::Durability::TransientLocal);
+        let create = |e: &dyn std::fmt::Display| SessionError::Create {
+            what: "subscription",
+            topic: "ros_discovery_info".into(),
+            reason: e.to_string(),
+        };
+        let topic = self
+            ._context
+            .create_topic(
+                "ros_discovery_info".into(),
+                MessageTypeName::new("rmw_dds_common", "ParticipantEntitiesInfo"),
+                &qos,
+            )
+            .map_err(|e| create(&e))?;
+        self.node
+            .create_subscription(&topic, Some(qos))
+            .map_err(|e| create(&e))
+    }
+
+    /// The node's namespace (`/` at the root).
+    pub fn namespace(&self) -> &str {
+        &self.namespace
+    }
+
     /// A publisher with explicit QoS.
     pub fn publisher<T: RosMessage + Serialize>(
         &mut self,

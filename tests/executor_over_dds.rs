@@ -542,3 +542,80 @@ async fn a_plan_from_another_node_is_ignored() {
     );
     r.stop();
 }
+
+/// On simulated time (`use_sim_time` on the fake HSR and the executor, `/clock` from the
+/// test at real rate), `/clock` jumps back 5 s mid-motion, as when a bag is played again:
+/// the executor stops the arm smoothly where it is and ends the goal ABORTED with the
+/// reason; the next goal runs on the new clock.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_clock_jumping_back_stops_the_arm_and_the_next_goal_runs() {
+    use hsr_handover_msgs::rosgraph_msgs::Clock;
+    use std::sync::{
+        atomic::{AtomicI64, Ordering},
+        Arc,
+    };
+    let dds = private_domain(18);
+    // sim time in ms: starts at 1000 s, advances at real rate
+    let sim_ms = Arc::new(AtomicI64::new(1_000_000));
+    {
+        let (mut n, _): (RosNode, NoParams) =
+            RosNode::start("clock", &RosArgs::default(), &dds).unwrap();
+        let clock = n.publisher::<Clock>("/clock", qos::clock()).unwrap();
+        let ms = sim_ms.clone();
+        tokio::spawn(async move {
+            let _n = n;
+            loop {
+                let t = ms.fetch_add(5, Ordering::SeqCst) + 5;
+                let _ = clock.publish(Clock {
+                    clock: Time::from_secs_f64(t as f64 * 1e-3),
+                });
+                tokio::time::sleep(Duration::from_millis(5)).await;
+            }
+        });
+    }
+    let r = rig(dds, &["use_sim_time:=true"], &["use_sim_time:=true"]).await;
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2501);
+    wait_for(10.0, "MOVING", || {
+        status_of(&r.status, 2501, ExecutionStatus::MOVING).is_some()
+    })
+    .await;
+    tokio::time::sleep(Duration::from_millis(1000)).await;
+    sim_ms.fetch_sub(5_000, Ordering::SeqCst);
+    let result = result_of(h, 30.0).await;
+    assert_eq!(result.outcome, R::ABORTED, "{}", result.reason);
+    assert!(
+        result.reason.contains("clock jumped back"),
+        "{}",
+        result.reason
+    );
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    {
+        // the stop is smooth: joint speeds within the limits, no velocity jumps beyond the
+        // stop's deceleration (joint states are stamped on the jumping clock: check the
+        // ones after the jump apart)
+        let states = r.states.lock().unwrap().clone();
+        let jump = states
+            .windows(2)
+            .position(|w| {
+                w[1].1.header.stamp.to_secs_f64() < w[0].1.header.stamp.to_secs_f64() - 1.0
+            })
+            .expect("the joint states' stamps jump back");
+        check_motion(&states[..=jump], 0.15, 0.35 * 1.1);
+        check_motion(&states[jump + 1..], 0.15, 0.35 * 1.1);
+    }
+    // the next goal runs on the new clock
+    let (h, id) = r.goal().await;
+    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2502);
+    wait_for(10.0, "MOVING after the jump", || {
+        status_of(&r.status, 2502, ExecutionStatus::MOVING).is_some()
+    })
+    .await;
+    let result = result_of(h, 60.0).await;
+    assert!(
+        [R::HANDED_OVER, R::NOT_TAKEN].contains(&result.outcome),
+        "{}",
+        result.reason
+    );
+    r.stop();
+}

@@ -379,6 +379,10 @@ const MAX_WRENCH_AGE: f64 = 0.1;
 /// node on simulated time, the other not): arrival times are used instead (s).
 const CLOCK_TOLERANCE: f64 = 1.0;
 
+/// The task's clock going back by more than this is a jump (s): `/clock` restarting or
+/// looping (a bag played again), or the system clock set back. Normal clocks only go on.
+pub const CLOCK_JUMP: f64 = 0.05;
+
 /// A reading measured at `t` adds nothing after one measured at `last`: it is the same or
 /// older. (A stamp far behind the last is the clock jumping back, a replay restarting: new.)
 fn not_newer(t: f64, last: f64) -> bool {
@@ -447,6 +451,9 @@ impl HandoverTask {
     /// Handles one event at time `now` (monotonic seconds of the caller's clock) and
     /// returns what to do.
     pub fn handle(&mut self, now: f64, event: Event) -> Vec<Command> {
+        if now < self.now - CLOCK_JUMP {
+            self.clock_jumped_back(now);
+        }
         self.now = now;
         match event {
             Event::Tick => self.tick(),
@@ -499,6 +506,32 @@ impl HandoverTask {
             Event::ControllerFailed(reason) => self.on_controller_failed(reason),
         }
         std::mem::take(&mut self.out)
+    }
+
+    /// The clock went back to `now`: every time the task keeps (message times, the motion's
+    /// timeline, timeouts) is on the old clock. A running hand-over stops where the arm is —
+    /// from its command at the last time of the old clock, so the stop is smooth — and ends
+    /// ABORTED; the message times start over, so the next goal runs on the new clock.
+    fn clock_jumped_back(&mut self, now: f64) {
+        let back = self.now - now;
+        let reason = format!(
+            "the clock jumped back {back:.2} s (a /clock that restarted or looped?): stopped where it is"
+        );
+        if self.active.is_some() {
+            self.hold(reason.clone());
+            // the stop starts now on the new clock (the controller's trajectory start is
+            // "now" either way)
+            if let Some(stop) = self.stop.as_mut() {
+                stop.0 -= back;
+            }
+            self.end(Outcome::ABORTED, reason);
+        } else {
+            self.log(Level::Warn, reason);
+        }
+        self.joints_at = f64::NEG_INFINITY;
+        self.odom_at = f64::NEG_INFINITY;
+        self.receiver_at = f64::NEG_INFINITY;
+        self.wrench_at = f64::NEG_INFINITY;
     }
 
     fn log(&mut self, level: Level, text: impl Into<String>) {

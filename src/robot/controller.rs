@@ -8,11 +8,16 @@
 //! - Interpolation: linear (positions only), cubic Hermite (positions + velocities) or
 //!   quintic (positions + velocities + accelerations), like JTC's spline.
 //! - An empty trajectory cancels: the joints hold their current position.
+//! - Unlike JTC, a clock jumping back (simulated time restarting) shifts the trajectories
+//!   with it: the joints do not head back to where the trajectory was at the new time.
 //! - Rejected (with a reason, changing nothing): unknown or duplicate joint names, array
 //!   lengths that do not match, NaN/inf values, non-increasing `time_from_start`, positions
 //!   outside the joint limits.
 
-use crate::motion::limits::{clamp_into, JointLimit};
+use crate::{
+    handover::task::CLOCK_JUMP,
+    motion::limits::{clamp_into, JointLimit},
+};
 
 /// One waypoint, `t` seconds after the trajectory's start.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -81,6 +86,8 @@ pub struct TrajectoryFollower {
     vel: Vec<f64>,
     active: Option<Active>,
     pending: Option<Active>,
+    /// The last time sampled (to notice the clock jumping back).
+    last_now: Option<f64>,
 }
 
 fn finite(v: &[f64]) -> bool {
@@ -98,6 +105,7 @@ impl TrajectoryFollower {
             vel: vec![0.0; n],
             active: None,
             pending: None,
+            last_now: None,
         }
     }
 
@@ -262,7 +270,23 @@ impl TrajectoryFollower {
     }
 
     /// Advances the reference to absolute time `now`; returns (positions, velocities).
+    ///
+    /// A clock that jumps back (by more than [`CLOCK_JUMP`]: `/clock` restarted) moves the
+    /// running and queued trajectories' start times back with it, so the joints go on as
+    /// they were instead of heading for where the trajectory was at the new time.
     pub fn sample(&mut self, now: f64) -> (&[f64], &[f64]) {
+        if let Some(last) = self.last_now {
+            if now < last - CLOCK_JUMP {
+                let back = last - now;
+                for a in [self.active.as_mut(), self.pending.as_mut()]
+                    .into_iter()
+                    .flatten()
+                {
+                    a.start -= back;
+                }
+            }
+        }
+        self.last_now = Some(now);
         if self.pending.as_ref().is_some_and(|p| p.start <= now) {
             if let Some(p) = self.pending.take() {
                 // It starts from the reference at its start time (the old trajectory

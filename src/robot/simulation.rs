@@ -63,6 +63,10 @@ pub struct Scenario {
     pub max_time: f64,
     /// Lost, duplicated, late and reordered measurements and plans.
     pub faults: MessageFaults,
+    /// `(at, back)`: the task's clock (and the stamps it receives) jumps back by `back` s at
+    /// `at` s after the goal, as `/clock` does when a bag is played again; the fake robot's
+    /// controllers keep real time (commands' start times are translated).
+    pub clock_jump: Option<(f64, f64)>,
 }
 
 /// What a lossy, duplicating, reordering network does to the messages the task receives
@@ -166,6 +170,7 @@ impl Default for Scenario {
             pull_timeout: 0.0,
             max_time: 60.0,
             faults: MessageFaults::default(),
+            clock_jump: None,
         }
     }
 }
@@ -261,10 +266,18 @@ pub fn run(
         rng: Rng::new(scenario.seed ^ 0x4E_7707),
         late: Vec::new(),
     };
+    // the task's clock is `now - offset`
+    let mut offset = 0.0;
     while now < scenario.max_time {
         now += dt;
         step += 1;
         world.step(now, dt);
+        if let Some((at, back)) = scenario.clock_jump {
+            if offset == 0.0 && now - goal_at >= at {
+                offset = back;
+            }
+        }
+        let clock = now - offset;
         // measurements
         let q = world.whole_body();
         let hand = world.hand();
@@ -283,12 +296,12 @@ pub fn run(
             Message::Event(Event::JointState {
                 arm,
                 gripper: Some(world.gripper()),
-                stamp: Some(now),
+                stamp: Some(clock),
             }),
             Message::Event(Event::Odometry([q[0], q[1], q[2]])),
             Message::Event(Event::Wrench {
                 force: world.wrench(),
-                stamp: Some(now),
+                stamp: Some(clock),
             }),
         ];
         let since_goal = now - goal_at;
@@ -334,7 +347,7 @@ pub fn run(
                         };
                         let mut msg = planned.dmp.to_plan_msg(
                             context,
-                            Header::new("base_footprint", Time::from_secs_f64(now)),
+                            Header::new("base_footprint", Time::from_secs_f64(clock)),
                         );
                         msg.task_id = id;
                         planned_posture = Some(posture);
@@ -345,15 +358,15 @@ pub fn run(
         }
         for m in network.deliver(now, sent) {
             commands.extend(match m {
-                Message::Event(e) => task.handle(now, e),
-                Message::Plan(msg) => task.handle(now, Event::Plan(&msg)),
+                Message::Event(e) => task.handle(clock, e),
+                Message::Plan(msg) => task.handle(clock, Event::Plan(&msg)),
             });
         }
         if perceive {
             if !goal_sent && now >= goal_at {
                 goal_sent = true;
                 commands.extend(task.handle(
-                    now,
+                    clock,
                     Event::Goal {
                         id: format!("sim-{}", scenario.seed),
                         goal: ExecuteHandoverGoal {
@@ -369,14 +382,14 @@ pub fn run(
             if !cancel_sent && scenario.cancel_at.is_some_and(|t| since_goal >= t) {
                 cancel_sent = true;
                 commands.extend(task.handle(
-                    now,
+                    clock,
                     Event::Cancel {
                         id: String::new(),
                         reason: "simulated operator".into(),
                     },
                 ));
             }
-            commands.extend(task.handle(now, Event::Tick));
+            commands.extend(task.handle(clock, Event::Tick));
         }
         for c in commands {
             match c {
@@ -407,7 +420,7 @@ pub fn run(
                         })
                         .collect();
                     let traj = world
-                        .validate(i, &names, wps, Some(start.unwrap_or(now)))
+                        .validate(i, &names, wps, Some(start.map_or(now, |s| s + offset)))
                         .map_err(|e| {
                             SimulationError::Refused(format!("{}: {e}", controller.name()))
                         })?;
@@ -497,6 +510,7 @@ pub fn batch(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::handover::task::CommandMode;
     use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult as R;
 
     fn setup() -> (LinearPolicy, PositionDmp, TaskConfig) {
@@ -538,6 +552,34 @@ mod tests {
         assert_eq!(r.gripper_command, None);
         assert!(r.peak_hand_speed < 1e-6, "nothing moved: {r:?}");
         assert_eq!(r.object, ObjectState::InGripper);
+    }
+
+    /// `/clock` jumps back 5 s (a bag played again) 1.5 s into the approach: the task
+    /// stops the arm smoothly where it is and ends ABORTED with the reason; nothing over a
+    /// joint's speed, the robot refuses nothing, the object is kept. (Before: joint states
+    /// from the new clock looked older than the last one and were skipped, while the
+    /// motion's timeline pointed seconds back along the path.)
+    #[test]
+    fn a_clock_jumping_back_stops_the_arm_smoothly() {
+        let (p, d, c) = setup();
+        for mode in [CommandMode::Trajectory, CommandMode::Stream] {
+            let c = TaskConfig { mode, ..c.clone() };
+            let s = Scenario {
+                clock_jump: Some((1.5, 5.0)),
+                ..Default::default()
+            };
+            let r = run(&s, &p, &d, &c).unwrap();
+            let result = r.result.as_ref().expect("a result");
+            assert_eq!(result.outcome, R::ABORTED, "{mode:?}: {r:?}");
+            assert!(
+                result.reason.contains("clock jumped back 4.99 s"),
+                "{}",
+                result.reason
+            );
+            assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{mode:?}: {r:?}");
+            assert!(r.object.in_gripper(), "{mode:?}: {r:?}");
+            assert_eq!(r.gripper_command, None);
+        }
     }
 
     #[test]

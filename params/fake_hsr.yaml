@@ -9,6 +9,8 @@ fake_hsr:
     command_latency: 0.0      # s between a trajectory's arrival and the controller acting on it
     joint_state_noise: 0.0    # std dev of the noise on published joint positions (m or rad)
     joint_state_drop_rate: 0.0  # share of /joint_states messages dropped, [0, 1]
+    joint_state_delay: 0.0      # s: each /joint_states message is late by up to this (so also reordered), [0, 1]
+    joint_state_duplicate_rate: 0.0  # share of /joint_states messages published twice, [0, 1]
     noise_seed: 1             # seed of the noise/drop generator
     service_mapping: enhanced # follow_joint_trajectory services: enhanced (rmw_fastrtps), cyclone, basic
     initial_pose:             # holding the object in front of the chest

@@ -40,7 +40,7 @@ use hsr_handover::{
         fake_hsr::{
             default_pose, Controller, FakeHsr, FakeHsrSettings, WorldEvent, ARM, BASE, CONTROLLERS,
         },
-        joints::{Delayed, Sensor},
+        joints::{Delayed, Sensor, SensorFaults},
         object::{ObjectSettings, ObjectState},
         receiver::ReceiverSettings,
         wrist::WristSettings,
@@ -305,6 +305,11 @@ pub struct Params {
     pub joint_state_noise: f64,
     /// Share of `/joint_states` messages that are dropped, in [0, 1].
     pub joint_state_drop_rate: f64,
+    /// Each `/joint_states` message is published late by a uniform share of this (s; so
+    /// they also arrive out of order), in [0, 1].
+    pub joint_state_delay: f64,
+    /// Share of `/joint_states` messages published twice, in [0, 1].
+    pub joint_state_duplicate_rate: f64,
     /// Seed of the noise and drop generators (runs are reproducible).
     pub noise_seed: i64,
     /// DDS mapping of the `follow_joint_trajectory` action services: `enhanced`
@@ -313,6 +318,18 @@ pub struct Params {
     pub object: ObjectParams,
     pub wrist: WristParams,
     pub receiver: ReceiverParams,
+}
+
+impl Params {
+    /// The `/joint_states` link's imperfections.
+    pub fn sensor_faults(&self) -> SensorFaults {
+        SensorFaults {
+            noise_std: self.joint_state_noise,
+            drop_rate: self.joint_state_drop_rate,
+            max_delay: self.joint_state_delay,
+            duplicate_rate: self.joint_state_duplicate_rate,
+        }
+    }
 }
 
 impl Default for Params {
@@ -327,6 +344,8 @@ impl Default for Params {
             command_latency: 0.0,
             joint_state_noise: 0.0,
             joint_state_drop_rate: 0.0,
+            joint_state_delay: 0.0,
+            joint_state_duplicate_rate: 0.0,
             noise_seed: 1,
             service_mapping: "enhanced".into(),
             object: ObjectParams::default(),
@@ -343,6 +362,8 @@ impl crate::ros::NodeParams for Params {
         "state_rate_hz",
         "joint_state_noise",
         "joint_state_drop_rate",
+        "joint_state_delay",
+        "joint_state_duplicate_rate",
     ];
     fn check(&self) -> Result<(), String> {
         crate::ros::session::service_mapping(&self.service_mapping)
@@ -356,7 +377,9 @@ impl crate::ros::NodeParams for Params {
         match name {
             "rate_hz" => Some((1.0, 1000.0)),
             "state_rate_hz" => Some((0.1, 1000.0)),
-            "joint_state_drop_rate" => Some((0.0, 1.0)),
+            "joint_state_drop_rate" | "joint_state_duplicate_rate" | "joint_state_delay" => {
+                Some((0.0, 1.0))
+            }
             "joint_state_noise" => Some((0.0, 0.1)),
             _ => None,
         }
@@ -373,9 +396,11 @@ impl Params {
         if !(self.command_latency >= 0.0 && self.command_latency <= 10.0)
             || !(self.joint_state_noise >= 0.0 && self.joint_state_noise.is_finite())
             || !(0.0..=1.0).contains(&self.joint_state_drop_rate)
+            || !(0.0..=1.0).contains(&self.joint_state_delay)
+            || !(0.0..=1.0).contains(&self.joint_state_duplicate_rate)
             || !(self.tracking_lag >= 0.0 && self.tracking_lag.is_finite())
         {
-            return bad("command_latency must be in [0, 10] s, joint_state_noise and tracking_lag >= 0, joint_state_drop_rate in [0, 1]".into());
+            return bad("command_latency must be in [0, 10] s, joint_state_noise and tracking_lag >= 0, joint_state_drop_rate, joint_state_delay and joint_state_duplicate_rate in [0, 1]".into());
         }
         let base = match <[f64; 3]>::try_from(self.base_max_velocity.as_slice()) {
             Ok(b) if b.iter().all(|v| *v > 0.0 && v.is_finite()) => b,
@@ -564,11 +589,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut last = now_secs();
     let mut ticks: u64 = 0;
     let mut inbox: Delayed<Command> = Delayed::new(p.command_latency);
-    let mut sensor = Sensor::new(
-        p.joint_state_noise,
-        p.joint_state_drop_rate,
-        p.noise_seed as u64,
-    );
+    let mut sensor: Sensor<JointState> = Sensor::new(p.sensor_faults(), p.noise_seed as u64);
     loop {
         tokio::select! {
             _ = tick.tick() => {
@@ -625,9 +646,9 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     publish_object(s);
                 }
                 let stamp = clock.stamp();
-                let mut js = joint_state(&world, &stamp);
-                if let Some(noisy) = sensor.observe(&js.position) {
-                    js.position = noisy;
+                let js = joint_state(&world, &stamp);
+                sensor.observe(now, &js.position.clone(), |noisy| JointState { position: noisy, ..js });
+                for js in sensor.due(now) {
                     if let Err(e) = js_pub.publish(js) {
                         node.log.warn(format!("joint_states publish failed: {e}"));
                     }
@@ -704,7 +725,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let q = live.borrow_and_update().clone();
                 tick = ticker(q.rate_hz);
                 state_every = (q.rate_hz / q.state_rate_hz).round().max(1.0) as u64;
-                sensor = Sensor::new(q.joint_state_noise, q.joint_state_drop_rate, q.noise_seed as u64);
+                sensor = Sensor::new(q.sensor_faults(), q.noise_seed as u64);
                 node.log.info(format!("now {} Hz joint states, {} Hz controller states", q.rate_hz, q.state_rate_hz));
             }
         }

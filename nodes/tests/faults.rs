@@ -659,3 +659,65 @@ async fn detection_flood_neither_grows_memory_nor_queues() {
         "contexts lag: median {median} s, p99 {p99} s"
     );
 }
+
+/// `/joint_states` over a bad link (the fake HSR drops 20 %, sends 20 % twice, and delays
+/// each by up to 50 ms, so they also arrive out of order): the executor orders them by
+/// their stamps and the hand-over completes, with no measured joint over its speed limit.
+async fn joint_states_over_a_bad_link(offset: u16, mode: &str) {
+    let dds = private_domain(offset);
+    let domain = dds.domain_id;
+    let _robot = Proc::start(
+        "fake_hsr",
+        domain,
+        &[
+            "receiver.position:=[1.0, 0.078]",
+            "receiver.behaviour:=takes",
+            "joint_state_drop_rate:=0.2",
+            "joint_state_duplicate_rate:=0.2",
+            "joint_state_delay:=0.05",
+        ],
+    );
+    let exec = executor(domain, mode);
+    let _policy = Proc::start("handover_policy", domain, &[]);
+    let w = watch(dds);
+    w.robot_up().await;
+    let t0 = now_secs();
+    let result = result_of(w.operator.send(goal(10.0)), 90.0).await;
+    let (n, out_of_order) = {
+        let s = w.states.lock().unwrap();
+        let stamps: Vec<f64> = s
+            .iter()
+            .filter(|(t, _)| *t > t0)
+            .filter_map(|(_, js)| stamp_secs(&js.header.stamp))
+            .collect();
+        (
+            stamps.len(),
+            stamps.windows(2).filter(|w| w[1] <= w[0]).count(),
+        )
+    };
+    println!(
+        "{mode} mode, joint states lost/doubled/late: {} in {:.2} s ({n} states, {out_of_order} repeated or out of order)",
+        R::outcome_name(result.outcome),
+        result.total_time
+    );
+    assert!(out_of_order > 10, "the link reorders: {out_of_order}");
+    assert_eq!(
+        result.outcome,
+        R::HANDED_OVER,
+        "{}\n{}",
+        result.reason,
+        exec.log()
+    );
+    assert_eq!(w.velocity_violation(t0), None);
+    w.back_at_carry().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn joint_states_lost_doubled_and_late_trajectory_mode() {
+    joint_states_over_a_bad_link(62, "trajectory").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn joint_states_lost_doubled_and_late_stream_mode() {
+    joint_states_over_a_bad_link(63, "stream").await;
+}

@@ -1,7 +1,8 @@
 //! The kinematic fake robot's joints: the measured state follows the controller's reference
 //! within the joint velocity limits, with an optional first-order tracking lag, and never
 //! leaves the position limits. Plus the realism a test needs to exercise an executor's
-//! monitoring: command latency ([`Delayed`]) and joint-state noise and drops ([`Sensor`]).
+//! monitoring: command latency ([`Delayed`]) and joint-state noise, drops, delays, reordering
+//! and duplicates ([`Sensor`]).
 
 use std::collections::VecDeque;
 
@@ -98,40 +99,89 @@ impl<T> Delayed<T> {
     }
 }
 
-/// A joint-state sensor: Gaussian noise on the positions and randomly dropped messages,
-/// from a seeded generator (runs are reproducible).
+/// A joint-state sensor and its link: Gaussian noise on the positions, and messages that
+/// are dropped, delayed (each by a uniform share of `max_delay`, so they also arrive out of
+/// order) or sent twice, from a seeded generator (runs are reproducible).
 #[derive(Debug, Clone)]
-pub struct Sensor {
+pub struct Sensor<T> {
     noise_std: f64,
     drop_rate: f64,
+    max_delay: f64,
+    duplicate_rate: f64,
     rng: Rng,
+    /// (due, message), unordered.
+    in_flight: Vec<(f64, T)>,
 }
 
-impl Sensor {
-    /// `noise_std` (m or rad) ≥ 0, `drop_rate` in [0, 1]; out-of-range values are clamped.
-    pub fn new(noise_std: f64, drop_rate: f64, seed: u64) -> Sensor {
+/// What makes a [`Sensor`] imperfect; out-of-range values are clamped.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensorFaults {
+    /// Gaussian noise on the positions (m or rad), ≥ 0.
+    pub noise_std: f64,
+    /// Share of messages lost, in [0, 1].
+    pub drop_rate: f64,
+    /// Each message is late by a uniform share of this (s), ≥ 0.
+    pub max_delay: f64,
+    /// Share of messages sent twice, in [0, 1].
+    pub duplicate_rate: f64,
+}
+
+impl<T: Clone> Sensor<T> {
+    pub fn new(faults: SensorFaults, seed: u64) -> Sensor<T> {
         let clean = |v: f64, hi: f64| if v.is_finite() { v.clamp(0.0, hi) } else { 0.0 };
         Sensor {
-            noise_std: clean(noise_std, f64::MAX),
-            drop_rate: clean(drop_rate, 1.0),
+            noise_std: clean(faults.noise_std, f64::MAX),
+            drop_rate: clean(faults.drop_rate, 1.0),
+            max_delay: clean(faults.max_delay, f64::MAX),
+            duplicate_rate: clean(faults.duplicate_rate, 1.0),
             rng: Rng::from_state(seed),
+            in_flight: Vec::new(),
         }
     }
 
-    /// What the sensor reports for `positions`: `None` if this message is dropped.
-    pub fn observe(&mut self, positions: &[f64]) -> Option<Vec<f64>> {
+    /// A message measured at `now` with its `positions`; `make` builds it from the
+    /// (noisy) positions. It goes in flight unless it is dropped.
+    pub fn observe(&mut self, now: f64, positions: &[f64], make: impl FnOnce(Vec<f64>) -> T) {
         if self.drop_rate > 0.0 && self.rng.uniform() < self.drop_rate {
-            return None;
+            return;
         }
-        if self.noise_std == 0.0 {
-            return Some(positions.to_vec());
-        }
-        Some(
+        let noisy = if self.noise_std == 0.0 {
+            positions.to_vec()
+        } else {
             positions
                 .iter()
                 .map(|p| p + self.noise_std * self.rng.normal())
-                .collect(),
-        )
+                .collect()
+        };
+        let msg = make(noisy);
+        let copies = if self.duplicate_rate > 0.0 && self.rng.uniform() < self.duplicate_rate {
+            2
+        } else {
+            1
+        };
+        for _ in 0..copies {
+            let delay = if self.max_delay > 0.0 {
+                self.max_delay * self.rng.uniform()
+            } else {
+                0.0
+            };
+            self.in_flight.push((now + delay, msg.clone()));
+        }
+    }
+
+    /// The messages due at `now`, in the order they became due.
+    pub fn due(&mut self, now: f64) -> Vec<T> {
+        let mut out: Vec<(f64, T)> = Vec::new();
+        let mut i = 0;
+        while i < self.in_flight.len() {
+            if self.in_flight[i].0 <= now {
+                out.push(self.in_flight.swap_remove(i));
+            } else {
+                i += 1;
+            }
+        }
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out.into_iter().map(|(_, m)| m).collect()
     }
 }
 
@@ -155,21 +205,24 @@ mod tests {
 
     #[test]
     fn sensor_noise_and_drops_have_the_configured_statistics() {
-        let mut s = Sensor::new(0.01, 0.2, 42);
+        let faults = SensorFaults {
+            noise_std: 0.01,
+            drop_rate: 0.2,
+            ..Default::default()
+        };
+        let mut s = Sensor::new(faults, 42);
         let n = 20000;
-        let (mut dropped, mut sum, mut sum2, mut kept) = (0, 0.0, 0.0, 0.0);
-        for _ in 0..n {
-            match s.observe(&[1.0]) {
-                None => dropped += 1,
-                Some(v) => {
-                    let e = v[0] - 1.0;
-                    sum += e;
-                    sum2 += e * e;
-                    kept += 1.0;
-                }
+        let (mut sum, mut sum2, mut kept) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            s.observe(k as f64, &[1.0], |v| v);
+            for v in s.due(k as f64) {
+                let e = v[0] - 1.0;
+                sum += e;
+                sum2 += e * e;
+                kept += 1.0;
             }
         }
-        let rate = dropped as f64 / n as f64;
+        let rate = 1.0 - kept / n as f64;
         assert!((rate - 0.2).abs() < 0.015, "drop rate {rate}");
         let mean = sum / kept;
         let std = (sum2 / kept - mean * mean).sqrt();
@@ -177,8 +230,35 @@ mod tests {
             mean.abs() < 5e-4 && (std - 0.01).abs() < 5e-4,
             "{mean} {std}"
         );
-        let mut ideal = Sensor::new(0.0, 0.0, 1);
-        assert_eq!(ideal.observe(&[0.5, 0.25]), Some(vec![0.5, 0.25]));
+        let mut ideal = Sensor::new(SensorFaults::default(), 1);
+        ideal.observe(0.0, &[0.5, 0.25], |v| v);
+        assert_eq!(ideal.due(0.0), vec![vec![0.5, 0.25]]);
+    }
+
+    #[test]
+    fn sensor_delays_reorder_and_duplicates_have_the_configured_statistics() {
+        let faults = SensorFaults {
+            max_delay: 0.05,
+            duplicate_rate: 0.2,
+            ..Default::default()
+        };
+        let mut s = Sensor::new(faults, 7);
+        let (n, dt) = (20000, 0.01);
+        let mut got: Vec<(f64, f64)> = Vec::new(); // (measured, delivered)
+        for k in 0..n {
+            let t = k as f64 * dt;
+            s.observe(t, &[t], |v| v[0]);
+            got.extend(s.due(t).into_iter().map(|m| (m, t)));
+        }
+        got.extend(s.due(f64::INFINITY).into_iter().map(|m| (m, f64::INFINITY)));
+        let dup = got.len() as f64 / n as f64 - 1.0;
+        assert!((dup - 0.2).abs() < 0.015, "duplicates {dup}");
+        assert!(got
+            .iter()
+            .filter(|(_, d)| d.is_finite())
+            .all(|(m, d)| d - m >= -1e-12 && d - m <= 0.05 + dt));
+        let reordered = got.windows(2).filter(|w| w[1].0 < w[0].0).count();
+        assert!(reordered > n / 20, "{reordered} out of order");
     }
 
     #[test]

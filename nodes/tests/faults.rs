@@ -12,6 +12,8 @@
 //! - the fake robot (the HSR's driver) killed during the approach: the executor stops the
 //!   goal (stale joint states) and the object stays in the gripper; restarted, the next
 //!   hand-over completes;
+//! - `/joint_states` and person detections over a link that loses, doubles and delays (so
+//!   reorders) them: the hand-over completes; the estimator's contexts never go back in time;
 //! - detections at 1 kHz (`HSR_FLOOD_SECS`, default 10 s; the long run is 60 s): the
 //!   estimator's memory (RSS) does not grow and its contexts stay current.
 
@@ -720,4 +722,110 @@ async fn joint_states_lost_doubled_and_late_trajectory_mode() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn joint_states_lost_doubled_and_late_stream_mode() {
     joint_states_over_a_bad_link(63, "stream").await;
+}
+
+/// Person detections over a bad link into the context estimator binary (20 % lost, 20 %
+/// twice, each up to 50 ms late, so also out of order): 8 s of the stand → sit scenario
+/// (17–25 s) at its 15 Hz. The estimator skips repeated and reordered arrays (it says so
+/// once), so the contexts it publishes never go back in time, and the posture stays right.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn detections_lost_doubled_and_late() {
+    use hsr_handover::{
+        perception::{posture::Posture, scenario},
+        robot::joints::{Sensor, SensorFaults},
+    };
+    use hsr_handover_msgs::vision_msgs::Detection3DArray;
+    let dds = private_domain(64);
+    let estimator = Proc::start("context_estimator", dds.domain_id, &["use_2d:=false"]);
+    let (mut t, _): (RosNode, NoParams) =
+        RosNode::start("bad_link_test", &RosArgs::default(), &dds).unwrap();
+    let detections = t
+        .publisher::<Detection3DArray>("/person_detections_3d", qos::sensor())
+        .unwrap();
+    let contexts = collect(
+        t.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
+            .unwrap(),
+    );
+    let sc = scenario::stand_sit_lie();
+    let frames: Vec<(f64, Detection3DArray)> = sc
+        .frames()
+        .into_iter()
+        .map(|f| ((f.t_ns - sc.start_ns) as f64 * 1e-9, f.d3))
+        .filter(|(s, _)| (17.0..25.0).contains(s))
+        .collect();
+    wait_for(20.0, "the estimator to match", || {
+        t.node.subscription_count("/person_detections_3d") > 0
+    })
+    .await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let mut link: Sensor<Detection3DArray> = Sensor::new(
+        SensorFaults {
+            drop_rate: 0.2,
+            duplicate_rate: 0.2,
+            max_delay: 0.05,
+            ..Default::default()
+        },
+        11,
+    );
+    // the scenario's time s is wall time t0 + (s - 17)
+    let t0 = now_secs() + 0.1;
+    let mut next = 0;
+    let mut sent = 0;
+    while next < frames.len() || now_secs() < t0 + 8.2 {
+        let now = now_secs();
+        while next < frames.len() && t0 + frames[next].0 - 17.0 <= now {
+            let mut d = frames[next].1.clone();
+            d.header.stamp = hsr_handover_msgs::builtin_interfaces::Time::from_secs_f64(
+                t0 + frames[next].0 - 17.0,
+            );
+            link.observe(now, &[], |_| d);
+            next += 1;
+        }
+        for d in link.due(now) {
+            detections.publish(d).unwrap();
+            sent += 1;
+        }
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let got: Vec<(f64, u8)> = contexts
+        .lock()
+        .unwrap()
+        .iter()
+        .filter_map(|(_, c)| stamp_secs(&c.header.stamp).map(|s| (s, c.posture)))
+        .filter(|(s, _)| *s >= t0)
+        .collect();
+    let backwards = got.windows(2).filter(|w| w[1].0 < w[0].0).count();
+    let scored: Vec<bool> = got
+        .iter()
+        .filter_map(|(s, p)| {
+            let truth = sc.posture_at(s - t0 + 17.0)?;
+            (truth != Posture::Unknown).then(|| Posture::from_msg(*p) == Some(truth))
+        })
+        .collect();
+    let accuracy = scored.iter().filter(|ok| **ok).count() as f64 / scored.len().max(1) as f64;
+    println!(
+        "detections lost/doubled/late: {sent} arrays for {} frames; {} contexts, {backwards} stamped before the one before, posture right in {:.1} % of {}",
+        frames.len(),
+        got.len(),
+        accuracy * 100.0,
+        scored.len()
+    );
+    assert_eq!(
+        backwards,
+        0,
+        "contexts went back in time\n{}",
+        estimator.log()
+    );
+    assert!(scored.len() >= 30, "{} scored contexts", scored.len());
+    assert!(
+        accuracy >= 0.85,
+        "posture right in {accuracy}\n{}",
+        estimator.log()
+    );
+    assert!(
+        estimator.log().contains("out of order"),
+        "said once\n{}",
+        estimator.log()
+    );
 }

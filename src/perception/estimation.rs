@@ -439,10 +439,18 @@ const MAX_FRAME_SPAN: f64 = 0.2;
 /// Time the first frame of a source stands for.
 const FIRST_FRAME_SPAN: f64 = 0.05;
 
+/// A detection stamped this far (s) before the last one is a replay starting over, not a
+/// reordered message.
+const REPLAY_GAP: f64 = 1.0;
+
 /// Per-source state: frame timing, the receiver's recent sizes, the source's own evidence.
 #[derive(Debug, Clone)]
 struct Source {
     last_frame: f64,
+    /// Header stamp (s) of the last message used; `NEG_INFINITY` before one.
+    last_stamp: f64,
+    /// Said once: repeated or reordered messages are skipped.
+    told_order: bool,
     sizes: VecDeque<(f64, [f64; 2])>,
     evidence: Evidence,
     last_obs: f64,
@@ -452,10 +460,27 @@ impl Source {
     fn new() -> Source {
         Source {
             last_frame: f64::NEG_INFINITY,
+            last_stamp: f64::NEG_INFINITY,
+            told_order: false,
             sizes: VecDeque::new(),
             evidence: Evidence::default(),
             last_obs: f64::NEG_INFINITY,
         }
+    }
+
+    /// Whether a message stamped `stamp` is new: a repeated or reordered one (stamped at or
+    /// before the last used, by less than [`REPLAY_GAP`]) adds old evidence as if current.
+    /// Unstamped messages (zero) and a stamp far behind (a replay restarting) are new.
+    fn is_new(&mut self, stamp: &Time) -> bool {
+        if stamp.sec == 0 && stamp.nanosec == 0 {
+            return true;
+        }
+        let t = stamp.sec as f64 + stamp.nanosec as f64 * 1e-9;
+        if t <= self.last_stamp && self.last_stamp - t < REPLAY_GAP {
+            return false;
+        }
+        self.last_stamp = t;
+        true
     }
 
     fn span(&mut self, t: f64) -> f64 {
@@ -713,6 +738,9 @@ impl ContextEstimator {
             return Err(InputError::Disabled("2d"));
         }
         let t = self.check_time(t)?;
+        if !self.s2.is_new(&msg.header.stamp) {
+            return self.skip_old(t, "2-D");
+        }
         if !self.p.camera.frame.is_empty() && msg.header.frame_id != self.p.camera.frame {
             return Err(InputError::Frame {
                 kind: "2-D",
@@ -765,6 +793,9 @@ impl ContextEstimator {
             return Err(InputError::Disabled("3d"));
         }
         let t = self.check_time(t)?;
+        if !self.s3.is_new(&msg.header.stamp) {
+            return self.skip_old(t, "3-D");
+        }
         if !self.p.robot_frame.is_empty() && msg.header.frame_id != self.p.robot_frame {
             return Err(InputError::Frame {
                 kind: "3-D",
@@ -832,6 +863,21 @@ impl ContextEstimator {
             censor,
             weight,
         }
+    }
+
+    /// A repeated or reordered message: time passes as without one (said once per source).
+    fn skip_old(&mut self, t: f64, kind: &str) -> Result<Update, InputError> {
+        let source = if kind == "2-D" {
+            &mut self.s2
+        } else {
+            &mut self.s3
+        };
+        if !std::mem::replace(&mut source.told_order, true) {
+            self.warnings.push(format!(
+                "{kind} detections arrive repeated or out of order (a stamp not newer than the last): those are skipped"
+            ));
+        }
+        self.tick(t)
     }
 
     /// Time passes without a message (for staleness and periodic publication).
@@ -1093,6 +1139,54 @@ mod tests {
         assert!(vote(1.75, Censor::None, &sit, 0.06).unwrap()[1] > 0.6);
         let stand = th.intervals(Posture::Standing, 0.1);
         assert!(vote(1.55, Censor::None, &stand, 0.06).unwrap()[0] > 0.6);
+    }
+
+    /// Detections that arrive again or late (a stamp not newer than the last one used) are
+    /// skipped, said once; a stamp far behind the last (a replay starting over) counts.
+    #[test]
+    fn repeated_and_reordered_detections_are_skipped() {
+        let mut e = only_3d();
+        let dt = 1.0 / 15.0;
+        for k in 0..30 {
+            let t = k as f64 * dt;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.2, 0.0, STAND)]))
+                .unwrap();
+        }
+        assert_eq!(e.tick(2.0).unwrap().estimate.posture, Posture::Standing);
+        assert!(e.take_warnings().is_empty());
+        // 12 sitting boxes (0.8 s, less than the stale timeout), all stamped at or before
+        // the last standing one (late copies of old frames): nothing changes
+        for k in 0..12 {
+            let late = 29.0 * dt - 0.5 * (k % 8) as f64 / 8.0;
+            let u = e
+                .update_3d(
+                    2.0 + k as f64 * dt,
+                    &arr3(late, vec![d3("1", 1.2, 0.0, SIT)]),
+                )
+                .unwrap();
+            assert_eq!(u.estimate.posture, Posture::Standing, "frame {k}");
+        }
+        let w = e.take_warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("out of order"), "{}", w[0]);
+        // the same boxes, stamped newer: sitting
+        let mut now = 4.0;
+        let mut posture = Posture::Standing;
+        for _ in 0..30 {
+            now += dt;
+            posture = e
+                .update_3d(now, &arr3(now, vec![d3("1", 1.2, 0.0, SIT)]))
+                .unwrap()
+                .estimate
+                .posture;
+        }
+        assert_eq!(posture, Posture::Sitting);
+        // a replay starting over (stamps 4 s back) is new again
+        let u = e
+            .update_3d(now + dt, &arr3(0.5, vec![d3("1", 1.2, 0.0, SIT)]))
+            .unwrap();
+        assert_eq!(u.estimate.posture, Posture::Sitting);
+        assert!(e.take_warnings().is_empty());
     }
 
     #[test]

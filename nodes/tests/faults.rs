@@ -9,6 +9,8 @@
 //!   the measured state (no jump: the first command starts where the arm is, and no measured
 //!   joint velocity is over its URDF limit) and completes the next hand-over;
 //! - the policy killed and restarted during a hand-over: the hand-over completes;
+//! - the context estimator killed during the approach: RECEIVER_LOST, the object kept;
+//!   restarted, the next hand-over completes;
 //! - the fake robot (the HSR's driver) killed during the approach: the executor stops the
 //!   goal (stale joint states) and the object stays in the gripper; restarted, the next
 //!   hand-over completes;
@@ -133,12 +135,21 @@ struct Watch {
 }
 
 fn watch(dds: DdsOptions) -> Watch {
+    watch_with(dds, true)
+}
+
+/// As [`watch`]; with `perceive` false the receiver contexts come from elsewhere (the
+/// context estimator).
+fn watch_with(dds: DdsOptions, perceive: bool) -> Watch {
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("faults_test", &RosArgs::default(), &dds).unwrap();
     let contexts = t
         .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
         .unwrap();
     tokio::spawn(async move {
+        if !perceive {
+            return;
+        }
         loop {
             let _ = contexts.publish(ReceiverContext {
                 header: Header::new("base_footprint", stamp_now()),
@@ -828,4 +839,98 @@ async fn detections_lost_doubled_and_late() {
         "said once\n{}",
         estimator.log()
     );
+}
+
+/// The context estimator dies during the approach (the test plays the camera: 3-D
+/// detections of the standing receiver at 15 Hz): the receiver context stops, the executor
+/// stops and retreats with the object after `context_timeout` (RECEIVER_LOST). Started
+/// again, it sees the receiver and the next hand-over completes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn estimator_killed_mid_approach() {
+    use hsr_handover::perception::{posture::Posture, scenario};
+    use hsr_handover_msgs::vision_msgs::Detection3DArray;
+    let dds = private_domain(65);
+    let domain = dds.domain_id;
+    let _robot = robot(domain, "takes");
+    let exec = executor(domain, "stream");
+    let _policy = Proc::start("handover_policy", domain, &[]);
+    let mut estimator = Proc::start("context_estimator", domain, &["use_2d:=false"]);
+    let w = watch_with(dds, false);
+    let template = {
+        let sc = scenario::stand_sit_lie();
+        sc.frames()
+            .into_iter()
+            .find(|f| {
+                let t = (f.t_ns - sc.start_ns) as f64 * 1e-9;
+                sc.posture_at(t) == Some(Posture::Standing) && !f.d3.detections.is_empty()
+            })
+            .expect("a standing frame")
+            .d3
+    };
+    let (mut cam, _): (RosNode, NoParams) =
+        RosNode::start("camera", &RosArgs::default(), &dds).unwrap();
+    let detections = cam
+        .publisher::<Detection3DArray>("/person_detections_3d", qos::sensor())
+        .unwrap();
+    let contexts = collect(
+        cam.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
+            .unwrap(),
+    );
+    tokio::spawn(async move {
+        let _cam = cam;
+        loop {
+            let mut d = template.clone();
+            d.header.stamp = stamp_now();
+            for x in &mut d.detections {
+                x.header.stamp = d.header.stamp;
+            }
+            let _ = detections.publish(d);
+            tokio::time::sleep(Duration::from_millis(66)).await;
+        }
+    });
+    w.robot_up().await;
+    let standing = |since: f64| {
+        contexts
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(t, c)| *t > since && c.posture == ReceiverContext::POSTURE_STANDING)
+    };
+    wait_for(30.0, "a standing receiver", || standing(0.0)).await;
+    let h = w.operator.send(goal(10.0));
+    wait_for(30.0, "the approach", || !w.arm.lock().unwrap().is_empty()).await;
+    tokio::time::sleep(Duration::from_millis(700)).await;
+    let killed = estimator.kill();
+    let result = result_of(h, 30.0).await;
+    println!(
+        "the context estimator SIGKILLed during the approach: {} {:.2} s later ({})",
+        R::outcome_name(result.outcome),
+        now_secs() - killed,
+        result.reason
+    );
+    assert_eq!(
+        result.outcome,
+        R::RECEIVER_LOST,
+        "{}\n{}",
+        result.reason,
+        exec.log()
+    );
+    w.back_at_carry().await;
+    assert!(w.objects().last().is_some_and(|o| o != "taken"));
+
+    let _estimator = Proc::start("context_estimator", domain, &["use_2d:=false"]);
+    let restarted = now_secs();
+    wait_for(30.0, "the restarted estimator's receiver", || {
+        standing(restarted)
+    })
+    .await;
+    let result = result_of(w.operator.send(goal(10.0)), 90.0).await;
+    assert_eq!(
+        result.outcome,
+        R::HANDED_OVER,
+        "after the restart: {}\n{}",
+        result.reason,
+        exec.log()
+    );
+    w.back_at_carry().await;
 }

@@ -544,17 +544,26 @@ async fn a_plan_from_another_node_is_ignored() {
 }
 
 /// On simulated time (`use_sim_time` on the fake HSR and the executor, `/clock` from the
-/// test at real rate), `/clock` jumps back 5 s mid-motion, as when a bag is played again:
-/// the executor stops the arm smoothly where it is and ends the goal ABORTED with the
-/// reason; the next goal runs on the new clock.
+/// test at real rate), `/clock` jumps back 5 s mid-motion, as when a bag is played again
+/// (or ahead 5 s): the executor stops the arm smoothly where it is and ends the goal
+/// ABORTED with the reason; the next goal runs on the new clock.
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_clock_jumping_back_stops_the_arm_and_the_next_goal_runs() {
+    clock_jump(18, -5_000, "clock jumped back").await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_clock_jumping_ahead_stops_the_arm_and_the_next_goal_runs() {
+    clock_jump(19, 5_000, "clock jumped ahead").await;
+}
+
+async fn clock_jump(offset: u16, jump_ms: i64, says: &str) {
     use hsr_handover_msgs::rosgraph_msgs::Clock;
     use std::sync::{
         atomic::{AtomicI64, Ordering},
         Arc,
     };
-    let dds = private_domain(18);
+    let dds = private_domain(offset);
     // sim time in ms: starts at 1000 s, advances at real rate
     let sim_ms = Arc::new(AtomicI64::new(1_000_000));
     {
@@ -581,14 +590,10 @@ async fn a_clock_jumping_back_stops_the_arm_and_the_next_goal_runs() {
     })
     .await;
     tokio::time::sleep(Duration::from_millis(1000)).await;
-    sim_ms.fetch_sub(5_000, Ordering::SeqCst);
+    sim_ms.fetch_add(jump_ms, Ordering::SeqCst);
     let result = result_of(h, 30.0).await;
     assert_eq!(result.outcome, R::ABORTED, "{}", result.reason);
-    assert!(
-        result.reason.contains("clock jumped back"),
-        "{}",
-        result.reason
-    );
+    assert!(result.reason.contains(says), "{}", result.reason);
     tokio::time::sleep(Duration::from_millis(500)).await;
     {
         // the stop is smooth: joint speeds within the limits, no velocity jumps beyond the
@@ -598,9 +603,9 @@ async fn a_clock_jumping_back_stops_the_arm_and_the_next_goal_runs() {
         let jump = states
             .windows(2)
             .position(|w| {
-                w[1].1.header.stamp.to_secs_f64() < w[0].1.header.stamp.to_secs_f64() - 1.0
+                (w[1].1.header.stamp.to_secs_f64() - w[0].1.header.stamp.to_secs_f64()).abs() > 1.0
             })
-            .expect("the joint states' stamps jump back");
+            .expect("the joint states' stamps jump");
         check_motion(&states[..=jump], 0.15, 0.35 * 1.1);
         check_motion(&states[jump + 1..], 0.15, 0.35 * 1.1);
     }

@@ -35,6 +35,7 @@ use std::{collections::BTreeMap, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
+    handover::task::{CLOCK_JUMP, CLOCK_JUMP_AHEAD},
     motion::kinematics::SENSOR_FRAME,
     robot::{
         fake_hsr::{
@@ -587,6 +588,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let clock = node.clock();
     let now_secs = || clock.now_secs();
     let mut last = now_secs();
+    let mut last_step = 1.0 / p.rate_hz;
     let mut ticks: u64 = 0;
     let mut inbox: Delayed<Command> = Delayed::new(p.command_latency);
     let mut sensor: Sensor<JointState> = Sensor::new(p.sensor_faults(), p.noise_seed as u64);
@@ -594,7 +596,25 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         tokio::select! {
             _ = tick.tick() => {
                 let now = now_secs();
-                let dt = (now - last).clamp(0.0, 0.1);
+                // a clock jump (`use_sim_time`) is no time the joints moved for: they move
+                // one step, the same step the controllers take over it
+                let gap = now - last;
+                let dt = if !(-CLOCK_JUMP..=CLOCK_JUMP_AHEAD).contains(&gap) {
+                    last_step
+                } else {
+                    gap.clamp(0.0, 0.1)
+                };
+                if gap > CLOCK_JUMP_AHEAD {
+                    // ticks come at rate_hz: this is the clock jumping ahead; the
+                    // controllers go on by one step, not race to catch up (a jump back
+                    // they notice themselves)
+                    for c in world.controllers.iter_mut() {
+                        c.follower.shift(gap - last_step);
+                    }
+                }
+                if gap > 0.0 && gap <= CLOCK_JUMP_AHEAD {
+                    last_step = gap;
+                }
                 last = now;
                 // Commands whose latency has passed reach their controller now.
                 while let Some((due, cmd)) = inbox.pop_due(now) {

@@ -383,6 +383,10 @@ const CLOCK_TOLERANCE: f64 = 1.0;
 /// looping (a bag played again), or the system clock set back. Normal clocks only go on.
 pub const CLOCK_JUMP: f64 = 0.05;
 
+/// While a hand-over runs, events come at least at the monitor rate (20 Hz); the clock
+/// moving on by more than this between two is a jump ahead, or the node stalled (s).
+pub const CLOCK_JUMP_AHEAD: f64 = 1.0;
+
 /// A reading measured at `t` adds nothing after one measured at `last`: it is the same or
 /// older. (A stamp far behind the last is the clock jumping back, a replay restarting: new.)
 fn not_newer(t: f64, last: f64) -> bool {
@@ -453,6 +457,8 @@ impl HandoverTask {
     pub fn handle(&mut self, now: f64, event: Event) -> Vec<Command> {
         if now < self.now - CLOCK_JUMP {
             self.clock_jumped_back(now);
+        } else if now > self.now + CLOCK_JUMP_AHEAD && self.active.is_some() {
+            self.clock_jumped_ahead(now);
         }
         self.now = now;
         match event {
@@ -532,6 +538,22 @@ impl HandoverTask {
         self.odom_at = f64::NEG_INFINITY;
         self.receiver_at = f64::NEG_INFINITY;
         self.wrench_at = f64::NEG_INFINITY;
+    }
+
+    /// The clock moved on to `now` by more than [`CLOCK_JUMP_AHEAD`] while a hand-over
+    /// runs: the motion's timeline is seconds behind (a controller on the same clock races
+    /// to catch up) or this node stalled. Stop where the arm is, as for a jump back, and
+    /// end ABORTED.
+    fn clock_jumped_ahead(&mut self, now: f64) {
+        let ahead = now - self.now;
+        let reason = format!(
+            "the clock jumped ahead {ahead:.2} s (a /clock jump, or this node stalled): stopped where it is"
+        );
+        self.hold(reason.clone());
+        if let Some(stop) = self.stop.as_mut() {
+            stop.0 += ahead;
+        }
+        self.end(Outcome::ABORTED, reason);
     }
 
     fn log(&mut self, level: Level, text: impl Into<String>) {

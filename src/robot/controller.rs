@@ -8,8 +8,9 @@
 //! - Interpolation: linear (positions only), cubic Hermite (positions + velocities) or
 //!   quintic (positions + velocities + accelerations), like JTC's spline.
 //! - An empty trajectory cancels: the joints hold their current position.
-//! - Unlike JTC, a clock jumping back (simulated time restarting) shifts the trajectories
-//!   with it: the joints do not head back to where the trajectory was at the new time.
+//! - Unlike JTC, a clock jumping back (simulated time restarting) or ahead shifts the
+//!   trajectories with it: the joints do not head for where the trajectory was at the new
+//!   time.
 //! - Rejected (with a reason, changing nothing): unknown or duplicate joint names, array
 //!   lengths that do not match, NaN/inf values, non-increasing `time_from_start`, positions
 //!   outside the joint limits.
@@ -86,8 +87,9 @@ pub struct TrajectoryFollower {
     vel: Vec<f64>,
     active: Option<Active>,
     pending: Option<Active>,
-    /// The last time sampled (to notice the clock jumping back).
+    /// The last time sampled and the step before it (to notice the clock jumping).
     last_now: Option<f64>,
+    last_step: f64,
 }
 
 fn finite(v: &[f64]) -> bool {
@@ -106,6 +108,7 @@ impl TrajectoryFollower {
             active: None,
             pending: None,
             last_now: None,
+            last_step: 0.0,
         }
     }
 
@@ -264,6 +267,17 @@ impl TrajectoryFollower {
         self.active = Some(a);
     }
 
+    /// Moves the running and queued trajectories' start times by `by` seconds: for a clock
+    /// that jumped ahead, which the caller that samples at a known rate can tell.
+    pub fn shift(&mut self, by: f64) {
+        for a in [self.active.as_mut(), self.pending.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            a.start += by;
+        }
+    }
+
     /// True while a trajectory is being followed (or waits for its start time).
     pub fn is_moving(&self) -> bool {
         self.active.is_some() || self.pending.is_some()
@@ -272,18 +286,17 @@ impl TrajectoryFollower {
     /// Advances the reference to absolute time `now`; returns (positions, velocities).
     ///
     /// A clock that jumps back (by more than [`CLOCK_JUMP`]: `/clock` restarted) moves the
-    /// running and queued trajectories' start times back with it, so the joints go on as
-    /// they were instead of heading for where the trajectory was at the new time.
+    /// running and queued trajectories' start times with it, so the joints go on as they
+    /// were instead of heading for where the trajectory was at the new time. (A jump ahead
+    /// cannot be told from a caller that samples rarely: see [`Self::shift`].)
     pub fn sample(&mut self, now: f64) -> (&[f64], &[f64]) {
         if let Some(last) = self.last_now {
-            if now < last - CLOCK_JUMP {
-                let back = last - now;
-                for a in [self.active.as_mut(), self.pending.as_mut()]
-                    .into_iter()
-                    .flatten()
-                {
-                    a.start -= back;
-                }
+            let gap = now - last;
+            if gap < -CLOCK_JUMP {
+                // the trajectories go on by one typical step over the jump
+                self.shift(gap - self.last_step);
+            } else if gap > 0.0 {
+                self.last_step = gap;
             }
         }
         self.last_now = Some(now);

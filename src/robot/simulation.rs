@@ -64,8 +64,9 @@ pub struct Scenario {
     /// Lost, duplicated, late and reordered measurements and plans.
     pub faults: MessageFaults,
     /// `(at, back)`: the task's clock (and the stamps it receives) jumps back by `back` s at
-    /// `at` s after the goal, as `/clock` does when a bag is played again; the fake robot's
-    /// controllers keep real time (commands' start times are translated).
+    /// `at` s after the goal, as `/clock` does when a bag is played again (a negative `back`
+    /// jumps ahead); the fake robot's controllers keep real time (commands' start times are
+    /// translated).
     pub clock_jump: Option<(f64, f64)>,
 }
 
@@ -554,30 +555,38 @@ mod tests {
         assert_eq!(r.object, ObjectState::InGripper);
     }
 
-    /// `/clock` jumps back 5 s (a bag played again) 1.5 s into the approach: the task
-    /// stops the arm smoothly where it is and ends ABORTED with the reason; nothing over a
-    /// joint's speed, the robot refuses nothing, the object is kept. (Before: joint states
-    /// from the new clock looked older than the last one and were skipped, while the
-    /// motion's timeline pointed seconds back along the path.)
+    /// `/clock` jumps back 5 s (a bag played again), or ahead 5 s, 1.5 s into the approach:
+    /// the task stops the arm smoothly where it is and ends ABORTED with the reason; nothing
+    /// over a joint's speed or the hand speed limit, the robot refuses nothing, the object
+    /// is kept. (Before: after a jump back, joint states from the new clock looked older
+    /// than the last one and were skipped, while the motion's timeline pointed seconds back
+    /// along the path; after a jump ahead, the trajectories' start times were 5 s in the
+    /// past and the controller raced along the path at 0.376 m/s.)
     #[test]
-    fn a_clock_jumping_back_stops_the_arm_smoothly() {
+    fn a_clock_jumping_stops_the_arm_smoothly() {
         let (p, d, c) = setup();
-        for mode in [CommandMode::Trajectory, CommandMode::Stream] {
+        for (mode, back, says) in [
+            (CommandMode::Trajectory, 5.0, "clock jumped back 4.99 s"),
+            (CommandMode::Stream, 5.0, "clock jumped back 4.99 s"),
+            (CommandMode::Trajectory, -5.0, "clock jumped ahead 5.01 s"),
+            (CommandMode::Stream, -5.0, "clock jumped ahead 5.01 s"),
+        ] {
             let c = TaskConfig { mode, ..c.clone() };
             let s = Scenario {
-                clock_jump: Some((1.5, 5.0)),
+                clock_jump: Some((1.5, back)),
                 ..Default::default()
             };
             let r = run(&s, &p, &d, &c).unwrap();
             let result = r.result.as_ref().expect("a result");
-            assert_eq!(result.outcome, R::ABORTED, "{mode:?}: {r:?}");
+            assert_eq!(result.outcome, R::ABORTED, "{mode:?} {back}: {r:?}");
+            assert!(result.reason.contains(says), "{}", result.reason);
             assert!(
-                result.reason.contains("clock jumped back 4.99 s"),
-                "{}",
-                result.reason
+                r.peak_joint_speed_ratio <= 1.0 + 1e-9,
+                "{mode:?} {back}: {r:?}"
             );
-            assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{mode:?}: {r:?}");
-            assert!(r.object.in_gripper(), "{mode:?}: {r:?}");
+            // the far speed limit (0.35 m/s) holds, the stop included
+            assert!(r.peak_hand_speed <= 0.35 + 1e-3, "{mode:?} {back}: {r:?}");
+            assert!(r.object.in_gripper(), "{mode:?} {back}: {r:?}");
             assert_eq!(r.gripper_command, None);
         }
     }

@@ -455,10 +455,10 @@ impl HandoverTask {
     /// Handles one event at time `now` (monotonic seconds of the caller's clock) and
     /// returns what to do.
     pub fn handle(&mut self, now: f64, event: Event) -> Vec<Command> {
-        if now < self.now - CLOCK_JUMP {
-            self.clock_jumped_back(now);
-        } else if now > self.now + CLOCK_JUMP_AHEAD && self.active.is_some() {
-            self.clock_jumped_ahead(now);
+        if now < self.now - CLOCK_JUMP
+            || (now > self.now + CLOCK_JUMP_AHEAD && self.active.is_some())
+        {
+            self.clock_jumped(now);
         }
         self.now = now;
         match event {
@@ -514,46 +514,42 @@ impl HandoverTask {
         std::mem::take(&mut self.out)
     }
 
-    /// The clock went back to `now`: every time the task keeps (message times, the motion's
-    /// timeline, timeouts) is on the old clock. A running hand-over stops where the arm is —
-    /// from its command at the last time of the old clock, so the stop is smooth — and ends
-    /// ABORTED; the message times start over, so the next goal runs on the new clock.
-    fn clock_jumped_back(&mut self, now: f64) {
-        let back = self.now - now;
-        let reason = format!(
-            "the clock jumped back {back:.2} s (a /clock that restarted or looped?): stopped where it is"
-        );
+    /// The clock jumped to `now`: back (by more than [`CLOCK_JUMP`]), or ahead by more
+    /// than [`CLOCK_JUMP_AHEAD`] while a hand-over runs (or this node stalled). Every time
+    /// the task keeps (message times, the motion's timeline, timeouts) is on the old clock,
+    /// and a controller on the new one heads for where the trajectory is at the new time. A
+    /// running hand-over stops where the arm is — from its command at the last time of the
+    /// old clock, so the stop is smooth — and ends ABORTED. After a jump back the message
+    /// times start over, so the next goal runs on the new clock.
+    fn clock_jumped(&mut self, now: f64) {
+        let jump = now - self.now;
+        let reason = if jump < 0.0 {
+            format!(
+                "the clock jumped back {:.2} s (a /clock that restarted or looped?): stopped where it is",
+                -jump
+            )
+        } else {
+            format!(
+                "the clock jumped ahead {jump:.2} s (a /clock jump, or this node stalled): stopped where it is"
+            )
+        };
         if self.active.is_some() {
             self.hold(reason.clone());
             // the stop starts now on the new clock (the controller's trajectory start is
             // "now" either way)
             if let Some(stop) = self.stop.as_mut() {
-                stop.0 -= back;
+                stop.0 += jump;
             }
             self.end(Outcome::ABORTED, reason);
         } else {
             self.log(Level::Warn, reason);
         }
-        self.joints_at = f64::NEG_INFINITY;
-        self.odom_at = f64::NEG_INFINITY;
-        self.receiver_at = f64::NEG_INFINITY;
-        self.wrench_at = f64::NEG_INFINITY;
-    }
-
-    /// The clock moved on to `now` by more than [`CLOCK_JUMP_AHEAD`] while a hand-over
-    /// runs: the motion's timeline is seconds behind (a controller on the same clock races
-    /// to catch up) or this node stalled. Stop where the arm is, as for a jump back, and
-    /// end ABORTED.
-    fn clock_jumped_ahead(&mut self, now: f64) {
-        let ahead = now - self.now;
-        let reason = format!(
-            "the clock jumped ahead {ahead:.2} s (a /clock jump, or this node stalled): stopped where it is"
-        );
-        self.hold(reason.clone());
-        if let Some(stop) = self.stop.as_mut() {
-            stop.0 += ahead;
+        if jump < 0.0 {
+            self.joints_at = f64::NEG_INFINITY;
+            self.odom_at = f64::NEG_INFINITY;
+            self.receiver_at = f64::NEG_INFINITY;
+            self.wrench_at = f64::NEG_INFINITY;
         }
-        self.end(Outcome::ABORTED, reason);
     }
 
     fn log(&mut self, level: Level, text: impl Into<String>) {
@@ -574,10 +570,11 @@ impl HandoverTask {
         let (Some(q), Some(k)) = (self.joints(), self.kin.as_ref()) else {
             return SensorMotion::still();
         };
+        let hand = k.hand_pose(&q);
         let rotation = k
             .sensor_pose(&q)
             .map(|p| p.rotation)
-            .unwrap_or_else(|| k.hand_pose(&q).rotation);
+            .unwrap_or(hand.rotation);
         let acceleration = match self.commanded_at(t) {
             Some(_) => {
                 let h = 0.01;
@@ -596,8 +593,8 @@ impl HandoverTask {
         // none when the hand is (nearly) above them
         let toward_receiver = self.receiver.1.and_then(|r| {
             let r = base_pose(&base_of(&q)) * nalgebra::Point3::from(r);
-            let hand = k.hand_pose(&q).translation.vector;
-            let d = Vector3::new(r.x - hand.x, r.y - hand.y, 0.0);
+            let h = hand.translation.vector;
+            let d = Vector3::new(r.x - h.x, r.y - h.y, 0.0);
             let n = d.norm();
             (n > 0.1).then(|| d / n)
         });

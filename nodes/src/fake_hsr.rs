@@ -18,7 +18,11 @@
 //! otherwise, and a cancel holds position.
 //!
 //! Realism (parameters): command latency, first-order tracking lag, Gaussian joint-state
-//! noise and dropped `/joint_states` messages, so tests can exercise an executor's monitoring.
+//! noise, and `/joint_states` messages dropped, delayed (so also reordered) and doubled, so
+//! tests can exercise an executor's monitoring. With `use_sim_time`, a `/clock` that jumps
+//! (back, or ahead by more than 1 s between two ticks) moves nothing: the controllers and
+//! joints go on by one step over it (ros2_control's JTC would head for where the trajectory
+//! is at the new time).
 //!
 //! The loop closes around a hand-over (`hsr_handover::robot::fake_hsr`): the gripper holds
 //! an object (`object.mass`), `wrist_wrench/raw` (`geometry_msgs/msg/WrenchStamped`, frame
@@ -596,25 +600,22 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         tokio::select! {
             _ = tick.tick() => {
                 let now = now_secs();
-                // a clock jump (`use_sim_time`) is no time the joints moved for: they move
-                // one step, the same step the controllers take over it
+                // Ticks come at rate_hz, so a gap outside these bounds is the clock
+                // jumping (`use_sim_time`): no time the robot moved for. Controllers and
+                // joints go on by one step over it (JTC would head for where the
+                // trajectory is at the new time).
                 let gap = now - last;
-                let dt = if !(-CLOCK_JUMP..=CLOCK_JUMP_AHEAD).contains(&gap) {
-                    last_step
-                } else {
+                let dt = if (-CLOCK_JUMP..=CLOCK_JUMP_AHEAD).contains(&gap) {
+                    if gap > 0.0 {
+                        last_step = gap;
+                    }
                     gap.clamp(0.0, 0.1)
-                };
-                if gap > CLOCK_JUMP_AHEAD {
-                    // ticks come at rate_hz: this is the clock jumping ahead; the
-                    // controllers go on by one step, not race to catch up (a jump back
-                    // they notice themselves)
+                } else {
                     for c in world.controllers.iter_mut() {
                         c.follower.shift(gap - last_step);
                     }
-                }
-                if gap > 0.0 && gap <= CLOCK_JUMP_AHEAD {
-                    last_step = gap;
-                }
+                    last_step
+                };
                 last = now;
                 // Commands whose latency has passed reach their controller now.
                 while let Some((due, cmd)) = inbox.pop_due(now) {
@@ -666,8 +667,9 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     publish_object(s);
                 }
                 let stamp = clock.stamp();
-                let js = joint_state(&world, &stamp);
-                sensor.observe(now, &js.position.clone(), |noisy| JointState { position: noisy, ..js });
+                let mut js = joint_state(&world, &stamp);
+                let measured = std::mem::take(&mut js.position);
+                sensor.observe(now, &measured, |noisy| JointState { position: noisy, ..js });
                 for js in sensor.due(now) {
                     if let Err(e) = js_pub.publish(js) {
                         node.log.warn(format!("joint_states publish failed: {e}"));

@@ -8,17 +8,11 @@
 //! - Interpolation: linear (positions only), cubic Hermite (positions + velocities) or
 //!   quintic (positions + velocities + accelerations), like JTC's spline.
 //! - An empty trajectory cancels: the joints hold their current position.
-//! - Unlike JTC, a clock jumping back (simulated time restarting) or ahead shifts the
-//!   trajectories with it: the joints do not head for where the trajectory was at the new
-//!   time.
 //! - Rejected (with a reason, changing nothing): unknown or duplicate joint names, array
 //!   lengths that do not match, NaN/inf values, non-increasing `time_from_start`, positions
 //!   outside the joint limits.
 
-use crate::{
-    handover::task::CLOCK_JUMP,
-    motion::limits::{clamp_into, JointLimit},
-};
+use crate::motion::limits::{clamp_into, JointLimit};
 
 /// One waypoint, `t` seconds after the trajectory's start.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -87,9 +81,6 @@ pub struct TrajectoryFollower {
     vel: Vec<f64>,
     active: Option<Active>,
     pending: Option<Active>,
-    /// The last time sampled and the step before it (to notice the clock jumping).
-    last_now: Option<f64>,
-    last_step: f64,
 }
 
 fn finite(v: &[f64]) -> bool {
@@ -107,8 +98,6 @@ impl TrajectoryFollower {
             vel: vec![0.0; n],
             active: None,
             pending: None,
-            last_now: None,
-            last_step: 0.0,
         }
     }
 
@@ -267,8 +256,10 @@ impl TrajectoryFollower {
         self.active = Some(a);
     }
 
-    /// Moves the running and queued trajectories' start times by `by` seconds: for a clock
-    /// that jumped ahead, which the caller that samples at a known rate can tell.
+    /// Moves the running and queued trajectories' start times by `by` seconds, so that
+    /// after a clock jump (simulated time restarting or stepping) the joints go on as they
+    /// were instead of heading for where the trajectory is at the new time, as JTC would.
+    /// The caller, which samples at a known rate, tells a jump from a pause.
     pub fn shift(&mut self, by: f64) {
         for a in [self.active.as_mut(), self.pending.as_mut()]
             .into_iter()
@@ -284,22 +275,7 @@ impl TrajectoryFollower {
     }
 
     /// Advances the reference to absolute time `now`; returns (positions, velocities).
-    ///
-    /// A clock that jumps back (by more than [`CLOCK_JUMP`]: `/clock` restarted) moves the
-    /// running and queued trajectories' start times with it, so the joints go on as they
-    /// were instead of heading for where the trajectory was at the new time. (A jump ahead
-    /// cannot be told from a caller that samples rarely: see [`Self::shift`].)
     pub fn sample(&mut self, now: f64) -> (&[f64], &[f64]) {
-        if let Some(last) = self.last_now {
-            let gap = now - last;
-            if gap < -CLOCK_JUMP {
-                // the trajectories go on by one typical step over the jump
-                self.shift(gap - self.last_step);
-            } else if gap > 0.0 {
-                self.last_step = gap;
-            }
-        }
-        self.last_now = Some(now);
         if self.pending.as_ref().is_some_and(|p| p.start <= now) {
             if let Some(p) = self.pending.take() {
                 // It starts from the reference at its start time (the old trajectory

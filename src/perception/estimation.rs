@@ -468,15 +468,21 @@ impl Source {
         }
     }
 
-    /// Whether a message stamped `stamp` is new: a repeated or reordered one (stamped at or
-    /// before the last used, by less than [`REPLAY_GAP`]) adds old evidence as if current.
-    /// Unstamped messages (zero) and a stamp far behind (a replay restarting) are new.
-    fn is_new(&mut self, stamp: &Time) -> bool {
+    /// Whether a `kind` message stamped `stamp` is used: a repeated or reordered one
+    /// (stamped at or before the last used, by less than [`REPLAY_GAP`]) would add old
+    /// evidence as if current, and is skipped (said once in `warnings`). Unstamped messages
+    /// (zero) and a stamp far behind (a replay restarting) are used.
+    fn admit(&mut self, stamp: &Time, kind: &str, warnings: &mut Vec<String>) -> bool {
         if stamp.sec == 0 && stamp.nanosec == 0 {
             return true;
         }
-        let t = stamp.sec as f64 + stamp.nanosec as f64 * 1e-9;
+        let t = stamp.to_secs_f64();
         if t <= self.last_stamp && self.last_stamp - t < REPLAY_GAP {
+            if !std::mem::replace(&mut self.told_order, true) {
+                warnings.push(format!(
+                    "{kind} detections arrive repeated or out of order (a stamp not newer than the last): those are skipped"
+                ));
+            }
             return false;
         }
         self.last_stamp = t;
@@ -738,8 +744,8 @@ impl ContextEstimator {
             return Err(InputError::Disabled("2d"));
         }
         let t = self.check_time(t)?;
-        if !self.s2.is_new(&msg.header.stamp) {
-            return self.skip_old(t, "2-D");
+        if !self.s2.admit(&msg.header.stamp, "2-D", &mut self.warnings) {
+            return self.tick(t);
         }
         if !self.p.camera.frame.is_empty() && msg.header.frame_id != self.p.camera.frame {
             return Err(InputError::Frame {
@@ -793,8 +799,8 @@ impl ContextEstimator {
             return Err(InputError::Disabled("3d"));
         }
         let t = self.check_time(t)?;
-        if !self.s3.is_new(&msg.header.stamp) {
-            return self.skip_old(t, "3-D");
+        if !self.s3.admit(&msg.header.stamp, "3-D", &mut self.warnings) {
+            return self.tick(t);
         }
         if !self.p.robot_frame.is_empty() && msg.header.frame_id != self.p.robot_frame {
             return Err(InputError::Frame {
@@ -863,21 +869,6 @@ impl ContextEstimator {
             censor,
             weight,
         }
-    }
-
-    /// A repeated or reordered message: time passes as without one (said once per source).
-    fn skip_old(&mut self, t: f64, kind: &str) -> Result<Update, InputError> {
-        let source = if kind == "2-D" {
-            &mut self.s2
-        } else {
-            &mut self.s3
-        };
-        if !std::mem::replace(&mut source.told_order, true) {
-            self.warnings.push(format!(
-                "{kind} detections arrive repeated or out of order (a stamp not newer than the last): those are skipped"
-            ));
-        }
-        self.tick(t)
     }
 
     /// Time passes without a message (for staleness and periodic publication).

@@ -5,8 +5,8 @@
 //! Serves `/handover/execute` (`hsr_handover_msgs/action/ExecuteHandover`, the name is the
 //! `action_name` parameter; a second goal while one runs is rejected). Subscribes to
 //! `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, only plans for the running
-//! goal's task, and only from the `plan_source` node: see [`PlanSource`]), `/joint_states` (`sensor_msgs/msg/JointState`, arm and
-//! `hand_motor_joint`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`),
+//! goal's task, and only from the `plan_source` node: see [`PlanSource`]), `/joint_states`
+//! (`sensor_msgs/msg/JointState`, arm and `hand_motor_joint`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`),
 //! `/handover/receiver_context`, `wrist_wrench/raw` (`geometry_msgs/msg/WrenchStamped`,
 //! best effort), `/handover/cancel` (`std_msgs/msg/String`, the reason: cancels whatever
 //! runs) and, with `use_robot_description`, `/robot_description` (transient-local).

@@ -21,10 +21,11 @@
 //!   and is learned into the model: people take by pulling toward themselves or lifting,
 //!   and a hold that began before arming (in the baseline) shows as exactly such a change
 //!   when it ends. Forces follow the payload model's convention: what the load applies to
-//!   the sensor (its weight points down). Units are seconds and newtons, so the sensor's rate does not matter; a sample
-//!   counts for at most the sensor's typical period (the median of the recent intervals),
-//!   so a lost sample adds no evidence instead of stretching its neighbour's over the gap
-//!   (a bump next to a lost sample would otherwise count twice).
+//!   the sensor (its weight points down). Units are seconds and newtons, so the sensor's
+//!   rate does not matter; a sample counts for at most the sensor's typical period (the
+//!   median of the recent intervals), so a lost sample adds no evidence instead of
+//!   stretching its neighbour's over the gap (a bump next to a lost sample would otherwise
+//!   count twice).
 
 use nalgebra::Vector3;
 

@@ -30,7 +30,7 @@ use hsr_handover_nodes::{
 };
 use hsr_handover_tests::{
     collect, private_domain, result_of, ros_args, straight_plan, wait_for, GoalHandle, Log,
-    Operator,
+    Operator, RobotLogs,
 };
 use nalgebra::Vector3;
 
@@ -74,22 +74,12 @@ async fn rig(dds: DdsOptions, robot_params: &[&str], exec_params: &[&str]) -> Ri
         t.subscription("/handover/status", qos::reliable(10))
             .unwrap(),
     );
-    let states = collect(t.subscription("/joint_states", qos::reliable(10)).unwrap());
-    let arm = collect(
-        t.subscription(
-            "/arm_trajectory_controller/joint_trajectory",
-            qos::reliable(10),
-        )
-        .unwrap(),
-    );
-    let gripper = collect(
-        t.subscription("/gripper_controller/joint_trajectory", qos::reliable(10))
-            .unwrap(),
-    );
-    let object = collect(
-        t.subscription("/fake_hsr/object_state", qos::latched())
-            .unwrap(),
-    );
+    let RobotLogs {
+        states,
+        arm,
+        gripper,
+        object,
+    } = RobotLogs::new(&mut t);
     let operator = Operator::new(&mut t);
     // joint states reach the test (and so, after discovery, the executor)
     wait_for(20.0, "joint states", || !states.lock().unwrap().is_empty()).await;
@@ -122,6 +112,22 @@ impl Rig {
         let mut p = straight_plan(goal, tau, Time { sec, nanosec: 0 });
         p.task_id = id.to_string();
         self.plans.publish(p).unwrap();
+    }
+
+    /// Publishes a straight plan stamped `sec` for task `id`, waits until it moves, and
+    /// for the goal's end: the receiver takes it or not (nothing else).
+    async fn run_to_the_end(&self, h: GoalHandle, id: &str, sec: i32) {
+        self.plan(id, [0.45, 0.078, 0.95], 3.0, sec);
+        wait_for(10.0, "MOVING", || {
+            status_of(&self.status, sec, ExecutionStatus::MOVING).is_some()
+        })
+        .await;
+        let result = result_of(h, 60.0).await;
+        assert!(
+            [R::HANDED_OVER, R::NOT_TAKEN].contains(&result.outcome),
+            "{}",
+            result.reason
+        );
     }
 
     fn object_states(&self) -> Vec<String> {
@@ -529,17 +535,7 @@ async fn a_plan_from_another_node_is_ignored() {
         .unwrap()
         .iter()
         .all(|(_, s)| s.plan_stamp.sec != 2401));
-    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2402);
-    wait_for(10.0, "MOVING on the test's plan", || {
-        status_of(&r.status, 2402, ExecutionStatus::MOVING).is_some()
-    })
-    .await;
-    let result = result_of(h, 60.0).await;
-    assert!(
-        [R::HANDED_OVER, R::NOT_TAKEN].contains(&result.outcome),
-        "{}",
-        result.reason
-    );
+    r.run_to_the_end(h, &id, 2402).await;
     r.stop();
 }
 
@@ -611,16 +607,6 @@ async fn clock_jump(offset: u16, jump_ms: i64, says: &str) {
     }
     // the next goal runs on the new clock
     let (h, id) = r.goal().await;
-    r.plan(&id, [0.45, 0.078, 0.95], 3.0, 2502);
-    wait_for(10.0, "MOVING after the jump", || {
-        status_of(&r.status, 2502, ExecutionStatus::MOVING).is_some()
-    })
-    .await;
-    let result = result_of(h, 60.0).await;
-    assert!(
-        [R::HANDED_OVER, R::NOT_TAKEN].contains(&result.outcome),
-        "{}",
-        result.reason
-    );
+    r.run_to_the_end(h, &id, 2502).await;
     r.stop();
 }

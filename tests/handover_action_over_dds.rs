@@ -30,7 +30,7 @@ use hsr_handover_nodes::{
     dmp_executor, fake_hsr, handover_policy,
     ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode},
 };
-use hsr_handover_tests::{collect, private_domain, result_of, ros_args, wait_for, Log, Operator};
+use hsr_handover_tests::{private_domain, result_of, ros_args, wait_for, Log, Operator, RobotLogs};
 
 const CARRY: [f64; 5] = [0.05, -0.7, 0.0, -0.87, 0.0];
 
@@ -59,22 +59,12 @@ async fn rig(dds: DdsOptions, behaviour: &str, exec_params: &[&str]) -> Rig {
     let contexts = t
         .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
         .unwrap();
-    let states = collect(t.subscription("/joint_states", qos::reliable(10)).unwrap());
-    let arm = collect(
-        t.subscription(
-            "/arm_trajectory_controller/joint_trajectory",
-            qos::reliable(10),
-        )
-        .unwrap(),
-    );
-    let gripper = collect(
-        t.subscription("/gripper_controller/joint_trajectory", qos::reliable(10))
-            .unwrap(),
-    );
-    let object = collect(
-        t.subscription("/fake_hsr/object_state", qos::latched())
-            .unwrap(),
-    );
+    let RobotLogs {
+        states,
+        arm,
+        gripper,
+        object,
+    } = RobotLogs::new(&mut t);
     let operator = Operator::new(&mut t);
     // perception: a receiver at the training position, 10 Hz
     let posture = Arc::new(AtomicU8::new(ReceiverContext::POSTURE_STANDING));

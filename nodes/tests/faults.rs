@@ -27,7 +27,6 @@ use std::{
 
 use hsr_handover::motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS};
 use hsr_handover_msgs::{
-    geometry_msgs::Point,
     hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, ReceiverContext},
     sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
@@ -37,7 +36,10 @@ use hsr_handover_nodes::{
     convert::{now_secs, stamp_now, stamp_secs},
     ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode},
 };
-use hsr_handover_tests::{collect, private_domain, result_of, wait_for, Log, Operator};
+use hsr_handover_tests::{
+    collect, perceive_training_receiver, private_domain, result_of, wait_for, Log, Operator,
+    RobotLogs,
+};
 
 /// A node binary running as its own process; SIGKILLed when dropped.
 struct Proc {
@@ -143,40 +145,15 @@ fn watch(dds: DdsOptions) -> Watch {
 fn watch_with(dds: DdsOptions, perceive: bool) -> Watch {
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("faults_test", &RosArgs::default(), &dds).unwrap();
-    let contexts = t
-        .publisher::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))
-        .unwrap();
-    tokio::spawn(async move {
-        if !perceive {
-            return;
-        }
-        loop {
-            let _ = contexts.publish(ReceiverContext {
-                header: Header::new("base_footprint", stamp_now()),
-                posture: ReceiverContext::POSTURE_STANDING,
-                confidence: 1.0,
-                receiver_position: Point {
-                    x: 1.0,
-                    y: 0.078,
-                    z: 0.9,
-                },
-                ..Default::default()
-            });
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-    });
-    let states = collect(t.subscription("/joint_states", qos::reliable(10)).unwrap());
-    let arm = collect(
-        t.subscription(
-            "/arm_trajectory_controller/joint_trajectory",
-            qos::reliable(10),
-        )
-        .unwrap(),
-    );
-    let object = collect(
-        t.subscription("/fake_hsr/object_state", qos::latched())
-            .unwrap(),
-    );
+    if perceive {
+        perceive_training_receiver(&mut t);
+    }
+    let RobotLogs {
+        states,
+        arm,
+        object,
+        ..
+    } = RobotLogs::new(&mut t);
     let operator = Operator::new(&mut t);
     Watch {
         _node: t,
@@ -185,6 +162,21 @@ fn watch_with(dds: DdsOptions, perceive: bool) -> Watch {
         arm,
         object,
     }
+}
+
+/// A 3-D detection of the scenario's receiver standing (1 m in front of the robot, where
+/// the fake HSR's receiver is).
+fn standing_frame() -> hsr_handover_msgs::vision_msgs::Detection3DArray {
+    use hsr_handover::perception::{posture::Posture, scenario};
+    let sc = scenario::stand_sit_lie();
+    sc.frames()
+        .into_iter()
+        .find(|f| {
+            let t = (f.t_ns - sc.start_ns) as f64 * 1e-9;
+            sc.posture_at(t) == Some(Posture::Standing) && !f.d3.detections.is_empty()
+        })
+        .expect("a standing frame")
+        .d3
 }
 
 fn arm_of(js: &JointState) -> Option<[f64; 5]> {
@@ -290,6 +282,30 @@ const CARRY: [f64; 5] = [0.05, -0.7, 0.0, -0.87, 0.0];
 
 impl Watch {
     /// The arm is back at the carry pose and the object never fell.
+    /// The arm command number `index` (the first after a restart) starts where the arm
+    /// was measured when it arrived (within 2 mm or 2 mrad): no jump.
+    fn starts_where_the_arm_is(&self, index: usize) {
+        let (at, cmd) = self.arm.lock().unwrap()[index].clone();
+        let measured = {
+            let s = self.states.lock().unwrap();
+            s.iter()
+                .rev()
+                .find(|(t, _)| *t <= at)
+                .and_then(|(_, js)| arm_of(js))
+                .expect("a joint state before the command")
+        };
+        for (j, name) in ARM_JOINTS.iter().enumerate() {
+            if let Some(c) = cmd.joint_names.iter().position(|n| n == name) {
+                assert!(
+                    (cmd.points[0].positions[c] - measured[j]).abs() < 2e-3,
+                    "{name}: the first command after the restart starts at {} where the arm is at {}",
+                    cmd.points[0].positions[c],
+                    measured[j]
+                );
+            }
+        }
+    }
+
     async fn back_at_carry(&self) {
         tokio::time::sleep(Duration::from_millis(300)).await;
         let arm = self.arm_now();
@@ -377,29 +393,8 @@ async fn executor_killed_and_restarted(offset: u16, mode: &str, behaves: &str, e
         w.objects(),
         logs()
     );
-    let (at, cmd) = w.arm.lock().unwrap()[commands_before].clone();
-    assert!(at > restarted_at);
-    let measured = {
-        let s = w.states.lock().unwrap();
-        s.iter()
-            .rev()
-            .find(|(t, _)| *t <= at)
-            .and_then(|(_, js)| arm_of(js))
-            .unwrap()
-    };
-    let p0 = &cmd.points[0];
-    for (j, name) in ARM_JOINTS.iter().enumerate() {
-        let c = cmd.joint_names.iter().position(|n| n == name);
-        if let Some(c) = c {
-            assert!(
-                (p0.positions[c] - measured[j]).abs() < 2e-3,
-                "{name}: the first command after the restart starts at {} where the arm is at {} (at rest: {:?})",
-                p0.positions[c],
-                measured[j],
-                arm_at_rest
-            );
-        }
-    }
+    assert!(w.arm.lock().unwrap()[commands_before].0 > restarted_at);
+    w.starts_where_the_arm_is(commands_before);
     assert_eq!(
         w.velocity_violation(restarted_at),
         None,
@@ -537,25 +532,7 @@ async fn robot_killed_and_restarted(offset: u16, mode: &str) {
         result.reason,
         exec.log()
     );
-    let (at, cmd) = w.arm.lock().unwrap()[commands_before].clone();
-    let measured = {
-        let s = w.states.lock().unwrap();
-        s.iter()
-            .rev()
-            .find(|(t, _)| *t <= at)
-            .and_then(|(_, js)| arm_of(js))
-            .unwrap()
-    };
-    for (j, name) in ARM_JOINTS.iter().enumerate() {
-        if let Some(c) = cmd.joint_names.iter().position(|n| n == name) {
-            assert!(
-                (cmd.points[0].positions[c] - measured[j]).abs() < 2e-3,
-                "{name}: first command {} vs measured {}",
-                cmd.points[0].positions[c],
-                measured[j]
-            );
-        }
-    }
+    w.starts_where_the_arm_is(commands_before);
     assert_eq!(w.velocity_violation(restarted_at), None);
     w.back_at_carry().await;
 }
@@ -577,7 +554,6 @@ async fn robot_killed_mid_approach_stream_mode() {
 /// up).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn detection_flood_neither_grows_memory_nor_queues() {
-    use hsr_handover::perception::{posture::Posture, scenario};
     use hsr_handover_msgs::vision_msgs::Detection3DArray;
     let secs: f64 = std::env::var("HSR_FLOOD_SECS")
         .ok()
@@ -585,17 +561,7 @@ async fn detection_flood_neither_grows_memory_nor_queues() {
         .unwrap_or(10.0);
     let dds = private_domain(61);
     let estimator = Proc::start("context_estimator", dds.domain_id, &["use_2d:=false"]);
-    let template = {
-        let sc = scenario::stand_sit_lie();
-        sc.frames()
-            .into_iter()
-            .find(|f| {
-                let t = (f.t_ns - sc.start_ns) as f64 * 1e-9;
-                sc.posture_at(t) == Some(Posture::Standing) && !f.d3.detections.is_empty()
-            })
-            .expect("a standing frame")
-            .d3
-    };
+    let template = standing_frame();
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("flood_test", &RosArgs::default(), &dds).unwrap();
     let detections = t
@@ -847,7 +813,6 @@ async fn detections_lost_doubled_and_late() {
 /// again, it sees the receiver and the next hand-over completes.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn estimator_killed_mid_approach() {
-    use hsr_handover::perception::{posture::Posture, scenario};
     use hsr_handover_msgs::vision_msgs::Detection3DArray;
     let dds = private_domain(65);
     let domain = dds.domain_id;
@@ -856,17 +821,7 @@ async fn estimator_killed_mid_approach() {
     let _policy = Proc::start("handover_policy", domain, &[]);
     let mut estimator = Proc::start("context_estimator", domain, &["use_2d:=false"]);
     let w = watch_with(dds, false);
-    let template = {
-        let sc = scenario::stand_sit_lie();
-        sc.frames()
-            .into_iter()
-            .find(|f| {
-                let t = (f.t_ns - sc.start_ns) as f64 * 1e-9;
-                sc.posture_at(t) == Some(Posture::Standing) && !f.d3.detections.is_empty()
-            })
-            .expect("a standing frame")
-            .d3
-    };
+    let template = standing_frame();
     let (mut cam, _): (RosNode, NoParams) =
         RosNode::start("camera", &RosArgs::default(), &dds).unwrap();
     let detections = cam

@@ -210,6 +210,44 @@ where
     log
 }
 
+/// What the robot does, as a test sees it: joint states, arm and gripper commands, and the
+/// fake HSR's object state.
+pub struct RobotLogs {
+    pub states: Log<hsr_handover_msgs::sensor_msgs::JointState>,
+    pub arm: Log<hsr_handover_msgs::trajectory_msgs::JointTrajectory>,
+    pub gripper: Log<hsr_handover_msgs::trajectory_msgs::JointTrajectory>,
+    pub object: Log<hsr_handover_msgs::std_msgs::String>,
+}
+
+impl RobotLogs {
+    /// Subscribes `node` to `/joint_states`, the arm's and the gripper's `joint_trajectory`
+    /// and `/fake_hsr/object_state`.
+    pub fn new(node: &mut hsr_handover_nodes::ros::RosNode) -> RobotLogs {
+        use hsr_handover_nodes::ros::qos;
+        RobotLogs {
+            states: collect(
+                node.subscription("/joint_states", qos::reliable(10))
+                    .expect("a subscription"),
+            ),
+            arm: collect(
+                node.subscription(
+                    "/arm_trajectory_controller/joint_trajectory",
+                    qos::reliable(10),
+                )
+                .expect("a subscription"),
+            ),
+            gripper: collect(
+                node.subscription("/gripper_controller/joint_trajectory", qos::reliable(10))
+                    .expect("a subscription"),
+            ),
+            object: collect(
+                node.subscription("/fake_hsr/object_state", qos::latched())
+                    .expect("a subscription"),
+            ),
+        }
+    }
+}
+
 /// Polls `f` every 10 ms for at most `secs`, panicking with `what` on timeout.
 pub async fn wait_for(secs: f64, what: &str, mut f: impl FnMut() -> bool) {
     let t0 = std::time::Instant::now();

@@ -11,7 +11,8 @@
 //!     |J Δq − e|² + λ² Δqᵀ W Δq          W = diag(weights)
 //! ```
 //!
-//! i.e. `Δq = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ e`, computed from the SVD of `J W^{-1/2}`.
+//! i.e. `Δq = W⁻¹ Jᵀ (J W⁻¹ Jᵀ + λ² I)⁻¹ e`, computed by a Cholesky solve of the 6×6
+//! matrix `J W⁻¹ Jᵀ + λ² I`.
 //!
 //! **Weights are costs.** A large weight makes a joint *expensive* to move: it enters as
 //! `W⁻¹` in the weighted pseudo-inverse, so the joint takes a smaller share of the motion.
@@ -25,11 +26,10 @@
 //! Weights are normalised by the smallest weight of the joints in use, so only their
 //! ratios matter.
 //!
-//! * **Adaptive damping** `λ`, chosen each iteration from the SVD of `J W^{-1/2}`:
-//!   start from `λ² = λ₀² + c·|e|²` (a small floor plus the Sugihara-style error term,
-//!   which vanishes at convergence so the last iterations are Gauss–Newton), and raise it
-//!   (log-bisection over the singular values) until no joint moves more than
-//!   `max_joint_step` in the step. Away from singularities this changes nothing; as the
+//! * **Adaptive damping** `λ`, chosen each iteration: start from `λ² = λ₀² + c·|e|²` (a
+//!   small floor plus the Sugihara-style error term, which vanishes at convergence so the
+//!   last iterations are Gauss–Newton), and raise it (log-bisection over `λ²`) until no
+//!   joint moves more than `max_joint_step` in the step. Away from singularities this changes nothing; as the
 //!   smallest singular value `σ_min → 0` the undamped `1/σ_min` term would explode and
 //!   `λ` grows automatically (a Levenberg–Marquardt trust region). A fixed
 //!   `σ_min < ε` switch was tried first and rejected: with weights spanning 200:1 the
@@ -702,7 +702,7 @@ impl HsrKinematics {
 /// zeroed), damped pseudo-inverse `J_w⁺ = Σ σᵢ/(σᵢ² + λ²) vᵢ uᵢᵀ`, and `N_w` the projector
 /// onto the null space of `J_w`.
 ///
-/// `λ² = λ₀² + c·|e|²`, raised (log-bisection on the singular values) until no joint of
+/// `λ² = λ₀² + c·|e|²`, raised (log-bisection on `ln λ²`) until no joint of
 /// the task step exceeds `max_joint_step`: away from singularities this is plain
 /// Levenberg–Marquardt, near one the small `σᵢ` would blow the step up and `λ` grows.
 fn dls_step(
@@ -722,35 +722,41 @@ fn dls_step(
         jw.column_mut(c).scale_mut(scale[c]);
     }
     if !jw.iter().all(|v| v.is_finite()) || !e.iter().all(|v| v.is_finite()) {
-        return WholeBody::zeros(); // cannot happen for validated input; never feed NaN to the SVD
+        return WholeBody::zeros(); // cannot happen for validated input; never feed NaN to the solver
     }
-    let svd = jw.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return WholeBody::zeros();
+    // `J_w⁺ e = J_wᵀ (J_w J_wᵀ + λ² I)⁻¹ e`: a Cholesky solve of the 6×6 Gram matrix per
+    // damping value costs a small fraction of the SVD of `J_w` (or the eigen-decomposition
+    // of the Gram matrix), even with the few re-solves the trust region needs. Task rows
+    // that are not in use (zero in `J_w` and `e`) get a unit diagonal so the matrix stays
+    // positive definite without damping; their solution is 0.
+    let mut gram = jw * jw.transpose();
+    for r in 0..6 {
+        if jw.row(r).iter().all(|v| *v == 0.0) {
+            gram[(r, r)] = 1.0;
+        }
+    }
+    // a relative floor so an undamped solve of a singular Gram matrix still factorises
+    let floor = 1e-12 * gram.trace().max(1e-300);
+    let solve = |lam2: f64, rhs: &Vector6<f64>| {
+        let mut m = gram;
+        for r in 0..6 {
+            m[(r, r)] += lam2.max(floor);
+        }
+        nalgebra::Cholesky::new(m).map(|c| c.solve(rhs))
     };
-    let sv = svd.singular_values;
-    let tiny = 1e-10 * sv[0].max(1e-300);
-    let proj: [f64; 6] = std::array::from_fn(|i| {
-        if sv[i] > tiny {
-            u.column(i).dot(e)
-        } else {
-            0.0
-        }
-    });
     let task_step = |lam2: f64| {
-        let mut dz = WholeBody::zeros();
-        for i in 0..6 {
-            if proj[i] != 0.0 {
-                dz += v_t.row(i).transpose() * (sv[i] / (sv[i] * sv[i] + lam2) * proj[i]);
-            }
-        }
+        let Some(y) = solve(lam2, e) else {
+            return WholeBody::zeros();
+        };
+        let dz = jw.tr_mul(&y);
         WholeBody::from_fn(|i, _| dz[i] * scale[i])
     };
     let too_big = |dq: &WholeBody| dq.amax() > opts.max_joint_step;
     let lam2_0 = opts.min_damping * opts.min_damping + opts.error_damping * e.norm_squared();
     let mut dq = task_step(lam2_0);
     if too_big(&dq) {
-        // bracket, then bisect ln λ² for the smallest damping that respects the trust region
+        // bracket, then bisect ln λ² for the smallest damping that respects the trust
+        // region (to 1/1000 of a factor e⁴: the bound, not λ, is what matters)
         let mut lo_l = lam2_0.max(1e-16).ln();
         let mut hi_l = lo_l;
         for _ in 0..20 {
@@ -758,8 +764,9 @@ fn dls_step(
             if !too_big(&task_step(hi_l.exp())) {
                 break;
             }
+            lo_l = hi_l;
         }
-        for _ in 0..30 {
+        for _ in 0..12 {
             let mid = 0.5 * (lo_l + hi_l);
             if too_big(&task_step(mid.exp())) {
                 lo_l = mid;
@@ -777,12 +784,9 @@ fn dls_step(
                 0.0
             }
         });
-        for i in 0..6 {
-            if sv[i] > tiny {
-                let vi = v_t.row(i).transpose();
-                let d = vi.dot(&pz);
-                pz -= vi * d;
-            }
+        // remove the row-space part: pz −= J_wᵀ (J_w J_wᵀ)⁻¹ J_w pz (floor-regularised)
+        if let Some(y) = solve(0.0, &(jw * pz)) {
+            pz -= jw.tr_mul(&y);
         }
         dq += WholeBody::from_fn(|i, _| pz[i] * scale[i]);
     }

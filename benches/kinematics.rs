@@ -84,29 +84,7 @@ fn bench(c: &mut Criterion) {
         })
         .collect();
     let cold = IkOptions::default();
-    {
-        // what the cold solves do: success rate and iterations (all attempts)
-        let mut iters: Vec<usize> = Vec::new();
-        let mut ok = 0;
-        for (t, seed) in &cases {
-            match k.ik(t, seed, &cold) {
-                Ok(sol) => {
-                    ok += 1;
-                    iters.push(sol.iterations);
-                }
-                Err(_) => iters.push(usize::MAX),
-            }
-        }
-        iters.sort();
-        let solved: Vec<usize> = iters.iter().copied().filter(|&i| i != usize::MAX).collect();
-        let mean = solved.iter().sum::<usize>() as f64 / solved.len().max(1) as f64;
-        println!(
-            "ik cold: {ok}/{} solved; iterations of the solved: mean {mean:.1}, median {}, p95 {}",
-            cases.len(),
-            solved.get(solved.len() / 2).copied().unwrap_or(0),
-            solved.get(solved.len() * 95 / 100).copied().unwrap_or(0)
-        );
-    }
+    report("ik cold", &k, &cases, &cold);
     let mut n = 0;
     g.bench_function("ik cold from a random seed (whole body, upright)", |b| {
         b.iter(|| {
@@ -115,7 +93,52 @@ fn bench(c: &mut Criterion) {
             black_box(k.ik(black_box(t), seed, &cold).is_ok())
         })
     });
+
+    // Cold, arm only: the target is reachable from the seed's base (FK of a random arm on
+    // that base), the arm starts from an unrelated random configuration. Harder than the
+    // whole body: 5 joints for 5 task rows, so no redundancy to go around a limit.
+    let arm_cases: Vec<(IkTarget, WholeBody)> = (0..512)
+        .map(|_| {
+            let q = k.random_configuration(&mut s, 1.0);
+            let p = k.hand_pose(&q);
+            let t = IkTarget {
+                position: p.translation.vector,
+                orientation: OrientationGoal::Upright {
+                    axis_world: p.rotation * HAND_UP_AXIS,
+                },
+            };
+            let mut seed = k.random_configuration(&mut s, 1.0);
+            seed.fixed_rows_mut::<3>(0).copy_from(&q.fixed_rows::<3>(0));
+            (t, seed)
+        })
+        .collect();
+    let arm_cold = IkOptions::arm_only();
+    report("ik cold, arm only", &k, &arm_cases, &arm_cold);
+    g.bench_function("ik cold from a random arm (arm only, upright)", |b| {
+        b.iter(|| {
+            n = (n + 1) % arm_cases.len();
+            let (t, seed) = &arm_cases[n];
+            black_box(k.ik(black_box(t), seed, &arm_cold).is_ok())
+        })
+    });
     g.finish();
+}
+
+/// What the cold solves do: success rate and iterations (summed over all attempts).
+fn report(label: &str, k: &HsrKinematics, cases: &[(IkTarget, WholeBody)], opts: &IkOptions) {
+    let mut solved: Vec<usize> = cases
+        .iter()
+        .filter_map(|(t, seed)| k.ik(t, seed, opts).ok().map(|s| s.iterations))
+        .collect();
+    solved.sort();
+    let mean = solved.iter().sum::<usize>() as f64 / solved.len().max(1) as f64;
+    println!(
+        "{label}: {}/{} solved; iterations of the solved: mean {mean:.1}, median {}, p95 {}",
+        solved.len(),
+        cases.len(),
+        solved.get(solved.len() / 2).copied().unwrap_or(0),
+        solved.get(solved.len() * 95 / 100).copied().unwrap_or(0)
+    );
 }
 
 criterion_group! {

@@ -47,18 +47,29 @@
 //! * Task-space error is clamped per iteration (`max_position_step`,
 //!   `max_orientation_step`) and a backtracking line search on `|e_p|² + |e_r|²` makes every
 //!   accepted step decrease the error.
+//! * **Cold starts.** A seed whose hand is far from the target (`cold_start_distance`,
+//!   `cold_start_angle`) carries no useful information about the solution, and the solver
+//!   would spend most of its iterations unwinding it. The first attempt then begins at
+//!   the closest entry of a table of pre-solved arm configurations (`start_table.rs`: the
+//!   seed's base if the target is within its reach, else a base placed under the
+//!   target), pulled toward that start rather than the seed; the seed is the second
+//!   attempt. Cold whole-body solves take 2 iterations instead of 15 (median), and the
+//!   solution is farther from the seed: for a warm start, where closeness matters, the
+//!   table is not used.
 //! * **Restarts.** If the attempt from the seed ends in a local minimum (typically a
 //!   joint pinned at a limit), the solver retries from the seed's other wrist branch
 //!   (`arm_roll ± π, −wrist_flex, wrist_roll ± π`, the same hand pose) and then from
 //!   deterministic pseudo-random arm configurations (`IkOptions::restarts`, base kept at
-//!   the seed). Restarts are skipped when the target is provably out of reach
-//!   ([`HsrKinematics::may_reach`]), so clearly unreachable targets fail fast.
+//!   the seed; for a cold start the table's next closest entries come first). Restarts
+//!   are skipped when the target is provably out of reach ([`HsrKinematics::may_reach`]),
+//!   so clearly unreachable targets fail fast.
 //! * Stops with success only when both tolerances are met; otherwise (iteration cap,
 //!   stall, failed restarts) returns [`IkError::Unreachable`] with the best iterate —
 //!   never a silent approximate answer.
 
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3, Vector6};
 
+use super::start_table::{StartGoal, RANKS};
 use super::{base_of, HsrKinematics, Matrix6x8, WholeBody, ARM_OFFSET, HAND_UP_AXIS};
 
 /// What to do with the hand's orientation.
@@ -155,6 +166,12 @@ pub struct IkOptions {
     /// Extra attempts from deterministically perturbed arm seeds if the first fails
     /// (the base part of the seed is kept).
     pub restarts: usize,
+    /// A seed whose hand is farther than this from the target (m), or whose orientation
+    /// is off by more than `cold_start_angle` (rad), is a cold start: the first attempt
+    /// begins at the closest entry of the start table (pre-solved arm configurations, see
+    /// `start_table.rs`), the seed is the second. `f64::INFINITY` turns the table off.
+    pub cold_start_distance: f64,
+    pub cold_start_angle: f64,
 }
 
 impl Default for IkOptions {
@@ -177,6 +194,8 @@ impl Default for IkOptions {
             stall_iterations: 10,
             stall_ratio: 1e-3,
             restarts: 16,
+            cold_start_distance: 0.3,
+            cold_start_angle: 1.0,
         }
     }
 }
@@ -207,6 +226,14 @@ impl IkOptions {
         ] {
             if !v.is_finite() || v <= 0.0 {
                 return bad(format!("{name} must be positive and finite, got {v}"));
+            }
+        }
+        for (name, v) in [
+            ("cold_start_distance", self.cold_start_distance),
+            ("cold_start_angle", self.cold_start_angle),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return bad(format!("{name} must be positive (inf = never), got {v}"));
             }
         }
         for (name, v) in [
@@ -287,7 +314,24 @@ enum Goal {
     },
 }
 
+impl Goal {
+    fn start_goal(&self) -> StartGoal {
+        match self {
+            Goal::Free => StartGoal::Free,
+            Goal::Full(r) => StartGoal::Full(r.to_rotation_matrix()),
+            Goal::Upright {
+                axis_world,
+                hand_axis,
+            } => StartGoal::Upright {
+                hand_axis: hand_axis.into_inner(),
+                axis_world: axis_world.into_inner(),
+            },
+        }
+    }
+}
+
 /// Task at one configuration: error rows and Jacobian rows (unused rows are zero).
+#[derive(Clone, Copy)]
 struct Task {
     e: Vector6<f64>,
     jac: Matrix6x8,
@@ -474,10 +518,31 @@ impl HsrKinematics {
             opts.lock_base.then(|| base_of(&seed)).as_ref(),
         );
         let restarts = if reachable { opts.restarts } else { 0 };
-        for attempt_no in 0..=restarts {
-            let start = match attempt_no {
-                0 => seed,
-                1 => wrist_flipped(&seed, &lo, &hi),
+        // a seed far from the target is no better a start than any other: begin at the
+        // start table's closest entry and keep the seed for the next attempt
+        let seed_task = self.task(&seed, &target.position, &goal);
+        let cold = reachable
+            && (seed_task.pos_err > opts.cold_start_distance
+                || seed_task.rot_err > opts.cold_start_angle);
+        let first = usize::from(!cold);
+        for attempt_no in first..=restarts + 1 {
+            // cold: the table's closest entry, the seed, its wrist flip, the table's next
+            // closest entries, then random arms; warm: the same without the table
+            let table_rank = match attempt_no {
+                0 => Some(0),
+                3.. if cold && attempt_no - 2 < RANKS => Some(attempt_no - 2),
+                _ => None,
+            };
+            let start = match (attempt_no, table_rank) {
+                (_, Some(rank)) => {
+                    let place_base =
+                        !opts.lock_base && !self.may_reach(&target.position, Some(&base_of(&seed)));
+                    let goal = goal.start_goal();
+                    self.start_table()
+                        .start(&target.position, &goal, &seed, place_base, rank)
+                }
+                (1, None) => seed,
+                (2, None) => wrist_flipped(&seed, &lo, &hi),
                 _ => {
                     // a pseudo-random arm configuration; the base stays at the seed
                     WholeBody::from_fn(|i, _| {
@@ -489,7 +554,19 @@ impl HsrKinematics {
                     })
                 }
             };
-            let a = self.attempt(&target.position, &goal, &start, &seed, opts, &lo, &hi);
+            // the table's start is far from the seed on purpose: pulling back toward the
+            // seed through the null space would undo it
+            let pull_to = if table_rank.is_some() { start } else { seed };
+            let start_task = (attempt_no == 1).then_some(seed_task);
+            let a = self.attempt(
+                &target.position,
+                &goal,
+                (&start, start_task),
+                &pull_to,
+                opts,
+                &lo,
+                &hi,
+            );
             iterations += a.iterations;
             if a.converged {
                 return Ok(IkSolution {
@@ -549,7 +626,7 @@ impl HsrKinematics {
         &self,
         p_goal: &Vector3<f64>,
         goal: &Goal,
-        start: &WholeBody,
+        (start, start_task): (&WholeBody, Option<Task>),
         seed: &WholeBody,
         opts: &IkOptions,
         lo: &WholeBody,
@@ -567,7 +644,7 @@ impl HsrKinematics {
         let w_isqrt: [f64; 8] = std::array::from_fn(|i| (w_min / opts.weights[i]).sqrt());
 
         let mut q = *start;
-        let mut task = self.task(&q, p_goal, goal);
+        let mut task = start_task.unwrap_or_else(|| self.task(&q, p_goal, goal));
         let mut stall = 0;
         let mut iterations = 0;
         loop {

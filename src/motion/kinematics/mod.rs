@@ -37,6 +37,7 @@
 
 mod chain;
 mod ik;
+mod start_table;
 
 use std::path::{Path, PathBuf};
 
@@ -143,6 +144,8 @@ pub struct HsrKinematics {
     revolute_velocity_cap: f64,
     /// Derived from the three above (kept in step by the constructors and setters).
     limits: [JointLimit; 8],
+    /// The IK's cold-start table, built from `chain` on first use (shared by clones).
+    starts: std::sync::OnceLock<std::sync::Arc<start_table::StartTable>>,
 }
 
 impl HsrKinematics {
@@ -181,6 +184,7 @@ impl HsrKinematics {
             base_velocity: DEFAULT_BASE_VELOCITY,
             revolute_velocity_cap: CONTROLLER_VELOCITY_CAP,
             limits,
+            starts: std::sync::OnceLock::new(),
         })
     }
 
@@ -222,6 +226,12 @@ impl HsrKinematics {
         self.revolute_velocity_cap = cap;
         self.limits = Self::compute_limits(&self.chain, self.base_velocity, cap);
         Ok(self)
+    }
+
+    /// The IK's cold-start table (built on the first cold solve, ~0.1 ms).
+    fn start_table(&self) -> &start_table::StartTable {
+        self.starts
+            .get_or_init(|| std::sync::Arc::new(start_table::StartTable::build(self)))
     }
 
     /// Limits of all eight whole-body joints, in [`WHOLE_BODY_JOINTS`] order.

@@ -170,8 +170,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let clock = node.clock();
     let mut s2 = pin!(sub2.async_stream());
     let mut s3 = pin!(sub3.async_stream());
-    let mut tick =
-        tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
+    let mut tick = clock.ticker(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
     let mut last_input_error = String::new();
     let mut last: Option<Estimate> = None;
     loop {
@@ -189,7 +188,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
             Ok(()) = live.changed() => {
                 let q = live.borrow_and_update().clone();
                 if q.publish_rate_hz != p.publish_rate_hz {
-                    tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / q.publish_rate_hz));
+                    tick = clock.ticker(std::time::Duration::from_secs_f64(1.0 / q.publish_rate_hz));
                 }
                 (p.publish_rate_hz, p.fragility, p.counter_present) = (q.publish_rate_hz, q.fragility, q.counter_present);
                 node.log.info(format!("publishing at {} Hz, fragility {}, counter {}", p.publish_rate_hz, p.fragility, p.counter_present));

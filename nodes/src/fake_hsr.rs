@@ -579,17 +579,14 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         Some(s) => s.async_stream().boxed(),
         None => futures::stream::pending().boxed(),
     };
-    let ticker = |rate_hz: f64| {
-        let mut t = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / rate_hz));
-        t.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-        t
-    };
+    let clock = node.clock();
+    // the controllers' period, on the node's clock (simulated time with use_sim_time)
+    let ticker = |rate_hz: f64| clock.ticker(std::time::Duration::from_secs_f64(1.0 / rate_hz));
     let mut tick = ticker(p.rate_hz);
     let mut state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
-    let clock = node.clock();
     let now_secs = || clock.now_secs();
     let mut last = now_secs();
     let mut last_step = 1.0 / p.rate_hz;

@@ -24,6 +24,11 @@ use hsr_handover_tests::{private_domain, repo};
 /// the recorder receive the context at about the same time).
 const GRACE: f64 = 0.25;
 
+/// The replays run on simulated time (every node with `use_sim_time`, `/clock` from the
+/// bag) at this many times real time; the outcomes must be those of real time.
+/// `HSR_SIM_RATE` overrides it (all pass at 20×, measured 2026-12-15).
+const SIM_RATE: f64 = 5.0;
+
 fn merged(ps: impl IntoIterator<Item = Posture>) -> Vec<Posture> {
     let mut out: Vec<Posture> = vec![];
     for p in ps {
@@ -60,7 +65,11 @@ async fn replay(name: &str, offset: u16) {
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
     };
-    demo::run_demo_at(&opts, expected.replay_rate)
+    let rate = std::env::var("HSR_SIM_RATE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(SIM_RATE);
+    demo::run_demo_at(&opts, demo::Replay::sim_time(rate))
         .await
         .unwrap_or_else(|e| panic!("{name}: the suite runs: {e}"));
 

@@ -1,6 +1,6 @@
 //! The shared sample bag `../shared/bags/posture_detections_sample` (written by Python
-//! rosbags) replayed at its recorded rate through the suite over DDS, scored against its
-//! `ground_truth.json`. Its own test binary: the estimator filters on the node's clock, so
+//! rosbags) replayed through the suite over DDS on simulated time at 5× real time, scored
+//! against its `ground_truth.json`. Its own test binary: the estimator filters on the node's clock, so
 //! this replay is not run next to the other replays (which would share the two cores).
 
 use hsr_handover::{io::bag::BagReader, perception::posture::Posture};
@@ -13,7 +13,8 @@ fn posture(v: u8) -> Posture {
 }
 
 /// The sample bag written by Python rosbags (`../shared/bags/posture_detections_sample`),
-/// replayed at its recorded rate through the suite: the contexts the node published, indexed
+/// replayed through the suite on simulated time at 5× (at real time: 505 of 508 frames
+/// right, here 506; 44 s against 12 s): the contexts the node published, indexed
 /// by the detection stamp each carries, meet the criteria against the bag's
 /// `ground_truth.json` (>= 97 % of scored frames, one change per true change, each within
 /// 0.5 s of the end of its transition).
@@ -34,7 +35,9 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
     };
-    demo::run_demo_at(&opts, 1.0).await.expect("the suite runs");
+    demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
+        .await
+        .expect("the suite runs");
     let recorded = BagReader::open(&out).expect("the recorded bag opens");
     // (receive time ns, detection stamp s, posture)
     let mut contexts: Vec<(u64, f64, Posture)> = recorded

@@ -212,6 +212,10 @@ pub struct PlayOptions {
     /// Publish the bag's time on `/clock` (`rosgraph_msgs/msg/Clock`, ClockQoS) at this rate
     /// (Hz), as `ros2 bag play --clock` does, for nodes with `use_sim_time`.
     pub clock_hz: Option<f64>,
+    /// The wall instant at which the bag's start is played (so that another clock source
+    /// can follow the same mapping from wall to bag time); `None` = 0.5 s after the
+    /// publishers are created, to let subscribers match them.
+    pub start_at: Option<std::time::Instant>,
 }
 
 impl Default for PlayOptions {
@@ -221,6 +225,7 @@ impl Default for PlayOptions {
             topics: vec![],
             progress_every: 0.0,
             clock_hz: None,
+            start_at: None,
         }
     }
 }
@@ -309,8 +314,16 @@ pub async fn play_stats(
     // Give subscribers a moment to match the new writers (the clock already runs: nodes
     // on simulated time see the bag's start).
     publish_clock(0.0);
-    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
-    let start_wall = std::time::Instant::now();
+    let start_wall = match opts.start_at {
+        Some(at) => {
+            tokio::time::sleep_until(at.into()).await;
+            at
+        }
+        None => {
+            tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+            std::time::Instant::now()
+        }
+    };
     let mut next_clock = 0.0;
     let mut count = 0;
     let mut last_bag_t = 0.0;

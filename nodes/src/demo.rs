@@ -146,32 +146,106 @@ fn node_args(name: &str, overrides: &[(&str, &str)]) -> RosArgs {
     a
 }
 
-/// Runs the demo; the caller prints the report.
-pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
-    run_demo_at(opts, 1.0).await
+/// How the demo plays its input bag.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Replay {
+    /// Multiples of real time.
+    pub rate: f64,
+    /// Every node on simulated time (`use_sim_time:=true`), following `/clock` that the
+    /// demo publishes from the bag's time, running on for as long as the demo does (a bag
+    /// player's clock stops with the bag, which would freeze the last hand-over). With it
+    /// the nodes' timeouts, stamps and trajectories scale with the replay, so a replay
+    /// faster than real time behaves as one in real time; without it only the input is
+    /// faster.
+    pub sim_time: bool,
 }
 
-/// [`run_demo`] with the input replayed at `rate` times real time (the replay tests).
-pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, DemoError> {
+impl Replay {
+    /// The input at `rate` × real time, the nodes on the system clock.
+    pub fn real_time(rate: f64) -> Replay {
+        Replay {
+            rate,
+            sim_time: false,
+        }
+    }
+
+    /// Everything on simulated time, running at `rate` × real time.
+    pub fn sim_time(rate: f64) -> Replay {
+        Replay {
+            rate,
+            sim_time: true,
+        }
+    }
+}
+
+/// `/clock` messages per second of simulated time in a simulated-time demo (every 10 ms,
+/// the fake HSR's controller period; `ros2 bag play --clock` sends 40 per wall second),
+/// and the most per wall second.
+const SIM_CLOCK_HZ: f64 = 100.0;
+const MAX_CLOCK_HZ: f64 = 1000.0;
+
+/// Runs the demo; the caller prints the report.
+pub async fn run_demo(opts: &DemoOptions) -> Result<DemoReport, DemoError> {
+    run_demo_at(opts, Replay::real_time(1.0)).await
+}
+
+/// [`run_demo`] with the input played as `replay` says (the replay tests).
+pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoReport, DemoError> {
+    let rate = replay.rate;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(DemoError::Setup(NodeError::Config(format!(
+            "replay rate must be positive, got {rate}"
+        ))));
+    }
+    // Where the bag's start is played: after the nodes' discovery (1.5 s) and the player's
+    // matching (0.5 s). A simulated clock holds the bag's start until then.
+    let bag_start_at = std::time::Instant::now() + std::time::Duration::from_millis(2000);
     let dds = DdsOptions::loopback(opts.domain);
     let mut nodes = Vec::new();
     let receiver = opts.receiver.as_str();
+    let sim = if replay.sim_time { "true" } else { "false" };
     macro_rules! start {
         ($m:ident, $overrides:expr) => {{
-            let (args, d) = (node_args($m::PARAMS_FILE, $overrides), dds);
+            let mut overrides: Vec<(&str, &str)> = $overrides.to_vec();
+            overrides.push(("use_sim_time", sim));
+            let (args, d) = (node_args($m::PARAMS_FILE, &overrides), dds);
             nodes.push((
                 $m::NAME,
                 tokio::spawn(async move { $m::run(args, d).await }),
             ));
         }};
     }
-    start!(fake_hsr, &[("receiver.behaviour", receiver)]);
-    start!(context_estimator, &[]);
-    start!(handover_policy, &[]);
-    start!(dmp_executor, &[]);
+    start!(fake_hsr, [("receiver.behaviour", receiver)]);
+    start!(context_estimator, []);
+    start!(handover_policy, []);
+    start!(dmp_executor, []);
 
     let (mut harness, _): (RosNode, crate::ros::params::NoParams) =
         RosNode::start("handover_demo", &RosArgs::default(), &dds)?;
+    let clock = if replay.sim_time {
+        let start_ns = hsr_handover::io::bag::BagReader::open(&opts.input)
+            .map_err(bag_tools::BagToolError::from)?
+            .start_time_ns();
+        let publisher =
+            harness.publisher::<hsr_handover_msgs::rosgraph_msgs::Clock>("/clock", qos::clock())?;
+        Some(tokio::spawn(async move {
+            let hz = (SIM_CLOCK_HZ * rate).min(MAX_CLOCK_HZ);
+            let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / hz));
+            tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+            loop {
+                tick.tick().await;
+                let wall = std::time::Instant::now()
+                    .saturating_duration_since(bag_start_at)
+                    .as_secs_f64();
+                let ns = start_ns as f64 + wall * rate * 1e9;
+                let _ = publisher.publish(hsr_handover_msgs::rosgraph_msgs::Clock {
+                    clock: hsr_handover_msgs::builtin_interfaces::Time::from_nanos(ns as i64),
+                });
+            }
+        }))
+    } else {
+        None
+    };
     let recorder = Recorder::start(&mut harness, &opts.out, SUITE_TOPICS)?;
     let ctx_sub =
         harness.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
@@ -268,6 +342,7 @@ pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, De
         topics: vec!["/person_detections".into(), "/person_detections_3d".into()],
         progress_every: if opts.verbose { 5.0 } else { 0.0 },
         clock_hz: None,
+        start_at: Some(bag_start_at),
     };
     let played = bag_tools::play(&mut player, &opts.input, &play_opts).await?;
 
@@ -285,6 +360,9 @@ pub async fn run_demo_at(opts: &DemoOptions, rate: f64) -> Result<DemoReport, De
         tokio::time::sleep(std::time::Duration::from_millis(100)).await;
     }
     operator.abort();
+    if let Some(c) = clock {
+        c.abort();
+    }
     for (name, h) in nodes {
         if h.is_finished() {
             if let Ok(Err(e)) = h.await {

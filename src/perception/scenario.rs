@@ -97,7 +97,9 @@ pub struct Expected {
     /// At least this many plans (a moving receiver is re-planned for).
     #[serde(default = "one")]
     pub min_plans: usize,
-    /// Replay rate at which the outcome holds (the hand-over motions run in real time).
+    /// Replay rate at which the outcome holds with the nodes on the system clock (only the
+    /// input faster, the hand-over motions in real time). The replay tests run everything
+    /// on simulated time instead (`tests/replay_bags.rs`, 5×), where the rate is free.
     pub replay_rate: f64,
     /// Seconds to keep the suite running after the replay.
     pub settle: f64,

@@ -87,6 +87,7 @@ async fn play(a: &ArgMatches) -> CmdResult {
             .collect(),
         progress_every: 2.0,
         clock_hz: a.get_one::<f64>("clock").copied(),
+        start_at: None,
     };
     if let Some(hz) = opts.clock_hz {
         if !(hz.is_finite() && hz > 0.0) {

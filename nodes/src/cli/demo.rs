@@ -14,7 +14,8 @@ pub fn commands() -> Vec<Command> {
         .arg(Arg::new("out").long("out").value_parser(value_parser!(PathBuf)).help("output bag directory [default: out/demo-<time>]"))
         .arg(Arg::new("input").long("input").value_parser(value_parser!(PathBuf)).help("detections bag [default: bags/receiver_stand_sit_lie]"))
         .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]"))
-        .arg(Arg::new("receiver").long("receiver").default_value("takes").help("the fake receiver: takes, never_pulls, grabs_early, bumps")),]
+        .arg(Arg::new("receiver").long("receiver").default_value("takes").help("the fake receiver: takes, never_pulls, grabs_early, bumps"))
+        .arg(Arg::new("sim-rate").long("sim-rate").value_name("R").value_parser(value_parser!(f64)).help("run every node on simulated time (use_sim_time, /clock from the bag's time) at R times real time")),]
 }
 
 pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
@@ -57,7 +58,14 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
             .cloned()
             .unwrap_or_else(|| "takes".into()),
     };
-    let report = demo::run_demo(&opts).await.map_err(|e| e.to_string())?;
+    let replay = match a.get_one::<f64>("sim-rate") {
+        Some(&r) if r.is_finite() && r > 0.0 => demo::Replay::sim_time(r),
+        Some(r) => return Err(format!("--sim-rate {r}: must be a positive number")),
+        None => demo::Replay::real_time(1.0),
+    };
+    let report = demo::run_demo_at(&opts, replay)
+        .await
+        .map_err(|e| e.to_string())?;
     for o in &report.outcomes {
         println!("{o}");
     }

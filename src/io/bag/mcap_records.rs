@@ -2,7 +2,7 @@
 //!
 //! The `mcap` crate parses records with `binrw`, which reserves a string's or byte array's
 //! claimed length before reading it: one flipped length byte in a corrupt bag asks for
-//! gigabytes (found by `tests/fuzz_decoders.rs`: 1.9 GB for a 170 kB bag). This walks the
+//! gigabytes (found by `nodes/tests/fuzz_decoders.rs`: 1.9 GB for a 170 kB bag). This walks the
 //! records (and those inside uncompressed chunks) and checks every length prefix of the
 //! record types of the MCAP specification against the bytes its record really has. Unknown
 //! opcodes are skipped, as the specification asks; a record cut off by the end of the file

@@ -588,7 +588,7 @@ fn unknown_topic_and_type_mismatch() {
     assert!(r.topic_messages("/nope").is_err());
 }
 
-/// Found by tests/fuzz_decoders.rs: one corrupt length byte in a channel record made the
+/// Found by nodes/tests/fuzz_decoders.rs: one corrupt length byte in a channel record made the
 /// MCAP library reserve 1.9 GB for a 170 kB bag. Such a bag is now refused, with where.
 #[test]
 fn a_length_field_claiming_too_much_is_refused_before_parsing() {

@@ -70,19 +70,7 @@ fn bench(c: &mut Criterion) {
 
     // Cold: a random reachable target (FK of a random configuration) from an unrelated
     // random seed, whole body, upright, default tolerances (0.1 mm, 1e-3 rad).
-    let cases: Vec<(IkTarget, WholeBody)> = (0..512)
-        .map(|_| {
-            let q = k.random_configuration(&mut s, 1.0);
-            let p = k.hand_pose(&q);
-            let t = IkTarget {
-                position: p.translation.vector,
-                orientation: OrientationGoal::Upright {
-                    axis_world: p.rotation * HAND_UP_AXIS,
-                },
-            };
-            (t, k.random_configuration(&mut s, 1.0))
-        })
-        .collect();
+    let cases = cold_cases(&k, &mut s, false);
     let cold = IkOptions::default();
     report("ik cold", &k, &cases, &cold);
     let mut n = 0;
@@ -97,21 +85,7 @@ fn bench(c: &mut Criterion) {
     // Cold, arm only: the target is reachable from the seed's base (FK of a random arm on
     // that base), the arm starts from an unrelated random configuration. Harder than the
     // whole body: 5 joints for 5 task rows, so no redundancy to go around a limit.
-    let arm_cases: Vec<(IkTarget, WholeBody)> = (0..512)
-        .map(|_| {
-            let q = k.random_configuration(&mut s, 1.0);
-            let p = k.hand_pose(&q);
-            let t = IkTarget {
-                position: p.translation.vector,
-                orientation: OrientationGoal::Upright {
-                    axis_world: p.rotation * HAND_UP_AXIS,
-                },
-            };
-            let mut seed = k.random_configuration(&mut s, 1.0);
-            seed.fixed_rows_mut::<3>(0).copy_from(&q.fixed_rows::<3>(0));
-            (t, seed)
-        })
-        .collect();
+    let arm_cases = cold_cases(&k, &mut s, true);
     let arm_cold = IkOptions::arm_only();
     report("ik cold, arm only", &k, &arm_cases, &arm_cold);
     g.bench_function("ik cold from a random arm (arm only, upright)", |b| {
@@ -122,6 +96,32 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+}
+
+/// 512 cold cases: an upright target at the hand of a random configuration, and an
+/// unrelated random seed (on the target's base if `same_base`).
+fn cold_cases(
+    k: &HsrKinematics,
+    rng: &mut hsr_handover::rng::Rng,
+    same_base: bool,
+) -> Vec<(IkTarget, WholeBody)> {
+    (0..512)
+        .map(|_| {
+            let q = k.random_configuration(rng, 1.0);
+            let p = k.hand_pose(&q);
+            let t = IkTarget {
+                position: p.translation.vector,
+                orientation: OrientationGoal::Upright {
+                    axis_world: p.rotation * HAND_UP_AXIS,
+                },
+            };
+            let mut seed = k.random_configuration(rng, 1.0);
+            if same_base {
+                seed.fixed_rows_mut::<3>(0).copy_from(&q.fixed_rows::<3>(0));
+            }
+            (t, seed)
+        })
+        .collect()
 }
 
 /// What the cold solves do: success rate and iterations (summed over all attempts).

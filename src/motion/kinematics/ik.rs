@@ -69,7 +69,7 @@
 
 use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3, Vector6};
 
-use super::start_table::{StartGoal, RANKS};
+use super::start_table::StartGoal;
 use super::{base_of, HsrKinematics, Matrix6x8, WholeBody, ARM_OFFSET, HAND_UP_AXIS};
 
 /// What to do with the hand's orientation.
@@ -524,23 +524,23 @@ impl HsrKinematics {
         let cold = reachable
             && (seed_task.pos_err > opts.cold_start_distance
                 || seed_task.rot_err > opts.cold_start_angle);
+        // cold: the table's closest entry, the seed, its wrist flip, the table's next
+        // closest entries, then random arms; warm: the same without the table
+        let table = cold.then(|| {
+            let place_base =
+                !opts.lock_base && !self.may_reach(&target.position, Some(&base_of(&seed)));
+            self.start_table()
+                .starts(&target.position, &goal.start_goal(), &seed, place_base)
+        });
         let first = usize::from(!cold);
         for attempt_no in first..=restarts + 1 {
-            // cold: the table's closest entry, the seed, its wrist flip, the table's next
-            // closest entries, then random arms; warm: the same without the table
-            let table_rank = match attempt_no {
-                0 => Some(0),
-                3.. if cold && attempt_no - 2 < RANKS => Some(attempt_no - 2),
+            let from_table = table.as_ref().and_then(|t| match attempt_no {
+                0 => t.get(0),
+                3.. => t.get(attempt_no - 2),
                 _ => None,
-            };
-            let start = match (attempt_no, table_rank) {
-                (_, Some(rank)) => {
-                    let place_base =
-                        !opts.lock_base && !self.may_reach(&target.position, Some(&base_of(&seed)));
-                    let goal = goal.start_goal();
-                    self.start_table()
-                        .start(&target.position, &goal, &seed, place_base, rank)
-                }
+            });
+            let start = match (attempt_no, from_table) {
+                (_, Some(s)) => s,
                 (1, None) => seed,
                 (2, None) => wrist_flipped(&seed, &lo, &hi),
                 _ => {
@@ -556,12 +556,13 @@ impl HsrKinematics {
             };
             // the table's start is far from the seed on purpose: pulling back toward the
             // seed through the null space would undo it
-            let pull_to = if table_rank.is_some() { start } else { seed };
+            let pull_to = if from_table.is_some() { start } else { seed };
             let start_task = (attempt_no == 1).then_some(seed_task);
             let a = self.attempt(
                 &target.position,
                 &goal,
-                (&start, start_task),
+                &start,
+                start_task,
                 &pull_to,
                 opts,
                 &lo,
@@ -626,7 +627,8 @@ impl HsrKinematics {
         &self,
         p_goal: &Vector3<f64>,
         goal: &Goal,
-        (start, start_task): (&WholeBody, Option<Task>),
+        start: &WholeBody,
+        start_task: Option<Task>,
         seed: &WholeBody,
         opts: &IkOptions,
         lo: &WholeBody,

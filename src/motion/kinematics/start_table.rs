@@ -17,8 +17,8 @@
 //!   then lines the entry up with the goal's heading (the seed's yaw if the heading is
 //!   free) and its `x, y` put the hand exactly above or below the target.
 //!
-//! The scan is linear over a structure-of-arrays layout (a few hundred entries, a few
-//! multiply-adds each), cheaper than one solver iteration.
+//! The scan is linear (a few hundred entries, a few multiply-adds each) and ranks the
+//! [`RANKS`] closest entries at once: cheaper than one solver iteration.
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
@@ -30,7 +30,7 @@ use super::{base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_OFFSET
 const ENTRIES: usize = 512;
 
 /// How many of the closest entries a solve may try (the first one, then restarts).
-pub(super) const RANKS: usize = 4;
+const RANKS: usize = 4;
 
 /// What the orientation part of the goal asks for, in the form the scan compares.
 #[derive(Debug, Clone, Copy)]
@@ -44,15 +44,18 @@ pub(super) enum StartGoal {
     Full(Rotation3<f64>),
 }
 
-/// Arm configurations and their hand poses in `base_footprint`, structure of arrays.
+/// One pre-solved arm configuration and its hand pose in `base_footprint`.
+#[derive(Debug, Clone)]
+struct Entry {
+    arm: [f64; 5],
+    p: Vector3<f64>,
+    rot: Matrix3<f64>,
+}
+
+/// Arm configurations and their hand poses in `base_footprint`.
 #[derive(Debug, Clone)]
 pub(super) struct StartTable {
-    arm: Vec<[f64; 5]>,
-    px: Vec<f64>,
-    py: Vec<f64>,
-    pz: Vec<f64>,
-    /// Hand rotation in `base_footprint`, row-major.
-    rot: Vec<[f64; 9]>,
+    entries: Vec<Entry>,
 }
 
 /// The `i`-th point of the 5-D Halton sequence (bases 2, 3, 5, 7, 11) in `[0, 1)⁵`.
@@ -72,55 +75,91 @@ fn halton(i: usize) -> [f64; 5] {
 impl StartTable {
     pub(super) fn build(k: &HsrKinematics) -> Self {
         let (lo, hi) = k.position_bounds();
-        let mut t = Self {
-            arm: Vec::with_capacity(ENTRIES),
-            px: Vec::with_capacity(ENTRIES),
-            py: Vec::with_capacity(ENTRIES),
-            pz: Vec::with_capacity(ENTRIES),
-            rot: Vec::with_capacity(ENTRIES),
-        };
-        for i in 0..ENTRIES {
-            let u = halton(i);
-            let arm: [f64; 5] = std::array::from_fn(|j| {
-                let (l, h) = (lo[ARM_OFFSET + j], hi[ARM_OFFSET + j]);
-                l + u[j] * (h - l)
-            });
-            let pose = k.hand_pose_in_base(&arm);
-            let p = pose.translation.vector;
-            let m: Matrix3<f64> = pose.rotation.to_rotation_matrix().into_inner();
-            t.arm.push(arm);
-            t.px.push(p.x);
-            t.py.push(p.y);
-            t.pz.push(p.z);
-            t.rot.push(std::array::from_fn(|j| m[(j / 3, j % 3)]));
-        }
-        t
+        let entries = (0..ENTRIES)
+            .map(|i| {
+                let u = halton(i);
+                let arm: [f64; 5] = std::array::from_fn(|j| {
+                    let (l, h) = (lo[ARM_OFFSET + j], hi[ARM_OFFSET + j]);
+                    l + u[j] * (h - l)
+                });
+                let pose = k.hand_pose_in_base(&arm);
+                Entry {
+                    arm,
+                    p: pose.translation.vector,
+                    rot: pose.rotation.to_rotation_matrix().into_inner(),
+                }
+            })
+            .collect();
+        Self { entries }
     }
 
-    /// The start for a cold solve of `p_goal`/`goal` from `seed` (see the module docs):
-    /// the `rank`-th closest entry (0 = closest, at most [`RANKS`] − 1); `place_base` =
-    /// the base may be moved to put the hand at the target.
-    pub(super) fn start(
-        &self,
+    /// The starts for a cold solve of `p_goal`/`goal` from `seed` (see the module docs),
+    /// closest entry first; `place_base` = the base may be moved to put the hand at the
+    /// target. The table is scanned once; each start is made when asked for.
+    pub(super) fn starts<'a>(
+        &'a self,
         p_goal: &Vector3<f64>,
         goal: &StartGoal,
         seed: &WholeBody,
         place_base: bool,
-        rank: usize,
-    ) -> WholeBody {
-        if place_base {
-            self.placed(p_goal, goal, seed, rank)
+    ) -> Starts<'a> {
+        let base = base_of(seed);
+        let ranked = if place_base {
+            // only what the base cannot change: the height and the tilt
+            let dz = |e: &Entry| (e.p.z - p_goal.z).powi(2);
+            match goal {
+                StartGoal::Free => self.ranked(dz),
+                StartGoal::Upright {
+                    hand_axis,
+                    axis_world,
+                } => {
+                    let d = axis_world.normalize();
+                    self.ranked(|e| dz(e) + ((e.rot * hand_axis).z - d.z).powi(2))
+                }
+                StartGoal::Full(rot) => {
+                    // the world vertical in the hand frame: the third row of R
+                    let v = rot.matrix().row(2);
+                    self.ranked(|e| dz(e) + (e.rot.row(2) - v).norm_squared())
+                }
+            }
         } else {
-            self.kept(p_goal, goal, seed, rank)
+            let to_base = base_pose(&base).inverse();
+            let p = (to_base * nalgebra::Point3::from(*p_goal)).coords;
+            let r_base = to_base.rotation.to_rotation_matrix();
+            // orientation mismatch in rad² (≈ squared angle for small angles), so metres
+            // and radians weigh like the solver's merit |e_p|² + |e_r|²
+            match goal {
+                StartGoal::Free => self.ranked(|e| (e.p - p).norm_squared()),
+                StartGoal::Upright {
+                    hand_axis,
+                    axis_world,
+                } => {
+                    let a = r_base * axis_world;
+                    self.ranked(|e| {
+                        (e.p - p).norm_squared() + (e.rot * hand_axis - a).norm_squared()
+                    })
+                }
+                StartGoal::Full(rot) => {
+                    let m = (r_base * rot).into_inner();
+                    // ‖R_i − R‖²_F = 2 (3 − tr(Rᵀ R_i)) ≈ 2 θ²
+                    self.ranked(|e| (e.p - p).norm_squared() + 3.0 - e.rot.dot(&m))
+                }
+            }
+        };
+        Starts {
+            ranked,
+            p_goal: *p_goal,
+            goal: *goal,
+            seed_base: base,
+            place_base,
         }
     }
 
-    /// Index of the `rank`-th smallest `score` (0 = best; `rank` < [`RANKS`]).
-    fn best(&self, rank: usize, score: impl Fn(usize) -> f64) -> usize {
-        // the RANKS best so far, ascending by score
+    /// The [`RANKS`] entries with the smallest `score`, ascending.
+    fn ranked(&self, score: impl Fn(&Entry) -> f64) -> [&Entry; RANKS] {
         let mut top = [(0usize, f64::INFINITY); RANKS];
-        for i in 0..self.arm.len() {
-            let s = score(i);
+        for (i, e) in self.entries.iter().enumerate() {
+            let s = score(e);
             if s < top[RANKS - 1].1 {
                 let mut j = RANKS - 1;
                 while j > 0 && top[j - 1].1 > s {
@@ -130,114 +169,56 @@ impl StartTable {
                 top[j] = (i, s);
             }
         }
-        top[rank.min(RANKS - 1)].0
+        top.map(|(i, _)| &self.entries[i])
     }
+}
 
-    fn kept(
-        &self,
-        p_goal: &Vector3<f64>,
-        goal: &StartGoal,
-        seed: &WholeBody,
-        rank: usize,
-    ) -> WholeBody {
-        let base = base_of(seed);
-        let to_base = base_pose(&base).inverse();
-        let p = to_base * nalgebra::Point3::from(*p_goal);
-        let r_base = to_base.rotation.to_rotation_matrix();
-        // orientation mismatch in rad² (≈ squared angle for small angles), so metres
-        // and radians weigh like the solver's merit |e_p|² + |e_r|²
-        let i = match goal {
-            StartGoal::Free => self.best(rank, |i| self.dist2(i, &p.coords)),
+/// A cold solve's start candidates, closest first ([`StartTable::starts`]).
+pub(super) struct Starts<'a> {
+    ranked: [&'a Entry; RANKS],
+    p_goal: Vector3<f64>,
+    goal: StartGoal,
+    seed_base: [f64; 3],
+    place_base: bool,
+}
+
+impl Starts<'_> {
+    /// The `rank`-th closest start (0 = closest); `None` past the last.
+    pub(super) fn get(&self, rank: usize) -> Option<WholeBody> {
+        let e = self.ranked.get(rank)?;
+        if !self.place_base {
+            return Some(whole_body(self.seed_base, e.arm));
+        }
+        // the yaw that turns the entry's heading onto the goal's (None: the heading is free)
+        let heading = match &self.goal {
+            StartGoal::Free => None,
             StartGoal::Upright {
                 hand_axis,
                 axis_world,
             } => {
-                let a = r_base * axis_world;
-                self.best(rank, |i| {
-                    let r = &self.rot[i];
-                    let ax = r[0] * hand_axis.x + r[1] * hand_axis.y + r[2] * hand_axis.z;
-                    let ay = r[3] * hand_axis.x + r[4] * hand_axis.y + r[5] * hand_axis.z;
-                    let az = r[6] * hand_axis.x + r[7] * hand_axis.y + r[8] * hand_axis.z;
-                    let d = (ax - a.x).powi(2) + (ay - a.y).powi(2) + (az - a.z).powi(2);
-                    self.dist2(i, &p.coords) + d
-                })
-            }
-            StartGoal::Full(rot) => {
-                let m = (r_base * rot).into_inner();
-                self.best(rank, |i| {
-                    // ‖R_i − R‖²_F = 2 (3 − tr(Rᵀ R_i)) ≈ 2 θ²
-                    let r = &self.rot[i];
-                    let tr: f64 = (0..9).map(|j| r[j] * m[(j / 3, j % 3)]).sum();
-                    self.dist2(i, &p.coords) + 0.5 * (6.0 - 2.0 * tr)
-                })
-            }
-        };
-        whole_body(base, self.arm[i])
-    }
-
-    fn placed(
-        &self,
-        p_goal: &Vector3<f64>,
-        goal: &StartGoal,
-        seed: &WholeBody,
-        rank: usize,
-    ) -> WholeBody {
-        let seed_yaw = seed[2];
-        let dz = |i: usize| (self.pz[i] - p_goal.z).powi(2);
-        // (entry, yaw): the yaw turns the entry's heading onto the goal's
-        let (i, yaw) = match goal {
-            StartGoal::Free => (self.best(rank, dz), None),
-            StartGoal::Upright {
-                hand_axis,
-                axis_world,
-            } => {
-                let d = axis_world.normalize();
-                let i = self.best(rank, |i| {
-                    let r = &self.rot[i];
-                    let az = r[6] * hand_axis.x + r[7] * hand_axis.y + r[8] * hand_axis.z;
-                    dz(i) + (az - d.z).powi(2)
-                });
-                let r = &self.rot[i];
-                let ax = r[0] * hand_axis.x + r[1] * hand_axis.y + r[2] * hand_axis.z;
-                let ay = r[3] * hand_axis.x + r[4] * hand_axis.y + r[5] * hand_axis.z;
+                let (a, d) = (e.rot * hand_axis, axis_world);
                 // a (near-)vertical axis has no heading: keep the seed's yaw
-                let heading = (ax.hypot(ay) > 1e-6 && d.x.hypot(d.y) > 1e-6)
-                    .then(|| d.y.atan2(d.x) - ay.atan2(ax));
-                (i, heading)
+                (a.xy().norm() > 1e-6 && d.xy().norm() > 1e-6)
+                    .then(|| d.y.atan2(d.x) - a.y.atan2(a.x))
             }
             StartGoal::Full(rot) => {
-                let m = rot.matrix();
-                // the world vertical in the goal's hand frame: third row of R
-                let v = Vector3::new(m[(2, 0)], m[(2, 1)], m[(2, 2)]);
-                let i = self.best(rank, |i| {
-                    let r = &self.rot[i];
-                    dz(i) + (r[6] - v.x).powi(2) + (r[7] - v.y).powi(2) + (r[8] - v.z).powi(2)
-                });
-                // heading of the hand's x axis (or y if x is vertical)
-                let r = &self.rot[i];
-                let (ex, ey, gx, gy) = if r[6].abs() < 0.9 {
-                    (r[0], r[3], m[(0, 0)], m[(1, 0)])
-                } else {
-                    (r[1], r[4], m[(0, 1)], m[(1, 1)])
-                };
-                (i, Some(gy.atan2(gx) - ey.atan2(ex)))
+                // heading of the hand's x axis (its y axis if x is near vertical)
+                let c = if e.rot[(2, 0)].abs() < 0.9 { 0 } else { 1 };
+                let (h, g) = (e.rot.column(c), rot.matrix().column(c));
+                Some(g.y.atan2(g.x) - h.y.atan2(h.x))
             }
         };
-        let yaw = yaw.map_or(seed_yaw, |y| {
-            // the representative of y nearest the seed's yaw
-            let two_pi = std::f64::consts::TAU;
-            seed_yaw + (y - seed_yaw + std::f64::consts::PI).rem_euclid(two_pi)
+        // the representative of that yaw nearest the seed's yaw
+        let seed_yaw = self.seed_base[2];
+        let yaw = heading.map_or(seed_yaw, |y| {
+            seed_yaw + (y - seed_yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                 - std::f64::consts::PI
         });
         let (s, c) = yaw.sin_cos();
-        let (hx, hy) = (self.px[i], self.py[i]);
-        let x = p_goal.x - (c * hx - s * hy);
-        let y = p_goal.y - (s * hx + c * hy);
-        whole_body([x, y, yaw], self.arm[i])
-    }
-
-    fn dist2(&self, i: usize, p: &Vector3<f64>) -> f64 {
-        (self.px[i] - p.x).powi(2) + (self.py[i] - p.y).powi(2) + (self.pz[i] - p.z).powi(2)
+        let p = &self.p_goal;
+        let x = p.x - (c * e.p.x - s * e.p.y);
+        let y = p.y - (s * e.p.x + c * e.p.y);
+        Some(whole_body([x, y, yaw], e.arm))
     }
 }
 
@@ -249,16 +230,18 @@ mod tests {
     fn entries_are_within_the_limits_and_spread() {
         let k = HsrKinematics::default_model();
         let t = StartTable::build(&k);
-        assert_eq!(t.arm.len(), ENTRIES);
+        assert_eq!(t.entries.len(), ENTRIES);
         let (lo, hi) = k.position_bounds();
-        for a in &t.arm {
-            assert!(k.within_limits(&whole_body([0.0; 3], *a), 0.0), "{a:?}");
+        for e in &t.entries {
+            let a = e.arm;
+            assert!(k.within_limits(&whole_body([0.0; 3], a), 0.0), "{a:?}");
         }
         // every joint's range is covered end to end
         for j in 0..5 {
             let (min, max) = t
-                .arm
+                .entries
                 .iter()
+                .map(|e| e.arm)
                 .fold((f64::MAX, f64::MIN), |(a, b), q| (a.min(q[j]), b.max(q[j])));
             let span = hi[ARM_OFFSET + j] - lo[ARM_OFFSET + j];
             assert!(
@@ -279,10 +262,13 @@ mod tests {
         let t = StartTable::build(&k);
         let seed = whole_body([0.3, -0.2, 0.7], [0.0; 5]);
         for i in [0, 17, 255, 511] {
-            let q = whole_body(base_of(&seed), t.arm[i]);
+            let q = whole_body(base_of(&seed), t.entries[i].arm);
             let pose = k.hand_pose(&q);
             let goal = StartGoal::Full(pose.rotation.to_rotation_matrix());
-            let s = t.start(&pose.translation.vector, &goal, &seed, false, 0);
+            let s = t
+                .starts(&pose.translation.vector, &goal, &seed, false)
+                .get(0)
+                .unwrap();
             assert_eq!(s, q);
         }
     }
@@ -310,7 +296,7 @@ mod tests {
                 StartGoal::Full(pose.rotation.to_rotation_matrix()),
             ];
             for (kind, goal) in goals.into_iter().enumerate() {
-                let s = t.start(&p, &goal, &seed, true, 0);
+                let s = t.starts(&p, &goal, &seed, true).get(0).unwrap();
                 assert!(k.within_limits(&s, 1e-12), "{s}");
                 let got = k.hand_pose(&s);
                 let d = got.translation.vector - p;

@@ -252,6 +252,47 @@ impl PlayStats {
     }
 }
 
+/// `/clock` (`rosgraph_msgs/msg/Clock`, ClockQoS) carrying a bag's time, as `ros2 bag play
+/// --clock` publishes it: the bag's start `start_ns` at the wall instant `start_at` (held
+/// until then), then advancing `rate` times as fast as wall time, `hz` messages per wall
+/// second, until dropped.
+pub struct BagClock(tokio::task::JoinHandle<()>);
+
+impl BagClock {
+    pub fn start(
+        node: &mut RosNode,
+        start_ns: u64,
+        start_at: std::time::Instant,
+        rate: f64,
+        hz: f64,
+    ) -> Result<BagClock, BagToolError> {
+        let publisher = node.publisher::<hsr_handover_msgs::rosgraph_msgs::Clock>(
+            "/clock",
+            crate::ros::qos::clock(),
+        )?;
+        let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / hz));
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        Ok(BagClock(tokio::spawn(async move {
+            loop {
+                tick.tick().await;
+                let wall = std::time::Instant::now()
+                    .saturating_duration_since(start_at)
+                    .as_secs_f64();
+                let ns = start_ns as f64 + wall * rate * 1e9;
+                let _ = publisher.publish(hsr_handover_msgs::rosgraph_msgs::Clock {
+                    clock: hsr_handover_msgs::builtin_interfaces::Time::from_nanos(ns as i64),
+                });
+            }
+        })))
+    }
+}
+
+impl Drop for BagClock {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
+}
+
 /// Replays a bag with its recorded timing and QoS. Returns the number of messages published.
 pub async fn play(
     node: &mut RosNode,
@@ -293,38 +334,19 @@ pub async fn play_stats(
         pubs.insert(t.name.clone(), p);
     }
     let start_bag = reader.start_time_ns();
-    let clock = match opts.clock_hz {
-        Some(hz) if hz.is_finite() && hz > 0.0 => Some((
-            node.publisher::<hsr_handover_msgs::rosgraph_msgs::Clock>(
-                "/clock",
-                crate::ros::qos::clock(),
-            )?,
-            1.0 / hz,
-        )),
-        _ => None,
-    };
-    let publish_clock = |wall: f64| {
-        if let Some((p, _)) = &clock {
-            let ns = start_bag as f64 + wall * opts.rate.max(1e-6) * 1e9;
-            let _ = p.publish(hsr_handover_msgs::rosgraph_msgs::Clock {
-                clock: hsr_handover_msgs::builtin_interfaces::Time::from_nanos(ns as i64),
-            });
-        }
-    };
     // Give subscribers a moment to match the new writers (the clock already runs: nodes
     // on simulated time see the bag's start).
-    publish_clock(0.0);
-    let start_wall = match opts.start_at {
-        Some(at) => {
-            tokio::time::sleep_until(at.into()).await;
-            at
+    let start_wall = opts
+        .start_at
+        .unwrap_or_else(|| std::time::Instant::now() + std::time::Duration::from_millis(500));
+    let rate = opts.rate.max(1e-6);
+    let _clock = match opts.clock_hz {
+        Some(hz) if hz.is_finite() && hz > 0.0 => {
+            Some(BagClock::start(node, start_bag, start_wall, rate, hz)?)
         }
-        None => {
-            tokio::time::sleep(std::time::Duration::from_millis(500)).await;
-            std::time::Instant::now()
-        }
+        _ => None,
     };
-    let mut next_clock = 0.0;
+    tokio::time::sleep_until(start_wall.into()).await;
     let mut count = 0;
     let mut last_bag_t = 0.0;
     let mut next_progress = opts.progress_every;
@@ -335,27 +357,8 @@ pub async fn play_stats(
             continue;
         };
         let bag_t = (m.log_time_ns.saturating_sub(start_bag)) as f64 * 1e-9;
-        let wall_t = bag_t / opts.rate.max(1e-6);
-        loop {
-            let elapsed = start_wall.elapsed().as_secs_f64();
-            if let Some((_, period)) = &clock {
-                if elapsed >= next_clock {
-                    publish_clock(elapsed);
-                    while next_clock <= elapsed {
-                        next_clock += period;
-                    }
-                }
-            }
-            if wall_t <= elapsed {
-                break;
-            }
-            let until = if clock.is_some() {
-                wall_t.min(next_clock)
-            } else {
-                wall_t
-            };
-            tokio::time::sleep(std::time::Duration::from_secs_f64(until - elapsed)).await;
-        }
+        let due = start_wall + std::time::Duration::from_secs_f64(bag_t / rate);
+        tokio::time::sleep_until(due.into()).await;
         if let Err(e) = p(&m.data) {
             node.log.warn(format!(
                 "{}: message at {:.3} s not published: {e}",

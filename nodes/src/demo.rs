@@ -24,7 +24,7 @@ use hsr_handover_msgs::{
 };
 
 use crate::{
-    bag_tools::{self, PlayOptions, Recorder},
+    bag_tools::{self, BagClock, PlayOptions, Recorder},
     context_estimator, convert, dmp_executor, fake_hsr, handover_policy,
     ros::{qos, DdsOptions, RosArgs, RosNode},
     topics::SUITE_TOPICS,
@@ -226,23 +226,14 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         let start_ns = hsr_handover::io::bag::BagReader::open(&opts.input)
             .map_err(bag_tools::BagToolError::from)?
             .start_time_ns();
-        let publisher =
-            harness.publisher::<hsr_handover_msgs::rosgraph_msgs::Clock>("/clock", qos::clock())?;
-        Some(tokio::spawn(async move {
-            let hz = (SIM_CLOCK_HZ * rate).min(MAX_CLOCK_HZ);
-            let mut tick = tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / hz));
-            tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
-            loop {
-                tick.tick().await;
-                let wall = std::time::Instant::now()
-                    .saturating_duration_since(bag_start_at)
-                    .as_secs_f64();
-                let ns = start_ns as f64 + wall * rate * 1e9;
-                let _ = publisher.publish(hsr_handover_msgs::rosgraph_msgs::Clock {
-                    clock: hsr_handover_msgs::builtin_interfaces::Time::from_nanos(ns as i64),
-                });
-            }
-        }))
+        let hz = (SIM_CLOCK_HZ * rate).min(MAX_CLOCK_HZ);
+        Some(BagClock::start(
+            &mut harness,
+            start_ns,
+            bag_start_at,
+            rate,
+            hz,
+        )?)
     } else {
         None
     };
@@ -360,9 +351,7 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         tokio::time::sleep(std::time::Duration::from_millis(100)).await;
     }
     operator.abort();
-    if let Some(c) = clock {
-        c.abort();
-    }
+    drop(clock);
     for (name, h) in nodes {
         if h.is_finished() {
             if let Ok(Err(e)) = h.await {

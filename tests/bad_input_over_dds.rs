@@ -22,10 +22,10 @@ use hsr_handover_tests::{private_domain, result_of, ros_args, straight_plan, wit
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn malformed_plans_are_refused_and_nothing_is_commanded() {
     let dds = private_domain(2);
-    let robot = tokio::spawn(fake_hsr::run(RosArgs::default(), dds));
+    let robot = tokio::spawn(fake_hsr::run(RosArgs::default(), dds.clone()));
     let exec = tokio::spawn(dmp_executor::run(
         ros_args(&["context_timeout:=0.0", "plan_source:=/bad_input_test"]),
-        dds,
+        dds.clone(),
     ));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("bad_input_test", &RosArgs::default(), &dds).unwrap();

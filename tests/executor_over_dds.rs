@@ -64,8 +64,8 @@ async fn rig(dds: DdsOptions, robot_params: &[&str], exec_params: &[&str]) -> Ri
         "plan_source:=/executor_test",
     ];
     ep.extend_from_slice(exec_params);
-    let robot = tokio::spawn(fake_hsr::run(ros_args(&rp), dds));
-    let exec = tokio::spawn(dmp_executor::run(ros_args(&ep), dds));
+    let robot = tokio::spawn(fake_hsr::run(ros_args(&rp), dds.clone()));
+    let exec = tokio::spawn(dmp_executor::run(ros_args(&ep), dds.clone()));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("executor_test", &RosArgs::default(), &dds).unwrap();
     let plans = t.publisher("/handover/plan", qos::reliable(10)).unwrap();
@@ -419,7 +419,7 @@ async fn streaming_to_a_realistic_robot_hands_the_object_over() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn follow_joint_trajectory_actions_execute_a_handover() {
     let dds = private_domain(15);
-    let r = rig(dds, &[], &["command_interface:=action"]).await;
+    let r = rig(dds.clone(), &[], &["command_interface:=action"]).await;
     // The fake HSR's action server rejects a goal naming an unknown joint.
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("action_test", &RosArgs::default(), &dds).unwrap();
@@ -499,7 +499,7 @@ async fn a_plan_that_moves_the_base_is_refused_without_odometry() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn a_plan_from_another_node_is_ignored() {
     let dds = private_domain(17);
-    let r = rig(dds, &[], &[]).await;
+    let r = rig(dds.clone(), &[], &[]).await;
     let (mut other, _): (RosNode, NoParams) =
         RosNode::start("intruder", &RosArgs::default(), &dds).unwrap();
     let theirs = other

@@ -50,10 +50,10 @@ async fn rig(dds: DdsOptions, behaviour: &str, exec_params: &[&str]) -> Rig {
     let b = format!("receiver.behaviour:={behaviour}");
     let robot = tokio::spawn(fake_hsr::run(
         ros_args(&["receiver.position:=[1.0, 0.078]", &b]),
-        dds,
+        dds.clone(),
     ));
-    let exec = tokio::spawn(dmp_executor::run(ros_args(exec_params), dds));
-    let policy = tokio::spawn(handover_policy::run(ros_args(&[]), dds));
+    let exec = tokio::spawn(dmp_executor::run(ros_args(exec_params), dds.clone()));
+    let policy = tokio::spawn(handover_policy::run(ros_args(&[]), dds.clone()));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("handover_test", &RosArgs::default(), &dds).unwrap();
     let contexts = t

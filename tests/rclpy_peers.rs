@@ -15,24 +15,27 @@ use hsr_handover_tests::{
 };
 
 /// Starts the named nodes in this process, each on its own participant.
-fn start(nodes: &[&str], dds: DdsOptions) {
+fn start(nodes: &[&str], dds: &DdsOptions) {
     start_with(nodes, dds, &[]);
 }
 
 /// [`start`] with the same `-p` parameters for every node.
-fn start_with(nodes: &[&str], dds: DdsOptions, params: &[&str]) {
+fn start_with(nodes: &[&str], dds: &DdsOptions, params: &[&str]) {
     for n in nodes {
+        let dds = dds.clone();
         let args = ros_args(params);
         match *n {
-            "fake_hsr" => drop(tokio::spawn(async move { fake_hsr::run(args, dds).await })),
-            "dmp_executor" => drop(tokio::spawn(
-                async move { dmp_executor::run(args, dds).await },
-            )),
+            "fake_hsr" => drop(tokio::spawn(async move {
+                fake_hsr::run(args, dds.clone()).await
+            })),
+            "dmp_executor" => drop(tokio::spawn(async move {
+                dmp_executor::run(args, dds.clone()).await
+            })),
             "context_estimator" => drop(tokio::spawn(async move {
-                context_estimator::run(args, dds).await
+                context_estimator::run(args, dds.clone()).await
             })),
             "handover_policy" => drop(tokio::spawn(async move {
-                handover_policy::run(args, dds).await
+                handover_policy::run(args, dds.clone()).await
             })),
             other => panic!("no node {other}"),
         }
@@ -40,12 +43,12 @@ fn start_with(nodes: &[&str], dds: DdsOptions, params: &[&str]) {
 }
 
 /// `ros2_peer.py CHECK ARGS` on the domain.
-fn peer_command(dds: DdsOptions, check: &[&str]) -> std::process::Command {
+fn peer_command(dds: &DdsOptions, check: &[&str]) -> std::process::Command {
     rclpy(dds, "tests/python/ros2_peer.py", check)
 }
 
 /// Runs `ros2_peer.py CHECK ARGS` on the domain; panics with its output unless it passes.
-async fn peer(dds: DdsOptions, check: &[&str]) -> String {
+async fn peer(dds: &DdsOptions, check: &[&str]) -> String {
     let mut cmd = peer_command(dds, check);
     let out = tokio::task::spawn_blocking(move || cmd.output())
         .await
@@ -74,11 +77,11 @@ async fn rclpy_sees_the_nodes_topics_and_joint_states() {
         "context_estimator",
         "handover_policy",
     ];
-    start(&nodes, dds);
+    start(&nodes, &dds);
     let mut check = vec!["graph"];
     check.extend(nodes);
-    peer(dds, &check).await;
-    peer(dds, &["echo"]).await;
+    peer(&dds, &check).await;
+    peer(&dds, &["echo"]).await;
 }
 
 /// `ros2 param`: a live parameter takes effect (fake_hsr `rate_hz` 100 -> 50 halves the
@@ -88,8 +91,8 @@ async fn rclpy_sees_the_nodes_topics_and_joint_states() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn rclpy_parameters_tell_the_truth() {
     let dds = private_domain(51);
-    start(&["fake_hsr", "dmp_executor"], dds);
-    let out = peer(dds, &["params"]).await;
+    start(&["fake_hsr", "dmp_executor"], &dds);
+    let out = peer(&dds, &["params"]).await;
     assert!(out.contains("refused sets changed nothing"), "{out}");
 }
 
@@ -99,8 +102,8 @@ async fn rclpy_parameters_tell_the_truth() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn rclpy_clock_drives_a_node_on_simulated_time() {
     let dds = private_domain(52);
-    start_with(&["fake_hsr"], dds, &["use_sim_time:=true"]);
-    peer(dds, &["clock"]).await;
+    start_with(&["fake_hsr"], &dds, &["use_sim_time:=true"]);
+    peer(&dds, &["clock"]).await;
 }
 
 /// The HSR played by an rclpy node (joint states, odometry, wrist wrench; it follows the
@@ -113,10 +116,10 @@ async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
     use std::process::Stdio;
     let dds = private_domain(53);
     // the stand-in's wrench is zero: an object of no weight (nothing to baseline away)
-    start_with(&["dmp_executor"], dds, &["object_mass:=0.0"]);
-    start(&["handover_policy"], dds);
+    start_with(&["dmp_executor"], &dds, &["object_mass:=0.0"]);
+    start(&["handover_policy"], &dds);
     let urdf = repo("urdf/hsrb.urdf").display().to_string();
-    let mut hsr = peer_command(dds, &["hsr", &urdf])
+    let mut hsr = peer_command(&dds, &["hsr", &urdf])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -175,10 +178,10 @@ async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_packa
         ros_msgs_prefix().display()
     );
     let dds = private_domain(54);
-    start(&["dmp_executor", "handover_policy"], dds);
+    start(&["dmp_executor", "handover_policy"], &dds);
     start_with(
         &["fake_hsr"],
-        dds,
+        &dds,
         &[
             "receiver.position:=[1.0, 0.078]",
             "receiver.behaviour:=takes",
@@ -187,7 +190,7 @@ async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_packa
     let (mut h, _): (RosNode, NoParams) =
         RosNode::start("rclpy_action_perception", &RosArgs::default(), &dds).unwrap();
     let perception = perceive_training_receiver(&mut h);
-    let out = peer(dds, &["action"]).await;
+    let out = peer(&dds, &["action"]).await;
     perception.abort();
     assert!(out.contains("HANDED_OVER"), "{out}");
 }

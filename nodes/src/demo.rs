@@ -208,7 +208,7 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         ($m:ident, $overrides:expr) => {{
             let mut overrides: Vec<(&str, &str)> = $overrides.to_vec();
             overrides.push(("use_sim_time", sim));
-            let (args, d) = (node_args($m::PARAMS_FILE, &overrides), dds);
+            let (args, d) = (node_args($m::PARAMS_FILE, &overrides), dds.clone());
             nodes.push((
                 $m::NAME,
                 tokio::spawn(async move { $m::run(args, d).await }),

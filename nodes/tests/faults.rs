@@ -820,7 +820,7 @@ async fn estimator_killed_mid_approach() {
     let exec = executor(domain, "stream");
     let _policy = Proc::start("handover_policy", domain, &[]);
     let mut estimator = Proc::start("context_estimator", domain, &["use_2d:=false"]);
-    let w = watch_with(dds, false);
+    let w = watch_with(dds.clone(), false);
     let template = standing_frame();
     let (mut cam, _): (RosNode, NoParams) =
         RosNode::start("camera", &RosArgs::default(), &dds).unwrap();

@@ -60,7 +60,8 @@ fn bench(c: &mut Criterion) {
     ] {
         args.params.push((k.into(), v.into()));
     }
-    let node_task = rt.spawn(async move { context_estimator::run(args, dds).await });
+    let node_dds = dds.clone();
+    let node_task = rt.spawn(async move { context_estimator::run(args, node_dds).await });
     let (mut harness, _): (RosNode, NoParams) =
         RosNode::start("latency_bench", &RosArgs::default(), &dds).unwrap();
     let publisher = harness

@@ -74,14 +74,14 @@ fn bench(c: &mut Criterion) {
     let _guard = rt.enter();
     let robot = rt.spawn(fake_hsr::run(
         args(&[("receiver.behaviour", "never_pulls")]),
-        dds,
+        dds.clone(),
     ));
     // The contexts come only on a change here, not at the estimator's rate: no staleness hold.
     let exec = rt.spawn(dmp_executor::run(
         args(&[("context_timeout", "0.0"), ("command_mode", "trajectory")]),
-        dds,
+        dds.clone(),
     ));
-    let policy = rt.spawn(handover_policy::run(RosArgs::default(), dds));
+    let policy = rt.spawn(handover_policy::run(RosArgs::default(), dds.clone()));
     let (mut harness, _): (RosNode, NoParams) =
         RosNode::start("context_to_command_bench", &RosArgs::default(), &dds).unwrap();
     let contexts = harness

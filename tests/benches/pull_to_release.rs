@@ -45,10 +45,10 @@ fn main() {
         let nodes = [
             tokio::spawn(fake_hsr::run(
                 ros_args(&["receiver.position:=[1.0, 0.078]", "receiver.behaviour:=takes"]),
-                dds,
+                dds.clone(),
             )),
-            tokio::spawn(dmp_executor::run(ros_args(&[]), dds)),
-            tokio::spawn(handover_policy::run(ros_args(&[]), dds)),
+            tokio::spawn(dmp_executor::run(ros_args(&[]), dds.clone())),
+            tokio::spawn(handover_policy::run(ros_args(&[]), dds.clone())),
         ];
         let (mut h, _): (RosNode, NoParams) =
             RosNode::start("pull_to_release_bench", &RosArgs::default(), &dds).unwrap();

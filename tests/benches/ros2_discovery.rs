@@ -18,7 +18,7 @@ use hsr_handover_nodes::{
 };
 use hsr_handover_tests::{collect, median_and_p99, private_domain, rclpy, ros_args};
 
-fn python(dds: DdsOptions, args: &[String]) -> String {
+fn python(dds: &DdsOptions, args: &[String]) -> String {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let out = rclpy(dds, "tests/python/ros2_discovery.py", &args)
         .output()
@@ -43,7 +43,7 @@ fn main() {
         .unwrap();
     rt.block_on(async move {
         let dds = private_domain(44);
-        let _hsr = tokio::spawn(fake_hsr::run(ros_args(&[]), dds));
+        let _hsr = tokio::spawn(fake_hsr::run(ros_args(&[]), dds.clone()));
         let (mut h, _): (RosNode, NoParams) =
             RosNode::start("discovery_bench", &RosArgs::default(), &dds).unwrap();
         let got = collect(
@@ -53,8 +53,9 @@ fn main() {
         tokio::time::sleep(std::time::Duration::from_secs(1)).await;
 
         let n = runs.to_string();
+        let py_dds = dds.clone();
         let text = tokio::task::spawn_blocking(move || {
-            python(dds, &["services".into(), n, "fake_hsr".into()])
+            python(&py_dds, &["services".into(), n, "fake_hsr".into()])
         })
         .await
         .unwrap();
@@ -86,9 +87,10 @@ fn main() {
 
         for delay in [0, 100] {
             let n = runs.to_string();
+            let dds = dds.clone();
             let text = tokio::task::spawn_blocking(move || {
                 python(
-                    dds,
+                    &dds,
                     &[
                         "oneshot".into(),
                         n,

@@ -380,7 +380,7 @@ pub fn ros_msgs_prefix() -> std::path::PathBuf {
 /// `python SCRIPT ARGS` in the rclpy venv on `dds`'s domain, loopback only, with the
 /// suite's rosidl-built interface package importable.
 pub fn rclpy(
-    dds: hsr_handover_nodes::DdsOptions,
+    dds: &hsr_handover_nodes::DdsOptions,
     script: &str,
     args: &[&str],
 ) -> std::process::Command {

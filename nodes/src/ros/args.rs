@@ -23,6 +23,8 @@ pub struct RosArgs {
     pub remaps: Vec<Remap>,
     /// `--log-level`.
     pub log_level: Option<String>,
+    /// `-e` / `--enclave`: the SROS2 enclave the node authenticates as ([`super::security`]).
+    pub enclave: Option<String>,
     /// Arguments that are not ROS arguments.
     pub rest: Vec<String>,
 }
@@ -108,9 +110,7 @@ impl RosArgs {
                     let v = value("--log-level")?;
                     out.log_level = Some(v.rsplit(":=").next().unwrap_or(&v).to_string());
                 }
-                "-e" | "--enclave" => {
-                    value(&a)?;
-                }
+                "-e" | "--enclave" => out.enclave = Some(value(&a)?),
                 other => return Err(ArgsError::Unknown(other.to_string())),
             }
         }
@@ -163,10 +163,13 @@ mod tests {
             "__ns:=/robot",
             "--log-level",
             "debug",
+            "--enclave",
+            "/hsr_handover/fake_hsr",
             "--",
             "tail",
         ])
         .unwrap();
+        assert_eq!(a.enclave.as_deref(), Some("/hsr_handover/fake_hsr"));
         assert_eq!(a.rest, vec!["--verbose", "tail"]);
         assert_eq!(a.params_files, vec![PathBuf::from("p.yaml")]);
         assert_eq!(a.params, vec![("rate".into(), "50.0".into())]);

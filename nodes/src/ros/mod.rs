@@ -8,6 +8,7 @@ pub mod log;
 pub mod param_services;
 pub mod params;
 pub mod qos;
+pub mod security;
 pub mod session;
 pub mod writers;
 
@@ -15,4 +16,5 @@ pub use args::RosArgs;
 pub use clock::Clock;
 pub use log::Logger;
 pub use param_services::NodeParams;
+pub use security::Security;
 pub use session::{DdsOptions, RosNode, SessionError};

@@ -19,16 +19,19 @@ use super::{
     log::Logger,
     param_services::{self, NodeParams, ParamStore},
     params,
+    security::{Decision, Security, SecurityError},
 };
 
-/// Where the node's DDS participant talks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Where the node's DDS participant talks, and as whom.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DdsOptions {
     /// ROS_DOMAIN_ID.
     pub domain_id: u16,
     /// Only use the loopback interface (ROS_LOCALHOST_ONLY=1 /
     /// ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST). Tests and `handover demo` always set this.
     pub localhost_only: bool,
+    /// ROS 2 security (`ROS_SECURITY_*`); `None`: off.
+    pub security: Option<Security>,
 }
 
 /// Errors while bringing a node up.
@@ -36,6 +39,8 @@ pub struct DdsOptions {
 pub enum SessionError {
     #[error("ROS_DOMAIN_ID={0:?} is not a domain id (0..=232)")]
     DomainId(String),
+    #[error(transparent)]
+    Security(#[from] SecurityError),
     #[error("cannot create the DDS participant on domain {domain}: {reason}")]
     Participant { domain: u16, reason: String },
     #[error("invalid node name {name:?}: {reason}")]
@@ -57,8 +62,9 @@ pub enum SessionError {
 }
 
 impl DdsOptions {
-    /// Reads `ROS_DOMAIN_ID` (default 0), `ROS_LOCALHOST_ONLY` (Humble) and
-    /// `ROS_AUTOMATIC_DISCOVERY_RANGE` (Jazzy) from the environment, as rcl does.
+    /// Reads `ROS_DOMAIN_ID` (default 0), `ROS_LOCALHOST_ONLY` (Humble),
+    /// `ROS_AUTOMATIC_DISCOVERY_RANGE` (Jazzy) and the `ROS_SECURITY_*` variables
+    /// ([`Security::from_env`]) from the environment, as rcl does.
     pub fn from_env() -> Result<DdsOptions, SessionError> {
         let domain_id = match std::env::var("ROS_DOMAIN_ID") {
             Ok(s) if !s.trim().is_empty() => match s.trim().parse::<u16>() {
@@ -73,6 +79,7 @@ impl DdsOptions {
         Ok(DdsOptions {
             domain_id,
             localhost_only,
+            security: Security::from_env()?,
         })
     }
 
@@ -81,21 +88,53 @@ impl DdsOptions {
         DdsOptions {
             domain_id,
             localhost_only: true,
+            security: None,
         }
     }
 
-    /// Creates the ros2-client context (one DDS participant).
-    pub fn context(&self) -> Result<Context, SessionError> {
+    /// The same, secured with `security`.
+    pub fn secured(self, security: Security) -> DdsOptions {
+        DdsOptions {
+            security: Some(security),
+            ..self
+        }
+    }
+
+    /// Creates the ros2-client context (one DDS participant) for a node with `--enclave`
+    /// `enclave`, and the warning to log if security is on but this node runs without it.
+    pub fn context(
+        &self,
+        enclave: Option<&str>,
+    ) -> Result<(Context, Option<String>), SessionError> {
         let mut b = ros2_client::dds::rustdds::DomainParticipantBuilder::new(self.domain_id);
         if self.localhost_only {
             b = b.with_only_networks([Ipv4Addr::LOCALHOST]);
+        }
+        let decision = match &self.security {
+            None => Decision::Off,
+            Some(s) => s.decide(enclave)?,
+        };
+        let mut warning = None;
+        match decision {
+            Decision::Off => {}
+            Decision::Unsecured(w) => warning = Some(w),
+            Decision::Enclave { dir, .. } => {
+                // sros2 writes unencrypted keys (and RustDDS reads no other kind)
+                b = b.builtin_security(
+                    ros2_client::dds::rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(
+                        dir,
+                        String::new(),
+                    ),
+                );
+            }
         }
         let err = |e: &dyn std::fmt::Display| SessionError::Participant {
             domain: self.domain_id,
             reason: e.to_string(),
         };
         let dp = b.build().map_err(|e| err(&e))?;
-        Context::from_domain_participant(dp).map_err(|e| err(&e))
+        let context = Context::from_domain_participant(dp).map_err(|e| err(&e))?;
+        Ok((context, warning))
     }
 }
 
@@ -160,7 +199,7 @@ impl RosNode {
         let options = NodeOptions::new()
             .enable_rosout(true)
             .start_parameter_services(false);
-        let context = dds.context()?;
+        let (context, security_warning) = dds.context(args.enclave.as_deref())?;
         let mut node =
             context
                 .new_node(node_name, options)
@@ -169,6 +208,9 @@ impl RosNode {
                     reason: e.to_string(),
                 })?;
         let log = Logger::new(&node, &fq, args.log_level.as_deref());
+        if let Some(w) = security_warning {
+            log.warn(&w);
+        }
         let (live_tx, live_rx) = tokio::sync::watch::channel(config.clone());
         let services = param_services::serve(
             &mut node,

@@ -10,6 +10,17 @@
 # at realistic speed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# DDS Security (SROS2) links the system OpenSSL (openssl-sys), and the security test makes its
+# keystore with the openssl command: Debian's libssl-dev, pkg-config and openssl.
+if ! pkg-config --exists openssl 2> /dev/null || ! command -v openssl > /dev/null; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get > /dev/null; then
+        apt-get install -y -q libssl-dev pkg-config openssl > /dev/null \
+            || { apt-get update -q > /dev/null && apt-get install -y -q libssl-dev pkg-config openssl > /dev/null; }
+    else
+        echo "test.sh: needs OpenSSL's headers and tool: apt-get install libssl-dev pkg-config openssl" >&2
+        exit 1
+    fi
+fi
 python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
 venv=.venv-ros
 if [ ! -x "$venv/bin/python" ]; then

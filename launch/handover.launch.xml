@@ -2,25 +2,27 @@
 <!-- The hand-over suite on the robot:
        ros2 launch hsr_handover handover.launch.xml [fake_hsr:=true] [use_sim_time:=true]
      with the install prefix on AMENT_PREFIX_PATH (scripts/install.sh PREFIX; see the README).
-     Then start a hand-over with `handover execute` or `ros2 action send_goal /handover/execute ...`. -->
+     Then start a hand-over with `handover execute` or `ros2 action send_goal /handover/execute ...`.
+     Each node has its own SROS2 enclave (/hsr_handover/<node>); it is used only with
+     ROS_SECURITY_ENABLE=true (README, "Security"). -->
 <launch>
   <arg name="fake_hsr" default="false" description="also start the kinematic fake HSR (no robot)"/>
   <arg name="use_sim_time" default="false" description="follow /clock, e.g. ros2 bag play --clock"/>
   <arg name="params_dir" default="$(find-pkg-share hsr_handover)/params" description="the nodes' params files"/>
 
-  <node pkg="hsr_handover" exec="context_estimator" name="context_estimator" output="screen">
+  <node pkg="hsr_handover" exec="context_estimator" name="context_estimator" output="screen" ros_args="--enclave /hsr_handover/context_estimator">
     <param from="$(var params_dir)/context_estimator.yaml"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
-  <node pkg="hsr_handover" exec="handover_policy" name="handover_policy" output="screen">
+  <node pkg="hsr_handover" exec="handover_policy" name="handover_policy" output="screen" ros_args="--enclave /hsr_handover/handover_policy">
     <param from="$(var params_dir)/handover_policy.yaml"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
-  <node pkg="hsr_handover" exec="dmp_executor" name="dmp_executor" output="screen">
+  <node pkg="hsr_handover" exec="dmp_executor" name="dmp_executor" output="screen" ros_args="--enclave /hsr_handover/dmp_executor">
     <param from="$(var params_dir)/dmp_executor.yaml"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>
-  <node if="$(var fake_hsr)" pkg="hsr_handover" exec="fake_hsr" name="fake_hsr" output="screen">
+  <node if="$(var fake_hsr)" pkg="hsr_handover" exec="fake_hsr" name="fake_hsr" output="screen" ros_args="--enclave /hsr_handover/fake_hsr">
     <param from="$(var params_dir)/fake_hsr.yaml"/>
     <param name="use_sim_time" value="$(var use_sim_time)"/>
   </node>

@@ -1,6 +1,6 @@
 //! The suite's ROS 2 XML launch file (`launch/handover.launch.xml`), read without ROS: what
 //! `handover launch` starts on a machine without `ros2 launch`. The subset this file uses:
-//! `<arg name default>` (overridden by `name:=value`), `<node pkg exec name if>` with
+//! `<arg name default>` (overridden by `name:=value`), `<node pkg exec name if ros_args>` with
 //! `<param from>` (a params file) and `<param name value>`, and the substitutions
 //! `$(var NAME)` and `$(find-pkg-share hsr_handover)`. Anything else is an error that names it.
 
@@ -18,6 +18,8 @@ pub struct NodeLaunch {
     pub name: String,
     pub params_files: Vec<PathBuf>,
     pub params: Vec<(String, String)>,
+    /// The `ros_args` attribute, split at white space (e.g. `--enclave /hsr_handover/x`).
+    pub extra_ros_args: Vec<String>,
 }
 
 impl NodeLaunch {
@@ -36,6 +38,7 @@ impl NodeLaunch {
             a.push("-p".into());
             a.push(format!("{k}:={v}"));
         }
+        a.extend(self.extra_ros_args.iter().cloned());
         a
     }
 }
@@ -138,11 +141,19 @@ pub fn parse(
                     None => true,
                     Some(c) => truthy(&subst(&c, &vars)?).map_err(unsupported)?,
                 };
+                let extra_ros_args = match get("ros_args") {
+                    None => vec![],
+                    Some(a) => subst(&a, &vars)?
+                        .split_whitespace()
+                        .map(str::to_string)
+                        .collect(),
+                };
                 let n = NodeLaunch {
                     name: get("name").unwrap_or_else(|| exec.clone()),
                     exec,
                     params_files: vec![],
                     params: vec![],
+                    extra_ros_args,
                 };
                 if empty {
                     if on {
@@ -261,6 +272,16 @@ mod tests {
             )]
         );
         assert_eq!(nodes[2].params, [("use_sim_time".into(), "false".into())]);
+        // each node its own SROS2 enclave
+        let a = nodes[2].ros_args();
+        assert_eq!(
+            a[a.len() - 2..],
+            ["--enclave", "/hsr_handover/dmp_executor"]
+        );
+        assert!(
+            crate::ros::RosArgs::parse(a).unwrap().enclave.as_deref()
+                == Some("/hsr_handover/dmp_executor")
+        );
         let nodes = shipped(&[("fake_hsr", "true"), ("use_sim_time", "true")]).unwrap();
         assert_eq!(nodes.len(), 4);
         assert_eq!(nodes[3].exec, "fake_hsr");

@@ -35,17 +35,7 @@ done
 rm -rf "$share/params" "$share/urdf" "$share/bags" "$share/launch"
 cp -r params urdf bags launch "$share/"
 version=$(sed -n 's/^version *= *"\(.*\)"/\1/p' Cargo.toml | head -1)
-cat > "$share/package.xml" <<XML
-<?xml version="1.0"?>
-<package format="3">
-  <name>hsr_handover</name>
-  <version>$version</version>
-  <description>Context-aware robot-to-human hand-over for the Toyota HSR (Rust nodes)</description>
-  <maintainer email="hsr-handover@example.org">hsr-handover</maintainer>
-  <license>Apache-2.0</license>
-  <exec_depend>hsr_handover_msgs</exec_depend>
-  <export><build_type>cargo</build_type></export>
-</package>
-XML
+# the package manifest colcon builds from (nodes/package.xml), with the workspace's version
+sed "s#<version>.*</version>#<version>$version</version>#" nodes/package.xml > "$share/package.xml"
 touch "$prefix/share/ament_index/resource_index/packages/hsr_handover"
 echo "installed hsr_handover $version into $prefix"

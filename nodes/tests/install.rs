@@ -1,10 +1,11 @@
 //! An installed suite finds its defaults without the source tree: `scripts/install.sh
 //! --no-build PREFIX` lays out an ament prefix, and the installed policy node, started from
-//! elsewhere, loads the policy from PREFIX/share/hsr_handover.
+//! elsewhere, loads the policy from PREFIX/share/hsr_handover. `colcon build` of the package
+//! (`nodes/package.xml`) installs the same, where `ros2 run` looks.
 
 use std::{
     io::{BufRead, BufReader},
-    path::Path,
+    path::{Path, PathBuf},
     process::{Command, Stdio},
 };
 
@@ -16,15 +17,10 @@ fn repo() -> &'static Path {
 fn an_installed_node_loads_its_defaults_from_the_prefix() {
     let prefix = std::env::temp_dir().join(format!("hsr_install_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&prefix);
-    // the binaries this test run was built with
-    let target = Path::new(env!("CARGO_BIN_EXE_handover"))
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/release");
     let out = Command::new(repo().join("scripts/install.sh"))
         .arg("--no-build")
         .arg(&prefix)
-        .env("CARGO_TARGET_DIR", target)
+        .env("CARGO_TARGET_DIR", target())
         .output()
         .expect("install.sh runs");
     assert!(
@@ -49,9 +45,24 @@ fn an_installed_node_loads_its_defaults_from_the_prefix() {
         .join("share/ament_index/resource_index/packages/hsr_handover")
         .exists());
 
-    let mut node = Command::new(prefix.join("bin/handover_policy"))
+    loads_its_policy_from(&prefix.join("bin/handover_policy"), &share, 172);
+    let _ = std::fs::remove_dir_all(&prefix);
+}
+
+/// The binaries this test run was built with (`target/release`).
+fn target() -> &'static Path {
+    Path::new(env!("CARGO_BIN_EXE_handover"))
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/release")
+}
+
+/// Starts the policy node `exe` from elsewhere (on its own `domain`) and checks it loads its
+/// policy from `share`.
+fn loads_its_policy_from(exe: &Path, share: &Path, domain: u16) {
+    let mut node = Command::new(exe)
         .current_dir(std::env::temp_dir())
-        .env("ROS_DOMAIN_ID", "172")
+        .env("ROS_DOMAIN_ID", domain.to_string())
         .env("ROS_LOCALHOST_ONLY", "1")
         .env_remove("HSR_HANDOVER_SHARE")
         .stderr(Stdio::piped())
@@ -79,7 +90,87 @@ fn an_installed_node_loads_its_defaults_from_the_prefix() {
         "the installed node loads {loaded}, not from {}",
         want.display()
     );
-    let _ = std::fs::remove_dir_all(&prefix);
+}
+
+/// `colcon build` with the ROS 2 wheels' ament_cmake (the venv scripts/test.sh makes) builds
+/// the package from `nodes/package.xml`; the ament index of the installed workspace then
+/// resolves `hsr_handover` as `ros2 run` does (ament_index_python), and the node there finds
+/// its defaults. The binaries are this test run's (`-DHSR_CARGO_BUILD=OFF`): cargo cannot
+/// build inside `cargo test`.
+#[test]
+fn a_colcon_workspace_builds_the_package_where_ros2_run_finds_it() {
+    let venv = hsr_handover_tests::ros_venv();
+    let bin = venv.join("bin");
+    assert!(
+        bin.join("colcon").exists(),
+        "{} has no colcon: run scripts/test.sh",
+        venv.display()
+    );
+    let ws = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("colcon_ws");
+    let _ = std::fs::remove_dir_all(&ws);
+    std::fs::create_dir_all(&ws).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let out = Command::new(bin.join("colcon"))
+        .current_dir(&ws)
+        .args(["build", "--base-paths"])
+        .arg(repo().join("nodes"))
+        .args([
+            "--packages-select",
+            "hsr_handover",
+            "--event-handlers",
+            "console_direct+",
+            "--cmake-args",
+            "-DHSR_CARGO_BUILD=OFF",
+        ])
+        .env("PATH", &path)
+        .env("AMENT_PREFIX_PATH", &venv)
+        .env("CMAKE_PREFIX_PATH", &venv)
+        .env("CARGO_TARGET_DIR", target())
+        .output()
+        .expect("colcon runs");
+    assert!(
+        out.status.success(),
+        "colcon build: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // what `ros2 run hsr_handover handover_policy` resolves, after sourcing the workspace
+    let out = Command::new("sh")
+        .current_dir(&ws)
+        .arg("-c")
+        .arg(format!(
+            ". ./install/setup.sh && {} -c 'from ament_index_python.packages import \
+             get_package_prefix; print(get_package_prefix(\"hsr_handover\"))'",
+            bin.join("python").display()
+        ))
+        .env_remove("AMENT_PREFIX_PATH")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let prefix = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    assert_eq!(prefix, ws.join("install/hsr_handover"));
+    let lib = prefix.join("lib/hsr_handover");
+    for exe in [
+        "context_estimator",
+        "handover_policy",
+        "dmp_executor",
+        "fake_hsr",
+    ] {
+        assert!(lib.join(exe).is_file(), "{exe} in {}", lib.display());
+    }
+    loads_its_policy_from(
+        &lib.join("handover_policy"),
+        &prefix.join("share/hsr_handover"),
+        188,
+    );
 }
 
 /// The launch file starts the suite's binaries with params files that exist.

@@ -1,8 +1,8 @@
 //! ROS 2 security (SROS2) as an operator sets it up: a keystore with an enclave per node
 //! (`scripts/sros2_keystore.sh suite`, the layout `ros2 security` writes), the node binaries
 //! started with `ROS_SECURITY_ENABLE=true`, `ROS_SECURITY_STRATEGY=Enforce`,
-//! `ROS_SECURITY_KEYSTORE` and `--ros-args --enclave`. The secured suite hands the object
-//! over; a participant without credentials neither commands the arm nor reads the plan or
+//! `ROS_SECURITY_KEYSTORE` and `--ros-args --enclave`. The secured suite (fake HSR, executor,
+//! policy; the test is the operator and perception) hands the object over; a participant without credentials neither commands the arm nor reads the plan or
 //! the joint states; an authenticated operator whose permissions deny the arm and plan
 //! topics cannot publish on them.
 
@@ -13,14 +13,13 @@ use std::{
 };
 
 use hsr_handover_msgs::{
-    builtin_interfaces::Time,
     hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, HandoverPlan},
     sensor_msgs::JointState,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
 use hsr_handover_nodes::ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode, Security};
 use hsr_handover_tests::{
-    collect, private_domain, result_of, straight_plan, wait_for, Log, Operator,
+    collect, perceive_training_receiver, private_domain, result_of, wait_for, Log, Operator,
 };
 
 struct Node(std::process::Child, PathBuf);
@@ -126,23 +125,21 @@ async fn the_suite_runs_secured_and_keeps_others_out() {
         env!("CARGO_BIN_EXE_dmp_executor"),
         &dds,
         "/hsr_handover/dmp_executor",
-        // nobody publishes a receiver context here; the test plays the policy
-        &["context_timeout:=0.0"],
+        &[],
     );
-    let logs = |what: &str| format!("{what}\n{}\n{}", robot.log(), exec.log());
-
-    // the policy (the executor's default plan source) and the operator, authenticated
-    let mut policy = test_node(
-        "handover_policy",
+    let policy = secured(
+        env!("CARGO_BIN_EXE_handover_policy"),
         &dds,
-        Some("/hsr_handover/handover_policy"),
+        "/hsr_handover/handover_policy",
+        &[],
     );
-    let plans = policy
-        .publisher::<HandoverPlan>("/handover/plan", qos::reliable(10))
-        .unwrap();
-    let operator = Operator::new(&mut policy);
-    // an authenticated operator whose permissions deny the arm and the plan
-    let mut observer = test_node("observer", &dds, Some("/hsr_handover/operator"));
+    let logs = |what: &str| format!("{what}\n{}\n{}\n{}", robot.log(), exec.log(), policy.log());
+
+    // the operator, authenticated; its permissions deny the arm and the plan. It plays
+    // perception too (the training receiver's context at 10 Hz), and watches.
+    let mut observer = test_node("operator", &dds, Some("/hsr_handover/operator"));
+    let operator = Operator::new(&mut observer);
+    let _perception = perceive_training_receiver(&mut observer);
     let seen = collect(
         observer
             .subscription::<JointState>("/joint_states", qos::sensor())
@@ -212,10 +209,6 @@ async fn the_suite_runs_secured_and_keeps_others_out() {
 
     // the secured hand-over
     let h = operator.send(ExecuteHandoverGoal::default());
-    let id = operator.task_id().await;
-    let mut plan = straight_plan([0.45, 0.078, 0.95], 3.0, Time { sec: 1, nanosec: 0 });
-    plan.task_id = id;
-    plans.publish(plan).unwrap();
     let result = tokio::time::timeout(Duration::from_secs(90), result_of(h, 90.0))
         .await
         .unwrap_or_else(|_| panic!("{}", logs("no result")));

@@ -29,7 +29,7 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
     let opts = DemoOptions {
         out: out.clone(),
         input: input.clone(),
-        domain: private_domain(37).domain_id,
+        domain: private_domain(38).domain_id,
         settle: 1.0,
         verbose: false,
         // the receiver never takes the object: the robot presents and follows them

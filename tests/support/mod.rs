@@ -15,7 +15,8 @@ pub fn private_domain(offset: u16) -> hsr_handover_nodes::DdsOptions {
 pub const HANG_EXIT: i32 = 86;
 
 /// Turns a hung DDS test binary into a quick failure with evidence: if the process still
-/// runs `HSR_TEST_HANG_SECS` (default 300 s, several times the slowest binary's run) after
+/// runs `HSR_TEST_HANG_SECS` (default 600 s, four times the slowest binary's run: the DDS
+/// tests of `tests/over_dds.rs`, 145 s on an idle 2-core VM) after
 /// its first DDS test started, the stacks of all its threads (gdb, when installed) go to
 /// stderr and to `$HSR_HANG_REPORTS/<binary>-<pid>.txt`, and it exits with [`HANG_EXIT`].
 /// `scripts/test.sh` shows the reports and runs the suite once more.
@@ -34,7 +35,7 @@ pub fn start_hang_watchdog() {
         {
             Some(0.0) => return,
             Some(v) if v.is_finite() && v > 0.0 => v,
-            _ => 300.0,
+            _ => 600.0,
         };
         let spawned = std::thread::Builder::new()
             .name("hang-watchdog".into())

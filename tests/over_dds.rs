@@ -1,0 +1,21 @@
+//! Every integration test of this package that runs over DDS, in one test binary: each file
+//! is a module named after what it tests, and each test has its own private loopback domain
+//! (`tests/support`), so they run side by side as before. One binary instead of seven
+//! compiles and links the DDS and message code once (the test build was the largest part of
+//! the test command). Run one file's tests with `cargo test --release --test over_dds
+//! executor_over_dds::`.
+
+#[path = "bad_input_over_dds.rs"]
+mod bad_input_over_dds;
+#[path = "executor_over_dds.rs"]
+mod executor_over_dds;
+#[path = "handover_action_over_dds.rs"]
+mod handover_action_over_dds;
+#[path = "handover_over_dds.rs"]
+mod handover_over_dds;
+#[path = "rclpy_peers.rs"]
+mod rclpy_peers;
+#[path = "replay_bags.rs"]
+mod replay_bags;
+#[path = "sample_bag_over_dds.rs"]
+mod sample_bag_over_dds;

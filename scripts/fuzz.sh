@@ -5,4 +5,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export HSR_FUZZ_SCALE="${HSR_FUZZ_SCALE:-500}"
-exec cargo test --release -p hsr_handover_nodes --test fuzz_decoders -- --nocapture
+exec cargo test --release -p hsr_handover_nodes --test suite fuzz_decoders:: -- --nocapture

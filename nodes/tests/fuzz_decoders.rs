@@ -14,10 +14,10 @@
 
 use std::{
     alloc::{GlobalAlloc, Layout, System},
+    cell::Cell,
     collections::HashMap,
     panic::AssertUnwindSafe,
     path::{Path, PathBuf},
-    sync::atomic::{AtomicBool, AtomicUsize, Ordering},
     time::Instant,
 };
 
@@ -37,31 +37,38 @@ use hsr_handover_nodes::{
 };
 use hsr_handover_tests::repo;
 
-/// The largest single allocation while `WATCH` is set.
+/// The largest single allocation of this thread while its `WATCH` is set. Per thread: the
+/// other tests of the binary allocate at the same time.
 struct Counting;
-static WATCH: AtomicBool = AtomicBool::new(false);
-static LARGEST: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static WATCH: Cell<bool> = const { Cell::new(false) };
+    static LARGEST: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Notes an allocation of `size` bytes if this thread is watched. Const-initialised thread
+/// locals without a destructor never allocate, so this is safe inside the allocator.
+fn note(size: usize) {
+    let _ = WATCH.try_with(|w| {
+        if w.get() {
+            let _ = LARGEST.try_with(|l| l.set(l.get().max(size)));
+        }
+    });
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if WATCH.load(Ordering::Relaxed) {
-            LARGEST.fetch_max(l.size(), Ordering::Relaxed);
-        }
+        note(l.size());
         unsafe { System.alloc(l) }
     }
     unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
-        if WATCH.load(Ordering::Relaxed) {
-            LARGEST.fetch_max(l.size(), Ordering::Relaxed);
-        }
+        note(l.size());
         unsafe { System.alloc_zeroed(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        if WATCH.load(Ordering::Relaxed) {
-            LARGEST.fetch_max(new, Ordering::Relaxed);
-        }
+        note(new);
         unsafe { System.realloc(p, l, new) }
     }
 }
@@ -94,11 +101,11 @@ fn check(
     tally: &mut Tally,
     decode: impl FnOnce() -> bool,
 ) -> Result<(), String> {
-    LARGEST.store(0, Ordering::Relaxed);
-    WATCH.store(true, Ordering::Relaxed);
+    LARGEST.with(|l| l.set(0));
+    WATCH.with(|w| w.set(true));
     let r = std::panic::catch_unwind(AssertUnwindSafe(decode));
-    WATCH.store(false, Ordering::Relaxed);
-    let largest = LARGEST.load(Ordering::Relaxed);
+    WATCH.with(|w| w.set(false));
+    let largest = LARGEST.with(|l| l.get());
     tally.inputs += 1;
     let hex: String = input.iter().take(96).map(|b| format!("{b:02x}")).collect();
     match r {

@@ -45,7 +45,7 @@ fn an_installed_node_loads_its_defaults_from_the_prefix() {
         .join("share/ament_index/resource_index/packages/hsr_handover")
         .exists());
 
-    loads_its_policy_from(&prefix.join("bin/handover_policy"), &share, 172);
+    loads_its_policy_from(&prefix.join("bin/handover_policy"), &share, 189);
     let _ = std::fs::remove_dir_all(&prefix);
 }
 

@@ -278,9 +278,9 @@ mod tests {
             a[a.len() - 2..],
             ["--enclave", "/hsr_handover/dmp_executor"]
         );
-        assert!(
-            crate::ros::RosArgs::parse(a).unwrap().enclave.as_deref()
-                == Some("/hsr_handover/dmp_executor")
+        assert_eq!(
+            crate::ros::RosArgs::parse(a).unwrap().enclave.as_deref(),
+            Some("/hsr_handover/dmp_executor")
         );
         let nodes = shipped(&[("fake_hsr", "true"), ("use_sim_time", "true")]).unwrap();
         assert_eq!(nodes.len(), 4);

@@ -23,12 +23,7 @@ fn an_installed_node_loads_its_defaults_from_the_prefix() {
         .env("CARGO_TARGET_DIR", target())
         .output()
         .expect("install.sh runs");
-    assert!(
-        out.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out, "install.sh");
     let share = prefix.join("share/hsr_handover");
     for f in [
         "params/dmp_executor.yaml",
@@ -47,6 +42,16 @@ fn an_installed_node_loads_its_defaults_from_the_prefix() {
 
     loads_its_policy_from(&prefix.join("bin/handover_policy"), &share, 189);
     let _ = std::fs::remove_dir_all(&prefix);
+}
+
+/// `out` is a successful run of `what` (else its output is the failure).
+fn succeeded(out: &std::process::Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// The binaries this test run was built with (`target/release`).
@@ -132,12 +137,7 @@ fn a_colcon_workspace_builds_the_package_where_ros2_run_finds_it() {
         .env("CARGO_TARGET_DIR", target())
         .output()
         .expect("colcon runs");
-    assert!(
-        out.status.success(),
-        "colcon build: {}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out, "colcon build");
     // what `ros2 run hsr_handover handover_policy` resolves, after sourcing the workspace
     let out = Command::new("sh")
         .current_dir(&ws)
@@ -150,11 +150,7 @@ fn a_colcon_workspace_builds_the_package_where_ros2_run_finds_it() {
         .env_remove("AMENT_PREFIX_PATH")
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeded(&out, "get_package_prefix");
     let prefix = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
     assert_eq!(prefix, ws.join("install/hsr_handover"));
     let lib = prefix.join("lib/hsr_handover");

@@ -17,7 +17,9 @@ use hsr_handover_msgs::{
     sensor_msgs::JointState,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
 };
-use hsr_handover_nodes::ros::{params::NoParams, qos, DdsOptions, RosArgs, RosNode, Security};
+use hsr_handover_nodes::ros::{
+    params::NoParams, qos, DdsOptions, RosArgs, RosNode, Security, SessionError,
+};
 use hsr_handover_tests::{
     collect, perceive_training_receiver, private_domain, result_of, wait_for, Log, Operator,
 };
@@ -92,6 +94,25 @@ fn n<T>(log: &Log<T>) -> usize {
     log.lock().unwrap().len()
 }
 
+const ARM: &str = "/arm_trajectory_controller/joint_trajectory";
+const PLAN: &str = "/handover/plan";
+
+/// What `node` receives of the joint states and the plans.
+fn watch(node: &mut RosNode) -> (Log<JointState>, Log<HandoverPlan>) {
+    (
+        collect(node.subscription("/joint_states", qos::sensor()).unwrap()),
+        collect(node.subscription(PLAN, qos::reliable(10)).unwrap()),
+    )
+}
+
+/// A writer the enclave's permissions must refuse.
+fn refused<T>(r: Result<T, SessionError>, topic: &str) {
+    match r {
+        Ok(_) => panic!("the operator's enclave may publish on {topic}"),
+        Err(e) => assert!(e.to_string().contains("security"), "{topic}: {e}"),
+    }
+}
+
 /// An arm command far from the fake HSR's initial pose.
 fn intruder_command() -> JointTrajectory {
     JointTrajectory {
@@ -140,52 +161,20 @@ async fn the_suite_runs_secured_and_keeps_others_out() {
     let mut observer = test_node("operator", &dds, Some("/hsr_handover/operator"));
     let operator = Operator::new(&mut observer);
     let _perception = perceive_training_receiver(&mut observer);
-    let seen = collect(
-        observer
-            .subscription::<JointState>("/joint_states", qos::sensor())
-            .unwrap(),
-    );
-    let seen_plans = collect(
-        observer
-            .subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))
-            .unwrap(),
-    );
-    let refused = |r: Result<(), String>, topic: &str| match r {
-        Ok(()) => panic!("the operator's enclave may publish on {topic}"),
-        Err(e) => assert!(e.contains("security"), "{topic}: {e}"),
-    };
-    let arm = "/arm_trajectory_controller/joint_trajectory";
+    let (seen, seen_plans) = watch(&mut observer);
     refused(
-        observer
-            .publisher::<JointTrajectory>(arm, qos::reliable(10))
-            .map(drop)
-            .map_err(|e| e.to_string()),
-        arm,
+        observer.publisher::<JointTrajectory>(ARM, qos::reliable(10)),
+        ARM,
     );
     refused(
-        observer
-            .publisher::<HandoverPlan>("/handover/plan", qos::reliable(10))
-            .map(drop)
-            .map_err(|e| e.to_string()),
-        "/handover/plan",
+        observer.publisher::<HandoverPlan>(PLAN, qos::reliable(10)),
+        PLAN,
     );
     // no credentials at all, on the same domain
     let mut stranger = test_node("stranger", &base, None);
-    let stranger_states = collect(
-        stranger
-            .subscription::<JointState>("/joint_states", qos::sensor())
-            .unwrap(),
-    );
-    let stranger_plans = collect(
-        stranger
-            .subscription::<HandoverPlan>("/handover/plan", qos::reliable(10))
-            .unwrap(),
-    );
+    let (stranger_states, stranger_plans) = watch(&mut stranger);
     let stranger_arm = stranger
-        .publisher::<JointTrajectory>(
-            "/arm_trajectory_controller/joint_trajectory",
-            qos::reliable(10),
-        )
+        .publisher::<JointTrajectory>(ARM, qos::reliable(10))
         .unwrap();
 
     // authentication, then the robot's joint states reach the authenticated observer

@@ -51,11 +51,9 @@ pub enum SecurityError {
     Enforced(String),
 }
 
-/// What a node's participant does about security.
+/// What a node's participant does when security is enabled.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Decision {
-    /// No security (not enabled).
-    Off,
     /// Security enabled, but this enclave is missing or incomplete (Permissive): unsecured,
     /// with this warning.
     Unsecured(String),

@@ -110,15 +110,16 @@ impl DdsOptions {
         if self.localhost_only {
             b = b.with_only_networks([Ipv4Addr::LOCALHOST]);
         }
-        let decision = match &self.security {
-            None => Decision::Off,
-            Some(s) => s.decide(enclave)?,
-        };
         let mut warning = None;
-        match decision {
-            Decision::Off => {}
-            Decision::Unsecured(w) => warning = Some(w),
-            Decision::Enclave { dir, .. } => {
+        match self
+            .security
+            .as_ref()
+            .map(|s| s.decide(enclave))
+            .transpose()?
+        {
+            None => {}
+            Some(Decision::Unsecured(w)) => warning = Some(w),
+            Some(Decision::Enclave { dir, .. }) => {
                 // sros2 writes unencrypted keys (and RustDDS reads no other kind)
                 b = b.builtin_security(
                     ros2_client::dds::rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(

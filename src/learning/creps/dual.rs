@@ -28,6 +28,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::sums::{dot, dot3};
+
 /// Value, gradient and the softmax weights of the dual at one point.
 #[derive(Debug, Clone)]
 pub struct DualEval {
@@ -64,9 +66,48 @@ pub struct DualSolution {
     pub iterations: usize,
 }
 
+/// One evaluated point of the solver: the residuals, the weights and the dual's value
+/// and gradient there. Its `n`-sized buffers are reused from point to point, so the
+/// Newton iterations and the line search allocate nothing per sample.
+#[derive(Debug, Clone)]
+struct Point {
+    eta: f64,
+    theta: DVector<f64>,
+    /// `delta_i = R_i - theta^T phi_i`.
+    delta: Vec<f64>,
+    /// `delta_i - max_j delta_j` (what the exponentials and the moments use).
+    shifted: Vec<f64>,
+    /// `q_i` (sum to 1).
+    q: Vec<f64>,
+    /// `E_q[phi]`.
+    phi_q: DVector<f64>,
+    value: f64,
+    /// `[dg/deta, dg/dtheta...]`.
+    gradient: DVector<f64>,
+    kl: f64,
+}
+
+impl Point {
+    fn new(n: usize, m: usize) -> Self {
+        Point {
+            eta: 1.0,
+            theta: DVector::zeros(m),
+            delta: vec![0.0; n],
+            shifted: vec![0.0; n],
+            q: vec![0.0; n],
+            phi_q: DVector::zeros(m),
+            value: f64::INFINITY,
+            gradient: DVector::zeros(m + 1),
+            kl: 0.0,
+        }
+    }
+}
+
 impl Dual<'_> {
-    fn deltas(&self, theta: &DVector<f64>) -> DVector<f64> {
-        self.rewards - self.phi * theta
+    /// Feature column `j` (the matrix is column-major).
+    fn col(&self, j: usize) -> &[f64] {
+        let n = self.phi.nrows();
+        &self.phi.as_slice()[j * n..(j + 1) * n]
     }
 
     fn phi_bar(&self) -> DVector<f64> {
@@ -75,119 +116,179 @@ impl Dual<'_> {
 
     /// Dual value, gradient and weights at `(eta, theta)`.
     pub fn eval(&self, eta: f64, theta: &DVector<f64>) -> DualEval {
-        let delta = self.deltas(theta);
-        self.eval_with(eta, theta, &delta)
-    }
-
-    fn eval_with(&self, eta: f64, theta: &DVector<f64>, delta: &DVector<f64>) -> DualEval {
-        self.eval_full(eta, theta, delta, &self.phi_bar())
-    }
-
-    fn eval_full(
-        &self,
-        eta: f64,
-        theta: &DVector<f64>,
-        delta: &DVector<f64>,
-        phi_bar: &DVector<f64>,
-    ) -> DualEval {
-        let m = delta.max();
-        let mut z = DVector::zeros(delta.len());
-        for i in 0..delta.len() {
-            z[i] = if self.p[i] > 0.0 {
-                self.p[i] * ((delta[i] - m) / eta).exp()
-            } else {
-                0.0
-            };
-        }
-        let s: f64 = z.sum();
-        let q = z / s;
-        let log_s = s.ln();
-        let value = eta * self.epsilon + theta.dot(phi_bar) + m + eta * log_s;
-        let mean_shift: f64 = q.dot(&delta.add_scalar(-m)) / eta;
-        // KL(q||p) = Σ q (log q - log p) = Σ q ((delta - m)/eta) - log S
-        let kl = (mean_shift - log_s).max(0.0);
-        let g_eta = self.epsilon + log_s - mean_shift;
-        let g_theta = phi_bar - self.phi.tr_mul(&q);
-        let mut gradient = DVector::zeros(1 + theta.len());
-        gradient[0] = g_eta;
-        gradient.rows_mut(1, theta.len()).copy_from(&g_theta);
+        let mut pt = Point::new(self.rewards.len(), self.phi.ncols());
+        pt.theta.copy_from(theta);
+        self.residuals(&mut pt);
+        self.evaluate(eta, &self.phi_bar(), &mut pt);
         DualEval {
-            value,
-            gradient,
-            weights: q,
-            kl,
+            value: pt.value,
+            gradient: pt.gradient,
+            weights: DVector::from_vec(pt.q),
+            kl: pt.kl,
         }
     }
 
-    /// Analytic Hessian at `(eta, theta)` with weights `q` and residuals `delta`.
-    fn hessian(&self, eta: f64, q: &DVector<f64>, delta: &DVector<f64>) -> DMatrix<f64> {
-        let (n, m) = (self.phi.nrows(), self.phi.ncols());
-        let phi_q = self.phi.tr_mul(q);
-        let delta_q = q.dot(delta);
-        // E_q[phi phi^T] - phi_q phi_q^T etc., with the rows of phi scaled by q once.
-        let mut qphi = self.phi.clone();
-        for i in 0..n {
-            qphi.row_mut(i).scale_mut(q[i]);
+    /// `pt.delta` from `pt.theta`, one feature column at a time (columns are contiguous).
+    fn residuals(&self, pt: &mut Point) {
+        pt.delta.copy_from_slice(self.rewards.as_slice());
+        for (j, &t) in pt.theta.iter().enumerate() {
+            let col = self.col(j);
+            for (d, f) in pt.delta.iter_mut().zip(col.iter()) {
+                *d -= f * t;
+            }
         }
-        let mut cov_phi = self.phi.tr_mul(&qphi);
-        cov_phi.ger(-1.0, &phi_q, &phi_q, 1.0);
-        let mut cov_dphi = qphi.tr_mul(delta);
-        cov_dphi.axpy(-delta_q, &phi_q, 1.0);
-        let var_d = q
-            .iter()
-            .zip(delta.iter())
-            .map(|(w, d)| w * (d - delta_q) * (d - delta_q))
-            .sum::<f64>();
+    }
+
+    /// Value, gradient, weights and KL at `eta` for the residuals already in `pt`.
+    fn evaluate(&self, eta: f64, phi_bar: &DVector<f64>, pt: &mut Point) {
+        pt.eta = eta;
+        let m = pt.delta.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut s = 0.0;
+        for (((q, r), &d), &p) in
+            pt.q.iter_mut()
+                .zip(pt.shifted.iter_mut())
+                .zip(&pt.delta)
+                .zip(self.p.as_slice())
+        {
+            *r = d - m;
+            *q = if p > 0.0 { p * (*r / eta).exp() } else { 0.0 };
+            s += *q;
+        }
+        for q in pt.q.iter_mut() {
+            *q /= s;
+        }
+        let shift = dot(&pt.q, &pt.shifted);
+        let log_s = s.ln();
+        let mean_shift = shift / eta;
+        pt.value = eta * self.epsilon + pt.theta.dot(phi_bar) + m + eta * log_s;
+        // KL(q||p) = Σ q (log q - log p) = Σ q ((delta - m)/eta) - log S
+        pt.kl = (mean_shift - log_s).max(0.0);
+        pt.gradient[0] = self.epsilon + log_s - mean_shift;
+        for j in 0..pt.phi_q.len() {
+            let col = self.col(j);
+            let e = dot(&pt.q, col);
+            pt.phi_q[j] = e;
+            pt.gradient[1 + j] = phi_bar[j] - e;
+        }
+    }
+
+    /// Analytic Hessian at the point `pt`. `delta` enters relative to its maximum, so
+    /// that the moments do not cancel for rewards with a large offset.
+    fn hessian(&self, pt: &Point) -> DMatrix<f64> {
+        let m = self.phi.ncols();
+        let eta = pt.eta;
+        let q = &pt.q;
+        let d: &[f64] = &pt.shifted;
+        let e_d = dot(q, d);
+        let e_dd = dot3(q, d, d);
         let mut h = DMatrix::zeros(m + 1, m + 1);
-        h[(0, 0)] = var_d / (eta * eta * eta);
-        let c = cov_dphi / (eta * eta);
-        h.view_mut((1, 0), (m, 1)).copy_from(&c);
-        h.view_mut((0, 1), (1, m)).copy_from(&c.transpose());
-        h.view_mut((1, 1), (m, m)).copy_from(&(cov_phi / eta));
+        h[(0, 0)] = (e_dd - e_d * e_d).max(0.0) / (eta * eta * eta);
+        for j in 0..m {
+            let cj = self.col(j);
+            // Cov_q(delta, phi_j) / eta²
+            let e_dphi = dot3(q, d, cj);
+            let c = (e_dphi - e_d * pt.phi_q[j]) / (eta * eta);
+            h[(1 + j, 0)] = c;
+            h[(0, 1 + j)] = c;
+            // Cov_q(phi_j, phi_k) / eta
+            for k in 0..=j {
+                let v = (dot3(q, cj, self.col(k)) - pt.phi_q[j] * pt.phi_q[k]) / eta;
+                h[(1 + j, 1 + k)] = v;
+                h[(1 + k, 1 + j)] = v;
+            }
+        }
         h
+    }
+
+    /// The start of the search: theta = weighted least-squares baseline of R on phi, eta =
+    /// spread of the residuals (both put the problem on its natural scale).
+    fn cold_start(&self, min_eta: f64, pt: &mut Point) {
+        let m = self.phi.ncols();
+        let mut a = DMatrix::zeros(m, m);
+        let mut b = DVector::zeros(m);
+        for j in 0..m {
+            let cj = self.col(j);
+            b[j] = self
+                .p
+                .iter()
+                .zip(cj.iter())
+                .zip(self.rewards.as_slice())
+                .map(|((p, f), r)| p * f * r)
+                .sum();
+            for k in 0..=j {
+                let ck = self.col(k);
+                let v: f64 = self
+                    .p
+                    .iter()
+                    .zip(cj.iter())
+                    .zip(ck.iter())
+                    .map(|((p, x), y)| p * x * y)
+                    .sum();
+                a[(j, k)] = v;
+                a[(k, j)] = v;
+            }
+        }
+        let scale = a.diagonal().max().max(1e-12);
+        for j in 0..m {
+            a[(j, j)] += 1e-8 * scale;
+        }
+        let theta = a
+            .cholesky()
+            .map(|c| c.solve(&b))
+            .unwrap_or_else(|| DVector::zeros(m));
+        pt.theta.copy_from(&theta);
+        self.residuals(pt);
+        let mean: f64 = self
+            .p
+            .as_slice()
+            .iter()
+            .zip(&pt.delta)
+            .map(|(p, d)| p * d)
+            .sum();
+        let spread = self
+            .p
+            .as_slice()
+            .iter()
+            .zip(&pt.delta)
+            .map(|(p, d)| p * (d - mean).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let eta = spread.max(min_eta).max(1e-300);
+        pt.eta = if eta.is_finite() { eta } else { 1.0 };
     }
 
     /// Minimises the dual over `eta >= min_eta` and `theta`.
     pub fn solve(&self, min_eta: f64, max_iterations: usize) -> DualSolution {
+        self.solve_from(min_eta, max_iterations, None)
+    }
+
+    /// [`Self::solve`], also trying `eta_hint` (e.g. the last update's temperature) as the
+    /// starting temperature: the search starts from whichever start has the lower dual
+    /// value, which is the same minimum, reached in fewer Newton steps.
+    pub fn solve_from(
+        &self,
+        min_eta: f64,
+        max_iterations: usize,
+        eta_hint: Option<f64>,
+    ) -> DualSolution {
         let phi_bar = self.phi_bar();
         let m = self.phi.ncols();
         let n = self.rewards.len();
-        // Start: theta = weighted least-squares baseline of R on phi, eta = spread of the
-        // residuals (both put the problem on its natural scale).
-        let mut theta = {
-            let mut pphi = self.phi.clone();
-            for i in 0..n {
-                pphi.row_mut(i).scale_mut(self.p[i]);
+        let mut cur = Point::new(n, m);
+        self.cold_start(min_eta, &mut cur);
+        self.evaluate(cur.eta, &phi_bar, &mut cur);
+        let mut trial = cur.clone();
+        if let Some(hint) = eta_hint.filter(|e| e.is_finite() && *e > 0.0) {
+            self.evaluate(hint.max(min_eta), &phi_bar, &mut trial);
+            if trial.value.is_finite() && trial.value < cur.value {
+                std::mem::swap(&mut cur, &mut trial);
             }
-            let mut a = self.phi.tr_mul(&pphi);
-            let b = pphi.tr_mul(self.rewards);
-            let scale = a.diagonal().max().max(1e-12);
-            for j in 0..m {
-                a[(j, j)] += 1e-8 * scale;
-            }
-            a.cholesky()
-                .map(|c| c.solve(&b))
-                .unwrap_or_else(|| DVector::zeros(m))
-        };
-        let delta0 = self.deltas(&theta);
-        let mean = self.p.dot(&delta0);
-        let spread = self
-            .p
-            .iter()
-            .zip(delta0.iter())
-            .map(|(p, d)| p * (d - mean).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        let mut eta = spread.max(min_eta).max(1e-300);
-        if !eta.is_finite() {
-            eta = 1.0;
         }
-        let mut delta = delta0;
-        let mut cur = self.eval_full(eta, &theta, &delta, &phi_bar);
         let mut damping = 0.0_f64;
         let mut iterations = 0;
         for it in 0..max_iterations {
             iterations = it + 1;
+            let eta = cur.eta;
             let g = &cur.gradient;
             let at_bound = eta <= min_eta * (1.0 + 1e-12) && g[0] > 0.0;
             // Converged: KL matches eps (or eta at its bound) and the baseline fits.
@@ -195,7 +296,7 @@ impl Dual<'_> {
             if (at_bound || g[0].abs() < 1e-6 * self.epsilon.max(1.0)) && g_theta_norm < 1e-7 {
                 break;
             }
-            let mut h = self.hessian(eta, &cur.weights, &delta);
+            let mut h = self.hessian(&cur);
             if at_bound {
                 for j in 0..=m {
                     h[(0, j)] = 0.0;
@@ -237,20 +338,18 @@ impl Dual<'_> {
                 // Not a descent direction (numerically): gradient step instead.
                 step = rhs.clone() / scale;
             }
-            let slope = g.dot(&step);
+            let slope = cur.gradient.dot(&step);
             let mut t = 1.0;
             let mut accepted = false;
             for _ in 0..60 {
                 let eta_new = (eta + t * step[0]).max(min_eta);
-                let theta_new = &theta + step.rows(1, m) * t;
-                let d_new = self.deltas(&theta_new);
-                let e = self.eval_full(eta_new, &theta_new, &d_new, &phi_bar);
-                if e.value.is_finite() && e.value <= cur.value + 1e-4 * t * slope {
-                    let progress = cur.value - e.value;
-                    eta = eta_new;
-                    theta = theta_new;
-                    delta = d_new;
-                    cur = e;
+                trial.theta.copy_from(&cur.theta);
+                trial.theta.axpy(t, &step.rows(1, m), 1.0);
+                self.residuals(&mut trial);
+                self.evaluate(eta_new, &phi_bar, &mut trial);
+                if trial.value.is_finite() && trial.value <= cur.value + 1e-4 * t * slope {
+                    let progress = cur.value - trial.value;
+                    std::mem::swap(&mut cur, &mut trial);
                     accepted = true;
                     if progress <= 1e-15 * cur.value.abs().max(1e-300) && t < 1e-6 {
                         accepted = false;
@@ -267,10 +366,13 @@ impl Dual<'_> {
         // theta and bisect log(eta) for KL = eps (KL decreases monotonically in eta), so the
         // weights always respect the bound.
         let converged = (cur.kl - self.epsilon).abs() <= 1e-6 * self.epsilon.max(1.0)
-            || (eta <= min_eta * (1.0 + 1e-12) && cur.kl <= self.epsilon);
+            || (cur.eta <= min_eta * (1.0 + 1e-12) && cur.kl <= self.epsilon);
         if !converged {
-            let kl_at = |e: f64| self.eval_full(e, &theta, &delta, &phi_bar).kl;
-            let (mut lo, mut hi) = (min_eta.ln(), eta.max(min_eta).ln());
+            let (mut lo, mut hi) = (min_eta.ln(), cur.eta.max(min_eta).ln());
+            let mut kl_at = |e: f64| {
+                self.evaluate(e, &phi_bar, &mut cur);
+                cur.kl
+            };
             while kl_at(hi.exp()) > self.epsilon && hi < 700.0 {
                 lo = hi;
                 hi += 5.0;
@@ -289,15 +391,15 @@ impl Dual<'_> {
                     hi = mid;
                 }
             }
-            eta = hi.exp().max(min_eta);
-            cur = self.eval_full(eta, &theta, &delta, &phi_bar);
+            let eta = hi.exp().max(min_eta);
+            self.evaluate(eta, &phi_bar, &mut cur);
         }
         DualSolution {
-            eta,
-            theta,
+            eta: cur.eta,
+            theta: cur.theta,
             kl: cur.kl,
             value: cur.value,
-            weights: cur.weights,
+            weights: DVector::from_vec(cur.q),
             iterations,
         }
     }
@@ -352,8 +454,11 @@ mod tests {
                 );
             }
             // The analytic Hessian against differences of the analytic gradient.
-            let delta = dual.deltas(&theta);
-            let hess = dual.hessian(eta, &e.weights, &delta);
+            let mut pt = Point::new(50, 3);
+            pt.theta.copy_from(&theta);
+            dual.residuals(&mut pt);
+            dual.evaluate(eta, &dual.phi_bar(), &mut pt);
+            let hess = dual.hessian(&pt);
             let ge = (dual.eval(eta + h, &theta).gradient - dual.eval(eta - h, &theta).gradient)
                 / (2.0 * h);
             for j in 0..4 {
@@ -386,6 +491,27 @@ mod tests {
                 assert!(dual.eval(s.eta * (1.0 + d), &s.theta).value >= s.value - 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn a_temperature_hint_reaches_the_same_minimum() {
+        let (phi, r, p) = problem(120, 3, 4);
+        let dual = Dual {
+            phi: &phi,
+            rewards: &r,
+            p: &p,
+            epsilon: 1.0,
+        };
+        let cold = dual.solve(1e-8, 100);
+        for hint in [cold.eta, cold.eta * 0.8, cold.eta * 10.0, 1e-6, f64::NAN] {
+            let warm = dual.solve_from(1e-8, 100, Some(hint));
+            assert!((warm.kl - 1.0).abs() < 1e-6, "hint {hint}: KL {}", warm.kl);
+            assert!((warm.eta - cold.eta).abs() < 1e-5 * cold.eta, "hint {hint}");
+            assert!((warm.value - cold.value).abs() < 1e-9 * cold.value.abs().max(1.0));
+        }
+        // Started at its own solution, the search has nothing left to do.
+        let again = dual.solve_from(1e-8, 100, Some(cold.eta));
+        assert!(again.iterations <= cold.iterations);
     }
 
     #[test]

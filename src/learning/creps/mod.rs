@@ -28,6 +28,7 @@
 
 pub mod dual;
 pub mod regression;
+pub mod sums;
 
 use std::collections::VecDeque;
 
@@ -37,6 +38,7 @@ use serde::{Deserialize, Serialize};
 use crate::rng::Rng;
 
 pub use dual::{Dual, DualSolution};
+use sums::axpy;
 
 /// New roll-outs per update the suite uses by default.
 pub const DEFAULT_SAMPLES_PER_UPDATE: usize = 40;
@@ -213,14 +215,27 @@ impl GaussianPolicy {
         phi: nalgebra::DMatrixView<f64>,
         omega: nalgebra::DMatrixView<f64>,
     ) -> Vec<f64> {
-        // Y = L^-1 (omega - A phi)^T = L^-1 omega^T - (L^-1 A) phi^T, one row per sample
-        let mut y = omega * self.chol_inv.transpose();
+        // y_i = L^-1 (omega_i - A phi_i) = L^-1 omega_i - (L^-1 A) phi_i, one output at a
+        // time over all samples: output k is a sum of columns (contiguous, vectorised),
+        // only the lower triangle of L^-1 is used, and y is never stored whole.
+        let rows = omega.nrows();
         let b = &self.chol_inv * &self.gain;
-        y.gemm(-1.0, &phi, &b.transpose(), 1.0);
+        let mut sq = vec![0.0; rows];
+        let mut yk = vec![0.0; rows];
+        for k in 0..self.outputs() {
+            yk.fill(0.0);
+            for l in 0..=k {
+                axpy(&mut yk, self.chol_inv[(k, l)], omega.column(l).as_slice());
+            }
+            for f in 0..self.features() {
+                axpy(&mut yk, -b[(k, f)], phi.column(f).as_slice());
+            }
+            for (s, y) in sq.iter_mut().zip(&yk) {
+                *s += y * y;
+            }
+        }
         let c = self.log_det + self.outputs() as f64 * (2.0 * std::f64::consts::PI).ln();
-        y.row_iter()
-            .map(|row| -0.5 * (row.norm_squared() + c))
-            .collect()
+        sq.into_iter().map(|s| -0.5 * (s + c)).collect()
     }
 
     /// [`Self::log_density`] with a caller's buffer of `outputs` entries (no allocation).
@@ -282,6 +297,8 @@ pub struct Creps {
     old_policies: VecDeque<(u64, GaussianPolicy)>,
     /// Id of the current policy (the number of updates so far).
     policy_id: u64,
+    /// The temperature of the last update (where the next dual search starts, if better).
+    last_eta: Option<f64>,
 }
 
 /// One iteration's samples kept for re-use, with their log densities under every policy
@@ -290,9 +307,12 @@ pub struct Creps {
 struct Batch {
     policy_id: u64,
     samples: Vec<Sample>,
-    /// Per sample: `(policy id, log density)`.
-    logp: Vec<Vec<(u64, f64)>>,
+    /// Per policy: `(policy id, log density of each sample)`.
+    logp: LogDensities,
 }
+
+/// `(policy id, log density of each sample of a batch)`, one entry per policy.
+type LogDensities = Vec<(u64, Vec<f64>)>;
 
 impl Creps {
     pub fn new(config: CrepsConfig, initial: GaussianPolicy) -> Result<Self, CrepsError> {
@@ -304,6 +324,7 @@ impl Creps {
             history: VecDeque::new(),
             old_policies: VecDeque::new(),
             policy_id: 0,
+            last_eta: None,
         })
     }
 
@@ -390,7 +411,7 @@ impl Creps {
         let rewards = DVector::from_fn(n, |i, _| pool[i].reward);
         // Densities under the current policy for every row (kept for later windows), and
         // for the new rows under the older behaviour policies of the window.
-        let mut new_logp: Vec<Vec<(u64, f64)>> = vec![Vec::new(); samples.len()];
+        let mut new_logp: LogDensities = Vec::with_capacity(behaviours);
         let p = if behaviours == 1 {
             DVector::from_element(n, 1.0 / n as f64)
         } else {
@@ -401,35 +422,32 @@ impl Creps {
                 .iter()
                 .filter(|(id, _)| *id >= window_start)
             {
-                let lp = pol.log_densities(phi.rows(n_old, k_new), omega.rows(n_old, k_new));
-                for (v, l) in new_logp.iter_mut().zip(lp) {
-                    v.push((*id, l));
-                }
+                new_logp.push((
+                    *id,
+                    pol.log_densities(phi.rows(n_old, k_new), omega.rows(n_old, k_new)),
+                ));
             }
             let mut k = 0;
             for b in self.history.iter_mut().skip(skip) {
-                for lp in b.logp.iter_mut() {
-                    // (a failed update may have left an entry for this policy)
-                    lp.retain(|(id, _)| *id != cur);
-                    lp.push((cur, now[k]));
-                    k += 1;
-                }
+                let len = b.samples.len();
+                // (a failed update may have left an entry for this policy)
+                b.logp.retain(|(id, _)| *id != cur);
+                // (entries older than the window are not needed any more)
+                b.logp.retain(|(id, _)| *id >= window_start);
+                b.logp.push((cur, now[k..k + len].to_vec()));
+                k += len;
             }
-            for (v, l) in new_logp.iter_mut().zip(&now[n_old..]) {
-                v.push((cur, *l));
-            }
-            let mut pool_logp: Vec<&Vec<(u64, f64)>> = Vec::with_capacity(n);
+            new_logp.push((cur, now[n_old..].to_vec()));
+            let mut pool_logp: Vec<(usize, &LogDensities)> = Vec::with_capacity(behaviours);
             for b in self.history.iter().skip(skip) {
-                pool_logp.extend(b.logp.iter());
+                pool_logp.push((b.samples.len(), &b.logp));
             }
-            pool_logp.extend(new_logp.iter());
-            importance_weights(&pool_logp, window_start, cur, behaviours)
+            pool_logp.push((samples.len(), &new_logp));
+            importance_weights(&pool_logp, n, window_start, cur, behaviours)
         };
         if reuse > 0 && behaviours == 1 {
             let now = self.policy.log_densities(phi.rows(0, n), omega.rows(0, n));
-            for (v, l) in new_logp.iter_mut().zip(now) {
-                v.push((cur, l));
-            }
+            new_logp.push((cur, now));
         }
         let sol = Dual {
             phi: &phi,
@@ -437,7 +455,11 @@ impl Creps {
             p: &p,
             epsilon: self.config.epsilon,
         }
-        .solve(self.config.min_eta, self.config.max_dual_iterations);
+        .solve_from(
+            self.config.min_eta,
+            self.config.max_dual_iterations,
+            self.last_eta,
+        );
         let d = &sol.weights;
         let prior = self.policy.gain.transpose();
         let fit = match &self.mask {
@@ -475,6 +497,7 @@ impl Creps {
             self.old_policies.pop_front();
         }
         self.policy_id += 1;
+        self.last_eta = Some(sol.eta);
         Ok(UpdateInfo {
             eta: sol.eta,
             kl: sol.kl,
@@ -507,41 +530,44 @@ fn with_jitter(gain: DMatrix<f64>, sigma: DMatrix<f64>) -> Result<GaussianPolicy
     Err(CrepsError::Degenerate(last))
 }
 
-/// Self-normalised, truncated importance weights of the pool for the current policy `cur`
-/// against the mixture of the behaviour policies `window_start..=cur`, from the cached log
-/// densities.
+/// Self-normalised, truncated importance weights of the pool (batches of `len` samples
+/// with their cached log densities, `n` samples in all) for the current policy `cur`
+/// against the mixture of the behaviour policies `window_start..=cur`.
 fn importance_weights(
-    logp: &[&Vec<(u64, f64)>],
+    pool: &[(usize, &LogDensities)],
+    n: usize,
     window_start: u64,
     cur: u64,
     behaviours: usize,
 ) -> DVector<f64> {
-    let k = behaviours as f64;
-    let logw: Vec<f64> = logp
-        .iter()
-        .map(|lp| {
-            let mut mx = f64::NEG_INFINITY;
-            let mut now = f64::NEG_INFINITY;
-            for &(id, v) in lp.iter() {
-                if id >= window_start {
-                    mx = mx.max(v);
-                }
-                if id == cur {
-                    now = v;
-                }
+    let ln_k = (behaviours as f64).ln();
+    let mut logw = DVector::zeros(n);
+    let mut row = 0;
+    let mut window: Vec<&[f64]> = Vec::with_capacity(behaviours);
+    for (len, logp) in pool {
+        window.clear();
+        let mut now: &[f64] = &[];
+        for (id, v) in logp.iter() {
+            if *id >= window_start {
+                window.push(v);
             }
-            let sum: f64 = lp
+            if *id == cur {
+                now = v;
+            }
+        }
+        for s in 0..*len {
+            let mx = window
                 .iter()
-                .filter(|(id, _)| *id >= window_start)
-                .map(|(_, v)| (v - mx).exp())
-                .sum();
-            now - (mx + (sum / k).ln())
-        })
-        .collect();
-    let mx = logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut w = DVector::from_iterator(logp.len(), logw.iter().map(|v| (v - mx).exp()));
-    let n = logp.len() as f64;
-    let cap = w.mean() * n.sqrt();
+                .map(|v| v[s])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let sum: f64 = window.iter().map(|v| (v[s] - mx).exp()).sum();
+            logw[row] = now[s] - (mx + sum.ln() - ln_k);
+            row += 1;
+        }
+    }
+    let mx = logw.max();
+    let mut w = logw.map(|v| (v - mx).exp());
+    let cap = w.mean() * (n as f64).sqrt();
     w.apply(|v| *v = v.min(cap));
     let s = w.sum();
     w / s

@@ -2,6 +2,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::sums::dot3;
+
 /// `B = argmin Σ d_i |omega_i - B^T phi_i|² + lambda |B - B_prior|²_F`, i.e.
 /// `(Φ^T D Φ + lambda s I) B = Φ^T D Ω + lambda s B_prior`, with the weights normalised to
 /// `Σ d = 1` and `s` the mean diagonal of `Φ^T D Φ` (so `lambda` is scale-free).
@@ -69,17 +71,34 @@ pub fn weighted_covariance(
     d: &DVector<f64>,
     b: &DMatrix<f64>,
 ) -> DMatrix<f64> {
-    let n = omega.ncols();
+    let (rows, n) = (omega.nrows(), omega.ncols());
     let sum = d.sum();
     let sum2: f64 = d.iter().map(|v| v * v).sum();
     let z = ((sum * sum - sum2) / sum).max(1e-300);
-    let resid = omega - phi * b;
-    let mut dres = resid.clone();
-    for i in 0..resid.nrows() {
-        dres.row_mut(i).scale_mut(d[i]);
+    // Residual columns r_j = omega_j - Φ b_j (contiguous), then the lower triangle of
+    // Σ d_i r_i r_i^T, one weighted dot product per entry.
+    let mut resid = omega.clone();
+    for j in 0..n {
+        let r = resid.column_mut(j);
+        let r = r.data.into_slice_mut();
+        for f in 0..phi.ncols() {
+            let c = b[(f, j)];
+            for (r, x) in r.iter_mut().zip(phi.column(f).as_slice()) {
+                *r -= c * x;
+            }
+        }
     }
-    let _ = n;
-    resid.tr_mul(&dres) / z
+    let col = |j: usize| &resid.as_slice()[j * rows..(j + 1) * rows];
+    let w = d.as_slice();
+    let mut cov = DMatrix::zeros(n, n);
+    for a in 0..n {
+        for c in 0..=a {
+            let v = dot3(w, col(a), col(c)) / z;
+            cov[(a, c)] = v;
+            cov[(c, a)] = v;
+        }
+    }
+    cov
 }
 
 #[cfg(test)]

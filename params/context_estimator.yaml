@@ -2,6 +2,7 @@
 # The method is documented in src/perception/estimation.rs.
 context_estimator:
   ros__parameters:
+    thread_priority: 0        # SCHED_FIFO priority 1-99 of the node's process (0 = normal scheduler); needs CAP_SYS_NICE or ulimit -r; ros2_control uses 50
     detections_2d_topic: /person_detections      # vision_msgs/msg/Detection2DArray
     detections_3d_topic: /person_detections_3d   # vision_msgs/msg/Detection3DArray
     context_topic: /handover/receiver_context    # hsr_handover_msgs/msg/ReceiverContext

@@ -2,6 +2,7 @@
 # (defaults shown). Which parameters can change while the node runs: see the README.
 dmp_executor:
   ros__parameters:
+    thread_priority: 0        # SCHED_FIFO priority 1-99 of the node's process (0 = normal scheduler); needs CAP_SYS_NICE or ulimit -r; ros2_control uses 50
     action_name: /handover/execute   # hsr_handover_msgs/action/ExecuteHandover
     auto_start: false         # true: start a hand-over by itself whenever a receiver is seen (old behaviour)
     control_period: 0.01      # s (the HSR controllers run at 100 Hz)

@@ -1,6 +1,7 @@
 # fake_hsr: the kinematic stand-in for the HSR-B (defaults shown).
 fake_hsr:
   ros__parameters:
+    thread_priority: 0        # SCHED_FIFO priority 1-99 of the node's process (0 = normal scheduler); needs CAP_SYS_NICE or ulimit -r; ros2_control uses 50
     rate_hz: 100.0            # /joint_states and wrist_wrench/raw rate (Hz)
     state_rate_hz: 20.0       # <controller>/state rate (Hz)
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf

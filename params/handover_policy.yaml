@@ -1,6 +1,7 @@
 # handover_policy: receiver context + hand-over task -> hand-over plan (defaults shown).
 handover_policy:
   ros__parameters:
+    thread_priority: 0        # SCHED_FIFO priority 1-99 of the node's process (0 = normal scheduler); needs CAP_SYS_NICE or ulimit -r; ros2_control uses 50
     policy_file: ""           # "" = the shipped params/models/handover_policy.yaml (install share dir or source tree)
     replan_distance: 0.15     # re-plan when the receiver moved more than this (m)
     min_confidence: 0.5       # ignore less confident posture estimates

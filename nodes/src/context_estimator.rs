@@ -70,12 +70,16 @@ pub struct Params {
     pub fragility: f64,
     /// A counter between robot and receiver.
     pub counter_present: bool,
+    /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
+    /// start-up; see the nodes' `ros::realtime`.
+    pub thread_priority: i64,
 }
 
 impl Default for Params {
     fn default() -> Self {
         let e = EstimatorParams::default();
         Params {
+            thread_priority: 0,
             detections_2d_topic: "/person_detections".into(),
             detections_3d_topic: "/person_detections_3d".into(),
             context_topic: "/handover/receiver_context".into(),
@@ -115,6 +119,9 @@ impl Params {
 }
 
 impl crate::ros::NodeParams for Params {
+    fn thread_priority(&self) -> i64 {
+        self.thread_priority
+    }
     const FILE: &'static str = include_str!("../../params/context_estimator.yaml");
     const LIVE: &'static [&'static str] = &["publish_rate_hz", "fragility", "counter_present"];
     fn check(&self) -> Result<(), String> {

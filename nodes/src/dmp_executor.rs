@@ -74,6 +74,9 @@ pub const PARAMS_FILE: &str = "dmp_executor";
 pub type Params = ExecutorParams;
 
 impl crate::ros::NodeParams for Params {
+    fn thread_priority(&self) -> i64 {
+        self.thread_priority
+    }
     const FILE: &'static str = include_str!("../../params/dmp_executor.yaml");
     /// Applied between hand-overs (a running one keeps the settings it started with).
     const LIVE: &'static [&'static str] = &[

@@ -323,6 +323,9 @@ pub struct Params {
     pub object: ObjectParams,
     pub wrist: WristParams,
     pub receiver: ReceiverParams,
+    /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
+    /// start-up; see the nodes' `ros::realtime`.
+    pub thread_priority: i64,
 }
 
 impl Params {
@@ -340,6 +343,7 @@ impl Params {
 impl Default for Params {
     fn default() -> Self {
         Params {
+            thread_priority: 0,
             rate_hz: 100.0,
             state_rate_hz: 20.0,
             initial_pose: default_pose(),
@@ -361,6 +365,9 @@ impl Default for Params {
 }
 
 impl crate::ros::NodeParams for Params {
+    fn thread_priority(&self) -> i64 {
+        self.thread_priority
+    }
     const FILE: &'static str = include_str!("../../params/fake_hsr.yaml");
     const LIVE: &'static [&'static str] = &[
         "rate_hz",

@@ -46,11 +46,15 @@ pub struct Params {
     pub min_confidence: f64,
     /// Plan for every context, not only for an active hand-over task.
     pub plan_without_task: bool,
+    /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
+    /// start-up; see the nodes' `ros::realtime`.
+    pub thread_priority: i64,
 }
 
 impl Default for Params {
     fn default() -> Self {
         Params {
+            thread_priority: 0,
             policy_file: String::new(),
             replan_distance: 0.15,
             min_confidence: 0.5,
@@ -60,6 +64,9 @@ impl Default for Params {
 }
 
 impl crate::ros::NodeParams for Params {
+    fn thread_priority(&self) -> i64 {
+        self.thread_priority
+    }
     const FILE: &'static str = include_str!("../../params/handover_policy.yaml");
     const LIVE: &'static [&'static str] =
         &["replan_distance", "min_confidence", "plan_without_task"];

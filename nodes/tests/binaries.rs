@@ -110,3 +110,86 @@ fn params_files_are_valid_and_show_the_defaults() {
     defaults_match::<handover_policy::Params>("handover_policy.yaml", handover_policy::NAME);
     defaults_match::<dmp_executor::Params>("dmp_executor.yaml", dmp_executor::NAME);
 }
+
+/// `(rt_priority, policy)` of every thread of process `pid` (`/proc/<pid>/task/*/stat`
+/// fields 40 and 41; policy 1 = SCHED_FIFO, 0 = SCHED_OTHER).
+fn thread_scheduling(pid: u32) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    for t in std::fs::read_dir(format!("/proc/{pid}/task"))
+        .unwrap()
+        .flatten()
+    {
+        let Ok(stat) = std::fs::read_to_string(t.path().join("stat")) else {
+            continue;
+        };
+        // after the command name in parentheses the fields start at 3 (state)
+        let rest = &stat[stat.rfind(')').unwrap() + 1..];
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        out.push((f[40 - 3].parse().unwrap(), f[41 - 3].parse().unwrap()));
+    }
+    out
+}
+
+#[test]
+fn thread_priority_puts_every_thread_of_the_node_under_sched_fifo_or_says_why_not() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fake_hsr"))
+        .args(["--ros-args", "-p", "thread_priority:=20"])
+        .env("ROS_DOMAIN_ID", "190")
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("fake_hsr starts");
+    let pid = child.id();
+    let stderr = child.stderr.take().unwrap();
+    let child = Child(child);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if line.contains("SCHED_FIFO") {
+                let _ = tx.send(line);
+            }
+        }
+    });
+    let line = rx
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("the node reports its scheduling");
+    // let the node start its controller threads
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let threads = thread_scheduling(pid);
+    assert!(threads.len() > 2, "{threads:?}");
+    if line.contains("[INFO]") {
+        assert!(line.contains("SCHED_FIFO priority 20 on all"), "{line}");
+        // every thread, also those DDS started after the switch
+        assert!(
+            threads
+                .iter()
+                .all(|&(prio, policy)| prio == 20 && policy == 1),
+            "{threads:?}"
+        );
+    } else {
+        // without CAP_SYS_NICE: the reason, and the node runs on the normal scheduler
+        assert!(
+            line.contains("[WARN]") && line.contains("CAP_SYS_NICE"),
+            "{line}"
+        );
+        assert!(
+            threads.iter().all(|&(_, policy)| policy == 0),
+            "{threads:?}"
+        );
+    }
+    drop(child);
+    // A priority SCHED_FIFO does not have stops the node before it starts.
+    let out = Command::new(env!("CARGO_BIN_EXE_dmp_executor"))
+        .args(["--ros-args", "-p", "thread_priority:=100"])
+        .env("ROS_DOMAIN_ID", "190")
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("thread_priority") && err.contains("1..=99"),
+        "{err}"
+    );
+}

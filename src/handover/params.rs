@@ -140,6 +140,9 @@ pub struct ExecutorParams {
     pub plan_source: String,
     pub release: ReleaseParams,
     pub gripper: GripperParams,
+    /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
+    /// start-up; see the nodes' `ros::realtime`.
+    pub thread_priority: i64,
 }
 
 impl Default for SpeedParams {
@@ -166,6 +169,7 @@ impl Default for ExecutorParams {
         let c = &t.executor;
         let r = &t.release;
         ExecutorParams {
+            thread_priority: 0,
             action_name: "/handover/execute".into(),
             auto_start: t.auto_start,
             control_period: c.dt,

@@ -8,6 +8,7 @@ pub mod log;
 pub mod param_services;
 pub mod params;
 pub mod qos;
+pub mod realtime;
 pub mod security;
 pub mod session;
 pub mod writers;

@@ -38,6 +38,11 @@ pub trait NodeParams:
     fn range(_name: &str) -> Option<(f64, f64)> {
         None
     }
+    /// The node's `thread_priority` (0 = normal scheduling; see [`super::realtime`]), for
+    /// the nodes that have one.
+    fn thread_priority(&self) -> i64 {
+        0
+    }
 }
 
 /// The config of a node without parameters of its own (the CLI's helper nodes).

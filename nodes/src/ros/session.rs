@@ -18,7 +18,7 @@ use super::{
     clock::Clock,
     log::Logger,
     param_services::{self, NodeParams, ParamStore},
-    params,
+    params, realtime,
     security::{Decision, Security, SecurityError},
 };
 
@@ -196,6 +196,13 @@ impl RosNode {
             reason,
         })?;
         let store = ParamStore::new(config.clone(), sim_time)?;
+        // Before DDS starts its threads, so that they inherit it.
+        let priority = config.thread_priority();
+        realtime::check_priority(priority).map_err(|reason| SessionError::Check {
+            node: fq.clone(),
+            reason,
+        })?;
+        let realtime = (priority > 0).then(|| realtime::set_process_fifo(priority));
 
         let options = NodeOptions::new()
             .enable_rosout(true)
@@ -211,6 +218,13 @@ impl RosNode {
         let log = Logger::new(&node, &fq, args.log_level.as_deref());
         if let Some(w) = security_warning {
             log.warn(&w);
+        }
+        match realtime {
+            Some(Ok(threads)) => log.info(format!(
+                "SCHED_FIFO priority {priority} on all {threads} threads of the process"
+            )),
+            Some(Err(e)) => log.warn(&e),
+            None => {}
         }
         let (live_tx, live_rx) = tokio::sync::watch::channel(config.clone());
         let services = param_services::serve(

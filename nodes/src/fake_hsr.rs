@@ -603,7 +603,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     loop {
         tokio::select! {
             _ = tick.tick() => {
-                let now = now_secs();
+                // The joints are stepped to this instant, and every message of this tick
+                // carries it as its stamp (as a driver stamps the encoder reading), not
+                // the later time it is published at: a delay between the two (a busy
+                // machine) would otherwise show as a velocity spike to anyone
+                // differentiating the joint states.
+                let stamp = clock.stamp();
+                let now = stamp.to_secs_f64();
                 // Ticks come at rate_hz, so a gap outside these bounds is the clock
                 // jumping (`use_sim_time`): no time the robot moved for. Controllers and
                 // joints go on by one step over it (JTC would head for where the
@@ -670,7 +676,6 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     }
                     publish_object(s);
                 }
-                let stamp = clock.stamp();
                 let mut js = joint_state(&world, &stamp);
                 let measured = std::mem::take(&mut js.position);
                 sensor.observe(now, &measured, |noisy| JointState { position: noisy, ..js });

@@ -327,7 +327,11 @@ struct Io {
 }
 
 impl Io {
-    fn execute(&mut self, commands: Vec<Command>) {
+    fn execute(&mut self, mut commands: Vec<Command>) {
+        // The controllers' commands go out first, in their order; status, markers, logs
+        // and feedback after them (each publish takes its time, and the robot should not
+        // wait for telemetry).
+        commands.sort_by_key(|c| !matches!(c, Command::Trajectory { .. }));
         for c in commands {
             match c {
                 Command::Trajectory {

@@ -179,7 +179,7 @@ fn thread_priority_puts_every_thread_of_the_node_under_sched_fifo_or_says_why_no
         );
     }
     drop(child);
-    // A priority SCHED_FIFO does not have stops the node before it starts.
+    // A priority outside SCHED_FIFO's range stops the node before it starts.
     let out = Command::new(env!("CARGO_BIN_EXE_dmp_executor"))
         .args(["--ros-args", "-p", "thread_priority:=100"])
         .env("ROS_DOMAIN_ID", "190")

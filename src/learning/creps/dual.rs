@@ -28,7 +28,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::sums::{dot, dot3};
+use super::sums::{axpy, dot, dot3};
 
 /// Value, gradient and the softmax weights of the dual at one point.
 #[derive(Debug, Clone)]
@@ -116,10 +116,7 @@ impl Dual<'_> {
 
     /// Dual value, gradient and weights at `(eta, theta)`.
     pub fn eval(&self, eta: f64, theta: &DVector<f64>) -> DualEval {
-        let mut pt = Point::new(self.rewards.len(), self.phi.ncols());
-        pt.theta.copy_from(theta);
-        self.residuals(&mut pt);
-        self.evaluate(eta, &self.phi_bar(), &mut pt);
+        let pt = self.point_at(eta, theta);
         DualEval {
             value: pt.value,
             gradient: pt.gradient,
@@ -128,14 +125,20 @@ impl Dual<'_> {
         }
     }
 
+    /// A fresh point evaluated at `(eta, theta)`.
+    fn point_at(&self, eta: f64, theta: &DVector<f64>) -> Point {
+        let mut pt = Point::new(self.rewards.len(), self.phi.ncols());
+        pt.theta.copy_from(theta);
+        self.residuals(&mut pt);
+        self.evaluate(eta, &self.phi_bar(), &mut pt);
+        pt
+    }
+
     /// `pt.delta` from `pt.theta`, one feature column at a time (columns are contiguous).
     fn residuals(&self, pt: &mut Point) {
         pt.delta.copy_from_slice(self.rewards.as_slice());
         for (j, &t) in pt.theta.iter().enumerate() {
-            let col = self.col(j);
-            for (d, f) in pt.delta.iter_mut().zip(col.iter()) {
-                *d -= f * t;
-            }
+            axpy(&mut pt.delta, -t, self.col(j));
         }
     }
 
@@ -206,24 +209,12 @@ impl Dual<'_> {
         let m = self.phi.ncols();
         let mut a = DMatrix::zeros(m, m);
         let mut b = DVector::zeros(m);
+        let (p, r) = (self.p.as_slice(), self.rewards.as_slice());
         for j in 0..m {
             let cj = self.col(j);
-            b[j] = self
-                .p
-                .iter()
-                .zip(cj.iter())
-                .zip(self.rewards.as_slice())
-                .map(|((p, f), r)| p * f * r)
-                .sum();
+            b[j] = dot3(p, cj, r);
             for k in 0..=j {
-                let ck = self.col(k);
-                let v: f64 = self
-                    .p
-                    .iter()
-                    .zip(cj.iter())
-                    .zip(ck.iter())
-                    .map(|((p, x), y)| p * x * y)
-                    .sum();
+                let v = dot3(p, cj, self.col(k));
                 a[(j, k)] = v;
                 a[(k, j)] = v;
             }
@@ -238,16 +229,8 @@ impl Dual<'_> {
             .unwrap_or_else(|| DVector::zeros(m));
         pt.theta.copy_from(&theta);
         self.residuals(pt);
-        let mean: f64 = self
-            .p
-            .as_slice()
-            .iter()
-            .zip(&pt.delta)
-            .map(|(p, d)| p * d)
-            .sum();
-        let spread = self
-            .p
-            .as_slice()
+        let mean = dot(p, &pt.delta);
+        let spread = p
             .iter()
             .zip(&pt.delta)
             .map(|(p, d)| p * (d - mean).powi(2))
@@ -454,11 +437,7 @@ mod tests {
                 );
             }
             // The analytic Hessian against differences of the analytic gradient.
-            let mut pt = Point::new(50, 3);
-            pt.theta.copy_from(&theta);
-            dual.residuals(&mut pt);
-            dual.evaluate(eta, &dual.phi_bar(), &mut pt);
-            let hess = dual.hessian(&pt);
+            let hess = dual.hessian(&dual.point_at(eta, &theta));
             let ge = (dual.eval(eta + h, &theta).gradient - dual.eval(eta - h, &theta).gradient)
                 / (2.0 * h);
             for j in 0..4 {

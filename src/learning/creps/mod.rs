@@ -430,10 +430,9 @@ impl Creps {
             let mut k = 0;
             for b in self.history.iter_mut().skip(skip) {
                 let len = b.samples.len();
-                // (a failed update may have left an entry for this policy)
-                b.logp.retain(|(id, _)| *id != cur);
-                // (entries older than the window are not needed any more)
-                b.logp.retain(|(id, _)| *id >= window_start);
+                // (a failed update may have left an entry for this policy; entries older
+                // than the window are not needed any more)
+                b.logp.retain(|(id, _)| *id != cur && *id >= window_start);
                 b.logp.push((cur, now[k..k + len].to_vec()));
                 k += len;
             }

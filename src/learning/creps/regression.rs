@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::sums::dot3;
+use super::sums::{axpy, dot3};
 
 /// `B = argmin Σ d_i |omega_i - B^T phi_i|² + lambda |B - B_prior|²_F`, i.e.
 /// `(Φ^T D Φ + lambda s I) B = Φ^T D Ω + lambda s B_prior`, with the weights normalised to
@@ -82,10 +82,7 @@ pub fn weighted_covariance(
         let r = resid.column_mut(j);
         let r = r.data.into_slice_mut();
         for f in 0..phi.ncols() {
-            let c = b[(f, j)];
-            for (r, x) in r.iter_mut().zip(phi.column(f).as_slice()) {
-                *r -= c * x;
-            }
+            axpy(r, -b[(f, j)], phi.column(f).as_slice());
         }
     }
     let col = |j: usize| &resid.as_slice()[j * rows..(j + 1) * rows];

@@ -129,16 +129,15 @@ async fn an_rclpy_hsr_gets_valid_commands_through_a_whole_goal() {
         RosNode::start("rclpy_hsr_operator", &RosArgs::default(), &dds).unwrap();
     let operator = Operator::new(&mut h);
     let perception = perceive_training_receiver(&mut h);
-    // rclpy starts in about 0.5 s; discovery both ways
-    tokio::time::sleep(std::time::Duration::from_secs(3)).await;
-    let result = result_of(
-        operator.send(ExecuteHandoverGoal {
-            pull_timeout: 1.0,
-            ..Default::default()
-        }),
-        120.0,
-    )
-    .await;
+    let result = operator
+        .result_once_ready(
+            ExecuteHandoverGoal {
+                pull_timeout: 1.0,
+                ..Default::default()
+            },
+            120.0,
+        )
+        .await;
     perception.abort();
     drop(hsr.stdin.take());
     let out = tokio::task::spawn_blocking(move || hsr.wait_with_output())

@@ -328,6 +328,28 @@ impl Operator {
         })
     }
 
+    /// Sends `goal` and awaits its result (for at most `secs`), sending it again every 0.5 s
+    /// for up to 20 s while the executor refuses it for want of a joint state. A robot that has
+    /// just joined the graph is matched by the executor's reader only when the robot's writer
+    /// next announces itself (up to a heartbeat period, 3 s with Fast DDS), so a fixed wait
+    /// is a race; an operator who gets that refusal simply asks again.
+    pub async fn result_once_ready(
+        &self,
+        goal: hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverGoal,
+        secs: f64,
+    ) -> hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult {
+        use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult as R;
+        let t0 = std::time::Instant::now();
+        loop {
+            let r = result_of(self.send(goal.clone()), secs).await;
+            let not_ready = r.outcome == R::REFUSED && r.reason.contains("no joint state");
+            if !not_ready || t0.elapsed() > Duration::from_secs(20) {
+                return r;
+            }
+            tokio::time::sleep(Duration::from_millis(500)).await;
+        }
+    }
+
     /// The id of the task that became active after the last [`Operator::send`] (waits).
     pub async fn task_id(&self) -> String {
         let since = *self.sent_at.lock().unwrap_or_else(|e| e.into_inner());

@@ -275,6 +275,8 @@ pub struct IkSolution {
     pub q: WholeBody,
     /// Iterations used, summed over all attempts.
     pub iterations: usize,
+    /// The hand's (`hand_palm_link`) position at `q`, in `odom` (m).
+    pub position: Vector3<f64>,
     /// Remaining hand position error (m).
     pub position_error: f64,
     /// Remaining orientation error (rad; 0 for `Free`).
@@ -342,6 +344,8 @@ struct Task {
 /// Result of one attempt.
 struct Attempt {
     q: WholeBody,
+    /// The hand position at `q`.
+    position: Vector3<f64>,
     iterations: usize,
     pos_err: f64,
     rot_err: f64,
@@ -572,6 +576,7 @@ impl HsrKinematics {
             if a.converged {
                 return Ok(IkSolution {
                     q: a.q,
+                    position: a.position,
                     iterations,
                     position_error: a.pos_err,
                     orientation_error: a.rot_err,
@@ -654,6 +659,7 @@ impl HsrKinematics {
             {
                 return Attempt {
                     q,
+                    position: p_goal - task.e.fixed_rows::<3>(0),
                     iterations,
                     pos_err: task.pos_err,
                     rot_err: task.rot_err,
@@ -701,12 +707,20 @@ impl HsrKinematics {
                     hi,
                 );
                 let mut alpha = 1.0;
-                for _ in 0..10 {
+                for k in 0..10 {
                     let qn =
                         WholeBody::from_fn(|i, _| (q[i] + alpha * step[i]).clamp(lo[i], hi[i]));
-                    let (pe, re) = self.residual(&qn, p_goal, goal);
+                    // the full step is nearly always taken: its task (pose and Jacobian)
+                    // serves the next iteration; shorter ones only need the pose
+                    let (pe, re, t) = if k == 0 {
+                        let t = self.task(&qn, p_goal, goal);
+                        (t.pos_err, t.rot_err, Some(t))
+                    } else {
+                        let (pe, re) = self.residual(&qn, p_goal, goal);
+                        (pe, re, None)
+                    };
                     if pe * pe + re * re < merit {
-                        accepted = Some((qn, pe * pe + re * re));
+                        accepted = Some((qn, pe * pe + re * re, t));
                         break;
                     }
                     alpha *= 0.5;
@@ -715,7 +729,7 @@ impl HsrKinematics {
                     break;
                 }
             }
-            let Some((qn, merit_new)) = accepted else {
+            let Some((qn, merit_new, task_new)) = accepted else {
                 break; // no descent direction left: local minimum of the residual
             };
             if merit - merit_new < opts.stall_ratio * merit {
@@ -724,10 +738,11 @@ impl HsrKinematics {
                 stall = 0;
             }
             q = qn;
-            task = self.task(&q, p_goal, goal);
+            task = task_new.unwrap_or_else(|| self.task(&q, p_goal, goal));
         }
         Attempt {
             q,
+            position: p_goal - task.e.fixed_rows::<3>(0),
             iterations,
             pos_err: task.pos_err,
             rot_err: task.rot_err,
@@ -920,6 +935,7 @@ mod tests {
                     let dp = (got.translation.vector - pose.translation.vector).norm();
                     assert!(dp < 1e-3, "{mode}: reported success but off by {dp} m");
                     assert!(sol.position_error <= opts.position_tolerance);
+                    assert!((got.translation.vector - sol.position).norm() < 1e-12);
                     let dr = match mode {
                         "free" => 0.0,
                         "full" => got.rotation.angle_to(&pose.rotation),

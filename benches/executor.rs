@@ -11,9 +11,11 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
     motion::executor::{horizon, plan, plan_from, ExecutorConfig, MotionStart},
     motion::kinematics::{whole_body, HsrKinematics},
+    perception::posture::Posture,
+    policy::{context::HandoverContext, upper_level::LinearPolicy},
     skill::dmp::CartesianDmp,
 };
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 
 fn bench(c: &mut Criterion) {
     let kin = HsrKinematics::default_model();
@@ -48,6 +50,39 @@ fn bench(c: &mut Criterion) {
         );
         g.bench_function(format!("from rest, {name}"), |b| {
             b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), r, &dmp).is_ok()))
+        });
+    }
+    // what the context → command bench plans (tests/benches/context_to_command.rs): the
+    // learned policy's DMP for the training receiver (1.0 m ahead), standing and sitting
+    let policy = LinearPolicy::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/params/models/handover_policy.yaml"
+    )))
+    .expect("params/models/handover_policy.yaml loads");
+    for (name, posture) in [
+        ("standing", Posture::Standing),
+        ("sitting", Posture::Sitting),
+    ] {
+        let ctx = HandoverContext {
+            posture,
+            receiver: Vector2::new(receiver.x, receiver.y),
+            fragility: 0.0,
+            counter: false,
+        };
+        let learned = policy.plan(&dmp, &ctx).expect("the policy plans").dmp;
+        let goal = learned.goal();
+        let p = plan(&kin, &cfg, &carry, &goal, r, &learned).expect("plans");
+        eprintln!(
+            "policy, {name}: {} points ({} rolled out), {:.2} s, time scale {:.2} ({}), base {}",
+            p.t.len(),
+            ((learned.tau() * (1.0 + cfg.settle_fraction)) / cfg.dt).ceil() as usize + 1,
+            p.duration(),
+            p.time_scale,
+            p.limiting,
+            p.uses_base
+        );
+        g.bench_function(format!("policy's plan from rest, {name} at 1 m"), |b| {
+            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), r, &learned).is_ok()))
         });
     }
     // replan: standing → sitting at the fastest point of the standing motion

@@ -217,6 +217,9 @@ const BASE_STILL: f64 = 1e-6;
 /// the joints move linearly between them (m): far more than a small IK step's curvature
 /// (well under 0.1 mm), far less than a reconfiguration's sweep.
 const MAX_PATH_DEVIATION: f64 = 2e-3;
+/// A plan ends with the first point from which the hand stays this close to the goal (m),
+/// then one point at the goal.
+const SETTLED: f64 = 2e-3;
 
 /// How far outside a joint limit a start state may be and still be planned from (clamped
 /// first): the overshoot of a cubic between two command points at a limit (m or rad).
@@ -320,17 +323,30 @@ pub fn plan_from(
     let dt = cfg.dt;
 
     // The DMP rolled out at its nominal time constant from the start state, every point
-    // mapped through IK warm-started from the previous one.
+    // mapped through IK warm-started from the previous one — up to where the trim below
+    // would cut the settled tail anyway: from the point on which every later one is within
+    // SETTLED of the goal (less twice the IK's position tolerance, so a solved hand point
+    // there is within SETTLED too), the next point is the last one solved. The trim then sees
+    // exactly what it would have seen had every point been solved.
+    let steps = ((tau * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
+    let nominal_duration = steps as f64 * dt;
+    let states = dmp.states_from(&dmp.moving_start_state(v0, start.goal_from), dt, steps)?;
     let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
-        let mut state = dmp.moving_start_state(v0, start.goal_from);
-        let steps = ((tau * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
-        let mut q = Vec::with_capacity(steps + 1);
-        let mut hand = Vec::with_capacity(steps + 1);
+        let settled = SETTLED - 2.0 * opts.position_tolerance;
+        let mut m = states.len() + 1;
+        while m > 1 && (states[m - 2].y - goal_odom).norm() < settled {
+            m -= 1;
+        }
+        if m == 1 && (start_p - goal_odom).norm() < settled {
+            m = 0;
+        }
+        let solve = (m + 1).min(states.len());
+        let mut q = Vec::with_capacity(solve + 1);
+        let mut hand = Vec::with_capacity(solve + 1);
         q.push(*current);
         hand.push(start_p);
         let mut seed = *current;
-        for _ in 0..steps {
-            dmp.step(&mut state, dt, 0.0)?;
+        for state in &states[..solve] {
             let p = state.y;
             // Progress along the path for the orientation blend (by distance to the goal).
             let prog = (1.0 - (goal_odom - p).norm() / total).clamp(0.0, 1.0);
@@ -345,7 +361,7 @@ pub fn plan_from(
                     target: p,
                     source: e,
                 })?;
-            let h = kin.hand_pose(&sol.q).translation.vector;
+            let h = sol.position;
             // Continuity: between two points the controller interpolates the joints, so
             // the hand follows the path only if the joints moved a small step. An IK that
             // converged to another branch (a wrist flip, a restart) would sweep the hand
@@ -390,7 +406,8 @@ pub fn plan_from(
         },
     ];
     let moving = start.qd.amax() > BASE_STILL;
-    let (t, limiting, time_scale) = slow_down(cfg, &chain, &nominal_t, &q, &hand, moving)?;
+    let (t, limiting, time_scale) =
+        slow_down(cfg, &chain, &nominal_t, nominal_duration, &q, &hand, moving)?;
 
     // Trim the slowly settling tail once the hand is within 2 mm of the goal, and end
     // exactly at the goal with one more point, timed so that the hand keeps decelerating
@@ -398,7 +415,7 @@ pub fn plan_from(
     // deceleration) and no limit is exceeded.
     let n = q.len();
     let mut end = n;
-    while end > 2 && (hand[end - 2] - goal_odom).norm() < 2e-3 {
+    while end > 2 && (hand[end - 2] - goal_odom).norm() < SETTLED {
         end -= 1;
     }
     let (mut t, mut q, mut hand) = (t, q, hand);
@@ -453,11 +470,14 @@ pub fn plan_from(
 }
 
 /// Runs the limiter chain over a path sampled at `nominal_t` and slows it down where it
-/// binds: the new times, the most limiting limit and the overall slow-down.
+/// binds: the new times, the most limiting limit and the overall slow-down of the whole
+/// roll-out, `nominal_duration` long (its settled tail beyond `nominal_t`, not solved, keeps
+/// its nominal speed).
 fn slow_down(
     cfg: &ExecutorConfig,
     chain: &[&dyn Limiter],
     nominal_t: &[f64],
+    nominal_duration: f64,
     q: &[WholeBody],
     hand: &[Vector3<f64>],
     moving_start: bool,
@@ -473,8 +493,9 @@ fn slow_down(
     let dt: Vec<f64> = nominal_t.windows(2).map(|w| w[1] - w[0]).collect();
     let w = retime::multipliers(&dt, &caps.cap, cfg.speed_change_rate, moving_start);
     let t = retime::retimed(nominal_t, &w);
-    let nominal = nominal_t.last().copied().unwrap_or(0.0);
-    let actual = t.last().copied().unwrap_or(0.0);
+    let tail = (nominal_duration - nominal_t.last().copied().unwrap_or(0.0)).max(0.0);
+    let nominal = nominal_duration.max(0.0);
+    let actual = t.last().copied().unwrap_or(0.0) + tail;
     let scale = if nominal > 0.0 { actual / nominal } else { 1.0 };
     let limiting = match caps.most_limiting() {
         Some(l) if scale > 1.0 + 1e-9 => l.to_string(),
@@ -582,6 +603,7 @@ pub fn plan_joint_move(
         },
         &chain,
         &nominal_t,
+        nominal_t.last().copied().unwrap_or(0.0),
         &q,
         &hand,
         v0.amax() > BASE_STILL,

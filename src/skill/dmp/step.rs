@@ -223,6 +223,22 @@ impl PositionDmp {
         Ok(())
     }
 
+    /// The states after each of `steps` steps of length `dt` from `s`, without phase
+    /// stopping: what calling [`Self::step`] `steps` times visits, with each step's forcing
+    /// at its end phase reused as the next one's start (3 basis evaluations per step, not 4).
+    pub fn states_from(&self, s: &DmpState, dt: f64, steps: usize) -> Result<Vec<DmpState>> {
+        check_dt(dt)?;
+        check_state(s)?;
+        let mut out = Vec::with_capacity(steps);
+        let mut s = *s;
+        let mut f = self.forcing(s.x);
+        for _ in 0..steps {
+            f = self.step_with(&mut s, dt, 0.0, f);
+            out.push(s);
+        }
+        Ok(out)
+    }
+
     /// Step with the forcing at the current phase already known; returns the forcing at
     /// the new phase.
     #[inline]

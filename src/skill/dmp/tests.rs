@@ -397,6 +397,27 @@ fn online_stepping_equals_rollout() {
 }
 
 #[test]
+fn states_from_visits_what_stepping_visits() {
+    let d = demo_with_rot(1.5, 0.01);
+    let mut dmp = learn_pos(&d).position().clone();
+    dmp.set_goal(dmp.goal() + Vector3::new(0.1, -0.05, 0.2))
+        .unwrap();
+    // a motion that starts moving, heading for an older goal
+    let start = dmp.moving_start_state(Vector3::new(0.2, 0.0, -0.1), Some(dmp.goal() * 0.5));
+    let states = dmp.states_from(&start, 0.01, 300).unwrap();
+    assert_eq!(states.len(), 300);
+    let mut s = start;
+    for (k, got) in states.iter().enumerate() {
+        dmp.step(&mut s, 0.01, 0.0).unwrap();
+        assert_eq!(*got, s, "step {k}");
+    }
+    let mut bad = start;
+    bad.y.x = f64::NAN;
+    assert!(dmp.states_from(&bad, 0.01, 3).is_err());
+    assert!(dmp.states_from(&start, 0.0, 3).is_err());
+}
+
+#[test]
 fn quaternion_dmp_reproduces_orientation_and_reaches_new_goal() {
     let d = demo_with_rot(1.5, 0.01);
     let q = d.rot.clone().unwrap();

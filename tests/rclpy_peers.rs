@@ -10,8 +10,7 @@ use hsr_handover_nodes::{
     DdsOptions,
 };
 use hsr_handover_tests::{
-    perceive_training_receiver, private_domain, rclpy, repo, result_of, ros_args, ros_msgs_prefix,
-    Operator,
+    perceive_training_receiver, private_domain, rclpy, repo, ros_args, ros_msgs_prefix, Operator,
 };
 
 /// Starts the named nodes in this process, each on its own participant.

@@ -33,32 +33,19 @@ fn bench(c: &mut Criterion) {
     // the training receiver (spec §2)
     let receiver = Vector3::new(1.0, 0.078, 0.0);
     let r = Some(&receiver);
-    let mut g = c.benchmark_group("executor plan");
-    for (name, goal) in [
-        ("standing", standing),
-        ("sitting", sitting),
-        ("lying", lying),
-    ] {
-        let p = plan(&kin, &cfg, &carry, &goal, r, &dmp).expect("plans");
-        eprintln!(
-            "{name}: {} points, {:.2} s, time scale {:.2} ({}), base {}",
-            p.t.len(),
-            p.duration(),
-            p.time_scale,
-            p.limiting,
-            p.uses_base
-        );
-        g.bench_function(format!("from rest, {name}"), |b| {
-            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), r, &dmp).is_ok()))
-        });
-    }
-    // what the context → command bench plans (tests/benches/context_to_command.rs): the
-    // learned policy's DMP for the training receiver (1.0 m ahead), standing and sitting
+    // besides hand-over points near the robot, what the context → command bench plans
+    // (tests/benches/context_to_command.rs): the learned policy's DMP for the training
+    // receiver (1.0 m ahead), standing and sitting
     let policy = LinearPolicy::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/params/models/handover_policy.yaml"
     )))
     .expect("params/models/handover_policy.yaml loads");
+    let mut cases = vec![
+        ("from rest, standing".to_string(), standing, dmp.clone()),
+        ("from rest, sitting".to_string(), sitting, dmp.clone()),
+        ("from rest, lying".to_string(), lying, dmp.clone()),
+    ];
     for (name, posture) in [
         ("standing", Posture::Standing),
         ("sitting", Posture::Sitting),
@@ -70,19 +57,23 @@ fn bench(c: &mut Criterion) {
             counter: false,
         };
         let learned = policy.plan(&dmp, &ctx).expect("the policy plans").dmp;
-        let goal = learned.goal();
-        let p = plan(&kin, &cfg, &carry, &goal, r, &learned).expect("plans");
+        let name = format!("policy's plan from rest, {name} at 1 m");
+        cases.push((name, learned.goal(), learned));
+    }
+    let mut g = c.benchmark_group("executor plan");
+    for (name, goal, dmp) in &cases {
+        let p = plan(&kin, &cfg, &carry, goal, r, dmp).expect("plans");
         eprintln!(
-            "policy, {name}: {} points ({} rolled out), {:.2} s, time scale {:.2} ({}), base {}",
+            "{name}: {} points ({} rolled out), {:.2} s, time scale {:.2} ({}), base {}",
             p.t.len(),
-            ((learned.tau() * (1.0 + cfg.settle_fraction)) / cfg.dt).ceil() as usize + 1,
+            ((dmp.tau() * (1.0 + cfg.settle_fraction)) / cfg.dt).ceil() as usize + 1,
             p.duration(),
             p.time_scale,
             p.limiting,
             p.uses_base
         );
-        g.bench_function(format!("policy's plan from rest, {name} at 1 m"), |b| {
-            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(&goal), r, &learned).is_ok()))
+        g.bench_function(name.as_str(), |b| {
+            b.iter(|| black_box(plan(&kin, &cfg, &carry, black_box(goal), r, dmp).is_ok()))
         });
     }
     // replan: standing → sitting at the fastest point of the standing motion

@@ -332,15 +332,12 @@ pub fn plan_from(
     let nominal_duration = steps as f64 * dt;
     let states = dmp.states_from(&dmp.moving_start_state(v0, start.goal_from), dt, steps)?;
     let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
-        let settled = SETTLED - 2.0 * opts.position_tolerance;
-        let mut m = states.len() + 1;
-        while m > 1 && (states[m - 2].y - goal_odom).norm() < settled {
-            m -= 1;
-        }
-        if m == 1 && (start_p - goal_odom).norm() < settled {
-            m = 0;
-        }
-        let solve = (m + 1).min(states.len());
+        let solve = points_to_solve(
+            &start_p,
+            states.iter().map(|s| s.y),
+            &goal_odom,
+            SETTLED - 2.0 * opts.position_tolerance,
+        );
         let mut q = Vec::with_capacity(solve + 1);
         let mut hand = Vec::with_capacity(solve + 1);
         q.push(*current);
@@ -467,6 +464,27 @@ pub fn plan_from(
         time_scale,
         limiting,
     })
+}
+
+/// How many points of a roll-out (after its `start`) a plan solves: all up to the first
+/// point of the run at the end that stays within `settled` of `goal`, and one more (the
+/// trim keeps the point after the last one outside; the rest it would cut).
+fn points_to_solve<I>(start: &Vector3<f64>, rollout: I, goal: &Vector3<f64>, settled: f64) -> usize
+where
+    I: DoubleEndedIterator<Item = Vector3<f64>> + ExactSizeIterator,
+{
+    let n = rollout.len();
+    let run = rollout
+        .rev()
+        .take_while(|y| (y - goal).norm() < settled)
+        .count();
+    // the run's first point, counting the start as point 0 (n + 1: no run)
+    let first = if run == n && (start - goal).norm() < settled {
+        0
+    } else {
+        n + 1 - run
+    };
+    (first + 1).min(n)
 }
 
 /// Runs the limiter chain over a path sampled at `nominal_t` and slows it down where it
@@ -688,6 +706,29 @@ pub(crate) mod fixtures {
 mod tests {
     use super::fixtures::{carry, dmp, front_plan, FRONT};
     use super::*;
+
+    #[test]
+    fn only_the_settled_tail_goes_unsolved() {
+        let g = Vector3::new(1.0, 0.0, 0.5);
+        let at = |d: f64| g + Vector3::new(d, 0.0, 0.0);
+        let solve = |start: f64, d: &[f64]| {
+            let path: Vec<Vector3<f64>> = d.iter().map(|d| at(*d)).collect();
+            points_to_solve(&at(start), path.into_iter(), &g, 0.01)
+        };
+        // nothing settles: every point
+        assert_eq!(solve(0.5, &[0.4, 0.3, 0.2, 0.1]), 4);
+        // the last three settle: up to the first of them, and one more
+        assert_eq!(solve(0.5, &[0.4, 0.3, 0.005, 0.002, 0.001]), 4);
+        // a point that leaves the ball again: only the run at the end counts
+        assert_eq!(solve(0.5, &[0.005, 0.02, 0.005, 0.002, 0.001, 0.0]), 4);
+        // the whole roll-out within, the start not: the first point and one more
+        assert_eq!(solve(0.5, &[0.005, 0.002, 0.001]), 2);
+        // everything within, the start too: the first point only
+        assert_eq!(solve(0.001, &[0.005, 0.002, 0.001]), 1);
+        // short roll-outs never ask for more points than they have
+        assert_eq!(solve(0.5, &[0.001]), 1);
+        assert_eq!(solve(0.5, &[]), 0);
+    }
 
     #[test]
     fn fast_plans_are_slowed_down_to_the_limits_and_are_smooth() {

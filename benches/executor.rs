@@ -66,7 +66,7 @@ fn bench(c: &mut Criterion) {
         eprintln!(
             "{name}: {} points ({} rolled out), {:.2} s, time scale {:.2} ({}), base {}",
             p.t.len(),
-            ((dmp.tau() * (1.0 + cfg.settle_fraction)) / cfg.dt).ceil() as usize + 1,
+            cfg.rollout_steps(dmp.tau()) + 1,
             p.duration(),
             p.time_scale,
             p.limiting,

@@ -93,6 +93,12 @@ impl Default for ExecutorConfig {
 }
 
 impl ExecutorConfig {
+    /// Steps of a plan's roll-out for a DMP of time constant `tau`: `tau (1 +
+    /// settle_fraction)` at the controller period.
+    pub fn rollout_steps(&self, tau: f64) -> usize {
+        ((tau * (1.0 + self.settle_fraction)) / self.dt).ceil() as usize
+    }
+
     /// Checks the settings a plan depends on.
     pub fn validate(&self) -> Result<(), PlanError> {
         if !(self.dt > 0.0
@@ -328,7 +334,7 @@ pub fn plan_from(
     // SETTLED of the goal (less twice the IK's position tolerance, so a solved hand point
     // there is within SETTLED too), the next point is the last one solved. The trim then sees
     // exactly what it would have seen had every point been solved.
-    let steps = ((tau * (1.0 + cfg.settle_fraction)) / dt).ceil() as usize;
+    let steps = cfg.rollout_steps(tau);
     let nominal_duration = steps as f64 * dt;
     let states = dmp.states_from(&dmp.moving_start_state(v0, start.goal_from), dt, steps)?;
     let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {

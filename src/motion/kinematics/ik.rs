@@ -335,6 +335,8 @@ impl Goal {
 /// Task at one configuration: error rows and Jacobian rows (unused rows are zero).
 #[derive(Clone, Copy)]
 struct Task {
+    /// The hand position at the task's configuration.
+    position: Vector3<f64>,
     e: Vector6<f64>,
     jac: Matrix6x8,
     pos_err: f64,
@@ -483,6 +485,7 @@ impl HsrKinematics {
             }
         };
         Task {
+            position: pose.translation.vector,
             e,
             jac,
             pos_err: dp.norm(),
@@ -659,7 +662,7 @@ impl HsrKinematics {
             {
                 return Attempt {
                     q,
-                    position: p_goal - task.e.fixed_rows::<3>(0),
+                    position: task.position,
                     iterations,
                     pos_err: task.pos_err,
                     rot_err: task.rot_err,
@@ -742,7 +745,7 @@ impl HsrKinematics {
         }
         Attempt {
             q,
-            position: p_goal - task.e.fixed_rows::<3>(0),
+            position: task.position,
             iterations,
             pos_err: task.pos_err,
             rot_err: task.rot_err,

@@ -608,6 +608,13 @@ impl PlanSource {
     }
 }
 
+/// The `dmp_executor` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
+/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
+/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+pub fn main() -> std::process::ExitCode {
+    crate::node_main(NAME, run)
+}
+
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
     let cfg = p

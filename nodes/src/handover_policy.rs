@@ -149,6 +149,13 @@ fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance:
     }
 }
 
+/// The `handover_policy` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
+/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
+/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+pub fn main() -> std::process::ExitCode {
+    crate::node_main(NAME, run)
+}
+
 pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let (mut node, mut p): (RosNode, Params) = RosNode::start(NAME, &args, &dds)?;
     let clock = node.clock();

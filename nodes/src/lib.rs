@@ -1,8 +1,9 @@
 //! The hand-over suite's ROS 2 nodes — thin adapters from topics to `hsr_handover` — and
 //! the `handover` CLI.
 //!
-//! Each node is a module with `NAME`, a `Params` struct (its ROS parameters, see `params/`)
-//! and `async fn run(args, dds)`; the binaries in `src/bin/` wrap them with [`node_main`].
+//! Each node is a module with `NAME`, a `Params` struct (its ROS parameters, see `params/`),
+//! `async fn run(args, dds)` and `main()`, which its binary in `src/bin/` calls ([`node_main`]
+//! over `run`).
 //! `handover demo` runs the same `run` functions in one process, each node on its own DDS
 //! participant (like a ROS 2 component container).
 

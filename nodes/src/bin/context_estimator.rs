@@ -1,7 +1,4 @@
 //! The `context_estimator` node; see [`hsr_handover_nodes::context_estimator`].
 fn main() -> std::process::ExitCode {
-    hsr_handover_nodes::node_main(
-        hsr_handover_nodes::context_estimator::NAME,
-        hsr_handover_nodes::context_estimator::run,
-    )
+    hsr_handover_nodes::context_estimator::main()
 }

@@ -1,7 +1,4 @@
 //! The `dmp_executor` node; see [`hsr_handover_nodes::dmp_executor`].
 fn main() -> std::process::ExitCode {
-    hsr_handover_nodes::node_main(
-        hsr_handover_nodes::dmp_executor::NAME,
-        hsr_handover_nodes::dmp_executor::run,
-    )
+    hsr_handover_nodes::dmp_executor::main()
 }

@@ -1,7 +1,4 @@
 //! The `fake_hsr` node; see [`hsr_handover_nodes::fake_hsr`].
 fn main() -> std::process::ExitCode {
-    hsr_handover_nodes::node_main(
-        hsr_handover_nodes::fake_hsr::NAME,
-        hsr_handover_nodes::fake_hsr::run,
-    )
+    hsr_handover_nodes::fake_hsr::main()
 }

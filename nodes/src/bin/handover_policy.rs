@@ -1,7 +1,4 @@
 //! The `handover_policy` node; see [`hsr_handover_nodes::handover_policy`].
 fn main() -> std::process::ExitCode {
-    hsr_handover_nodes::node_main(
-        hsr_handover_nodes::handover_policy::NAME,
-        hsr_handover_nodes::handover_policy::run,
-    )
+    hsr_handover_nodes::handover_policy::main()
 }

@@ -1,9 +1,7 @@
 //! Every type survives a CDR round trip (sample values with every sequence filled, and the
 //! default), and the bytes follow the XCDR1 rules (alignment relative to the payload start).
 
-mod common;
-
-use common::{decode, encode, Sample};
+use crate::common::{decode, encode, Sample};
 use hsr_handover_msgs::builtin_interfaces::Time;
 use hsr_handover_msgs::geometry_msgs::{PoseWithCovariance, Quaternion};
 use hsr_handover_msgs::std_msgs::Header;

@@ -3,11 +3,9 @@
 //! messages of the right type; and every definition is complete (each referenced type has a
 //! `MSG:` section whose text is that type's own text).
 
-mod common;
-
 use std::collections::BTreeMap;
 
-use common::Sample;
+use crate::common::Sample;
 use hsr_handover_msgs::msgdef::{parse_msg, split_definition};
 use hsr_handover_msgs::{field_names, RosMessage, DEFINITION_SEPARATOR};
 use serde::ser::{self, Serialize};

@@ -1,11 +1,9 @@
 //! Decoding real CDR written by the independent Python `rosbags` library (the bags in
 //! ../shared/bags), and checking that our definition text equals the schema stored there.
 
-mod common;
-
 use std::collections::BTreeMap;
 
-use common::shared_file;
+use crate::common::shared_file;
 use hsr_handover_msgs::geometry_msgs::{PoseStamped, WrenchStamped};
 use hsr_handover_msgs::msgdef::normalize_definition;
 use hsr_handover_msgs::vision_msgs::{Detection2DArray, Detection3DArray};
@@ -42,7 +40,7 @@ fn read_all(relative: &str) -> Vec<Msg> {
 /// Decodes a payload and checks that nothing is left over but the padding its header announces.
 fn decode_exact<T: RosMessage>(m: &Msg) -> T {
     assert_eq!(&m.data[..2], &[0x00, 0x01], "{}: CDR_LE header", m.topic);
-    let (value, rest) = common::decode::<T>(&m.data);
+    let (value, rest) = crate::common::decode::<T>(&m.data);
     let padding = usize::from(m.data[3] & 0x03);
     assert_eq!(
         rest, padding,

@@ -337,13 +337,14 @@ pub fn plan_from(
     let steps = cfg.rollout_steps(tau);
     let nominal_duration = steps as f64 * dt;
     let states = dmp.states_from(&dmp.moving_start_state(v0, start.goal_from), dt, steps)?;
+    // (arm_opts and body_opts share the tolerance: one cut serves both attempts)
+    let solve = points_to_solve(
+        &start_p,
+        states.iter().map(|s| s.y),
+        &goal_odom,
+        SETTLED - 2.0 * cfg.ik.position_tolerance,
+    );
     let map_path = |opts: &IkOptions| -> Result<(Vec<WholeBody>, Vec<Vector3<f64>>), PlanError> {
-        let solve = points_to_solve(
-            &start_p,
-            states.iter().map(|s| s.y),
-            &goal_odom,
-            SETTLED - 2.0 * opts.position_tolerance,
-        );
         let mut q = Vec::with_capacity(solve + 1);
         let mut hand = Vec::with_capacity(solve + 1);
         q.push(*current);

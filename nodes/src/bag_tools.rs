@@ -308,7 +308,15 @@ pub async fn play_stats(
     bag: &Path,
     opts: &PlayOptions,
 ) -> Result<PlayStats, BagToolError> {
-    let reader = BagReader::open(bag)?;
+    play_opened(node, BagReader::open(bag)?, opts).await
+}
+
+/// [`play_stats`] of a bag already opened (and so already checked) by the caller.
+pub async fn play_opened(
+    node: &mut RosNode,
+    reader: BagReader,
+    opts: &PlayOptions,
+) -> Result<PlayStats, BagToolError> {
     let mut pubs = std::collections::HashMap::new();
     for t in reader.topics() {
         if !opts.topics.is_empty() && !opts.topics.contains(&t.name) {

@@ -197,6 +197,10 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
             "replay rate must be positive, got {rate}"
         ))));
     }
+    // The bag is opened (and its index checked) before anything starts: a corrupt bag
+    // is an error that leaves nothing running.
+    let bag = hsr_handover::io::bag::BagReader::open(&opts.input)
+        .map_err(bag_tools::BagToolError::from)?;
     // Where the bag's start is played: after the nodes' discovery (1.5 s) and the player's
     // matching (0.5 s). A simulated clock holds the bag's start until then.
     let bag_start_at = std::time::Instant::now() + std::time::Duration::from_millis(2000);
@@ -223,9 +227,7 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     let (mut harness, _): (RosNode, crate::ros::params::NoParams) =
         RosNode::start("handover_demo", &RosArgs::default(), &dds)?;
     let clock = if replay.sim_time {
-        let start_ns = hsr_handover::io::bag::BagReader::open(&opts.input)
-            .map_err(bag_tools::BagToolError::from)?
-            .start_time_ns();
+        let start_ns = bag.start_time_ns();
         let hz = (SIM_CLOCK_HZ * rate).min(MAX_CLOCK_HZ);
         Some(BagClock::start(
             &mut harness,
@@ -335,7 +337,9 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         clock_hz: None,
         start_at: Some(bag_start_at),
     };
-    let played = bag_tools::play(&mut player, &opts.input, &play_opts).await?;
+    let played = bag_tools::play_opened(&mut player, bag, &play_opts)
+        .await?
+        .messages;
 
     // Wait for the running hand-over to end (and at least for the estimator to notice
     // that the receiver has gone: its stale timeout is 1 s).

@@ -62,6 +62,10 @@ use crate::{
 /// The gripper joint.
 pub const GRIPPER_JOINT: &str = "hand_motor_joint";
 
+/// The reason a goal or plan is refused with before the first joint state has arrived
+/// (a client that gets it may simply ask again once the robot's state is flowing).
+pub const NO_JOINT_STATE: &str = "no joint state received yet";
+
 /// How plans are sent to the arm and base controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CommandMode {
@@ -723,7 +727,7 @@ impl HandoverTask {
             );
         }
         let Some(q) = self.joints() else {
-            return refuse(self, "no joint state received yet".into());
+            return refuse(self, NO_JOINT_STATE.into());
         };
         if self.now - self.joints_at > self.cfg.joint_state_timeout {
             return refuse(
@@ -900,7 +904,7 @@ impl HandoverTask {
             return refuse(self, "the plan's receiver posture is unknown".into());
         }
         let Some(measured) = self.joints() else {
-            return refuse(self, "no joint state received yet".into());
+            return refuse(self, NO_JOINT_STATE.into());
         };
         if self.now - self.joints_at > self.cfg.joint_state_timeout {
             let age = (self.now - self.joints_at) * 1e3;

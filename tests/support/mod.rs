@@ -342,7 +342,9 @@ impl Operator {
         let t0 = std::time::Instant::now();
         loop {
             let r = result_of(self.send(goal.clone()), secs).await;
-            let not_ready = r.outcome == R::REFUSED && r.reason.contains("no joint state");
+            let not_ready = r.outcome == R::REFUSED
+                && r.reason
+                    .contains(hsr_handover::handover::task::NO_JOINT_STATE);
             if !not_ready || t0.elapsed() > Duration::from_secs(20) {
                 return r;
             }

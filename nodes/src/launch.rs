@@ -271,7 +271,13 @@ mod tests {
                 "/opt/x/share/hsr_handover/params/dmp_executor.yaml"
             )]
         );
-        assert_eq!(nodes[2].params, [("use_sim_time".into(), "false".into())]);
+        assert_eq!(
+            nodes[2].params,
+            [
+                ("use_sim_time".into(), "false".into()),
+                ("thread_priority".into(), "0".into())
+            ]
+        );
         // each node its own SROS2 enclave
         let a = nodes[2].ros_args();
         assert_eq!(
@@ -288,6 +294,16 @@ mod tests {
         assert!(nodes[3]
             .ros_args()
             .contains(&"use_sim_time:=true".to_string()));
+        // the real-time priority of every node, as ros2_control's controller_manager runs
+        let nodes = shipped(&[("thread_priority", "50")]).unwrap();
+        for n in &nodes {
+            let p = crate::ros::RosArgs::parse(n.ros_args()).unwrap().params;
+            assert!(
+                p.contains(&("thread_priority".into(), "50".into())),
+                "{}: {p:?}",
+                n.name
+            );
+        }
     }
 
     #[test]

@@ -150,9 +150,7 @@ impl crate::ros::NodeParams for Params {
     }
 }
 
-/// The `context_estimator` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
-/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
-/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+/// The `context_estimator` binary's `main`: [`crate::node_main`] with [`run`].
 pub fn main() -> std::process::ExitCode {
     crate::node_main(NAME, run)
 }

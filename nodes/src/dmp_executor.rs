@@ -608,9 +608,7 @@ impl PlanSource {
     }
 }
 
-/// The `dmp_executor` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
-/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
-/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+/// The `dmp_executor` binary's `main`: [`crate::node_main`] with [`run`].
 pub fn main() -> std::process::ExitCode {
     crate::node_main(NAME, run)
 }

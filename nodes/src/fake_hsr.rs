@@ -494,9 +494,7 @@ fn nearest_person(d: &Detection3DArray) -> Option<nalgebra::Vector3<f64>> {
         .min_by(|a, b| a.xy().norm().total_cmp(&b.xy().norm()))
 }
 
-/// The `fake_hsr` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
-/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
-/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+/// The `fake_hsr` binary's `main`: [`crate::node_main`] with [`run`].
 pub fn main() -> std::process::ExitCode {
     crate::node_main(NAME, run)
 }

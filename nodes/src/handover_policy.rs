@@ -149,9 +149,7 @@ fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance:
     }
 }
 
-/// The `handover_policy` binary's `main` ([`crate::node_main`] with [`run`]). Defined here, not in
-/// `src/bin/`, so the node's async code is compiled once, in this library: the binary only
-/// links (each binary otherwise compiled its own copy, 15–27 s of every build).
+/// The `handover_policy` binary's `main`: [`crate::node_main`] with [`run`].
 pub fn main() -> std::process::ExitCode {
     crate::node_main(NAME, run)
 }

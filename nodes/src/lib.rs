@@ -41,6 +41,10 @@ pub enum NodeError {
 
 /// `main` of a node binary: parses `--ros-args`, reads `ROS_DOMAIN_ID` /
 /// `ROS_LOCALHOST_ONLY`, runs the node until Ctrl-C or SIGTERM.
+///
+/// Each node module calls it in its own non-generic `main()`, which its binary calls: so the
+/// node's async code is compiled once, in this library, and the binary only links (called
+/// from `src/bin/`, each binary compiled its own copy, 15–27 s apiece in release).
 pub fn node_main<F, Fut>(name: &str, run: F) -> ExitCode
 where
     F: FnOnce(RosArgs, DdsOptions) -> Fut,

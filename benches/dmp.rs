@@ -1,5 +1,6 @@
 //! DMP hot paths on the real KTH demonstration: learning the weights, a full roll-out
-//! (1.5 s at 100 Hz, position and position + orientation) and one online step.
+//! (1.5 s at 100 Hz, position and position + orientation), a batch of 2,000 goals (what
+//! `handover rollout --goals` computes) and one online step.
 //!
 //! `cargo bench -p hsr_handover --bench dmp`. The peer comparison against Python
 //! movement_primitives is `benches/peers/dmp_movement_primitives.py`.
@@ -41,6 +42,27 @@ fn benches(c: &mut Criterion) {
     c.bench_function("dmp/rollout 1.5 s at 100 Hz, position only", |b| {
         b.iter(|| black_box(&pos).rollout_for(0.01, 1.5).unwrap())
     });
+
+    // what `handover rollout --goals` computes: 2,000 goals around the demonstrated one,
+    // positions into one buffer (the affine map built once per batch, as the CLI does)
+    let mut rng = hsr_handover::rng::Rng::new(1);
+    let goals: Vec<Vector3<f64>> = (0..2000)
+        .map(|_| pos.goal() + Vector3::from_fn(|_, _| rng.range(-0.15, 0.15)))
+        .collect();
+    let mut out = Vec::with_capacity(goals.len() * 151);
+    c.bench_function(
+        "dmp/rollout 1.5 s at 100 Hz to 2,000 goals, positions (batch)",
+        |b| {
+            b.iter(|| {
+                out.clear();
+                let map = black_box(&pos).affine_rollout(0.01, 1.5).unwrap();
+                for g in &goals {
+                    map.positions_into(g, &mut out);
+                }
+                black_box(&out);
+            })
+        },
+    );
 
     let mut s = dmp.initial_state();
     c.bench_function("dmp/online step (position + orientation, 10 ms)", |b| {

@@ -73,5 +73,5 @@ pub use learn::{learn_from_demo, Demonstration, LearnOptions, Regression};
 pub use params::DmpParams;
 pub use position::PositionDmp;
 pub use quaternion::QuaternionDmp;
-pub use rollout::{OrientationTrajectory, Trajectory};
+pub use rollout::{AffineRollout, OrientationTrajectory, Trajectory};
 pub use step::{DmpState, QuatState, RotState, TrackingMode};

@@ -5,7 +5,9 @@
 //! orientation evaluated in one pass over the shared basis, and the forcing at the end of
 //! a step reused as the start of the next. The loop allocates nothing beyond the output
 //! vectors (reserved up front). Roll-out is literally the online step of
-//! [`super::step`] repeated, so the two agree exactly.
+//! [`super::step`] repeated, so the two agree exactly. A batch of position goals
+//! ([`AffineRollout`]) is two integrated roll-outs and an affine map per goal, since the
+//! discrete roll-out is affine in the goal.
 //!
 //! The cost of the forcing term does not grow with the number of basis functions (only
 //! the non-negligible ones around the phase are evaluated). Speed: `cargo bench -p
@@ -121,31 +123,118 @@ impl PositionDmp {
 
     /// Roll-out over `duration` seconds (may exceed `tau`: the DMP then settles at `g`).
     pub fn rollout_for(&self, dt: f64, duration: f64) -> Result<Trajectory> {
-        let mut one = self.rollout_goals(&[self.g], dt, duration)?;
+        let n = num_steps(duration, dt)?;
+        let mut one = self.integrate_goals(&[self.g], n, dt);
         Ok(one.pop().unwrap_or_default())
     }
 }
 
+/// The roll-out of a position DMP as a function of its goal, for many goals at once.
+///
+/// The forcing term depends on the phase only, and the transformation system, its goal
+/// filter and the RK4 step are linear in the goal. So every sample of the discrete
+/// roll-out (position, velocity, acceleration) is an affine function of the goal,
+/// component by component: `y_k(g) = y_k(r) + s_k ⊙ (g − r)`, with `r` the DMP's own goal
+/// and the slope `s_k = y_k(r + 1) − y_k(r)`. Two integrated roll-outs give `y_k(r)` and
+/// `s_k`; each goal then costs one multiply-add per value and sample, whatever the number
+/// of basis functions. The result equals [`PositionDmp::rollout_for`] with that goal to
+/// rounding (~1e-15 m for goals metres apart).
+#[derive(Debug, Clone)]
+pub struct AffineRollout {
+    goal: Vector3<f64>,
+    base: Trajectory,
+    /// `t` unused; `pos`, `vel`, `acc` are the slopes.
+    slope: Trajectory,
+}
+
+impl AffineRollout {
+    /// Sample times (s), the same for every goal.
+    pub fn t(&self) -> &[f64] {
+        &self.base.t
+    }
+    /// Samples per roll-out.
+    pub fn len(&self) -> usize {
+        self.base.len()
+    }
+    /// True when there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.base.is_empty()
+    }
+    /// The whole roll-out to `goal`.
+    pub fn trajectory(&self, goal: &Vector3<f64>) -> Trajectory {
+        let d = goal - self.goal;
+        let at = |y: &[Vector3<f64>], s: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
+            y.iter()
+                .zip(s)
+                .map(|(y, s)| y + s.component_mul(&d))
+                .collect()
+        };
+        Trajectory {
+            t: self.base.t.clone(),
+            pos: at(&self.base.pos, &self.slope.pos),
+            vel: at(&self.base.vel, &self.slope.vel),
+            acc: at(&self.base.acc, &self.slope.acc),
+            ..Default::default()
+        }
+    }
+    /// Appends the roll-out's positions for `goal` to `out` (no other allocation).
+    pub fn positions_into(&self, goal: &Vector3<f64>, out: &mut Vec<Vector3<f64>>) {
+        let d = goal - self.goal;
+        out.extend(
+            self.base
+                .pos
+                .iter()
+                .zip(&self.slope.pos)
+                .map(|(y, s)| y + s.component_mul(&d)),
+        );
+    }
+}
+
 impl PositionDmp {
-    /// Roll-outs to several goals (batch), equal to [`Self::rollout_for`] with each goal.
-    ///
-    /// In this formulation the forcing term depends on the phase only, not on the goal, so
-    /// the phase and the forcing at every integration stage are computed once and shared;
-    /// each goal then only integrates the linear transformation system. The cost per extra
-    /// goal is a few vector operations per step instead of the basis evaluations.
+    /// The roll-out over `duration` at `dt` as an affine function of the goal
+    /// ([`AffineRollout`]): two integrated roll-outs.
+    pub fn affine_rollout(&self, dt: f64, duration: f64) -> Result<AffineRollout> {
+        let n = num_steps(duration, dt)?;
+        let r = self.g;
+        let mut two = self.integrate_goals(&[r, r.add_scalar(1.0)], n, dt);
+        let (unit, base) = (two.pop().unwrap_or_default(), two.pop().unwrap_or_default());
+        let diff = |a: &[Vector3<f64>], b: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
+            a.iter().zip(b).map(|(a, b)| b - a).collect()
+        };
+        let slope = Trajectory {
+            pos: diff(&base.pos, &unit.pos),
+            vel: diff(&base.vel, &unit.vel),
+            acc: diff(&base.acc, &unit.acc),
+            ..Default::default()
+        };
+        Ok(AffineRollout {
+            goal: r,
+            base,
+            slope,
+        })
+    }
+
+    /// Roll-outs to several goals (batch), equal to [`Self::rollout_for`] with each goal
+    /// to rounding: [`Self::affine_rollout`] evaluated at each goal.
     pub fn rollout_goals(
         &self,
         goals: &[Vector3<f64>],
         dt: f64,
         duration: f64,
     ) -> Result<Vec<Trajectory>> {
-        let n = num_steps(duration, dt)?;
         if let Some(i) = goals.iter().position(|g| !g.iter().all(|c| c.is_finite())) {
             return Err(DmpError::NonFinite {
                 what: "goals",
                 index: i,
             });
         }
+        let map = self.affine_rollout(dt, duration)?;
+        Ok(goals.iter().map(|g| map.trajectory(g)).collect())
+    }
+
+    /// `n` RK4 steps to each goal from the start, the phase and the forcing at every
+    /// stage computed once and shared by the goals.
+    fn integrate_goals(&self, goals: &[Vector3<f64>], n: usize, dt: f64) -> Vec<Trajectory> {
         let p = &self.params;
         let mut schedule = Vec::with_capacity(n);
         let (mut x, mut f0) = (1.0, self.forcing(1.0));
@@ -156,7 +245,7 @@ impl PositionDmp {
             (x, f0) = (plan.x[2], f[2]);
         }
         let it = 1.0 / self.tau;
-        Ok(goals
+        goals
             .iter()
             .map(|goal| {
                 let mut tr = Trajectory::with_capacity(n + 1);
@@ -175,7 +264,7 @@ impl PositionDmp {
                 }
                 tr
             })
-            .collect())
+            .collect()
     }
 }
 

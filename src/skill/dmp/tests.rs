@@ -345,6 +345,8 @@ fn batch_rollout_to_many_goals_equals_one_rollout_per_goal() {
         Vector3::new(-0.2, 0.0, 0.4),
         dmp.start(),
         Vector3::new(0.4, -0.3, -0.1),
+        // far from the DMP's own goal, which the batch's affine map is built around
+        Vector3::new(3.0, -2.5, 1.5),
     ];
     let batch = dmp.rollout_goals(&goals, 0.01, 2.0).unwrap();
     assert_eq!(batch.len(), goals.len());

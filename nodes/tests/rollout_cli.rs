@@ -62,3 +62,46 @@ fn a_batch_rolls_out_to_csv_and_to_npy_with_the_same_numbers() {
     // the CSV has 6 decimals (t: 4): the arrays agree to its rounding
     assert!(v[2] <= 5.1e-5, "largest difference {}", v[2]);
 }
+
+/// The batch evaluates the position roll-out as an affine function of the goal and writes
+/// the time and orientation text once per sample; `--independent` integrates every goal
+/// from scratch and formats every number. The files must be the same, byte for byte.
+#[test]
+fn a_batch_writes_the_same_file_as_independent_roll_outs() {
+    let dir = std::env::temp_dir().join(format!("hsr_rollout_same_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let goals = dir.join("goals.csv");
+    // near the file's goal, and metres away from it
+    std::fs::write(&goals, "0.6,0.0,0.9\n0.7,0.1,0.8\n-2.5,3.0,0.2\n").unwrap();
+    for extra in [&[][..], &["--position-only"][..]] {
+        let mut files = Vec::new();
+        for mode in [None, Some("--independent")] {
+            let out = dir.join(format!("{}{}.csv", extra.len(), mode.is_some()));
+            let st = Command::new(env!("CARGO_BIN_EXE_handover"))
+                .arg("rollout")
+                .arg("--dmp")
+                .arg(repo("params/models/handover_dmp.yaml"))
+                .arg("--goals")
+                .arg(&goals)
+                .args(extra)
+                .args(mode)
+                .arg("-o")
+                .arg(&out)
+                .output()
+                .expect("handover runs");
+            assert!(
+                st.status.success(),
+                "{}",
+                String::from_utf8_lossy(&st.stderr)
+            );
+            files.push(std::fs::read_to_string(&out).unwrap());
+        }
+        assert_eq!(files[0].lines().count(), 1 + 3 * 131, "{extra:?}");
+        assert!(
+            files[0] == files[1],
+            "{extra:?}: batch and independent files differ"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -140,14 +140,16 @@ fn learn_dmp(a: &ArgMatches) -> CmdResult {
     println!("wrote {}", out.display());
     if let Some(csv) = a.get_one::<PathBuf>("demo-csv") {
         let d = &l.demo;
-        let rows = d.t.iter().zip(&d.pos).enumerate().map(|(k, (t, p))| {
-            let q = d
-                .rot
-                .as_ref()
-                .map_or_else(nalgebra::UnitQuaternion::identity, |r| r[k]);
-            (None, (*t, *p, q))
-        });
-        write_pose_csv(csv, None, rows)?;
+        let rot = d
+            .rot
+            .clone()
+            .unwrap_or_else(|| vec![nalgebra::UnitQuaternion::identity(); d.t.len()]);
+        let poses = Poses {
+            t: d.t.clone(),
+            pos: d.pos.clone(),
+            rot,
+        };
+        write_pose_csv(csv, None, &poses)?;
         println!("wrote {}", csv.display());
     }
     if let Some(plot) = a.get_one::<PathBuf>("plot") {
@@ -240,46 +242,63 @@ fn rollout(a: &ArgMatches) -> CmdResult {
         (None, None) => vec![dmp.goal()],
     };
     let batch = a.contains_id("goals");
-    // Roll every goal out first (timed without the file writing), then write the CSV.
-    // A batch shares the phase, forcing and orientation (independent of the position
-    // goal); --independent rolls each goal out from scratch.
-    let t0 = std::time::Instant::now();
-    let trajectories = if a.get_flag("independent") {
-        goals
-            .iter()
-            .enumerate()
-            .map(|(i, g)| {
-                dmp.set_goal(*g).map_err(|e| format!("goal {i}: {e}"))?;
-                dmp.rollout_for(dt, duration)
-                    .map_err(|e| format!("goal {i}: {e}"))
-            })
-            .collect::<Result<Vec<_>, String>>()?
-    } else {
-        dmp.rollout_goals(&goals, dt, duration)
-            .map_err(|e| e.to_string())?
-    };
-    let elapsed = t0.elapsed().as_secs_f64();
     let q0 = dmp
         .orientation()
         .map(|o| o.start())
         .or(start_rot)
         .unwrap_or_else(nalgebra::UnitQuaternion::identity);
-    let rows = trajectories.iter().enumerate().flat_map(|(i, tr)| {
-        (0..tr.len()).map(move |k| {
-            let q = tr.rot.as_ref().map_or(q0, |r| r[k]);
-            (batch.then_some(i), (tr.t[k], tr.pos[k], q))
-        })
-    });
+    // Roll every goal out first (timed without the file writing), then write the file.
+    // A batch (--goals) evaluates the position roll-out as an affine function of the goal
+    // and rolls the orientation (independent of the position goal) out once;
+    // --independent rolls each goal out from scratch, as a single goal is.
+    let t0 = std::time::Instant::now();
+    let poses = if a.get_flag("independent") || !batch {
+        let mut poses = Poses::default();
+        for (i, g) in goals.iter().enumerate() {
+            dmp.set_goal(*g).map_err(|e| format!("goal {i}: {e}"))?;
+            let tr = dmp
+                .rollout_for(dt, duration)
+                .map_err(|e| format!("goal {i}: {e}"))?;
+            poses.pos.extend(&tr.pos);
+            match &tr.rot {
+                Some(r) => poses.rot.extend(r),
+                None => poses.rot.extend(std::iter::repeat_n(q0, tr.len())),
+            }
+            poses.t = tr.t;
+        }
+        poses
+    } else {
+        if let Some(i) = goals.iter().position(|g| !g.iter().all(|c| c.is_finite())) {
+            return Err(format!("goal {i} is not finite"));
+        }
+        let map = dmp
+            .position()
+            .affine_rollout(dt, duration)
+            .map_err(|e| e.to_string())?;
+        let mut pos = Vec::with_capacity(goals.len() * map.len());
+        for g in &goals {
+            map.positions_into(g, &mut pos);
+        }
+        let rot = match dmp.orientation() {
+            Some(o) => o.rollout_for(dt, duration).map_err(|e| e.to_string())?.rot,
+            None => vec![q0; map.len()],
+        };
+        Poses {
+            t: map.t().to_vec(),
+            pos,
+            rot,
+        }
+    };
+    let elapsed = t0.elapsed().as_secs_f64();
     if out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
     {
-        let n: usize = trajectories.iter().map(|t| t.len()).sum();
-        write_pose_npy(out, batch, n, rows)?;
+        write_pose_npy(out, batch, &poses)?;
     } else {
-        write_pose_csv(out, batch.then_some("goal"), rows)?;
+        write_pose_csv(out, batch.then_some("goal"), &poses)?;
     }
-    let steps = trajectories.first().map_or(0, |t| t.len());
+    let steps = poses.t.len();
     eprintln!(
         "rolled out {} trajectories of {} steps ({}orientation) in {:.3} ms: {:.0} roll-outs/s; wrote {}",
         goals.len(),
@@ -292,7 +311,32 @@ fn rollout(a: &ArgMatches) -> CmdResult {
     Ok(ExitCode::SUCCESS)
 }
 
-type PoseRow = (f64, nalgebra::Vector3<f64>, nalgebra::UnitQuaternion<f64>);
+/// Poses of one or more trajectories on the same sample times: `pos.len() / t.len()`
+/// trajectories one after the other; the orientation per sample (`rot.len() == t.len()`,
+/// shared by all of them) or per pose.
+#[derive(Default)]
+struct Poses {
+    t: Vec<f64>,
+    pos: Vec<nalgebra::Vector3<f64>>,
+    rot: Vec<nalgebra::UnitQuaternion<f64>>,
+}
+
+impl Poses {
+    /// Whether the orientation is one per sample time, shared by the trajectories.
+    fn shared_rot(&self) -> bool {
+        self.rot.len() == self.t.len()
+    }
+    fn check(&self) -> Result<(), String> {
+        let (m, n) = (self.t.len(), self.pos.len());
+        if m == 0 || n % m != 0 || !(self.shared_rot() || self.rot.len() == n) {
+            return Err(format!(
+                "inconsistent poses: {m} times, {n} positions, {} orientations",
+                self.rot.len()
+            ));
+        }
+        Ok(())
+    }
+}
 
 /// The first `.1` values of `.0` (a row without allocating).
 struct Row([f64; 9], usize);
@@ -304,60 +348,93 @@ impl AsRef<[f64]> for Row {
 }
 
 /// Writes the rows of [`write_pose_csv`] as an `n × (8 or 9)` float64 NumPy array.
-fn write_pose_npy(
-    path: &std::path::Path,
-    indexed: bool,
-    n: usize,
-    rows: impl Iterator<Item = (Option<usize>, PoseRow)>,
-) -> Result<(), String> {
+fn write_pose_npy(path: &std::path::Path, indexed: bool, p: &Poses) -> Result<(), String> {
     use std::io::Write;
+    p.check()?;
     let io = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
     let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    let (m, shared) = (p.t.len(), p.shared_rot());
     let cols = if indexed { 9 } else { 8 };
-    let rows = rows.map(|(i, (t, p, q))| {
+    let rows = p.pos.iter().enumerate().map(|(j, y)| {
+        let (i, k) = (j / m, j % m);
+        let q = p.rot[if shared { k } else { j }];
         let mut r = [0.0; 9];
-        let v = [t, p.x, p.y, p.z, q.i, q.j, q.k, q.w];
-        match i {
-            Some(i) => {
-                r[0] = i as f64;
-                r[1..].copy_from_slice(&v);
-            }
-            None => r[..8].copy_from_slice(&v),
+        let v = [p.t[k], y.x, y.y, y.z, q.i, q.j, q.k, q.w];
+        if indexed {
+            r[0] = i as f64;
+            r[1..].copy_from_slice(&v);
+        } else {
+            r[..8].copy_from_slice(&v);
         }
         Row(r, cols)
     });
-    hsr_handover::io::npy::write_f64(&mut w, n, cols, rows).map_err(io)?;
+    hsr_handover::io::npy::write_f64(&mut w, p.pos.len(), cols, rows).map_err(io)?;
     w.flush().map_err(io)
 }
 
-/// Writes `[index,]t,x,y,z,qx,qy,qz,qw` rows; the index column (named `index_name`) is
-/// written for rows that carry an index.
+/// Writes `[index,]t,x,y,z,qx,qy,qz,qw` rows, one per pose; the index column (named
+/// `index_name`) numbers the trajectories. Times have 4 decimals, the rest 6.
 fn write_pose_csv(
     path: &std::path::Path,
     index_name: Option<&str>,
-    rows: impl Iterator<Item = (Option<usize>, PoseRow)>,
+    p: &Poses,
 ) -> Result<(), String> {
+    use hsr_handover::io::csv::{push_fixed, push_u64};
     use std::io::Write;
+    p.check()?;
     let io = |e: std::io::Error| format!("cannot write {}: {e}", path.display());
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    let prefix = index_name.map(|n| format!("{n},")).unwrap_or_default();
-    writeln!(w, "{prefix}t,x,y,z,qx,qy,qz,qw").map_err(io)?;
-    // one row buffer, numbers formatted without allocating (hsr_handover::io::csv)
-    let mut row = Vec::with_capacity(128);
-    for (i, (t, p, q)) in rows {
-        use hsr_handover::io::csv::{push_fixed, push_u64};
-        row.clear();
-        if let Some(i) = i {
-            push_u64(&mut row, i as u64);
-            row.push(b',');
+    let mut w = std::fs::File::create(path).map_err(io)?;
+    let (m, shared) = (p.t.len(), p.shared_rot());
+    let push_q = |out: &mut Vec<u8>, q: &nalgebra::UnitQuaternion<f64>| {
+        for v in [q.i, q.j, q.k, q.w] {
+            out.push(b',');
+            push_fixed(out, v, 6);
         }
-        push_fixed(&mut row, t, 4);
-        for v in [p.x, p.y, p.z, q.i, q.j, q.k, q.w] {
-            row.push(b',');
-            push_fixed(&mut row, v, 6);
+    };
+    // The time (and a shared orientation) of a sample is the same text in every
+    // trajectory: format it once per sample, as `t,` and `,qx,qy,qz,qw\n`.
+    let mut text = Vec::with_capacity(m * 64);
+    let mut spans = Vec::with_capacity(m);
+    for k in 0..m {
+        let a = text.len();
+        push_fixed(&mut text, p.t[k], 4);
+        text.push(b',');
+        let b = text.len();
+        if shared {
+            push_q(&mut text, &p.rot[k]);
+            text.push(b'\n');
         }
-        row.push(b'\n');
-        w.write_all(&row).map_err(io)?;
+        spans.push((a, b, text.len()));
     }
-    w.flush().map_err(io)
+    let mut buf = Vec::with_capacity(1 << 17);
+    if let Some(n) = index_name {
+        buf.extend_from_slice(n.as_bytes());
+        buf.push(b',');
+    }
+    buf.extend_from_slice(b"t,x,y,z,qx,qy,qz,qw\n");
+    for (j, y) in p.pos.iter().enumerate() {
+        let (i, k) = (j / m, j % m);
+        let (a, b, c) = spans[k];
+        if index_name.is_some() {
+            push_u64(&mut buf, i as u64);
+            buf.push(b',');
+        }
+        buf.extend_from_slice(&text[a..b]);
+        push_fixed(&mut buf, y.x, 6);
+        for v in [y.y, y.z] {
+            buf.push(b',');
+            push_fixed(&mut buf, v, 6);
+        }
+        if shared {
+            buf.extend_from_slice(&text[b..c]);
+        } else {
+            push_q(&mut buf, &p.rot[j]);
+            buf.push(b'\n');
+        }
+        if buf.len() >= 1 << 16 {
+            w.write_all(&buf).map_err(io)?;
+            buf.clear();
+        }
+    }
+    w.write_all(&buf).map_err(io)
 }

@@ -102,9 +102,10 @@ def main():
 
         print(f"{a.goals} goals, {BASIS} basis functions/dim, {EXEC_TIME} s at dt {DT} s; "
               f"demonstration: {len(T)} samples of the KTH baton path\n")
-        print("ours: `handover rollout --goals` (batch: phase, forcing and orientation shared, as\n"
-              "they do not depend on the position goal) and with --independent (every goal from\n"
-              "scratch); peer: movement_primitives, configure() + open_loop() per goal.\n")
+        print("ours: `handover rollout --goals` (batch: the position roll-out as an affine function\n"
+              "of the goal, the orientation rolled out once, as it does not depend on the position\n"
+              "goal) and with --independent (every goal integrated from scratch); peer:\n"
+              "movement_primitives, configure() + open_loop() per goal.\n")
         print(f"{'':22} {'ours':>6} {'ours':>12} {'peer /s':>14} {'peer /s':>11} "
               f"{'ratio':>8} {'ratio':>13}")
         print(f"{'':22} {'batch/s':>6} {'independent/s':>12} {'int_dt 0.001':>14} "

@@ -5,9 +5,9 @@
 #   - rclpy of ROS 2 Jazzy with Fast DDS, a real ROS 2 peer, into .venv-ros
 #     (tests/python/requirements-ros.txt; the wheels need their own venv), and the suite's
 #     interface package built there by the real rosidl generators (scripts/build_ros_msgs.sh);
-# then runs every Rust test (unit tests next to the code, integration tests over real DDS on
-# loopback in tests/). Release profile: the demo uses the same build, and the DDS tests run
-# at realistic speed.
+# it does that while cargo builds the tests, then runs every Rust test (unit tests next to the
+# code, integration tests over real DDS on loopback in tests/). Release profile: the demo uses
+# the same build, and the DDS tests run at realistic speed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # DDS Security (SROS2) links the system OpenSSL (openssl-sys), and the security test makes its
@@ -21,13 +21,37 @@ if ! pkg-config --exists openssl 2> /dev/null || ! command -v openssl > /dev/nul
         exit 1
     fi
 fi
-python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
 venv=.venv-ros
-if [ ! -x "$venv/bin/python" ]; then
-    python3 -m venv "$venv"
+python_setup() {
+    python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+    if [ ! -x "$venv/bin/python" ]; then
+        python3 -m venv "$venv"
+    fi
+    "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements-ros.txt
+    scripts/build_ros_msgs.sh "$venv"
+}
+# The Python set-up (42 s on a fresh machine: downloads, unpacking, the rosidl build) runs
+# while cargo builds the tests; no build step needs it. Its output is shown once it is done.
+cargo_args=()
+for a in "$@"; do
+    [ "$a" = "--" ] && break
+    cargo_args+=("$a")
+done
+setup_log=$(mktemp)
+trap 'rm -f "$setup_log"' EXIT
+python_setup > "$setup_log" 2>&1 &
+setup=$!
+if ! cargo test --workspace --release --no-run ${cargo_args[@]+"${cargo_args[@]}"}; then
+    wait "$setup" || true
+    exit 1
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r tests/python/requirements-ros.txt
-scripts/build_ros_msgs.sh "$venv"
+if ! wait "$setup"; then
+    cat "$setup_log" >&2
+    echo "test.sh: the Python set-up failed (output above)" >&2
+    exit 1
+fi
+cat "$setup_log"
+rm -f "$setup_log"
 export HSR_ROS_PYTHON="$PWD/$venv/bin/python"
 # Four tests at a time in each test binary (libtest's default is one per core). The DDS
 # tests mostly wait on the network and the clock: at two at a time the DDS binary used 20 %

@@ -4,15 +4,19 @@
 //! compiles and links the DDS and message code once (the test build was the largest part of
 //! the test command). Run one file's tests with `cargo test --release --test over_dds
 //! executor_over_dds::`.
+//!
+//! libtest starts the tests in name order. The longest (`demo_over_dds`, the demo's 50 s bag
+//! in real time) therefore starts among the first, so the others run beside it instead of
+//! after it.
 
 #[path = "bad_input_over_dds.rs"]
 mod bad_input_over_dds;
+#[path = "demo_over_dds.rs"]
+mod demo_over_dds;
 #[path = "executor_over_dds.rs"]
 mod executor_over_dds;
 #[path = "handover_action_over_dds.rs"]
 mod handover_action_over_dds;
-#[path = "handover_over_dds.rs"]
-mod handover_over_dds;
 #[path = "rclpy_peers.rs"]
 mod rclpy_peers;
 #[path = "replay_bags.rs"]

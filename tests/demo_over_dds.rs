@@ -1,9 +1,10 @@
-//! The four nodes over real DDS (loopback, private domain) with the fake HSR, driven like an
-//! operator drives them (one ExecuteHandover goal per receiver): a standing, sitting and
-//! lying receiver each take the object (approach within 3 / 4 / 4 s, released on their
-//! pull, nothing falls); the recorded bag (with the wrist wrench, gripper commands and the
-//! action's status) opens in our reader and in Python rosbags; no recorded joint state
-//! leaves its limits and the hand never exceeds the speed limit.
+//! The demo (command 1) as a test: the four nodes over real DDS (loopback, private domain)
+//! with the fake HSR, driven like an operator drives them (one ExecuteHandover goal per
+//! receiver): a standing, sitting and lying receiver each take the object (approach within
+//! 3 / 4 / 4 s, released on their pull, nothing falls); the recorded bag (with the wrist
+//! wrench, gripper commands and the action's status) opens in our reader and in Python
+//! rosbags; no recorded joint state leaves its limits and the hand never exceeds the speed
+//! limit.
 
 use hsr_handover::{
     io::bag::BagReader,

@@ -10,29 +10,43 @@ fn repo(p: &str) -> std::path::PathBuf {
         .join(p)
 }
 
-#[test]
-fn a_batch_rolls_out_to_csv_and_to_npy_with_the_same_numbers() {
-    let dir = std::env::temp_dir().join(format!("hsr_rollout_cli_{}", std::process::id()));
+/// A fresh scratch directory for one test.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("hsr_rollout_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `handover rollout` of the suite's DMP to the goals in `goals`, with `args`, into `out`;
+/// panics with its stderr if it fails.
+fn rollout(goals: &std::path::Path, args: &[&str], out: &std::path::Path) {
+    let st = Command::new(env!("CARGO_BIN_EXE_handover"))
+        .arg("rollout")
+        .arg("--dmp")
+        .arg(repo("params/models/handover_dmp.yaml"))
+        .arg("--goals")
+        .arg(goals)
+        .args(args)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .expect("handover runs");
+    assert!(
+        st.status.success(),
+        "{}: {}",
+        out.display(),
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
+#[test]
+fn a_batch_rolls_out_to_csv_and_to_npy_with_the_same_numbers() {
+    let dir = scratch("cli");
     let goals = dir.join("goals.csv");
     std::fs::write(&goals, "x,y,z\n0.6,0.0,0.9\n0.7,0.1,0.8\n0.5,-0.1,1.0\n").unwrap();
     for out in ["out.csv", "out.npy"] {
-        let st = Command::new(env!("CARGO_BIN_EXE_handover"))
-            .arg("rollout")
-            .arg("--dmp")
-            .arg(repo("params/models/handover_dmp.yaml"))
-            .arg("--goals")
-            .arg(&goals)
-            .arg("-o")
-            .arg(dir.join(out))
-            .output()
-            .expect("handover runs");
-        assert!(
-            st.status.success(),
-            "{out}: {}",
-            String::from_utf8_lossy(&st.stderr)
-        );
+        rollout(&goals, &[], &dir.join(out));
     }
     let check = "import sys, numpy as np\n\
                  a = np.load(sys.argv[1])\n\
@@ -68,9 +82,7 @@ fn a_batch_rolls_out_to_csv_and_to_npy_with_the_same_numbers() {
 /// from scratch and formats every number. The files must be the same, byte for byte.
 #[test]
 fn a_batch_writes_the_same_file_as_independent_roll_outs() {
-    let dir = std::env::temp_dir().join(format!("hsr_rollout_same_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("same");
     let goals = dir.join("goals.csv");
     // near the file's goal, and metres away from it
     std::fs::write(&goals, "0.6,0.0,0.9\n0.7,0.1,0.8\n-2.5,3.0,0.2\n").unwrap();
@@ -78,23 +90,8 @@ fn a_batch_writes_the_same_file_as_independent_roll_outs() {
         let mut files = Vec::new();
         for mode in [None, Some("--independent")] {
             let out = dir.join(format!("{}{}.csv", extra.len(), mode.is_some()));
-            let st = Command::new(env!("CARGO_BIN_EXE_handover"))
-                .arg("rollout")
-                .arg("--dmp")
-                .arg(repo("params/models/handover_dmp.yaml"))
-                .arg("--goals")
-                .arg(&goals)
-                .args(extra)
-                .args(mode)
-                .arg("-o")
-                .arg(&out)
-                .output()
-                .expect("handover runs");
-            assert!(
-                st.status.success(),
-                "{}",
-                String::from_utf8_lossy(&st.stderr)
-            );
+            let args: Vec<&str> = extra.iter().copied().chain(mode).collect();
+            rollout(&goals, &args, &out);
             files.push(std::fs::read_to_string(&out).unwrap());
         }
         assert_eq!(files[0].lines().count(), 1 + 3 * 131, "{extra:?}");

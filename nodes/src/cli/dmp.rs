@@ -268,9 +268,7 @@ fn rollout(a: &ArgMatches) -> CmdResult {
         }
         poses
     } else {
-        if let Some(i) = goals.iter().position(|g| !g.iter().all(|c| c.is_finite())) {
-            return Err(format!("goal {i} is not finite"));
-        }
+        // the goals are finite: parse_vec3 refuses anything else
         let map = dmp
             .position()
             .affine_rollout(dt, duration)

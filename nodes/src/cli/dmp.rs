@@ -171,7 +171,7 @@ fn rollout_command() -> Command {
         .arg(Arg::new("tau").long("tau").value_parser(value_parser!(f64)).help("time constant (s) [default: the file's]"))
         .arg(Arg::new("dt").long("dt").value_parser(value_parser!(f64)).default_value("0.01").help("time step (s)"))
         .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("roll-out length (s) [default: tau]"))
-        .arg(Arg::new("independent").long("independent").action(clap::ArgAction::SetTrue).help("roll each goal out from scratch instead of sharing the goal-independent phase and forcing (for benchmarking)"))
+        .arg(Arg::new("independent").long("independent").action(clap::ArgAction::SetTrue).help("integrate each goal from scratch instead of evaluating the batch's roll-out as an affine function of the goal (the same file; for benchmarking)"))
         .arg(Arg::new("position-only").long("position-only").action(clap::ArgAction::SetTrue).help("drop the orientation part (the quaternion columns stay at the start orientation)"))
         .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)).help("CSV file, or NumPy array if it ends in .npy (float64, the same columns, no header row)"))
 }

@@ -308,8 +308,8 @@ impl QuaternionDmp {
 
 impl CartesianDmp {
     /// Roll-outs to several position goals (batch), equal to [`Self::rollout_for`] with
-    /// each goal: the phase, the forcing terms and the orientation part (which does not
-    /// depend on the position goal) are computed once and shared.
+    /// each goal (to rounding): the position part through [`AffineRollout`], the
+    /// orientation part (which does not depend on the position goal) rolled out once.
     pub fn rollout_goals(
         &self,
         goals: &[Vector3<f64>],

@@ -1,6 +1,6 @@
 //! The pure estimator's update time per detection message (2-D and 3-D alternately), fed the
 //! stand/sit/lie scenario with clutter. Prints median and p99 of single updates as well as
-//! criterion's estimate. Run: `cargo bench -p hsr_handover --bench context_estimation`.
+//! criterion's estimate. Run: `cargo bench -p hsr_handover_benches --bench context_estimation`.
 
 use std::time::Instant;
 

@@ -1,6 +1,6 @@
 //! C-REPS update (d = 3 and d = 10, 40 new samples per update with the default re-use of 3
 //! iterations, and 100 samples without re-use as in the reference formulation) and one
-//! rehearsal roll-out. `cargo bench -p hsr_handover --bench creps -- --warm-up-time 1
+//! rehearsal roll-out. `cargo bench -p hsr_handover_benches --bench creps -- --warm-up-time 1
 //! --measurement-time 3`.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
@@ -63,7 +63,7 @@ fn update(c: &mut Criterion) {
 }
 
 fn rehearsal(c: &mut Criterion) {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let cfg = TrainConfig::load(&root.join("params/training/train.yaml")).unwrap();
     let dmp = hsr_handover::skill::dmp::CartesianDmp::load_yaml(
         root.join("params/models/handover_dmp.yaml"),

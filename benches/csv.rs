@@ -2,7 +2,7 @@
 //! does: `hsr_handover::io::csv::push_fixed` against the standard library's `{:.6}`
 //! formatting (the peer; identical text).
 //!
-//! `cargo bench -p hsr_handover --bench csv`
+//! `cargo bench -p hsr_handover_benches --bench csv`
 
 use std::{hint::black_box, io::Write};
 

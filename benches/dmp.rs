@@ -2,7 +2,7 @@
 //! (1.5 s at 100 Hz, position and position + orientation), a batch of 2,000 goals (what
 //! `handover rollout --goals` computes) and one online step.
 //!
-//! `cargo bench -p hsr_handover --bench dmp`. The peer comparison against Python
+//! `cargo bench -p hsr_handover_benches --bench dmp`. The peer comparison against Python
 //! movement_primitives is `benches/peers/dmp_movement_primitives.py`.
 
 use std::{hint::black_box, path::Path};
@@ -15,7 +15,7 @@ use hsr_handover::{
 use nalgebra::Vector3;
 
 fn kth() -> hsr_handover::skill::demonstration::LearnedDemo {
-    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bags/kth_handover_demo");
+    let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/bags/kth_handover_demo");
     learn_from_bag(&bag, &DemoLearnOptions::default())
         .unwrap_or_else(|e| panic!("the KTH demonstration at {}: {e}", bag.display()))
 }

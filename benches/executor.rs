@@ -3,7 +3,7 @@
 //! time scaling) from rest, and a replan from the running command mid-motion. This is the
 //! executor's share of the context → command latency.
 //!
-//! `cargo bench -p hsr_handover --bench executor`
+//! `cargo bench -p hsr_handover_benches --bench executor`
 
 use std::hint::black_box;
 
@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
     let cfg = ExecutorConfig::default();
     let (dmp, _) = CartesianDmp::load_yaml(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/params/models/handover_dmp.yaml"
+        "/../params/models/handover_dmp.yaml"
     ))
     .expect("params/models/handover_dmp.yaml loads");
     let dmp = dmp.position().clone();
@@ -34,11 +34,11 @@ fn bench(c: &mut Criterion) {
     let receiver = Vector3::new(1.0, 0.078, 0.0);
     let r = Some(&receiver);
     // besides hand-over points near the robot, what the context → command bench plans
-    // (tests/benches/context_to_command.rs): the learned policy's DMP for the training
+    // (benches/context_to_command.rs): the learned policy's DMP for the training
     // receiver (1.0 m ahead), standing and sitting
     let policy = LinearPolicy::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/params/models/handover_policy.yaml"
+        "/../params/models/handover_policy.yaml"
     )))
     .expect("params/models/handover_policy.yaml loads");
     let mut cases = vec![

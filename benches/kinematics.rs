@@ -2,7 +2,7 @@
 //! executor's case, and cold from a random seed). Throughput is reported per solve
 //! (criterion's "elem/s" = solves/s), single-threaded.
 //!
-//! `cargo bench -p hsr_handover --bench kinematics`
+//! `cargo bench -p hsr_handover_benches --bench kinematics`
 
 use std::hint::black_box;
 

@@ -5,7 +5,7 @@
 //! one-axis [`CusumFz`] as the peer, and the wrist sensor's pose from forward kinematics
 //! that the executor adds per sample to compensate the object's weight and inertia.
 //!
-//! `cargo bench -p hsr_handover --bench release`
+//! `cargo bench -p hsr_handover_benches --bench release`
 
 use std::hint::black_box;
 

@@ -1,5 +1,5 @@
 """What an operator's fresh `ros2 param get` and `ros2 topic pub --once` meet, measured with
-rclpy (Jazzy, Fast DDS) against the suite's nodes. Run by tests/benches/ros2_discovery.rs
+rclpy (Jazzy, Fast DDS) against the suite's nodes. Run by benches/ros2_discovery.rs
 with the nodes up on a private loopback domain.
 
     python ros2_discovery.py services N NODE   N fresh participants, each: wait for

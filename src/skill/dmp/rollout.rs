@@ -11,7 +11,7 @@
 //!
 //! The cost of the forcing term does not grow with the number of basis functions (only
 //! the non-negligible ones around the phase are evaluated). Speed: `cargo bench -p
-//! hsr_handover --bench dmp`; against Python movement_primitives:
+//! hsr_handover_benches --bench dmp`; against Python movement_primitives:
 //! `benches/peers/dmp_movement_primitives.py`.
 //!
 //! Samples are at `t_k = k dt`, `k = 0..=n`, `n = ceil(duration / dt)` (with a 1e-9

@@ -10,7 +10,7 @@
 //! motion). It all runs inside one `ExecuteHandover` goal (the policy plans only for an
 //! active hand-over task) whose receiver never pulls and whose timeouts outlast the run.
 //! Prints median and p99 of both; criterion reports the mean of (b).
-//! Run: `cargo bench -p hsr_handover_tests --bench context_to_command`.
+//! Run: `cargo bench -p hsr_handover_benches --bench context_to_command`.
 
 use std::{
     sync::{Arc, Mutex},

@@ -8,7 +8,7 @@
 //!
 //! The targets (issue 11): first call p99 <= 100 ms, one-shot delivery 100 %. What limits it
 //! is in RustDDS (see the README's Known limits).
-//! Run: `cargo bench -p hsr_handover_tests --bench ros2_discovery`.
+//! Run: `cargo bench -p hsr_handover_benches --bench ros2_discovery`.
 
 use hsr_handover_msgs::std_msgs::String as StringMsg;
 use hsr_handover_nodes::{

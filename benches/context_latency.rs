@@ -3,7 +3,7 @@
 //! alternate between a standing and a sitting receiver and, for every context that reports a
 //! posture change (filter time constant shortened so a change takes a few frames), measures the time from publishing the detection whose stamp the context
 //! carries to receiving the context. Prints median and p99; criterion reports the mean.
-//! Run: `cargo bench -p hsr_handover_tests --bench context_latency`.
+//! Run: `cargo bench -p hsr_handover_benches --bench context_latency`.
 
 use std::{
     collections::HashMap,

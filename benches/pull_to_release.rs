@@ -12,7 +12,7 @@
 //! Each hand-over is a whole one (approach, present, pull, release, retract, reload: about
 //! 8 s), so this is not a criterion bench; it prints median and p99 over
 //! `HANDOVER_BENCH_RUNS` hand-overs (default 25).
-//! Run: `cargo bench -p hsr_handover_tests --bench pull_to_release`.
+//! Run: `cargo bench -p hsr_handover_benches --bench pull_to_release`.
 
 use std::time::Duration;
 

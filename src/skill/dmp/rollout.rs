@@ -143,8 +143,19 @@ impl PositionDmp {
 pub struct AffineRollout {
     goal: Vector3<f64>,
     base: Trajectory,
-    /// `t` unused; `pos`, `vel`, `acc` are the slopes.
-    slope: Trajectory,
+    /// Per sample: `∂pos/∂g`, `∂vel/∂g`, `∂acc/∂g` (component by component).
+    slope_pos: Vec<Vector3<f64>>,
+    slope_vel: Vec<Vector3<f64>>,
+    slope_acc: Vec<Vector3<f64>>,
+}
+
+/// `y_k + s_k ⊙ d` for every sample `k`.
+fn affine<'a>(
+    y: &'a [Vector3<f64>],
+    s: &'a [Vector3<f64>],
+    d: Vector3<f64>,
+) -> impl Iterator<Item = Vector3<f64>> + 'a {
+    y.iter().zip(s).map(move |(y, s)| y + s.component_mul(&d))
 }
 
 impl AffineRollout {
@@ -163,30 +174,17 @@ impl AffineRollout {
     /// The whole roll-out to `goal`.
     pub fn trajectory(&self, goal: &Vector3<f64>) -> Trajectory {
         let d = goal - self.goal;
-        let at = |y: &[Vector3<f64>], s: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
-            y.iter()
-                .zip(s)
-                .map(|(y, s)| y + s.component_mul(&d))
-                .collect()
-        };
         Trajectory {
             t: self.base.t.clone(),
-            pos: at(&self.base.pos, &self.slope.pos),
-            vel: at(&self.base.vel, &self.slope.vel),
-            acc: at(&self.base.acc, &self.slope.acc),
+            pos: affine(&self.base.pos, &self.slope_pos, d).collect(),
+            vel: affine(&self.base.vel, &self.slope_vel, d).collect(),
+            acc: affine(&self.base.acc, &self.slope_acc, d).collect(),
             ..Default::default()
         }
     }
     /// Appends the roll-out's positions for `goal` to `out` (no other allocation).
     pub fn positions_into(&self, goal: &Vector3<f64>, out: &mut Vec<Vector3<f64>>) {
-        let d = goal - self.goal;
-        out.extend(
-            self.base
-                .pos
-                .iter()
-                .zip(&self.slope.pos)
-                .map(|(y, s)| y + s.component_mul(&d)),
-        );
+        out.extend(affine(&self.base.pos, &self.slope_pos, goal - self.goal));
     }
 }
 
@@ -201,16 +199,12 @@ impl PositionDmp {
         let diff = |a: &[Vector3<f64>], b: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
             a.iter().zip(b).map(|(a, b)| b - a).collect()
         };
-        let slope = Trajectory {
-            pos: diff(&base.pos, &unit.pos),
-            vel: diff(&base.vel, &unit.vel),
-            acc: diff(&base.acc, &unit.acc),
-            ..Default::default()
-        };
         Ok(AffineRollout {
             goal: r,
+            slope_pos: diff(&base.pos, &unit.pos),
+            slope_vel: diff(&base.vel, &unit.vel),
+            slope_acc: diff(&base.acc, &unit.acc),
             base,
-            slope,
         })
     }
 

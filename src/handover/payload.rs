@@ -116,6 +116,15 @@ impl PayloadModel {
         regressor(m) * self.theta
     }
 
+    /// How uncertain that expectation is (N, the RMS length of its error, `sqrt(tr(A P Aᵀ))`,
+    /// comparable with the length of a residual): small where the model has seen the
+    /// sensor, large in an orientation it has not (a wrist turned far from the baseline,
+    /// where a wrong mass shows as a force the model cannot yet tell from the bias).
+    pub fn uncertainty(&self, m: &SensorMotion) -> f64 {
+        let a = regressor(m);
+        (a * self.p * a.transpose()).trace().max(0.0).sqrt()
+    }
+
     /// Learns from a reading `force` at time `t` taken while nobody touched the object.
     pub fn update(&mut self, t: f64, m: &SensorMotion, force: &Vector3<f64>) {
         if !(force.iter().all(|v| v.is_finite()) && t.is_finite()) {

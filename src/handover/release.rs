@@ -135,10 +135,26 @@ pub struct PullDetector {
     noise: (usize, Vector3<f64>, Vector3<f64>),
     /// `max(drift, noise_factor σ)` once the baseline is over.
     reference: f64,
+    /// The payload model's uncertainty where the baseline left it (N).
+    known: f64,
+    /// Since when the residual has pointed back at the robot (s).
+    toward_robot_since: Option<f64>,
     /// The last intervals between samples (s), for the sensor's typical period.
     gaps: [f64; GAP_HISTORY],
     gaps_seen: usize,
 }
+
+/// How many standard deviations of the payload model's own uncertainty
+/// ([`PayloadModel::uncertainty`]), beyond what it was at the end of the baseline, a residual
+/// may have and count as no change. At the orientation the baseline was learned in nothing
+/// changes; where the wrist has turned the object to an orientation the model has not seen
+/// (a reconfiguration from hsrb_interface's `go` pose, a tilted start) a wrong mass shows as
+/// a residual of up to `Δm g |ΔR|`, which this keeps from firing while the model learns it.
+const MODEL_ERROR_FACTOR: f64 = 2.0;
+
+/// How long a change toward the robot must last to be learned as the new normal (s): a
+/// hold ending lasts, a bump (tens of milliseconds) does not.
+const PERSISTENT: f64 = 0.2;
 
 /// How many intervals the typical sample period is the median of.
 const GAP_HISTORY: usize = 15;
@@ -155,6 +171,8 @@ impl PullDetector {
             fired: false,
             noise: (0, Vector3::zeros(), Vector3::zeros()),
             reference: settings.drift,
+            known: 0.0,
+            toward_robot_since: None,
             gaps: [0.0; GAP_HISTORY],
             gaps_seen: 0,
         }
@@ -251,10 +269,15 @@ impl ReleaseDetector for PullDetector {
                 self.settings.payload.noise
             };
             self.reference = self.settings.drift.max(self.settings.noise_factor * sigma);
+            self.known = self.payload.uncertainty(motion);
             self.noise.0 = 0;
         }
         let s = &self.settings;
-        let reference = self.reference;
+        // What the payload model cannot know yet where the sensor now is (a wrist turned to
+        // an orientation the model has not seen, with a mass that is not the one the goal
+        // said) counts as no change, and is learned from.
+        let unknown = MODEL_ERROR_FACTOR * (self.payload.uncertainty(motion) - self.known).max(0.0);
+        let reference = self.reference + unknown;
         let before = self.sum;
         let evidence = if toward_robot { 0.0 } else { e.min(s.clip) };
         self.sum = (self.sum + (evidence - reference) * dt).max(0.0);
@@ -266,10 +289,20 @@ impl ReleaseDetector for PullDetector {
         }
         // Keep learning while the evidence is weak: a model error that grows slowly (an
         // unknown mass showing as the wrist turns) is absorbed, a pull — above the clip
-        // within tens of milliseconds — is not. A change toward the robot is no pull and
-        // is learned whatever its size: when a hold that was in the baseline ends, the
-        // model returns to the bare object, so a later pull is seen.
-        if (e < s.clip || toward_robot) && self.sum < s.adapt_below * s.threshold {
+        // within tens of milliseconds — is not. A change toward the robot is no pull, and
+        // once it has lasted `PERSISTENT` it is learned whatever its size: when a hold that
+        // was in the baseline ends, the model returns to the bare object, so a later pull
+        // is seen. A short push (a bump) is not learned: learned, it would leave the mass
+        // estimate wrong, which shows as a force as soon as the wrist turns.
+        let since = match (toward_robot, self.toward_robot_since) {
+            (true, Some(since)) => Some(since),
+            (true, None) => Some(t),
+            (false, _) => None,
+        };
+        self.toward_robot_since = since;
+        let persistent = since.is_some_and(|since| t - since >= PERSISTENT);
+        let weak = e < s.clip + unknown && !toward_robot;
+        if (weak || persistent) && self.sum < s.adapt_below * s.threshold {
             self.payload.update(t, motion, force);
         }
         let fired = !self.fired && self.sum >= s.threshold;

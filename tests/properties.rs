@@ -7,7 +7,9 @@
 //! moves faster than speed and separation monitoring allows where it is, and the fake
 //! robot accepts every command) or refuses with a reason. Deterministic per seed: set
 //! `HSR_PROPERTY_SEED` to replay a failure (the seed is in every failure message);
-//! `HSR_PROPERTY_CONTEXTS` changes how many contexts are tried (default 10,000).
+//! `HSR_PROPERTY_CONTEXTS` changes how many contexts are tried (default 10,000);
+//! `HSR_PROPERTY_SHOW=<outcome>` prints the story (the task's log, the object) of every
+//! simulated hand-over whose outcome contains that text (e.g. `ABORTED`).
 
 use std::collections::BTreeMap;
 
@@ -16,9 +18,12 @@ use nalgebra::{Vector2, Vector3};
 use hsr_handover::{
     handover::{params::ExecutorParams, task::TaskConfig},
     motion::{
-        executor::{self, ExecutorConfig, JointPlan},
-        kinematics::{base_pose, HsrKinematics, WholeBody, DEFAULT_URDF, WHOLE_BODY_JOINTS},
+        executor::{self, ExecutorConfig, JointPlan, MotionStart},
+        kinematics::{
+            base_pose, whole_body, HsrKinematics, WholeBody, DEFAULT_URDF, WHOLE_BODY_JOINTS,
+        },
         limiters::SeparationZone,
+        poses::NamedPose,
     },
     perception::posture::Posture,
     policy::{context::HandoverContext, upper_level::LinearPolicy},
@@ -98,8 +103,13 @@ fn plan_near(plan: &JointPlan, t: f64) -> String {
 
 /// What one context led to.
 enum Outcome {
-    /// Planned and executed on the fake robot: commanded points, simulated steps.
-    Executed { points: usize, steps: usize },
+    /// Planned and executed on the fake robot: commanded points, simulated steps, whether
+    /// the arm reconfigured first.
+    Executed {
+        points: usize,
+        steps: usize,
+        reconfigured: bool,
+    },
     /// Refused, with the kind of refusal (the message up to its first ':').
     Refused(String),
 }
@@ -249,13 +259,15 @@ impl Checker<'_> {
         };
         let goal = planned.dmp.goal();
         let receiver = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
-        let plan = match executor::plan(
+        // as the executor plans: from the start, or through a reconfiguration
+        let plan = match executor::plan_from_any_start(
             self.kin,
             self.cfg,
-            start,
+            &MotionStart::at_rest(*start),
             &goal,
             Some(&receiver),
             &planned.dmp,
+            ctx.fragility,
         ) {
             Ok(p) => p,
             Err(e) => return self.refused(e.to_string()),
@@ -266,10 +278,70 @@ impl Checker<'_> {
             receiver: Some(base.transform_point(&receiver.into()).coords),
         };
         self.plan_ok(&plan, &zone);
+        self.reconfiguration_ok(&plan, &zone);
         let steps = self.execute(start, &plan, &zone);
         Outcome::Executed {
             points: plan.t.len(),
             steps,
+            reconfigured: plan.transition.is_some(),
+        }
+    }
+
+    /// Whether the arm, in the carry pose on `start`'s base, gets a plan for `ctx`.
+    fn reachable_from_carry(
+        &self,
+        policy: &LinearPolicy,
+        dmp: &PositionDmp,
+        start: &WholeBody,
+        ctx: &HandoverContext,
+    ) -> bool {
+        let Ok(planned) = policy.plan(dmp, ctx) else {
+            return false;
+        };
+        let carry = whole_body([start[0], start[1], start[2]], NamedPose::Carry.arm());
+        let receiver = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
+        let goal = planned.dmp.goal();
+        executor::plan(
+            self.kin,
+            self.cfg,
+            &carry,
+            &goal,
+            Some(&receiver),
+            &planned.dmp,
+        )
+        .is_ok()
+    }
+
+    /// A reconfiguration keeps its promises: it starts at the start at rest, the hand is not
+    /// brought within `separation_near` of the receiver unless it started there (then no
+    /// nearer), and it is over before the hand-over point is reached.
+    fn reconfiguration_ok(&self, plan: &JointPlan, zone: &SeparationZone) {
+        let Some(tr) = &plan.transition else {
+            return;
+        };
+        let r = self.cfg.speed.receiver_radius;
+        let near = self.cfg.speed.separation_near;
+        let start = zone.separation(&plan.hand[0], r);
+        for (h, t) in plan.hand.iter().zip(&plan.t) {
+            if *t > tr.ends {
+                break;
+            }
+            let s = zone.separation(h, r);
+            if s < near.min(start) - executor::transition::SWEEP_SLACK - EPS {
+                self.fail(format!(
+                    "the reconfiguration through {} brought the hand {:.0} mm from the receiver at t = {t:.2} s (it started {:.0} mm away)",
+                    tr.via,
+                    s * 1e3,
+                    start * 1e3
+                ));
+            }
+        }
+        let reach = plan.time_to_reach(1e-3);
+        if tr.ends > reach {
+            self.fail(format!(
+                "the reconfiguration ends at {:.2} s, after the hand-over point is reached ({reach:.2} s)",
+                tr.ends
+            ));
         }
     }
 
@@ -337,106 +409,159 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
         .map_or(2, |n| n.get())
         .min(4);
     let per_pose = contexts.div_ceil(START_POSES);
-    type Tally = (
-        usize,
-        usize,
-        usize,
-        BTreeMap<String, (usize, String)>,
-        [usize; 2],
-    );
     let results: Vec<Tally> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
-                .map(|w| {
-                    let (policy, dmp, cfg, kin) = (&policy, &dmp, &cfg, &kin);
-                    s.spawn(move || {
-                        let (mut executed, mut points, mut steps) = (0, 0, 0);
-                        let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
-                        // receivers within reach of the arm without driving: tried, executed
-                        let mut near = [0, 0];
-                        for k in (w..START_POSES).step_by(threads) {
-                            let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
-                            let start = start_pose(kin, &mut rng, k);
-                            for c in 0..per_pose.min(contexts.saturating_sub(k * per_pose)) {
-                                let ctx = random_context(&mut rng);
-                                let checker = Checker {
-                                    kin,
-                                    cfg,
-                                    seed,
-                                    case: format!(
-                                        "start pose {k} {:?}, context {c}: {:?} receiver at ({:.3}, {:.3}) m, fragility {:.3}, counter {}",
-                                        start.as_slice(),
-                                        ctx.posture,
-                                        ctx.receiver.x,
-                                        ctx.receiver.y,
-                                        ctx.fragility,
-                                        ctx.counter
-                                    ),
-                                };
-                                let is_near = ctx.receiver.norm() <= NEAR;
-                                near[0] += usize::from(is_near);
-                                match checker.run(policy, dmp, &start, &ctx) {
-                                    Outcome::Executed { points: p, steps: n } => {
-                                        executed += 1;
-                                        near[1] += usize::from(is_near);
-                                        points += p;
-                                        steps += n;
-                                    }
-                                    Outcome::Refused(reason) => {
-                                        let e = refusals
-                                            .entry(kind_of(&reason))
-                                            .or_insert((0, reason));
-                                        e.0 += 1;
-                                    }
-                                }
-                            }
+            .map(|w| {
+                let (policy, dmp, cfg, kin) = (&policy, &dmp, &cfg, &kin);
+                s.spawn(move || {
+                    let mut tally = Tally::default();
+                    for k in (w..START_POSES).step_by(threads) {
+                        let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
+                        let start = start_pose(kin, &mut rng, k);
+                        for c in 0..per_pose.min(contexts.saturating_sub(k * per_pose)) {
+                            let ctx = random_context(&mut rng);
+                            let checker = Checker {
+                                kin,
+                                cfg,
+                                seed,
+                                case: format!(
+                                    "start pose {k} {:?}, context {c}: {:?} receiver at ({:.3}, {:.3}) m, fragility {:.3}, counter {}",
+                                    start.as_slice(),
+                                    ctx.posture,
+                                    ctx.receiver.x,
+                                    ctx.receiver.y,
+                                    ctx.fragility,
+                                    ctx.counter
+                                ),
+                            };
+                            tally.add(&checker, policy, dmp, &start, &ctx);
                         }
-                        (executed, points, steps, refusals, near)
-                    })
+                    }
+                    tally
                 })
-                .collect();
+            })
+            .collect();
         handles
             .into_iter()
             .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect()
     });
-
-    let mut executed = 0;
-    let mut points = 0;
-    let mut steps = 0;
-    let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
-    let mut near = [0, 0];
-    for (e, p, s, r, n) in results {
-        near[0] += n[0];
-        near[1] += n[1];
-        executed += e;
-        points += p;
-        steps += s;
-        for (k, (n, example)) in r {
-            refusals.entry(k).or_insert((0, example)).0 += n;
-        }
+    let mut t = Tally::default();
+    for r in results {
+        t.merge(r);
     }
-    let refused: usize = refusals.values().map(|r| r.0).sum();
+    let refused: usize = t.refusals.values().map(|r| r.0).sum();
     println!(
-        "{contexts} contexts from {START_POSES} start poses (seed {seed}) in {:.1} s: {executed} executed on the fake HSR ({points} commanded points, {steps} controller steps checked), {refused} refused, 0 limit violations",
-        started.elapsed().as_secs_f64()
+        "{contexts} contexts from {START_POSES} start poses (seed {seed}) in {:.1} s: {} executed on the fake HSR ({} after a reconfiguration; {} commanded points, {} controller steps checked), {refused} refused, 0 limit, speed or separation violations",
+        started.elapsed().as_secs_f64(),
+        t.executed,
+        t.reconfigured,
+        t.points,
+        t.steps
     );
-    for (kind, (n, example)) in &refusals {
+    for (kind, (n, example)) in &t.refusals {
         println!("  refused {n:5}: {kind} (e.g. {example})");
     }
-    assert_eq!(executed + refused, contexts, "every context was tried");
+    assert_eq!(t.executed + refused, contexts, "every context was tried");
     println!(
         "  receivers within {NEAR} m: {} of {} executed",
-        near[1], near[0]
+        t.near[1], t.near[0]
     );
+    let [reachable, moved] = t.from_carry;
+    println!(
+        "  reachable from the carry pose on the same base: {reachable}; of them {moved} ({:.2} %) got a motion from the start pose",
+        100.0 * moved as f64 / reachable.max(1) as f64
+    );
+    for (kind, (n, example)) in &t.left {
+        println!("    left {n:5}: {kind} (e.g. {example})");
+    }
     // The properties are about limits, but a suite that refused everything would have
     // them too: most receivers within the arm's reach get a hand-over (further ones are
     // out of the workspace box: the task waits for them to come closer).
     assert!(
-        near[1] * 2 >= near[0],
+        t.near[1] * 2 >= t.near[0],
         "only {} of {} receivers within {NEAR} m were planned (seed {seed})",
-        near[1],
-        near[0]
+        t.near[1],
+        t.near[0]
     );
+    // A receiver the carry pose reaches gets a motion from wherever the arm is.
+    assert!(
+        moved as f64 >= 0.995 * reachable as f64,
+        "only {moved} of {reachable} receivers reachable from the carry pose got a motion (seed {seed}): {:?}",
+        t.left
+    );
+}
+
+/// What the random receivers led to (one worker's share, then the sum).
+#[derive(Default)]
+struct Tally {
+    executed: usize,
+    reconfigured: usize,
+    points: usize,
+    steps: usize,
+    /// Refusals by kind: how many, one example.
+    refusals: BTreeMap<String, (usize, String)>,
+    /// Receivers within [`NEAR`]: tried, executed.
+    near: [usize; 2],
+    /// Receivers the carry pose on the start's base reaches: tried, executed from the start.
+    from_carry: [usize; 2],
+    /// Why those that the carry pose reaches were refused from the start.
+    left: BTreeMap<String, (usize, String)>,
+}
+
+impl Tally {
+    fn add(
+        &mut self,
+        checker: &Checker,
+        policy: &LinearPolicy,
+        dmp: &PositionDmp,
+        start: &WholeBody,
+        ctx: &HandoverContext,
+    ) {
+        let is_near = ctx.receiver.norm() <= NEAR;
+        self.near[0] += usize::from(is_near);
+        let from_carry = checker.reachable_from_carry(policy, dmp, start, ctx);
+        self.from_carry[0] += usize::from(from_carry);
+        match checker.run(policy, dmp, start, ctx) {
+            Outcome::Executed {
+                points,
+                steps,
+                reconfigured,
+            } => {
+                self.executed += 1;
+                self.reconfigured += usize::from(reconfigured);
+                self.near[1] += usize::from(is_near);
+                self.from_carry[1] += usize::from(from_carry);
+                self.points += points;
+                self.steps += steps;
+            }
+            Outcome::Refused(reason) => {
+                if from_carry {
+                    let example = format!("{reason}; {}", checker.case);
+                    let e = self.left.entry(kind_of(&reason)).or_insert((0, example));
+                    e.0 += 1;
+                }
+                let e = self.refusals.entry(kind_of(&reason)).or_insert((0, reason));
+                e.0 += 1;
+            }
+        }
+    }
+
+    fn merge(&mut self, o: Tally) {
+        self.executed += o.executed;
+        self.reconfigured += o.reconfigured;
+        self.points += o.points;
+        self.steps += o.steps;
+        for i in 0..2 {
+            self.near[i] += o.near[i];
+            self.from_carry[i] += o.from_carry[i];
+        }
+        for (into, from) in [(&mut self.refusals, o.refusals), (&mut self.left, o.left)] {
+            for (k, (n, example)) in from {
+                into.entry(k).or_insert((0, example)).0 += n;
+            }
+        }
+    }
 }
 
 /// A random hand-over: any receiver behaviour and posture, mostly within reach, random
@@ -456,10 +581,21 @@ fn random_scenario(seed: u64, i: u64) -> Scenario {
     } else {
         Vector2::new(rng.range(0.4, 3.0), rng.range(-1.5, 1.5))
     };
+    // where the arm starts: the carry pose, hsrb_interface's go or neutral, or anywhere
+    let start_arm = match rng.next_u64() % 5 {
+        0 | 1 => NamedPose::Carry.arm(),
+        2 => NamedPose::Go.arm(),
+        3 => NamedPose::Neutral.arm(),
+        _ => {
+            let q = HsrKinematics::default_model().random_configuration(&mut rng, 0.0);
+            [q[3], q[4], q[5], q[6], q[7]]
+        }
+    };
     let mut maybe = |p: f64, lo: f64, hi: f64| (rng.uniform() < p).then(|| rng.range(lo, hi));
     let lose_receiver_at = maybe(0.15, 0.5, 8.0);
     let cancel_at = maybe(0.1, 0.2, 8.0);
     Scenario {
+        start_arm,
         posture: Posture::KNOWN[(rng.next_u64() % Posture::KNOWN.len() as u64) as usize],
         receiver,
         behaviour: behaviours[(rng.next_u64() % 4) as usize],
@@ -544,10 +680,18 @@ fn handovers_over_a_lossy_network_keep_every_promise() {
                             *outcomes.entry("(receiver left while the gripper opened)".into()).or_default() += 1;
                             continue;
                         }
+                        let story = || {
+                            r.log
+                                .iter()
+                                .map(|(t, l)| format!("    {t:6.2} s  {l}"))
+                                .collect::<Vec<_>>()
+                                .join("\n")
+                        };
                         if r.false_release || r.object == ObjectState::Fell {
                             fail(format!(
-                                "released to nobody (object {}): {result:?}",
-                                r.object.name()
+                                "released to nobody (object {}): {result:?}\n{}",
+                                r.object.name(),
+                                story()
                             ));
                         }
                         let handed = result.outcome == ExecuteHandoverResult::HANDED_OVER;
@@ -584,6 +728,9 @@ fn handovers_over_a_lossy_network_keep_every_promise() {
                             }
                             _ => name.to_string(),
                         };
+                        if std::env::var("HSR_PROPERTY_SHOW").is_ok_and(|o| key.contains(&o)) {
+                            println!("CASE {i} {key}\n  {sc:?}\n{}", story());
+                        }
                         *outcomes.entry(key).or_default() += 1;
                     }
                     outcomes

@@ -937,13 +937,16 @@ impl HandoverTask {
         };
         let r = msg.context.receiver_position;
         let receiver = Vector3::new(r.x, r.y, r.z);
-        let plan = match executor::plan_from(
+        // (a fragility outside [0, 1] plans from the start only, as before)
+        let fragility = msg.context.fragility;
+        let plan = match executor::plan_from_any_start(
             &kin,
             &self.cfg.executor,
             &start,
             &target_nominal,
             Some(&receiver),
             &dmp,
+            fragility,
         ) {
             Ok(p) => p,
             Err(e) if e.is_out_of_reach() && self.motion.is_none() => {
@@ -986,6 +989,19 @@ impl HandoverTask {
                 if start.qd == WholeBody::zeros() { "from rest" } else { "replanned mid-motion" }
             ),
         );
+        if let Some(tr) = &plan.transition {
+            self.log(
+                Level::Info,
+                format!(
+                    "the arm reconfigures through {} first ({:.2} s, the DMP starting {:.2} s in; the object tilts up to {:.0}°): from where it is, {}",
+                    tr.via,
+                    tr.ends,
+                    tr.dmp_delay,
+                    tr.max_tilt.to_degrees(),
+                    tr.why
+                ),
+            );
+        }
         let base = crate::motion::kinematics::base_pose(&[start.q[0], start.q[1], start.q[2]]);
         let zone = SeparationZone {
             handover_point: plan.goal_odom,
@@ -1509,6 +1525,7 @@ impl HandoverTask {
                 uses_base,
                 time_scale: 1.0,
                 limiting: "stop".into(),
+                transition: None,
             },
         ));
         let point = |range: std::ops::Range<usize>| {

@@ -4,10 +4,12 @@
 //! |---|---|
 //! | HSR-B forward/inverse kinematics | [`kinematics`] |
 //! | joint limits from the URDF | [`limits`] |
-//! | plan → limited joint trajectory, rolling horizon | [`executor`] |
+//! | plan → limited joint trajectory, rolling horizon, reconfiguration from any start | [`executor`] |
+//! | the HSR's named poses (carry, hsrb_interface's go and neutral) | [`poses`] |
 
 pub mod executor;
 pub mod kinematics;
 pub mod limiters;
 pub mod limits;
 pub mod plan_error;
+pub mod poses;

@@ -34,6 +34,14 @@ pub enum PlanError {
     },
     #[error("{limit} limit: the motion would have to be slowed down {scale:.1}x (max {max:.1}x)")]
     TooSlow { limit: String, scale: f64, max: f64 },
+    /// The DMP's path cannot be followed from the start and no reconfiguration from it
+    /// passes (the receiver would be within reach from the via pose).
+    #[error("start pose: the arm cannot leave it for this hand-over: from it, {direct}; reconfiguring through {via}, it {transition}")]
+    StartPose {
+        direct: String,
+        via: String,
+        transition: String,
+    },
     #[error("DMP: {0}")]
     Dmp(#[from] DmpError),
 }

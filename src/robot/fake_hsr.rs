@@ -17,6 +17,7 @@ use super::{
 use crate::motion::{
     kinematics::{whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS},
     limits::{self, JointLimit},
+    poses::NamedPose,
 };
 
 /// The HSR's controllers and their joints, in the order of [`FakeHsr`]'s indices.
@@ -41,22 +42,18 @@ pub fn is_controlled(joint: &str) -> bool {
 
 /// The HSR "holding an object in front of the chest" pose the demo starts from.
 pub fn default_pose() -> BTreeMap<String, f64> {
-    [
-        ("odom_x", 0.0),
-        ("odom_y", 0.0),
-        ("odom_t", 0.0),
-        ("arm_lift_joint", 0.05),
-        ("arm_flex_joint", -0.7),
-        ("arm_roll_joint", 0.0),
-        ("wrist_flex_joint", -0.87),
-        ("wrist_roll_joint", 0.0),
-        ("head_pan_joint", 0.0),
-        ("head_tilt_joint", -0.3),
-        ("hand_motor_joint", 0.0),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect()
+    named_pose(NamedPose::Carry)
+}
+
+/// Every joint of the fake HSR in one of the [named poses](NamedPose), the base at the
+/// origin and the gripper closed.
+pub fn named_pose(pose: NamedPose) -> BTreeMap<String, f64> {
+    [("odom_x", 0.0), ("odom_y", 0.0), ("odom_t", 0.0)]
+        .into_iter()
+        .chain(pose.joints())
+        .chain([("hand_motor_joint", 0.0)])
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
 }
 
 /// Settings of the world.

@@ -22,7 +22,8 @@ use super::{
 };
 use crate::{
     handover::task::{Command, Controller, Event, HandoverTask, TaskConfig},
-    motion::kinematics::{base_pose, DEFAULT_URDF},
+    motion::kinematics::{base_pose, ARM_JOINTS, DEFAULT_URDF},
+    motion::poses::NamedPose,
     perception::posture::Posture,
     policy::{context::HandoverContext, upper_level::LinearPolicy},
     rng::Rng,
@@ -32,6 +33,8 @@ use crate::{
 /// One simulated hand-over.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
+    /// The arm's start pose ([`ARM_JOINTS`](crate::motion::kinematics::ARM_JOINTS) order).
+    pub start_arm: [f64; 5],
     pub posture: Posture,
     /// The receiver's position in the world (`odom`, the robot starts at the origin).
     pub receiver: Vector2<f64>,
@@ -151,6 +154,7 @@ impl Network {
 impl Default for Scenario {
     fn default() -> Self {
         Scenario {
+            start_arm: NamedPose::Carry.arm(),
             posture: Posture::Standing,
             receiver: Vector2::new(1.0, 0.078),
             behaviour: Behaviour::Takes,
@@ -192,6 +196,9 @@ pub struct Report {
     pub peak_joint_speed_ratio: f64,
     /// Simulated time at the end (s).
     pub duration: f64,
+    /// What the task logged and what the object did, with the simulated time (s): the
+    /// story of a failed case.
+    pub log: Vec<(f64, String)>,
 }
 
 impl Report {
@@ -216,6 +223,9 @@ pub enum SimulationError {
 /// The world's settings for a scenario.
 pub fn world_settings(s: &Scenario) -> FakeHsrSettings {
     let mut w = FakeHsrSettings::default();
+    for (name, v) in ARM_JOINTS.iter().zip(s.start_arm) {
+        w.initial_pose.insert(name.to_string(), v);
+    }
     w.object.mass = s.object_mass;
     w.receiver.behaviour = s.behaviour;
     w.receiver.pull_force = s.pull_force;
@@ -255,6 +265,7 @@ pub fn run(
         peak_hand_speed: 0.0,
         peak_joint_speed_ratio: 0.0,
         duration: 0.0,
+        log: Vec::new(),
     };
     let mut task_active: Option<(String, f64, bool)> = None;
     let mut planned_posture: Option<Posture> = None;
@@ -439,11 +450,21 @@ pub fn run(
                 Command::Result { result, .. } => {
                     report.result = Some(result);
                 }
+                Command::Log(_, text) => report.log.push((now, text)),
                 _ => {}
             }
         }
         if report.pull_onset.is_none() {
             report.pull_onset = world.receiver.pull_onset();
+            if let Some(t) = report.pull_onset {
+                report.log.push((t, "(the receiver starts to pull)".into()));
+            }
+        }
+        if report.object != world.object.state() {
+            report.object = world.object.state();
+            report
+                .log
+                .push((now, format!("(the object is {})", report.object.name())));
         }
         if report.result.is_some() {
             break;
@@ -535,6 +556,39 @@ mod tests {
         let delay = r.detection_delay().unwrap();
         assert!((0.0..0.2).contains(&delay), "{delay}");
         assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{r:?}");
+    }
+
+    /// From hsrb_interface's `go` and `neutral` as from the carry pose: every posture is
+    /// handed over, the arm reconfiguring first where the DMP's path cannot be followed
+    /// from the start; the wrist turning the object (1.2 kg where the robot is told 0.3) is
+    /// no pull, and a grab during the approach still is.
+    #[test]
+    fn every_posture_is_handed_over_from_every_named_start_pose() {
+        let (p, d, c) = setup();
+        for start in NamedPose::ALL {
+            for posture in Posture::KNOWN {
+                for (mass, behaviour) in [
+                    (0.3, Behaviour::Takes),
+                    (1.2, Behaviour::Takes),
+                    (0.3, Behaviour::GrabsEarly),
+                ] {
+                    let s = Scenario {
+                        start_arm: start.arm(),
+                        posture,
+                        object_mass: mass,
+                        behaviour,
+                        ..Default::default()
+                    };
+                    let r = run(&s, &p, &d, &c).unwrap();
+                    let what = format!("{start} {posture:?} {mass} kg {behaviour:?}");
+                    assert_eq!(r.outcome(), Some(R::HANDED_OVER), "{what}: {r:?}");
+                    assert_eq!(r.object, ObjectState::Taken, "{what}");
+                    assert!(!r.false_release, "{what}: {r:?}");
+                    assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{what}: {r:?}");
+                    assert!(r.peak_hand_speed <= 0.35 + 1e-3, "{what}: {r:?}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -18,9 +18,15 @@
 //!    (the command at any instant, rolling-horizon windows, the stopping point), and
 //!    [`plan_joint_move`] plans a joint-space move (the retreat to the carry pose) through
 //!    the same limiters.
+//! 5. A plan the start itself cannot follow (from hsrb_interface's `go` pose, say: the path
+//!    IK jumps at once) is planned through a reconfiguration of the arm first
+//!    ([`transition`]).
 
 pub mod horizon;
 pub mod retime;
+pub mod transition;
+
+pub use transition::{plan_from_any_start, Transition};
 
 use nalgebra::Vector3;
 
@@ -32,6 +38,8 @@ use crate::{
         self, HandAcceleration, HandSpeed, JointPositions, JointVelocities, Limiter, SampledPath,
         SeparationZone, SpeedSeparation, Workspace,
     },
+    motion::limits::JointLimit,
+    motion::poses::NamedPose,
     skill::dmp::PositionDmp,
 };
 
@@ -58,6 +66,16 @@ pub struct ExecutorConfig {
     pub max_time_scale: f64,
     /// Keep the held object upright.
     pub upright: bool,
+    /// Arm poses ([`ARM_JOINTS`](crate::motion::kinematics::ARM_JOINTS) order) a plan may
+    /// reconfigure through when the start cannot follow the DMP's path
+    /// ([`transition`]): the carry pose and `neutral` by default.
+    pub via_poses: Vec<(&'static str, [f64; 5])>,
+    /// The held object's tilt rate in a reconfiguration (rad/s); a fragile object's is
+    /// `1 − 0.75 × fragility` of it.
+    pub tilt_rate: f64,
+    /// How far a reconfiguration may tilt a full cup (fragility 1) beyond its tilt at the
+    /// start and at the via pose (rad); see [`ExecutorConfig::tilt_allowance`].
+    pub fragile_tilt: f64,
     /// Extra roll-out time after tau for the DMP to settle (fraction of tau).
     pub settle_fraction: f64,
     pub ik: IkOptions,
@@ -75,6 +93,14 @@ impl Default for ExecutorConfig {
             workspace_max: Vector3::new(1.2, 0.8, 1.35),
             max_time_scale: 6.0,
             upright: true,
+            via_poses: vec![
+                ("carry", NamedPose::Carry.arm()),
+                ("neutral", NamedPose::Neutral.arm()),
+            ],
+            // a person turns a held cup at about a radian per second; a full one slower
+            tilt_rate: 1.0,
+            // 15°: a full cup spills little below it
+            fragile_tilt: 15f64.to_radians(),
             settle_fraction: 1.5,
             // Tight tolerances: each point is solved warm-started from the previous one, a
             // step of about 1 mm; an IK that stopped anywhere within a 1 mm tolerance would
@@ -99,15 +125,25 @@ impl ExecutorConfig {
         ((tau * (1.0 + self.settle_fraction)) / self.dt).ceil() as usize
     }
 
+    /// How far a reconfiguration may tilt an object of `fragility` (0..1) beyond its tilt
+    /// at both ends (rad): from 90° for a robust object down to `fragile_tilt` for a full
+    /// cup, linearly.
+    pub fn tilt_allowance(&self, fragility: f64) -> f64 {
+        let f = fragility.clamp(0.0, 1.0);
+        self.fragile_tilt + (1.0 - f) * (std::f64::consts::FRAC_PI_2 - self.fragile_tilt).max(0.0)
+    }
+
     /// Checks the settings a plan depends on.
     pub fn validate(&self) -> Result<(), PlanError> {
         if !(self.dt > 0.0
             && self.velocity_margin > 0.0
             && self.speed_change_rate > 0.0
-            && self.max_hand_acceleration > 0.0)
+            && self.max_hand_acceleration > 0.0
+            && self.tilt_rate > 0.0
+            && self.fragile_tilt >= 0.0)
         {
             return Err(PlanError::Invalid(
-                "dt, velocity_margin, speed_change_rate and max_hand_acceleration must be positive"
+                "dt, velocity_margin, speed_change_rate, max_hand_acceleration and tilt_rate must be positive, fragile_tilt >= 0"
                     .into(),
             ));
         }
@@ -147,6 +183,8 @@ pub struct JointPlan {
     pub time_scale: f64,
     /// Which limit slowed it down most ("none" if none).
     pub limiting: String,
+    /// The reconfiguration it starts with, if the start could not follow the DMP's path.
+    pub transition: Option<Transition>,
 }
 
 impl JointPlan {
@@ -275,11 +313,7 @@ pub fn plan_from(
     }
     let current = &clamped;
     let base = base_pose(&base_of(current));
-    let workspace = Workspace {
-        min: cfg.workspace_min,
-        max: cfg.workspace_max,
-        base,
-    };
+    let workspace = workspace_at(cfg, current);
     workspace.check_point(goal_base)?;
     let goal_odom = base.transform_point(&(*goal_base).into()).coords;
     let zone = SeparationZone {
@@ -470,7 +504,37 @@ pub fn plan_from(
         uses_base,
         time_scale,
         limiting,
+        transition: None,
     })
+}
+
+/// The workspace box of a plan from `q` (its base is `base_footprint` at plan time).
+fn workspace_at(cfg: &ExecutorConfig, q: &WholeBody) -> Workspace {
+    Workspace {
+        min: cfg.workspace_min,
+        max: cfg.workspace_max,
+        base: base_pose(&base_of(q)),
+    }
+}
+
+/// The nominal duration of a joint move by `delta` (s): the slowest joint at `margin` of its
+/// velocity limit under the minimum-jerk peak (1.875 × the mean velocity), at least 0.2 s.
+fn joint_move_duration(limits: &[JointLimit; 8], delta: &WholeBody, margin: f64) -> f64 {
+    limits
+        .iter()
+        .enumerate()
+        .map(|(j, l)| 1.875 * delta[j].abs() / (l.velocity * margin))
+        .fold(0.2, f64::max)
+}
+
+/// The offset at `s` (0..1) of a minimum-jerk move of `duration` that starts at `delta` with
+/// velocity `v0` and ends at zero at rest (zero acceleration at both ends): a quintic blend
+/// of `delta`, plus the quintic that has `v0` at the start and fades it out.
+fn min_jerk_offset(delta: &WholeBody, v0: &WholeBody, duration: f64, s: f64) -> WholeBody {
+    let (s3, s4, s5) = (s.powi(3), s.powi(4), s.powi(5));
+    let blend = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
+    let fade = (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5) * duration;
+    delta * (1.0 - blend) + v0 * fade
 }
 
 /// How many points of a roll-out (after its `start`) a plan solves: all up to the first
@@ -579,26 +643,16 @@ pub fn plan_joint_move(
         q: &[*target],
         hand: &[Vector3::zeros()],
     })?;
-    // nominal duration: the slowest joint at its limit under the minimum-jerk peak (1.875 d / T)
     let delta = target - start.q;
-    let mut duration: f64 = 0.2;
-    for (j, l) in limits.iter().enumerate() {
-        duration = duration.max(1.875 * delta[j].abs() / (l.velocity * cfg.velocity_margin));
-    }
     let dt = cfg.dt;
-    let steps = (duration / dt).ceil().max(1.0) as usize;
+    let steps = (joint_move_duration(limits, &delta, cfg.velocity_margin) / dt)
+        .ceil()
+        .max(1.0) as usize;
     let duration = steps as f64 * dt;
-    // minimum jerk from (q0, v0) to (q1, 0): a quintic with zero end acceleration
-    let (q0, v0) = (start.q, start.qd);
+    // minimum jerk from (q0, v0) to (q1, 0): the target plus an offset that fades out
+    let v0 = start.qd;
     let q: Vec<WholeBody> = (0..=steps)
-        .map(|k| {
-            let s = k as f64 / steps as f64;
-            let (s3, s4, s5) = (s.powi(3), s.powi(4), s.powi(5));
-            let blend = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-            // the initial velocity fades out with the quintic that has it at s = 0
-            let fade = (s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5) * duration;
-            q0 + delta * blend + v0 * fade
-        })
+        .map(|k| target + min_jerk_offset(&(-delta), &v0, duration, k as f64 / steps as f64))
         .collect();
     let hand: Vec<Vector3<f64>> = q
         .iter()
@@ -646,6 +700,7 @@ pub fn plan_joint_move(
         uses_base,
         time_scale,
         limiting,
+        transition: None,
     })
 }
 

@@ -385,7 +385,7 @@ fn clamp_norm<const N: usize>(v: &mut nalgebra::SVector<f64, N>, max: f64) {
 /// `(a ± π, −b, c ± π)` give the same hand pose. Starting there lets the solver reach a
 /// solution whose branch is cut off from the seed by joint limits. (For a model without
 /// that structure this is just another start point.) Clamped into the limits.
-fn wrist_flipped(seed: &WholeBody, lo: &WholeBody, hi: &WholeBody) -> WholeBody {
+pub(crate) fn wrist_flipped(seed: &WholeBody, lo: &WholeBody, hi: &WholeBody) -> WholeBody {
     use std::f64::consts::PI;
     let flip = |i: usize, v: f64| {
         let (up, down) = (v + PI, v - PI);

@@ -44,6 +44,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Matrix6x5, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 
 pub use chain::SENSOR_FRAME;
+pub(crate) use ik::wrist_flipped;
 pub use ik::{IkError, IkOptions, IkSolution, IkTarget, OrientationGoal};
 
 use crate::motion::limits::{JointLimit, CONTROLLER_VELOCITY_CAP};

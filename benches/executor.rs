@@ -1,7 +1,8 @@
 //! Planning latency of the executor: a hand-over plan (the learned DMP of
 //! `params/models/handover_dmp.yaml`, integrated at 100 Hz, every point through IK, limits and
-//! time scaling) from rest, and a replan from the running command mid-motion. This is the
-//! executor's share of the context → command latency.
+//! time scaling) from rest, a replan from the running command mid-motion, and a plan from
+//! hsrb_interface's `go` pose that reconfigures the arm first. This is the executor's share
+//! of the context → command latency.
 //!
 //! `cargo bench -p hsr_handover_benches --bench executor`
 
@@ -9,8 +10,11 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
-    motion::executor::{horizon, plan, plan_from, ExecutorConfig, MotionStart},
+    motion::executor::{
+        horizon, plan, plan_from, plan_from_any_start, ExecutorConfig, MotionStart,
+    },
     motion::kinematics::{whole_body, HsrKinematics},
+    motion::poses::NamedPose,
     perception::posture::Posture,
     policy::{context::HandoverContext, upper_level::LinearPolicy},
     skill::dmp::CartesianDmp,
@@ -95,6 +99,27 @@ fn bench(c: &mut Criterion) {
     g.bench_function("replan mid-motion, standing -> sitting", |b| {
         b.iter(|| black_box(plan_from(&kin, &cfg, &start, black_box(&sitting), r, &dmp).is_ok()))
     });
+    // from hsrb_interface's go pose: the DMP's path cannot be followed from there for a
+    // sitting or lying receiver, the arm reconfigures first (motion::executor::transition)
+    let go = MotionStart::at_rest(whole_body([0.0; 3], NamedPose::Go.arm()));
+    for (name, goal) in [("sitting", sitting), ("lying", lying)] {
+        let p = plan_from_any_start(&kin, &cfg, &go, &goal, r, &dmp, 0.0).expect("plans");
+        let tr = p.transition.as_ref().expect("a reconfiguration");
+        eprintln!(
+            "from go, {name}: through {}, {:.2} s of reconfiguration, {} points, {:.2} s",
+            tr.via,
+            tr.ends,
+            p.t.len(),
+            p.duration()
+        );
+        g.bench_function(format!("from go (reconfiguring), {name}"), |b| {
+            b.iter(|| {
+                black_box(
+                    plan_from_any_start(&kin, &cfg, &go, black_box(&goal), r, &dmp, 0.0).is_ok(),
+                )
+            })
+        });
+    }
     g.finish();
 }
 

@@ -14,7 +14,7 @@ fake_hsr:
     joint_state_duplicate_rate: 0.0  # share of /joint_states messages published twice, [0, 1]
     noise_seed: 1             # seed of the noise/drop generator
     service_mapping: enhanced # follow_joint_trajectory services: enhanced (rmw_fastrtps), cyclone, basic
-    initial_pose:             # holding the object in front of the chest
+    initial_pose:             # the carry pose (object in front of the chest); or a name: carry, go, neutral (hsrb_interface's move_to_go / move_to_neutral)
       odom_x: 0.0
       odom_y: 0.0
       odom_t: 0.0

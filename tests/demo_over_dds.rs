@@ -6,6 +6,7 @@
 //! rosbags; no recorded joint state leaves its limits and the hand never exceeds the speed
 //! limit.
 
+use hsr_handover::motion::poses::NamedPose;
 use hsr_handover::{
     io::bag::BagReader,
     motion::kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
@@ -28,6 +29,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         settle: 25.0,
         verbose: false,
         receiver: "takes".into(),
+        start_pose: NamedPose::Carry,
     };
     let report = demo::run_demo(&opts).await.expect("demo runs");
     for o in &report.outcomes {
@@ -98,7 +100,14 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         String::from_utf8_lossy(&py.stderr)
     );
 
-    // Limits on everything the fake robot did.
+    limits_held(&bag);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Limits on everything the fake robot did in a recorded demo: every joint within its URDF
+/// position and velocity limits, the hand never faster than 0.35 m/s (the fastest the
+/// executor allows, far from the receiver) over 50 ms of measurement time.
+fn limits_held(bag: &BagReader) {
     let limits = limits::from_urdf(hsr_handover::motion::kinematics::DEFAULT_URDF).unwrap();
     let states = bag.read_topic::<JointState>("/joint_states").unwrap();
     let odom = bag
@@ -167,5 +176,73 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
     }
     println!("peak measured hand speed {peak:.3} m/s (limit 0.35 m/s)");
     assert!(peak <= 0.35 * 1.1, "hand speed peaked at {peak:.3} m/s");
+}
+
+/// From hsrb_interface's poses (`move_to_go`, `move_to_neutral`), where an HSR program has
+/// the arm when it has grasped the object, every posture gets its hand-over: the operator
+/// puts the arm back in the pose after each one. The approach includes the arm's
+/// reconfiguration: at most 2 s longer than from the carry pose (3 s standing, 4 s sitting
+/// and lying, above). On simulated time at 5x.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn from_go_every_posture_gets_a_handover() {
+    from_start_pose(NamedPose::Go, 3).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn from_neutral_every_posture_gets_a_handover() {
+    from_start_pose(NamedPose::Neutral, 4).await;
+}
+
+async fn from_start_pose(start_pose: NamedPose, offset: u16) {
+    let out = std::env::temp_dir().join(format!("hsr_demo_{start_pose}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let input = repo("bags/receiver_stand_sit_lie");
+    let opts = DemoOptions {
+        out: out.clone(),
+        input: input.clone(),
+        domain: private_domain(offset).domain_id,
+        settle: 25.0,
+        verbose: false,
+        receiver: "takes".into(),
+        start_pose,
+    };
+    let report = demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
+        .await
+        .expect("demo runs");
+    for o in &report.outcomes {
+        println!("from {start_pose}: {o}");
+    }
+    let expected = demo::expected_postures(&input);
+    assert!(
+        demo::all_handed_over(&report, &expected),
+        "from {start_pose} every posture gets one hand-over that ends HANDED_OVER, nothing falls: {:#?} {:?}",
+        report.outcomes,
+        report.object_states
+    );
+    for o in &report.outcomes {
+        let from_carry = if o.posture == Posture::Standing {
+            3.0
+        } else {
+            4.0
+        };
+        assert!(
+            o.result.approach_time <= from_carry + 2.0 + 0.5,
+            "from {start_pose}, {}: approach {:.2} s",
+            o.posture,
+            o.result.approach_time
+        );
+    }
+    let bag = BagReader::open(&out).expect("the recorded bag opens");
+    // the arm was in the start pose when each goal was sent: the first joint state says so
+    let states = bag.read_topic::<JointState>("/joint_states").unwrap();
+    let first = &states.first().expect("joint states recorded").1;
+    for (name, want) in ARM_JOINTS.iter().zip(start_pose.arm()) {
+        let got = first.position_of(name).unwrap();
+        assert!(
+            (got - want).abs() < 1e-6,
+            "{name} starts at {got}, not {start_pose}'s {want}"
+        );
+    }
+    limits_held(&bag);
     let _ = std::fs::remove_dir_all(&out);
 }

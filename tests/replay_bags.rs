@@ -8,6 +8,7 @@
 //!   and that the executor holds once it is (every replay ends with the receiver lost: the
 //!   detections stop).
 
+use hsr_handover::motion::poses::NamedPose;
 use hsr_handover::{
     io::bag::BagReader,
     perception::posture::Posture,
@@ -64,6 +65,7 @@ async fn replay(name: &str, offset: u16) {
         verbose: false,
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
+        start_pose: NamedPose::Carry,
     };
     let rate = std::env::var("HSR_SIM_RATE")
         .ok()

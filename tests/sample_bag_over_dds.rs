@@ -3,6 +3,7 @@
 //! against its `ground_truth.json`. Its own test binary: the estimator filters on the node's clock, so
 //! this replay is not run next to the other replays (which would share the two cores).
 
+use hsr_handover::motion::poses::NamedPose;
 use hsr_handover::{io::bag::BagReader, perception::posture::Posture};
 use hsr_handover_msgs::hsr_handover_msgs::ReceiverContext;
 use hsr_handover_nodes::demo::{self, DemoOptions};
@@ -34,6 +35,7 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
         verbose: false,
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
+        start_pose: NamedPose::Carry,
     };
     demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
         .await

@@ -16,9 +16,10 @@ use std::{
 };
 
 use futures::StreamExt;
-use hsr_handover::perception::posture::Posture;
+use hsr_handover::{motion::poses::NamedPose, perception::posture::Posture};
 use hsr_handover_msgs::{
     hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult, ReceiverContext},
+    sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
     trajectory_msgs::JointTrajectory,
 };
@@ -46,6 +47,10 @@ pub struct DemoOptions {
     pub verbose: bool,
     /// The fake receiver's behaviour (takes, never_pulls, grabs_early, bumps).
     pub receiver: String,
+    /// Where the arm is when each goal is sent: the fake HSR starts there, and after each
+    /// hand-over (the robot retracts to its carry pose) the operator puts the arm back
+    /// there with the next object, as an HSR program's `whole_body.move_to_go()` does.
+    pub start_pose: NamedPose,
 }
 
 /// The bundled input bag (see [`crate::share`] for where it is looked up).
@@ -219,7 +224,14 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
             ));
         }};
     }
-    start!(fake_hsr, [("receiver.behaviour", receiver)]);
+    let start_pose = opts.start_pose;
+    start!(
+        fake_hsr,
+        [
+            ("receiver.behaviour", receiver),
+            ("initial_pose", start_pose.name())
+        ]
+    );
     start!(context_estimator, []);
     start!(handover_policy, []);
     start!(dmp_executor, []);
@@ -245,6 +257,11 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     let object_sub = harness.subscription::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
     let gripper = harness
         .publisher::<JointTrajectory>("/gripper_controller/joint_trajectory", qos::reliable(10))?;
+    let arm = harness.publisher::<JointTrajectory>(
+        "/arm_trajectory_controller/joint_trajectory",
+        qos::reliable(10),
+    )?;
+    let joint_states = harness.subscription::<JointState>("/joint_states", qos::sensor())?;
     let client = crate::handover_client::HandoverClient::new(
         &mut harness,
         "/handover/execute",
@@ -259,6 +276,7 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     let operator = tokio::spawn(async move {
         let mut contexts = pin!(ctx_sub.async_stream());
         let mut objects = pin!(object_sub.async_stream());
+        let mut states_stream = Box::pin(joint_states.async_stream());
         let mut served: Vec<Posture> = Vec::new();
         loop {
             let posture = tokio::select! {
@@ -314,6 +332,14 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
             };
             let _ = gripper.publish(close);
             tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+            if start_pose != NamedPose::Carry {
+                if verbose {
+                    eprintln!("[demo] the arm back to {start_pose} with the next object");
+                }
+                if let Err(e) = move_arm_to(&arm, &mut states_stream, start_pose).await {
+                    eprintln!("[demo] {e}");
+                }
+            }
             bz.store(false, std::sync::atomic::Ordering::SeqCst);
         }
     });
@@ -377,6 +403,71 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         messages_played: played,
         object_states,
     })
+}
+
+/// Moves the arm to `pose` as hsrb_interface's `move_to_go()` and `move_to_neutral()` do
+/// (one trajectory to the pose; at most 1 rad/s, 0.15 m/s for the lift), and waits until
+/// the joint states show it there (at most 15 s of messages).
+async fn move_arm_to<S>(
+    arm: &ros2_client::Publisher<JointTrajectory>,
+    states: &mut std::pin::Pin<Box<S>>,
+    pose: NamedPose,
+) -> Result<(), String>
+where
+    S: futures::Stream<
+        Item = Result<(JointState, ros2_client::MessageInfo), ros2_client::ReadError>,
+    >,
+{
+    use hsr_handover::motion::kinematics::ARM_JOINTS;
+    let target = pose.arm();
+    let arm_now = |js: &JointState| -> Option<[f64; 5]> {
+        let mut out = [0.0; 5];
+        for (o, name) in out.iter_mut().zip(ARM_JOINTS) {
+            *o = js.position[js.name.iter().position(|n| n == name)?];
+        }
+        Some(out)
+    };
+    let now = loop {
+        match states.next().await {
+            Some(Ok((js, _))) => {
+                if let Some(a) = arm_now(&js) {
+                    break a;
+                }
+            }
+            Some(Err(_)) => continue,
+            None => return Err("no joint states to move the arm from".into()),
+        }
+    };
+    // a cubic from rest to rest peaks at 1.5 × the mean speed
+    let duration = (0..5)
+        .map(|i| {
+            let v = if i == 0 { 0.15 } else { 1.0 };
+            1.5 * (target[i] - now[i]).abs() / v
+        })
+        .fold(0.5, f64::max);
+    let traj = JointTrajectory {
+        header: Header::default(),
+        joint_names: ARM_JOINTS.iter().map(|s| s.to_string()).collect(),
+        points: vec![convert::point_msg(duration, target.to_vec(), vec![0.0; 5])],
+    };
+    arm.publish(traj)
+        .map_err(|e| format!("moving the arm to {pose}: {e:?}"))?;
+    let deadline = tokio::time::Instant::now() + std::time::Duration::from_secs(15);
+    loop {
+        let next = tokio::time::timeout_at(deadline, states.next()).await;
+        match next {
+            Ok(Some(Ok((js, _)))) => {
+                let at = arm_now(&js)
+                    .is_some_and(|a| a.iter().zip(target).all(|(q, t)| (q - t).abs() < 1e-3));
+                let still = js.velocity.iter().all(|v| v.abs() < 1e-3);
+                if at && still {
+                    return Ok(());
+                }
+            }
+            Ok(Some(Err(_))) => {}
+            Ok(None) | Err(_) => return Err(format!("the arm did not reach {pose} within 15 s")),
+        }
+    }
 }
 
 /// True if the report shows one hand-over per expected posture, in order, each handed over,

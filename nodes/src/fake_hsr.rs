@@ -40,10 +40,11 @@ use std::{collections::BTreeMap, pin::pin};
 use futures::StreamExt;
 use hsr_handover::{
     handover::task::{CLOCK_JUMP, CLOCK_JUMP_AHEAD},
-    motion::kinematics::SENSOR_FRAME,
+    motion::{kinematics::SENSOR_FRAME, poses::NamedPose},
     robot::{
         fake_hsr::{
-            default_pose, Controller, FakeHsr, FakeHsrSettings, WorldEvent, ARM, BASE, CONTROLLERS,
+            default_pose, named_pose, Controller, FakeHsr, FakeHsrSettings, WorldEvent, ARM, BASE,
+            CONTROLLERS,
         },
         joints::{Delayed, Sensor, SensorFaults},
         object::{ObjectSettings, ObjectState},
@@ -288,6 +289,16 @@ impl Default for ReceiverParams {
     }
 }
 
+/// Where the fake HSR starts: a named pose, or every joint given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum InitialPose {
+    /// `carry`, `go` or `neutral` ([`NamedPose`]).
+    Named(String),
+    /// Joint name → position; joints not named keep the carry pose's.
+    Joints(BTreeMap<String, f64>),
+}
+
 /// Parameters (`params/fake_hsr.yaml`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -296,8 +307,9 @@ pub struct Params {
     pub rate_hz: f64,
     /// Controller `state` topics rate (Hz).
     pub state_rate_hz: f64,
-    /// Start pose: joint name → position (m or rad). Base: odom_x, odom_y, odom_t.
-    pub initial_pose: BTreeMap<String, f64>,
+    /// Start pose: a name (`carry`, or hsrb_interface's `go` and `neutral`) or joint name →
+    /// position (m or rad; base: odom_x, odom_y, odom_t).
+    pub initial_pose: InitialPose,
     /// URDF to take limits from; empty = the embedded `urdf/hsrb.urdf`.
     pub urdf_file: String,
     /// First-order tracking lag of every joint (s); 0 = ideal tracking.
@@ -346,7 +358,7 @@ impl Default for Params {
             thread_priority: 0,
             rate_hz: 100.0,
             state_rate_hz: 20.0,
-            initial_pose: default_pose(),
+            initial_pose: InitialPose::Joints(default_pose()),
             urdf_file: String::new(),
             tracking_lag: 0.0,
             base_max_velocity: vec![0.2, 0.2, 0.5],
@@ -454,8 +466,15 @@ impl Params {
                 return bad(format!("{n} must be >= 0"));
             }
         }
+        let initial_pose = match &self.initial_pose {
+            InitialPose::Joints(j) => j.clone(),
+            InitialPose::Named(name) => named_pose(
+                name.parse::<NamedPose>()
+                    .map_err(|e| NodeError::Config(format!("initial_pose: {e}")))?,
+            ),
+        };
         Ok(FakeHsrSettings {
-            initial_pose: self.initial_pose.clone(),
+            initial_pose,
             tracking_lag: self.tracking_lag,
             base_max_velocity: base,
             object: ObjectSettings {

@@ -67,6 +67,71 @@ async fn fake_hsr_binary_honours_domain_remaps_and_parameters() {
     );
 }
 
+/// `initial_pose` takes hsrb_interface's pose names: `go` from a params file puts the arm
+/// there (arm roll −1.57, wrist flex −1.57, head level), an unknown name stops the node with
+/// the names it knows.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn fake_hsr_starts_in_a_named_pose_and_refuses_an_unknown_one() {
+    let out = Command::new(env!("CARGO_BIN_EXE_fake_hsr"))
+        .args(["--ros-args", "-p", "initial_pose:=home"])
+        .env("ROS_DOMAIN_ID", "176")
+        .env("ROS_LOCALHOST_ONLY", "1")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("initial_pose") && err.contains("carry, go, neutral"),
+        "{err}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("hsr_named_pose_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fake_hsr.yaml");
+    std::fs::write(
+        &file,
+        "fake_hsr:\n  ros__parameters:\n    initial_pose: go\n",
+    )
+    .unwrap();
+    let domain = 177;
+    let _child = Child(
+        Command::new(env!("CARGO_BIN_EXE_fake_hsr"))
+            .args(["--ros-args", "--params-file"])
+            .arg(&file)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("ROS_LOCALHOST_ONLY", "1")
+            .spawn()
+            .expect("fake_hsr starts"),
+    );
+    let (mut node, _): (RosNode, NoParams) = RosNode::start(
+        "binary_test",
+        &RosArgs::default(),
+        &DdsOptions::loopback(domain),
+    )
+    .unwrap();
+    let sub = node
+        .subscription::<JointState>("/joint_states", qos::reliable(10))
+        .unwrap();
+    let mut s = pin!(sub.async_stream());
+    let (js, _) = tokio::time::timeout(std::time::Duration::from_secs(20), s.next())
+        .await
+        .expect("joint states")
+        .unwrap()
+        .unwrap();
+    for (n, want) in [
+        ("arm_lift_joint", 0.0),
+        ("arm_flex_joint", 0.0),
+        ("arm_roll_joint", -1.57),
+        ("wrist_flex_joint", -1.57),
+        ("wrist_roll_joint", 0.0),
+        ("head_tilt_joint", 0.0),
+    ] {
+        let got = js.position_of(n).unwrap();
+        assert!((got - want).abs() < 1e-9, "{n} = {got}, go has {want}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn unknown_parameter_stops_the_node_with_its_name() {
     let out = Command::new(env!("CARGO_BIN_EXE_dmp_executor"))

@@ -22,6 +22,8 @@
 
 #[cfg(test)]
 mod architecture;
+#[cfg(test)]
+mod docs_links;
 pub mod handover;
 pub mod io;
 pub mod learning;

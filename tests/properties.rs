@@ -564,6 +564,81 @@ impl Tally {
     }
 }
 
+/// The policy over the whole context box, behind and far from the robot too: every
+/// hand-over point it gives is in front of the robot with a speed and shape it was trained
+/// for (outside its training domain it is evaluated at the nearest trained receiver and
+/// the point moves with the receiver), or it refuses, naming the receiver. A point beyond the
+/// arm's reach goes to the executor, whose workspace box refuses it as out of reach.
+#[test]
+fn the_policy_never_answers_with_a_point_behind_the_robot() {
+    let (policy, dmp, task, kin) = suite();
+    let cfg = task.executor;
+    let domain = policy.file.domain.clone().expect("the shipped policy knows its domain");
+    let (mut planned, mut refused, mut out_of_reach) = (0, 0, 0);
+    let trained_tau = |posture, fragility| {
+        let inside = HandoverContext {
+            posture,
+            receiver: Vector2::new(1.0, 0.078),
+            fragility,
+            counter: false,
+        };
+        policy.motion(&inside).unwrap().tau.unwrap()
+    };
+    for posture in Posture::KNOWN {
+        for ix in 0..=40 {
+            for iy in 0..=30 {
+                for (fragility, counter) in [(0.0, false), (1.0, true)] {
+                    let ctx = HandoverContext {
+                        posture,
+                        receiver: Vector2::new(-3.0 + 0.2 * ix as f64, -3.0 + 0.2 * iy as f64),
+                        fragility,
+                        counter,
+                    };
+                    match policy.plan(&dmp, &ctx) {
+                        Ok(p) => {
+                            planned += 1;
+                            let g = p.dmp.goal();
+                            assert!(g.x >= 0.1 && g.iter().all(|v| v.is_finite()), "{ctx:?}: {g}");
+                            // tau is a trained one: within 10 % of the range at the training receiver
+                            let (fast, slow) = (trained_tau(posture, 0.0), trained_tau(posture, 1.0));
+                            let tau = p.dmp.tau();
+                            assert!(
+                                tau >= fast.min(slow) * 0.9 && tau <= fast.max(slow) * 1.1,
+                                "{ctx:?}: tau {tau} outside the trained {fast}..{slow}"
+                            );
+                            let inside_box = g.x <= cfg.workspace_max.x
+                                && g.y.abs() <= cfg.workspace_max.y
+                                && g.z >= cfg.workspace_min.z
+                                && g.z <= cfg.workspace_max.z;
+                            if !inside_box {
+                                out_of_reach += 1;
+                                let start = whole_body([0.0; 3], NamedPose::Carry.arm());
+                                let r = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
+                                let e = executor::plan(&kin, &cfg, &start, &g, Some(&r), &p.dmp)
+                                    .expect_err("outside the box");
+                                assert!(e.is_out_of_reach(), "{ctx:?}: {e}");
+                            }
+                        }
+                        Err(e) => {
+                            refused += 1;
+                            let text = e.to_string();
+                            assert!(
+                                text.contains(&format!("({:.2}, {:.2}) m", ctx.receiver.x, ctx.receiver.y))
+                                    && text.contains(&domain.describe()),
+                                "{ctx:?}: {text}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "the policy over receivers x -3..5 m, y -3..3 m: {planned} hand-over points in front of the robot ({out_of_reach} beyond the arm's reach, refused by the executor as out of reach), {refused} refused as behind it"
+    );
+    assert!(planned > 0 && refused > 0);
+}
+
 /// A random hand-over: any receiver behaviour and posture, mostly within reach, random
 /// object, pull and bump, sometimes a receiver who leaves, an operator who cancels or
 /// nobody at all; and a lossy network: measurements, contexts and plans lost,

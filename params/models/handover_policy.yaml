@@ -119,6 +119,13 @@ sigma:
   - -5.916693792645724e-6
   - 0.000018133831351067022
 dmp: handover_dmp.yaml
+domain:
+  receiver_x:
+  - 0.9
+  - 1.2
+  receiver_y:
+  - -0.1
+  - 0.25
 provenance:
   config: params/training/train.yaml
   evaluation_rollouts: 135

@@ -24,6 +24,7 @@ use crate::{
     perception::posture::Posture,
     policy::context::{HandoverContext, CONTEXT_DIM, NUM_POSTURES},
     policy::upper_level::{FeatureMap, PolicyFile},
+    policy::domain::Domain,
     rng::Rng,
     skill::dmp::PositionDmp,
 };
@@ -560,8 +561,22 @@ impl Trainer {
                     .collect(),
             ),
             dmp: PathBuf::from(dmp_file),
+            domain: Some(self.domain()),
             provenance: Some(provenance),
         }
+    }
+
+    /// The contexts the training draws its receivers from (the policy's domain).
+    pub fn domain(&self) -> Domain {
+        let c = &self.config.contexts;
+        Domain(
+            [
+                ("receiver_x".to_string(), c.receiver_x),
+                ("receiver_y".to_string(), c.receiver_y),
+            ]
+            .into_iter()
+            .collect(),
+        )
     }
 }
 
@@ -788,6 +803,17 @@ mod tests {
             trained_with, now,
             "params/dmp_executor.yaml changed since the policy was trained: retrain it (handover train, see the README)"
         );
+        // and it knows where its receivers were: the training config's
+        let trainer = Trainer::new(
+            config(),
+            crate::skill::dmp::CartesianDmp::load_yaml(root.join("params/models/handover_dmp.yaml"))
+                .unwrap()
+                .0
+                .position()
+                .clone(),
+        )
+        .unwrap();
+        assert_eq!(policy.domain, Some(trainer.domain()));
     }
     use super::*;
 

@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     policy::context::{ContextError, HandoverContext, CONTEXT_DIM, CONTEXT_LABELS, NUM_POSTURES},
+    policy::domain::{Domain, MIN_GOAL_X},
     skill::dmp::PositionDmp,
 };
 
@@ -145,6 +146,15 @@ pub enum PolicyError {
         value: f64,
         reason: String,
     },
+    /// A context outside the training domain for which the policy's answer would be no
+    /// hand-over point at all (behind the robot).
+    #[error("the receiver at ({x:.2}, {y:.2}) m is outside what the policy was trained on ({domain}): {reason}")]
+    OutsideDomain {
+        x: f64,
+        y: f64,
+        domain: String,
+        reason: String,
+    },
 }
 
 /// On-disk form of a linear policy.
@@ -163,6 +173,10 @@ pub struct PolicyFile {
     pub sigma: Option<Vec<Vec<f64>>>,
     /// The DMP file this policy parameterises, relative to the policy file.
     pub dmp: PathBuf,
+    /// The contexts it was trained on (see [`domain`](super::domain)); a file without one is
+    /// used as it is everywhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain: Option<Domain>,
     /// Free-form provenance (how it was made, roll-outs, seed...).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<serde_yaml::Value>,
@@ -299,6 +313,9 @@ impl LinearPolicy {
                 file.features
             )));
         }
+        if let Some(d) = &file.domain {
+            d.validate().map_err(PolicyError::Invalid)?;
+        }
         let flat: Vec<f64> = file.a_matrix.iter().flatten().copied().collect();
         if file.a.iter().chain(flat.iter()).any(|v| !v.is_finite()) {
             return Err(PolicyError::Invalid(
@@ -338,7 +355,42 @@ impl LinearPolicy {
     }
 
     /// The mean motion parameters for a context. Unknown postures and bad outputs are errors.
+    /// Outside the training domain the policy is evaluated at the nearest trained context
+    /// and the hand-over point moves with the receiver ([`domain`](super::domain)); a point
+    /// that would lie behind the robot is refused.
     pub fn motion(&self, ctx: &HandoverContext) -> Result<MotionParams, PolicyError> {
+        ctx.validate()?;
+        let Some(domain) = &self.file.domain else {
+            return self.motion_at(ctx);
+        };
+        let inside = domain.inside(ctx);
+        let mut m = self.motion_at(&inside.context)?;
+        m.goal.x += inside.shift.x;
+        m.goal.y += inside.shift.y;
+        if m.goal.x < MIN_GOAL_X {
+            return Err(PolicyError::OutsideDomain {
+                x: ctx.receiver.x,
+                y: ctx.receiver.y,
+                domain: domain.describe(),
+                reason: format!(
+                    "the hand-over point would be at x = {:.2} m, not in front of the robot (at least {MIN_GOAL_X} m): no hand-over is planned",
+                    m.goal.x
+                ),
+            });
+        }
+        Ok(m)
+    }
+
+    /// Whether `ctx` lies outside the training domain (it is then served as
+    /// [`LinearPolicy::motion`] says).
+    pub fn extrapolates(&self, ctx: &HandoverContext) -> bool {
+        self.file
+            .domain
+            .as_ref()
+            .is_some_and(|d| d.inside(ctx).shift != nalgebra::Vector2::zeros())
+    }
+
+    fn motion_at(&self, ctx: &HandoverContext) -> Result<MotionParams, PolicyError> {
         let c = ctx.vector()?;
         let omega = self.omega(&c);
         motion_from(&self.outputs, &self.file.outputs, omega.as_slice())
@@ -348,10 +400,17 @@ impl LinearPolicy {
     pub fn plan(&self, dmp: &PositionDmp, ctx: &HandoverContext) -> Result<Plan, PolicyError> {
         let motion = self.motion(ctx)?;
         let dmp = apply_motion(dmp, &motion)?;
+        let evaluated_at = self
+            .file
+            .domain
+            .as_ref()
+            .map(|d| d.inside(ctx).context.receiver)
+            .filter(|r| *r != ctx.receiver);
         Ok(Plan {
             context: *ctx,
             motion,
             dmp,
+            evaluated_at,
         })
     }
 }
@@ -362,6 +421,9 @@ pub struct Plan {
     pub context: HandoverContext,
     pub motion: MotionParams,
     pub dmp: PositionDmp,
+    /// Outside the training domain: the trained receiver position the policy was evaluated
+    /// at (the hand-over point then moved with the receiver).
+    pub evaluated_at: Option<nalgebra::Vector2<f64>>,
 }
 
 impl Plan {
@@ -393,6 +455,14 @@ impl Plan {
                 "receiver": [self.context.receiver.x, self.context.receiver.y],
                 "fragility": self.context.fragility,
                 "counter": self.context.counter,
+            },
+            "training_domain": match self.evaluated_at {
+                None => serde_json::json!({"inside": true}),
+                Some(r) => serde_json::json!({
+                    "inside": false,
+                    "evaluated_at_receiver": [r.x, r.y],
+                    "note": "outside the receivers the policy was trained on: speed, shape and height are the nearest trained receiver's, the hand-over point moves with the receiver",
+                }),
             },
             "goal": [self.motion.goal.x, self.motion.goal.y, self.motion.goal.z],
             "tau": self.dmp.tau(),
@@ -570,6 +640,7 @@ mod tests {
             a_matrix: vec![vec![0.0; 3], vec![0.0; 3]],
             sigma: None,
             dmp: "x.yaml".into(),
+            domain: None,
             provenance: None,
         };
         assert!(matches!(

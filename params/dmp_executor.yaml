@@ -36,7 +36,7 @@ dmp_executor:
     monitor_rate_hz: 20.0     # monitoring, feedback, streaming
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
     use_robot_description: false  # true: kinematics from /robot_description (urdf_file ignored)
-    command_mode: trajectory  # trajectory: whole plan at once; stream: rolling horizon
+    command_mode: stream      # stream: a rolling horizon (a dead executor stops the arm within it); trajectory: the whole plan at once (the controller runs it to the end)
     horizon: 0.5              # s ahead each streamed command reaches (re-sent at monitor_rate_hz)
     stop_time: 0.2            # s to decelerate to rest on a stop
     max_tracking_error: 0.1   # m or rad between command and measurement -> stop

@@ -573,7 +573,11 @@ impl Tally {
 fn the_policy_never_answers_with_a_point_behind_the_robot() {
     let (policy, dmp, task, kin) = suite();
     let cfg = task.executor;
-    let domain = policy.file.domain.clone().expect("the shipped policy knows its domain");
+    let domain = policy
+        .file
+        .domain
+        .clone()
+        .expect("the shipped policy knows its domain");
     let (mut planned, mut refused, mut out_of_reach) = (0, 0, 0);
     let trained_tau = |posture, fragility| {
         let inside = HandoverContext {
@@ -598,9 +602,13 @@ fn the_policy_never_answers_with_a_point_behind_the_robot() {
                         Ok(p) => {
                             planned += 1;
                             let g = p.dmp.goal();
-                            assert!(g.x >= 0.1 && g.iter().all(|v| v.is_finite()), "{ctx:?}: {g}");
+                            assert!(
+                                g.x >= 0.1 && g.iter().all(|v| v.is_finite()),
+                                "{ctx:?}: {g}"
+                            );
                             // tau is a trained one: within 10 % of the range at the training receiver
-                            let (fast, slow) = (trained_tau(posture, 0.0), trained_tau(posture, 1.0));
+                            let (fast, slow) =
+                                (trained_tau(posture, 0.0), trained_tau(posture, 1.0));
                             let tau = p.dmp.tau();
                             assert!(
                                 tau >= fast.min(slow) * 0.9 && tau <= fast.max(slow) * 1.1,
@@ -623,8 +631,10 @@ fn the_policy_never_answers_with_a_point_behind_the_robot() {
                             refused += 1;
                             let text = e.to_string();
                             assert!(
-                                text.contains(&format!("({:.2}, {:.2}) m", ctx.receiver.x, ctx.receiver.y))
-                                    && text.contains(&domain.describe()),
+                                text.contains(&format!(
+                                    "({:.2}, {:.2}) m",
+                                    ctx.receiver.x, ctx.receiver.y
+                                )) && text.contains(&domain.describe()),
                                 "{ctx:?}: {text}"
                             );
                         }

@@ -201,7 +201,7 @@ impl Default for ExecutorParams {
             monitor_rate_hz: 20.0,
             urdf_file: String::new(),
             use_robot_description: false,
-            command_mode: "trajectory".into(),
+            command_mode: "stream".into(),
             horizon: t.horizon,
             stop_time: t.stop_time,
             max_tracking_error: t.max_tracking_error,

@@ -119,7 +119,7 @@ impl Default for TaskConfig {
     fn default() -> Self {
         TaskConfig {
             executor: ExecutorConfig::default(),
-            mode: CommandMode::Trajectory,
+            mode: CommandMode::Stream,
             horizon: 0.5,
             start_delay: 0.1,
             carry_pose: [0.05, -0.7, 0.0, -0.87, 0.0],
@@ -1142,9 +1142,12 @@ impl HandoverTask {
                         "the receiver left while the object was presented".into(),
                     );
                 }
-                let since = a.presenting_since.unwrap_or(now);
-                if now - since > a.pull_timeout {
-                    let t = a.pull_timeout;
+                let (since, pull_timeout) = (a.presenting_since.unwrap_or(now), a.pull_timeout);
+                // presenting within the goal tolerance, the plan's last centimetres (and the
+                // settling of the redundant joints) still run: stream them to the end
+                self.send(now);
+                if now - since > pull_timeout {
+                    let t = pull_timeout;
                     return self.retreat(
                         Outcome::NOT_TAKEN,
                         format!("nobody pulled within {t:.0} s of presenting"),

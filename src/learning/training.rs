@@ -23,8 +23,8 @@ use crate::{
     motion::kinematics::{whole_body, HsrKinematics},
     perception::posture::Posture,
     policy::context::{HandoverContext, CONTEXT_DIM, NUM_POSTURES},
-    policy::upper_level::{FeatureMap, PolicyFile},
     policy::domain::Domain,
+    policy::upper_level::{FeatureMap, PolicyFile},
     rng::Rng,
     skill::dmp::PositionDmp,
 };
@@ -806,11 +806,13 @@ mod tests {
         // and it knows where its receivers were: the training config's
         let trainer = Trainer::new(
             config(),
-            crate::skill::dmp::CartesianDmp::load_yaml(root.join("params/models/handover_dmp.yaml"))
-                .unwrap()
-                .0
-                .position()
-                .clone(),
+            crate::skill::dmp::CartesianDmp::load_yaml(
+                root.join("params/models/handover_dmp.yaml"),
+            )
+            .unwrap()
+            .0
+            .position()
+            .clone(),
         )
         .unwrap();
         assert_eq!(policy.domain, Some(trainer.domain()));

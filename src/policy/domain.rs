@@ -52,7 +52,9 @@ impl Domain {
                 ));
             }
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(format!("domain: {label} needs finite [lower, upper], got [{lo}, {hi}]"));
+                return Err(format!(
+                    "domain: {label} needs finite [lower, upper], got [{lo}, {hi}]"
+                ));
             }
         }
         Ok(())
@@ -95,9 +97,12 @@ mod tests {
 
     fn domain() -> Domain {
         Domain(
-            [("receiver_x".to_string(), [0.9, 1.2]), ("receiver_y".to_string(), [-0.1, 0.25])]
-                .into_iter()
-                .collect(),
+            [
+                ("receiver_x".to_string(), [0.9, 1.2]),
+                ("receiver_y".to_string(), [-0.1, 0.25]),
+            ]
+            .into_iter()
+            .collect(),
         )
     }
 
@@ -127,7 +132,11 @@ mod tests {
         let mut d = domain();
         d.0.insert("height".into(), [0.0, 1.0]);
         assert!(d.validate().unwrap_err().contains("unknown context entry"));
-        let d = Domain([("receiver_x".to_string(), [1.0, 0.5])].into_iter().collect());
+        let d = Domain(
+            [("receiver_x".to_string(), [1.0, 0.5])]
+                .into_iter()
+                .collect(),
+        );
         assert!(d.validate().is_err());
         assert!(domain().validate().is_ok());
         assert_eq!(

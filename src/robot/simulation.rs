@@ -591,6 +591,31 @@ mod tests {
         }
     }
 
+    /// In stream mode the plan goes on while the object is presented (its last
+    /// centimetres, the redundant joints settling): the rolling horizon keeps streaming it to
+    /// the end. (Before, streaming stopped at presenting and the plan's command ran on
+    /// without the arm: a tracking error after the horizon, ABORTED instead of NOT_TAKEN.)
+    #[test]
+    fn a_presented_object_waits_for_the_pull_in_stream_mode() {
+        let (p, d, c) = setup();
+        let c = TaskConfig {
+            mode: CommandMode::Stream,
+            ..c
+        };
+        // (found by the lossy-network property test, seed 2026, case 42: the plan's tail
+        // turns the wrist roll on after the hand is within the goal tolerance)
+        let s = Scenario {
+            receiver: Vector2::new(1.2, 0.04),
+            fragility: 0.4,
+            counter: true,
+            behaviour: Behaviour::NeverPulls,
+            pull_timeout: 3.0,
+            ..Default::default()
+        };
+        let r = run(&s, &p, &d, &c).unwrap();
+        assert_eq!(r.outcome(), Some(R::NOT_TAKEN), "{:?}", r.log);
+    }
+
     #[test]
     fn a_receiver_out_of_reach_is_waited_for_then_reported() {
         let (p, d, c) = setup();

@@ -308,13 +308,13 @@ pub async fn play_stats(
     bag: &Path,
     opts: &PlayOptions,
 ) -> Result<PlayStats, BagToolError> {
-    play_opened(node, BagReader::open(bag)?, opts).await
+    play_opened(node, &BagReader::open(bag)?, opts).await
 }
 
 /// [`play_stats`] of a bag already opened (and so already checked) by the caller.
 pub async fn play_opened(
     node: &mut RosNode,
-    reader: BagReader,
+    reader: &BagReader,
     opts: &PlayOptions,
 ) -> Result<PlayStats, BagToolError> {
     let mut pubs = std::collections::HashMap::new();

@@ -206,6 +206,9 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     // is an error that leaves nothing running.
     let bag = hsr_handover::io::bag::BagReader::open(&opts.input)
         .map_err(bag_tools::BagToolError::from)?;
+    for t in bag.truncated() {
+        eprintln!("[demo] warning: {t}");
+    }
     // Where the bag's start is played: after the nodes' discovery (1.5 s) and the player's
     // matching (0.5 s). A simulated clock holds the bag's start until then.
     let bag_start_at = std::time::Instant::now() + std::time::Duration::from_millis(2000);
@@ -363,7 +366,7 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         clock_hz: None,
         start_at: Some(bag_start_at),
     };
-    let played = bag_tools::play_opened(&mut player, bag, &play_opts)
+    let played = bag_tools::play_opened(&mut player, &bag, &play_opts)
         .await?
         .messages;
 

@@ -7,6 +7,8 @@
 mod bag_cli;
 #[path = "binaries.rs"]
 mod binaries;
+#[path = "cli_edges.rs"]
+mod cli_edges;
 #[path = "faults.rs"]
 mod faults;
 #[path = "fuzz_decoders.rs"]

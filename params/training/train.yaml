@@ -1,5 +1,5 @@
 # Training config of `handover train` (not a ROS node): model-based C-REPS for the
-# hand-over policy. Units: metres, seconds. See src/training.rs, src/rewards.rs.
+# hand-over policy. Units: metres, seconds. See src/learning/training.rs, src/learning/rewards.rs.
 seed: 3                       # of seeds 1-4 (all within 0.4 cm), the one on every duration target
 iterations: 45                # x samples_per_iteration = learning roll-outs (1,800)
 samples_per_iteration: 40
@@ -51,7 +51,7 @@ targets:
   fragility_extra_duration: 3.0     # s added at fragility 1 (fragile/full object, frail receiver)
   # counter box x in [receiver_x - near, receiver_x - far], top height, clearance above it
   counter: {near: 0.45, far: 0.32, top: 0.62, clearance: 0.05}
-rewards:                      # R = -sum(weight * cost); costs in src/rewards.rs
+rewards:                      # R = -sum(weight * cost); costs in src/learning/rewards.rs
   position: 1.0               # per cm^2 of hand-over position error
   shape: 0.5                  # per cm^2 of PWTD to the demonstrated shape
   jerk: 1.0                   # per unit of DLJ below the demonstrated shape's

@@ -494,6 +494,17 @@ impl ExecutorParams {
 mod tests {
     use super::*;
 
+    /// What ships is what the documentation recommends near people: the rolling horizon,
+    /// with which a dead executor stops the arm within 0.5 s (trajectory mode: 6.3 s).
+    #[test]
+    fn the_shipped_command_mode_is_stream() {
+        let file =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("params/dmp_executor.yaml");
+        let shipped = ExecutorParams::from_params_file(&file, "dmp_executor").unwrap();
+        assert_eq!(shipped.task_config().unwrap().mode, CommandMode::Stream);
+        assert_eq!(TaskConfig::default().mode, CommandMode::Stream);
+    }
+
     #[test]
     fn defaults_are_the_task_defaults_and_bad_values_are_named() {
         let p = ExecutorParams::default();

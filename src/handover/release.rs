@@ -448,8 +448,15 @@ pub fn bag_forces(
     bag: &std::path::Path,
     topic: &str,
 ) -> Result<Vec<(f64, Vector3<f64>)>, crate::io::bag::BagError> {
+    forces_of(&crate::io::bag::BagReader::open(bag)?, topic)
+}
+
+/// [`bag_forces`] of an opened bag.
+pub fn forces_of(
+    reader: &crate::io::bag::BagReader,
+    topic: &str,
+) -> Result<Vec<(f64, Vector3<f64>)>, crate::io::bag::BagError> {
     use hsr_handover_msgs::geometry_msgs::WrenchStamped;
-    let reader = crate::io::bag::BagReader::open(bag)?;
     let t0 = reader.start_time_ns();
     Ok(reader
         .read_topic::<WrenchStamped>(topic)?

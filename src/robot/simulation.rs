@@ -475,17 +475,59 @@ pub fn run(
     Ok(report)
 }
 
-/// Statistics over many simulated hand-overs of one kind.
+/// Statistics over many simulated hand-overs of one kind (`handover simulate` prints them).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Batch {
     pub label: String,
     pub runs: usize,
-    pub handed_over: usize,
+    /// How the goals ended, by result (`HANDED_OVER`, `NOT_TAKEN`, …): what the robot said.
+    pub results: std::collections::BTreeMap<String, usize>,
+    /// Where the object ended: what happened. A result may say `HANDED_OVER` for an object
+    /// that fell (the task sees the wrist unloaded after the gripper opened; the original
+    /// detector opens it on a bump), so the two are counted apart.
+    pub object: ObjectCount,
+    /// The gripper opened while nobody held the object.
     pub false_releases: usize,
+    /// From the receiver's pull to the gripper command (ms), over the hand-overs with both.
+    pub pull_to_release_ms: Option<Quantiles>,
+}
+
+/// Where the objects of a batch ended.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct ObjectCount {
+    /// With the receiver.
+    pub taken: usize,
+    /// On the floor.
     pub fell: usize,
-    /// Detection delay from pull onset to the gripper command (ms): median, p95, max.
-    pub delay_ms: Option<[f64; 3]>,
-    pub outcomes: std::collections::BTreeMap<String, usize>,
+    /// Still in the gripper (or held by both when the run ended).
+    pub kept: usize,
+    /// Results that said HANDED_OVER while the object fell.
+    pub handed_over_but_fell: usize,
+}
+
+/// Median, 95th percentile and maximum, rounded to 0.1.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Quantiles {
+    pub median: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+impl Quantiles {
+    /// Of `v` (sorted here); `None` when empty.
+    pub fn of(mut v: Vec<f64>) -> Option<Quantiles> {
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+        let r = |x: f64| (x * 10.0).round() / 10.0;
+        Some(Quantiles {
+            median: r(q(0.5)),
+            p95: r(q(0.95)),
+            max: r(v[v.len() - 1]),
+        })
+    }
 }
 
 /// Runs `n` scenarios from `make(seed)` and summarises them.
@@ -501,11 +543,10 @@ pub fn batch(
     let mut out = Batch {
         label: label.to_string(),
         runs: n,
-        handed_over: 0,
+        results: Default::default(),
+        object: ObjectCount::default(),
         false_releases: 0,
-        fell: 0,
-        delay_ms: None,
-        outcomes: Default::default(),
+        pull_to_release_ms: None,
     };
     for seed in 0..n as u64 {
         let r = run(&make(seed), policy, dmp, cfg)?;
@@ -513,19 +554,23 @@ pub fn batch(
             .outcome()
             .map_or("none", ExecuteHandoverResult::outcome_name)
             .to_string();
-        *out.outcomes.entry(name).or_default() += 1;
-        out.handed_over += usize::from(r.outcome() == Some(ExecuteHandoverResult::HANDED_OVER));
+        *out.results.entry(name).or_default() += 1;
+        let o = &mut out.object;
+        match r.object {
+            ObjectState::Taken => o.taken += 1,
+            ObjectState::Fell => {
+                o.fell += 1;
+                o.handed_over_but_fell +=
+                    usize::from(r.outcome() == Some(ExecuteHandoverResult::HANDED_OVER));
+            }
+            _ => o.kept += 1,
+        }
         out.false_releases += usize::from(r.false_release);
-        out.fell += usize::from(r.object == ObjectState::Fell);
         if let Some(d) = r.detection_delay() {
             delays.push(d * 1e3);
         }
     }
-    if !delays.is_empty() {
-        delays.sort_by(f64::total_cmp);
-        let q = |p: f64| delays[((delays.len() - 1) as f64 * p).round() as usize];
-        out.delay_ms = Some([q(0.5), q(0.95), delays[delays.len() - 1]]);
-    }
+    out.pull_to_release_ms = Quantiles::of(delays);
     Ok(out)
 }
 

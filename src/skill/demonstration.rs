@@ -86,7 +86,14 @@ pub struct LearnedDemo {
 
 /// Learns a DMP from a PoseStamped topic of a bag.
 pub fn learn_from_bag(bag: &Path, opts: &DemoLearnOptions) -> Result<LearnedDemo, DemoLearnError> {
-    let reader = BagReader::open(bag)?;
+    learn_from_reader(&BagReader::open(bag)?, opts)
+}
+
+/// [`learn_from_bag`] on an opened bag.
+pub fn learn_from_reader(
+    reader: &BagReader,
+    opts: &DemoLearnOptions,
+) -> Result<LearnedDemo, DemoLearnError> {
     let t0 = reader.start_time_ns();
     let poses = reader.read_topic::<PoseStamped>(&opts.topic)?;
     if poses.is_empty() {

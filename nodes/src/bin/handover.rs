@@ -6,6 +6,12 @@ use std::process::ExitCode;
 use hsr_handover_nodes::cli;
 
 fn main() -> ExitCode {
+    // Output into a closed pipe (`handover fk ... | head -1`) ends the program quietly, as
+    // it does any Unix tool, instead of a panic in println!.
+    // SAFETY: setting a signal's disposition to its default before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let m = cli::command().get_matches();
     let rt = match hsr_handover_nodes::runtime() {
         Ok(rt) => rt,
@@ -17,8 +23,11 @@ fn main() -> ExitCode {
     match cli::run(&m, &rt) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
+            eprintln!("error: {}", e.message());
+            if matches!(e, cli::CmdError::Usage(_)) {
+                eprintln!("\nFor more information, try '--help'.");
+            }
+            e.exit_code()
         }
     }
 }

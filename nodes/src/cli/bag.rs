@@ -5,7 +5,10 @@ use std::{path::PathBuf, process::ExitCode};
 use clap::{value_parser, Arg, ArgAction, ArgMatches, Command};
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{
+    args::{number_arg, positive, usage},
+    CmdResult,
+};
 use crate::{
     bag_tools::{self, PlayOptions, Recorder},
     ros::{params::NoParams, DdsOptions, RosArgs, RosNode},
@@ -21,9 +24,9 @@ pub fn commands() -> Vec<Command> {
             Command::new("play")
                 .about("Publish a bag with its recorded timing and QoS (ROS_DOMAIN_ID, ROS_LOCALHOST_ONLY honoured)")
                 .arg(Arg::new("bag").required(true).value_parser(value_parser!(PathBuf)))
-                .arg(Arg::new("rate").long("rate").value_parser(value_parser!(f64)).default_value("1.0"))
+                .arg(number_arg("rate", positive(), "multiples of real time").default_value("1.0"))
                 .arg(Arg::new("loop").long("loop").action(ArgAction::SetTrue))
-                .arg(Arg::new("clock").long("clock").num_args(0..=1).default_missing_value("40").value_parser(value_parser!(f64)).help("publish the bag's time on /clock at HZ (default 40, as ros2 bag play) for nodes with use_sim_time"))
+                .arg(number_arg("clock", positive(), "publish the bag's time on /clock at HZ (default 40, as ros2 bag play) for nodes with use_sim_time").value_name("HZ").num_args(0..=1).default_missing_value("40"))
                 .arg(Arg::new("topics").long("topics").num_args(1..).help("only these topics"))
                 .arg(Arg::new("remap").short('r').action(ArgAction::Append).help("FROM:=TO topic remapping")),
         )
@@ -33,7 +36,7 @@ pub fn commands() -> Vec<Command> {
                 .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)))
                 .arg(Arg::new("topics").long("topics").num_args(1..).conflicts_with("all").help("only these topics: suite topics, or any discovered topic of a type the suite knows"))
                 .arg(Arg::new("all").long("all").action(ArgAction::SetTrue).help("the suite's topics plus every topic discovered while recording whose type the suite knows"))
-                .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("stop after this many seconds instead of Ctrl-C")),
+                .arg(number_arg("duration", positive(), "stop after this many seconds instead of Ctrl-C")),
         )
         .subcommand(
             Command::new("synth")
@@ -53,8 +56,20 @@ pub fn dispatch(name: &str, b: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
         Some(("play", a)) => rt.block_on(play(a)),
         Some(("record", a)) => rt.block_on(record(a)),
         Some(("synth", a)) => synth(a),
-        _ => Err("unknown bag command".into()),
+        _ => Err(usage("unknown bag command")),
     })
+}
+
+/// Opens a bag, saying on stderr if a file of it was cut short (it is then read up to its
+/// last complete record).
+pub(super) fn open(
+    path: &std::path::Path,
+) -> Result<hsr_handover::io::bag::BagReader, super::CmdError> {
+    let r = hsr_handover::io::bag::BagReader::open(path).map_err(|e| e.to_string())?;
+    for t in r.truncated() {
+        eprintln!("warning: {t}");
+    }
+    Ok(r)
 }
 
 fn info(a: &ArgMatches) -> CmdResult {
@@ -89,13 +104,9 @@ async fn play(a: &ArgMatches) -> CmdResult {
         clock_hz: a.get_one::<f64>("clock").copied(),
         start_at: None,
     };
-    if let Some(hz) = opts.clock_hz {
-        if !(hz.is_finite() && hz > 0.0) {
-            return Err(format!("--clock {hz}: must be > 0 Hz"));
-        }
-    }
+    let reader = open(bag)?;
     loop {
-        let st = bag_tools::play_stats(&mut node, bag, &opts)
+        let st = bag_tools::play_opened(&mut node, &reader, &opts)
             .await
             .map_err(|e| e.to_string())?;
         eprintln!(
@@ -122,11 +133,6 @@ async fn record(a: &ArgMatches) -> CmdResult {
         .collect();
     let all = a.get_flag("all");
     let duration = a.get_one::<f64>("duration").copied();
-    if let Some(d) = duration {
-        if !(d.is_finite() && d > 0.0) {
-            return Err(format!("--duration {d}: must be > 0"));
-        }
-    }
     let dds = DdsOptions::from_env().map_err(|e| e.to_string())?;
     let (mut node, _): (RosNode, NoParams) =
         RosNode::start("handover_bag_recorder", &RosArgs::default(), &dds)
@@ -152,7 +158,7 @@ async fn record(a: &ArgMatches) -> CmdResult {
                     if !bag_tools::is_known_type(&ty) {
                         let _ = rec.finish();
                         let _ = std::fs::remove_dir_all(out);
-                        return Err(format!("{topic}: type {ty} is not one the suite knows"));
+                        return Err(format!("{topic}: type {ty} is not one the suite knows").into());
                     }
                     rec.add(&mut node, &topic, &ty, QosKind::offered(&d))
                         .map_err(|e| e.to_string())?;
@@ -167,7 +173,8 @@ async fn record(a: &ArgMatches) -> CmdResult {
             return Err(format!(
                 "{wanted:?}: neither suite topics nor discovered within 3 s; suite topics: {:?}",
                 SUITE_TOPICS.iter().map(|t| t.0).collect::<Vec<_>>()
-            ));
+            )
+            .into());
         }
     }
     eprintln!(
@@ -219,10 +226,10 @@ fn synth(a: &ArgMatches) -> CmdResult {
         .map(String::as_str)
         .unwrap_or("receiver_stand_sit_lie");
     let s = scenario::by_name(name).ok_or_else(|| {
-        format!(
+        usage(format!(
             "unknown scenario {name:?}; known: {}",
             scenario::NAMES.join(", ")
-        )
+        ))
     })?;
     scenario::write_bag(&s, out).map_err(|e| e.to_string())?;
     println!(

@@ -5,7 +5,10 @@ use std::{path::PathBuf, process::ExitCode};
 use clap::{value_parser, Arg, ArgMatches, Command};
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{
+    args::{number_arg, positive},
+    CmdResult,
+};
 use crate::demo;
 use hsr_handover::motion::poses::NamedPose;
 
@@ -16,7 +19,7 @@ pub fn commands() -> Vec<Command> {
         .arg(Arg::new("input").long("input").value_parser(value_parser!(PathBuf)).help("detections bag [default: bags/receiver_stand_sit_lie]"))
         .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]"))
         .arg(Arg::new("receiver").long("receiver").default_value("takes").help("the fake receiver: takes, never_pulls, grabs_early, bumps"))
-        .arg(Arg::new("sim-rate").long("sim-rate").value_name("R").value_parser(value_parser!(f64)).help("run every node on simulated time (use_sim_time, /clock from the bag's time) at R times real time"))
+        .arg(number_arg("sim-rate", positive(), "run every node on simulated time (use_sim_time, /clock from the bag's time) at R times real time").value_name("R"))
         .arg(Arg::new("start-pose").long("start-pose").value_name("POSE").default_value("carry").value_parser(["carry", "go", "neutral"]).help("where the arm is when each goal is sent: the suite's carry pose, or hsrb_interface's move_to_go / move_to_neutral pose (the operator puts the arm back there after each hand-over)")),]
 }
 
@@ -61,11 +64,11 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
             .unwrap_or_else(|| "takes".into()),
         start_pose: a
             .get_one::<String>("start-pose")
-            .map_or(Ok(NamedPose::Carry), |s| s.parse())?,
+            .map_or(Ok(NamedPose::Carry), |s| s.parse())
+            .map_err(super::args::usage)?,
     };
     let replay = match a.get_one::<f64>("sim-rate") {
-        Some(&r) if r.is_finite() && r > 0.0 => demo::Replay::sim_time(r),
-        Some(r) => return Err(format!("--sim-rate {r}: must be a positive number")),
+        Some(&r) => demo::Replay::sim_time(r),
         None => demo::Replay::real_time(1.0),
     };
     let report = demo::run_demo_at(&opts, replay)

@@ -5,7 +5,10 @@ use std::{path::PathBuf, process::ExitCode};
 use clap::{value_parser, Arg, ArgMatches, Command};
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{
+    args::{count, non_negative, number_arg, positive, usage},
+    CmdResult,
+};
 
 pub fn commands() -> Vec<Command> {
     vec![Command::new("learn-dmp")
@@ -22,23 +25,16 @@ pub fn commands() -> Vec<Command> {
                 .default_value("/mocap/baton"),
         )
         .arg(
-            Arg::new("start")
-                .long("start")
-                .value_parser(value_parser!(f64))
-                .requires("end")
-                .help("segment start (s since the bag start) [default: automatic]"),
+            number_arg("start", non_negative(), "segment start (s since the bag start) [default: automatic]")
+                .requires("end"),
         )
-        .arg(
-            Arg::new("end")
-                .long("end")
-                .value_parser(value_parser!(f64))
-                .requires("start"),
-        )
+        .arg(number_arg("end", non_negative(), "segment end (s since the bag start)").requires("start"))
         .arg(
             Arg::new("basis")
                 .long("basis")
-                .value_parser(value_parser!(usize))
-                .default_value("50"),
+                .value_parser(count())
+                .default_value("50")
+                .help("basis functions per dimension"),
         )
         .arg(
             Arg::new("force-topic")
@@ -79,13 +75,14 @@ pub fn dispatch(name: &str, a: &ArgMatches, _rt: &Runtime) -> Option<CmdResult> 
 
 fn learn_dmp(a: &ArgMatches) -> CmdResult {
     use hsr_handover::{
-        skill::demonstration::{learn_from_bag, DemoLearnOptions},
+        skill::demonstration::{learn_from_reader, DemoLearnOptions},
         skill::dmp::{DmpInfo, Provenance},
     };
     let bag = a.get_one::<PathBuf>("bag").ok_or("no bag")?;
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
     let segment = match (a.get_one::<f64>("start"), a.get_one::<f64>("end")) {
-        (Some(s), Some(e)) => Some((*s, *e)),
+        (Some(s), Some(e)) if s < e => Some((*s, *e)),
+        (Some(s), Some(e)) => return Err(usage(format!("--start {s} must be before --end {e}"))),
         _ => None,
     };
     let opts = DemoLearnOptions {
@@ -95,7 +92,7 @@ fn learn_dmp(a: &ArgMatches) -> CmdResult {
         num_basis: *a.get_one::<usize>("basis").unwrap_or(&50),
         ..DemoLearnOptions::default()
     };
-    let l = learn_from_bag(bag, &opts).map_err(|e| e.to_string())?;
+    let l = learn_from_reader(&super::bag::open(bag)?, &opts).map_err(|e| e.to_string())?;
     let info = DmpInfo {
         name: "handover".into(),
         frame: "base_footprint (demonstration start at the origin, start-to-end along +x)".into(),
@@ -165,12 +162,12 @@ fn rollout_command() -> Command {
         .about("Roll a DMP out (t,x,y,z,qx,qy,qz,qw rows); --goals rolls out one trajectory per goal row")
         .allow_negative_numbers(true)
         .arg(Arg::new("dmp").long("dmp").required(true).value_parser(value_parser!(PathBuf)))
-        .arg(Arg::new("goal").long("goal").value_parser(parse_vec3).help("goal x,y,z (m) [default: the file's]"))
+        .arg(Arg::new("goal").long("goal").value_parser(parse_vec3).allow_hyphen_values(true).help("goal x,y,z (m) [default: the file's]"))
         .arg(Arg::new("goals").long("goals").value_parser(value_parser!(PathBuf)).conflicts_with("goal").help("CSV of goals, one x,y,z row each (a header row is allowed); output gets a leading `goal` index column"))
-        .arg(Arg::new("start").long("start").value_parser(parse_vec3).help("start x,y,z (m) [default: the file's]"))
-        .arg(Arg::new("tau").long("tau").value_parser(value_parser!(f64)).help("time constant (s) [default: the file's]"))
-        .arg(Arg::new("dt").long("dt").value_parser(value_parser!(f64)).default_value("0.01").help("time step (s)"))
-        .arg(Arg::new("duration").long("duration").value_parser(value_parser!(f64)).help("roll-out length (s) [default: tau]"))
+        .arg(Arg::new("start").long("start").value_parser(parse_vec3).allow_hyphen_values(true).help("start x,y,z (m) [default: the file's]"))
+        .arg(number_arg("tau", positive(), "time constant (s) [default: the file's]"))
+        .arg(number_arg("dt", positive(), "time step (s)").default_value("0.01"))
+        .arg(number_arg("duration", positive(), "roll-out length (s) [default: tau]"))
         .arg(Arg::new("independent").long("independent").action(clap::ArgAction::SetTrue).help("integrate each goal from scratch instead of evaluating the batch's roll-out as an affine function of the goal (the same file; for benchmarking)"))
         .arg(Arg::new("position-only").long("position-only").action(clap::ArgAction::SetTrue).help("drop the orientation part (the quaternion columns stay at the start orientation)"))
         .arg(Arg::new("out").short('o').long("output").required(true).value_parser(value_parser!(PathBuf)).help("CSV file, or NumPy array if it ends in .npy (float64, the same columns, no header row)"))
@@ -231,10 +228,10 @@ fn rollout(a: &ArgMatches) -> CmdResult {
     }
     let dt = *a.get_one::<f64>("dt").ok_or("no dt")?;
     let duration = a.get_one::<f64>("duration").copied().unwrap_or(dmp.tau());
-    if !(dt.is_finite() && dt > 0.0 && duration.is_finite() && duration >= dt) {
-        return Err(format!(
-            "--dt {dt} must be > 0 and --duration {duration} at least one step"
-        ));
+    if duration < dt {
+        return Err(usage(format!(
+            "--duration {duration} must be at least one step (--dt {dt})"
+        )));
     }
     let goals = match (a.get_one::<[f64; 3]>("goal"), a.get_one::<PathBuf>("goals")) {
         (Some(g), _) => vec![(*g).into()],

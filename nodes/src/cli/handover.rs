@@ -20,38 +20,35 @@ use hsr_handover::{
 use hsr_handover_msgs::hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult};
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{
+    args::{count, non_negative, number_arg, positive, unit, usage},
+    CmdResult,
+};
 use crate::{
     handover_client::{feedback_line, HandoverClient},
     ros::{DdsOptions, RosArgs, RosNode},
 };
 
 pub fn commands() -> Vec<Command> {
-    let f64_arg = |name: &'static str, help: &'static str| {
-        Arg::new(name)
-            .long(name)
-            .value_parser(value_parser!(f64))
-            .help(help)
-    };
     vec![
         Command::new("execute")
             .about("Hand the held object over: send an ExecuteHandover goal (ROS_DOMAIN_ID), print its feedback and result; exit 0 if HANDED_OVER")
-            .arg(f64_arg("fragility", "object/situation fragility in [0, 1] (1 = full cup) [default: 0]"))
+            .arg(number_arg("fragility", unit(), "object/situation fragility in [0, 1] (1 = full cup) [default: 0]"))
             .arg(Arg::new("counter").long("counter").action(ArgAction::SetTrue).help("a counter stands between robot and receiver"))
-            .arg(f64_arg("object-mass", "kg [default: the executor's parameter]"))
-            .arg(f64_arg("receiver-timeout", "s to wait for a receiver [default: the executor's parameter]"))
-            .arg(f64_arg("pull-timeout", "s to wait for the pull [default: the executor's parameter]"))
+            .arg(number_arg("object-mass", non_negative(), "kg [default: the executor's parameter]"))
+            .arg(number_arg("receiver-timeout", non_negative(), "s to wait for a receiver [default: the executor's parameter]"))
+            .arg(number_arg("pull-timeout", non_negative(), "s to wait for the pull [default: the executor's parameter]"))
             .arg(Arg::new("action").long("action").default_value("/handover/execute").help("the action's name")),
         Command::new("release-detect")
-            .about("Replay a wrench topic of a bag through the release detector (and the original CUSUM); print JSON with fired_at (s from the bag's first message)")
+            .about("Replay a wrench topic of a bag through the release detector (and the original CUSUM); print JSON with fired_at_s (s from the bag's first message)")
             .arg(Arg::new("bag").long("bag").required(true).value_parser(value_parser!(PathBuf)))
             .arg(Arg::new("topic").long("topic").required(true).help("a geometry_msgs/msg/WrenchStamped topic"))
-            .arg(f64_arg("start", "arm the detector at this time (s from the bag's first message) [default: 0]"))
-            .arg(f64_arg("end", "stop at this time (s) [default: the end]")),
+            .arg(number_arg("start", non_negative(), "arm the detector at this time (s from the bag's first message) [default: 0]"))
+            .arg(number_arg("end", positive(), "stop at this time (s) [default: the end]")),
         Command::new("simulate")
             .about("Many simulated hand-overs (task + fake HSR + policy, no DDS) per receiver behaviour, with the suite's release detector and the original CUSUM; print their statistics as JSON; exit 0 if the suite's never released falsely")
-            .arg(Arg::new("runs").long("runs").value_parser(value_parser!(usize)).default_value("1000").help("hand-overs per behaviour"))
-            .arg(f64_arg("noise", "wrist force noise per axis (N) [default: 0.5]"))
+            .arg(Arg::new("runs").long("runs").value_parser(count()).default_value("1000").help("hand-overs per behaviour (at least 1)"))
+            .arg(number_arg("noise", non_negative(), "wrist force noise per axis (N) [default: 0.5]"))
             .arg(Arg::new("policy").long("policy").value_parser(value_parser!(PathBuf)).help("policy file [default: params/models/handover_policy.yaml]"))
             .arg(Arg::new("params").long("params").value_parser(value_parser!(PathBuf)).help("dmp_executor params file [default: params/dmp_executor.yaml]")),
     ]
@@ -136,14 +133,12 @@ fn release_detect(a: &ArgMatches) -> CmdResult {
     let topic = a.get_one::<String>("topic").ok_or("--topic is required")?;
     let start = a.get_one::<f64>("start").copied().unwrap_or(0.0);
     let end = a.get_one::<f64>("end").copied().unwrap_or(f64::INFINITY);
-    if !(start.is_finite() && start >= 0.0 && end > start) {
-        return Err(format!(
-            "--start {start} and --end {end}: need 0 <= start < end"
-        ));
+    if end <= start {
+        return Err(usage(format!("--start {start} must be before --end {end}")));
     }
-    let forces = release::bag_forces(bag, topic).map_err(|e| e.to_string())?;
+    let forces = release::forces_of(&super::bag::open(bag)?, topic).map_err(|e| e.to_string())?;
     if forces.is_empty() {
-        return Err(format!("{topic} has no messages in {}", bag.display()));
+        return Err(format!("{topic} has no messages in {}", bag.display()).into());
     }
     let pull = release::replay(
         &mut PullDetector::new(PullSettings::default()),
@@ -152,20 +147,23 @@ fn release_detect(a: &ArgMatches) -> CmdResult {
         end,
     );
     let original = release::replay(&mut CusumFz::new(0.3), &forces, start, end);
+    // times to the millisecond, forces to 0.01 N, statistics to 0.001
+    let r = |v: f64, d: i32| (v * 10f64.powi(d)).round() / 10f64.powi(d);
+    let ms = |v: Option<f64>| v.map(|v| r(v, 3));
     let out = serde_json::json!({
         "bag": bag.display().to_string(),
         "topic": topic,
         "detector": pull.detector,
-        "armed_at": pull.armed_at,
-        "fired_at": pull.fired_at,
-        "onset": pull.onset,
-        "force_change_at_fire_n": pull.force_change_at_fire,
-        "peak_statistic": pull.peak_statistic,
+        "armed_at_s": r(pull.armed_at, 3),
+        "fired_at_s": ms(pull.fired_at),
+        "onset_s": ms(pull.onset),
+        "force_change_at_fire_n": pull.force_change_at_fire.map(|v| r(v, 2)),
+        "peak_statistic": r(pull.peak_statistic, 3),
         "samples": pull.samples,
         "original_cusum_fz": {
-            "fired_at": original.fired_at,
-            "onset": original.onset,
-            "peak_statistic": original.peak_statistic,
+            "fired_at_s": ms(original.fired_at),
+            "onset_s": ms(original.onset),
+            "peak_statistic": r(original.peak_statistic, 3),
         },
     });
     println!(
@@ -245,7 +243,7 @@ fn simulate(a: &ArgMatches) -> CmdResult {
             )
             .map_err(|e| e.to_string())?;
             if detector == DetectorKind::Pull {
-                ours_false += b.false_releases + b.fell;
+                ours_false += b.false_releases + b.object.fell;
             }
             batches.push(b);
         }
@@ -253,7 +251,7 @@ fn simulate(a: &ArgMatches) -> CmdResult {
     let out = serde_json::json!({
         "runs_per_behaviour": runs,
         "sensor_noise_n": noise,
-        "seconds": started.elapsed().as_secs_f64(),
+        "seconds": (started.elapsed().as_secs_f64() * 10.0).round() / 10.0,
         "batches": batches,
     });
     println!(

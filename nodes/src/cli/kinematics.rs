@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde_json::{json, Value};
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{args::usage, CmdResult};
 
 /// The pose IK starts from unless `--from` says otherwise: the HSR carrying an object in
 /// front of its chest (the fake HSR's start pose), base at the odom origin.
@@ -167,7 +167,8 @@ fn fk(a: &ArgMatches) -> CmdResult {
         &kin,
         a.get_one::<String>("joints").ok_or("no --joints")?,
         &mut q,
-    )?;
+    )
+    .map_err(usage)?;
     let arm = hsr_handover::motion::kinematics::arm_of(&q);
     let up = kin.hand_pose(&q).rotation * hsr_handover::motion::kinematics::HAND_UP_AXIS;
     print(&json!({
@@ -184,13 +185,13 @@ fn fk(a: &ArgMatches) -> CmdResult {
 
 fn ik(a: &ArgMatches) -> CmdResult {
     let kin = model(a)?;
-    let t = numbers(a.get_one::<String>("target").ok_or("no --target")?)?;
+    let t = numbers(a.get_one::<String>("target").ok_or("no --target")?).map_err(usage)?;
     let mut seed = WholeBody::zeros();
     for (n, v) in CARRY_POSE {
         parse_joints(&kin, &format!("{n}={v}"), &mut seed)?;
     }
     if let Some(from) = a.get_one::<String>("from") {
-        parse_joints(&kin, from, &mut seed)?;
+        parse_joints(&kin, from, &mut seed).map_err(usage)?;
     }
     // target in base_footprint of the seed's base pose → odom
     let base = hsr_handover::motion::kinematics::base_pose(
@@ -201,7 +202,7 @@ fn ik(a: &ArgMatches) -> CmdResult {
             base.transform_point(&Vector3::new(t[0], t[1], t[2]).into())
                 .coords
         }
-        n => return Err(format!("--target needs 3 or 6 numbers, got {n}")),
+        n => return Err(usage(format!("--target needs 3 or 6 numbers, got {n}"))),
     };
     let orientation = if t.len() == 6 {
         OrientationGoal::Full(base.rotation * UnitQuaternion::from_euler_angles(t[3], t[4], t[5]))
@@ -252,6 +253,6 @@ fn ik(a: &ArgMatches) -> CmdResult {
             }))?;
             Ok(ExitCode::from(1))
         }
-        Err(e) => Err(e.to_string()),
+        Err(e) => Err(e.to_string().into()),
     }
 }

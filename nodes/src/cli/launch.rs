@@ -13,7 +13,7 @@ use crate::launch;
 pub fn commands() -> Vec<Command> {
     vec![Command::new("launch")
         .about("Start the suite's nodes as launch/handover.launch.xml says, without ROS (ROS_DOMAIN_ID etc. are passed on)")
-        .arg(Arg::new("args").num_args(0..).help("launch arguments NAME:=VALUE: fake_hsr:=true, use_sim_time:=true, params_dir:=DIR"))
+        .arg(Arg::new("args").num_args(0..).help("launch arguments NAME:=VALUE: fake_hsr:=true, use_sim_time:=true, thread_priority:=P (SCHED_FIFO 1-99 for every node; 0 = normal), params_dir:=DIR"))
         .arg(Arg::new("file").long("file").value_parser(value_parser!(PathBuf)).help("another launch file [default: the shipped launch/handover.launch.xml]")),]
 }
 
@@ -27,9 +27,9 @@ pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
 async fn launch_cmd(a: &ArgMatches) -> CmdResult {
     let mut args = BTreeMap::new();
     for s in a.get_many::<String>("args").into_iter().flatten() {
-        let (k, v) = s
-            .split_once(":=")
-            .ok_or_else(|| format!("launch argument {s:?}: expected NAME:=VALUE"))?;
+        let (k, v) = s.split_once(":=").ok_or_else(|| {
+            super::args::usage(format!("launch argument {s:?}: expected NAME:=VALUE"))
+        })?;
         args.insert(k.to_string(), v.to_string());
     }
     let file = match a.get_one::<PathBuf>("file") {
@@ -57,7 +57,8 @@ async fn launch_cmd(a: &ArgMatches) -> CmdResult {
                 "{} not found next to handover in {} (cargo build --release --bins, or scripts/install.sh)",
                 n.exec,
                 exe_dir.display()
-            ));
+            )
+            .into());
         }
         let child = tokio::process::Command::new(&exe)
             .args(n.ros_args())

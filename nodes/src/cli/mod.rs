@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{ArgMatches, Command};
 use tokio::runtime::Runtime;
 
+pub mod args;
 pub mod bag;
 pub mod demo;
 pub mod dmp;
@@ -14,8 +15,11 @@ pub mod kinematics;
 pub mod launch;
 pub mod train;
 
-/// What a command returns: its exit code, or an error message for stderr.
-pub type CmdResult = Result<ExitCode, String>;
+pub use args::CmdError;
+
+/// What a command returns: its exit code, or why it did not succeed (see [`args`] for the
+/// exit codes).
+pub type CmdResult = Result<ExitCode, CmdError>;
 
 type Commands = fn() -> Vec<Command>;
 type Dispatch = fn(&str, &ArgMatches, &Runtime) -> Option<CmdResult>;
@@ -45,5 +49,5 @@ pub fn run(m: &ArgMatches, rt: &Runtime) -> CmdResult {
     GROUPS
         .iter()
         .find_map(|(_, dispatch)| dispatch(name, args, rt))
-        .unwrap_or_else(|| Err(format!("unknown command {name:?}")))
+        .unwrap_or_else(|| Err(args::usage(format!("unknown command {name:?}"))))
 }

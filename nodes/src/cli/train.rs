@@ -17,7 +17,10 @@ use hsr_handover::{
 use nalgebra::Vector2;
 use tokio::runtime::Runtime;
 
-use super::CmdResult;
+use super::{
+    args::{count, number_arg, numbers, unit, usage},
+    CmdResult,
+};
 
 pub fn commands() -> Vec<Command> {
     vec![
@@ -64,12 +67,12 @@ pub fn commands() -> Vec<Command> {
                 Arg::new("synthetic")
                     .long("synthetic")
                     .action(ArgAction::SetTrue)
-                    .help("the synthetic benchmark R = -|w - M s - b|^2 (src/synthetic.rs)"),
+                    .help("the synthetic benchmark R = -|w - M s - b|^2 (src/learning/synthetic.rs); -o then writes its learning curve (CSV: rollouts,reward)"),
             )
             .arg(
                 Arg::new("dim")
                     .long("dim")
-                    .value_parser(value_parser!(usize))
+                    .value_parser(count())
                     .default_value("10")
                     .help("synthetic: dimension of w"),
             ),
@@ -91,14 +94,10 @@ pub fn commands() -> Vec<Command> {
                 Arg::new("receiver")
                     .long("receiver")
                     .default_value("1.0,0.078")
+                    .allow_hyphen_values(true)
                     .help("receiver x,y in base_footprint (m)"),
             )
-            .arg(
-                Arg::new("fragility")
-                    .long("fragility")
-                    .value_parser(value_parser!(f64))
-                    .default_value("0"),
-            )
+            .arg(number_arg("fragility", unit(), "object/situation fragility in [0, 1]").default_value("0"))
             .arg(
                 Arg::new("counter")
                     .long("counter")
@@ -332,11 +331,16 @@ fn train(a: &ArgMatches) -> CmdResult {
 fn train_synthetic(a: &ArgMatches) -> CmdResult {
     let dim = *a.get_one::<usize>("dim").unwrap_or(&10);
     let seed = a.get_one::<u64>("seed").copied().unwrap_or(0);
-    if dim == 0 {
-        return Err("--dim must be >= 1".into());
-    }
     let opts = synthetic::SyntheticOptions::default();
     let r = synthetic::run(dim, seed, &opts).map_err(|e| e.to_string())?;
+    if let Some(out) = a.get_one::<PathBuf>("out") {
+        let mut csv = String::from("rollouts,reward\n");
+        for (n, reward) in &r.curve {
+            csv.push_str(&format!("{n},{reward:.6}\n"));
+        }
+        std::fs::write(out, csv).map_err(|e| format!("{}: {e}", out.display()))?;
+        eprintln!("wrote the learning curve to {}", out.display());
+    }
     let last = r.curve.last().map(|c| c.1).unwrap_or(f64::NAN);
     println!(
         "synthetic d={dim} seed={seed}: rollouts_to_mark={} initial_reward={:.4} final_reward={:.5} updates={} median_update_us={:.1} dual_iterations={:?}",
@@ -363,19 +367,13 @@ fn plan(a: &ArgMatches) -> CmdResult {
     let posture: Posture = a
         .get_one::<String>("posture")
         .ok_or("--posture is required")?
-        .parse()?;
+        .parse()
+        .map_err(usage)?;
     let receiver = a
         .get_one::<String>("receiver")
         .map(String::as_str)
         .unwrap_or("1.0,0.078");
-    let xy: Vec<f64> = receiver
-        .split(',')
-        .map(|v| v.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| format!("--receiver {receiver:?}: {e} (expected x,y in metres)"))?;
-    if xy.len() != 2 {
-        return Err(format!("--receiver {receiver:?}: expected x,y"));
-    }
+    let xy = numbers(receiver, 2, "--receiver")?;
     let ctx = HandoverContext {
         posture,
         receiver: Vector2::new(xy[0], xy[1]),

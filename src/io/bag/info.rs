@@ -25,6 +25,8 @@ pub struct BagInfo {
     pub message_count: u64,
     /// The topics.
     pub topics: Vec<TopicInfo>,
+    /// Files that were cut short (read up to their last complete record).
+    pub truncated: Vec<super::reader::Truncated>,
 }
 
 impl BagInfo {
@@ -56,6 +58,7 @@ pub fn info(path: impl AsRef<Path>) -> Result<BagInfo, BagError> {
         end_time_ns: reader.end_time_ns,
         message_count: reader.message_count,
         topics: reader.topics(),
+        truncated: reader.truncated(),
     })
 }
 
@@ -127,6 +130,9 @@ impl fmt::Display for BagInfo {
         writeln!(f, "Start:             {}", format_time(self.start_time_ns))?;
         writeln!(f, "End:               {}", format_time(self.end_time_ns))?;
         writeln!(f, "Messages:          {}", self.message_count)?;
+        for t in &self.truncated {
+            writeln!(f, "Cut short:         {t}")?;
+        }
         if self.topics.is_empty() {
             writeln!(f, "Topic information: ")?;
         }

@@ -228,6 +228,98 @@ fn check_records(data: &[u8], base: usize) -> Result<(), LengthError> {
     Ok(())
 }
 
+/// An MCAP file that did not end as a complete file (a recording cut short: the robot lost
+/// power, the disk filled), closed after its last complete message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Recovered {
+    /// The complete records, closed as an MCAP file without a summary: every complete
+    /// record of the data section (a summary section's records are dropped), and of a chunk
+    /// cut off (uncompressed, as rosbag2 and this suite write them) its complete schema,
+    /// channel and message records; then a Data End record, a footer that points at no
+    /// summary, and the magic.
+    pub data: Vec<u8>,
+    /// Bytes of the original file that the recovered records came from (from its start).
+    pub read_bytes: usize,
+}
+
+/// `None` if `data` (starting with the magic) ends as a complete MCAP file (a footer record,
+/// then the magic); else what can be read of it.
+pub fn recover(data: &[u8]) -> Option<Recovered> {
+    let n = MCAP_MAGIC.len();
+    // a footer is opcode 0x02, length 20, 20 bytes; the magic follows it
+    let footer = data.len().checked_sub(n + 29);
+    let whole = footer.is_some_and(|f| {
+        f >= n
+            && data[f] == 0x02
+            && data[f + 1..f + 9] == 20u64.to_le_bytes()
+            && data.ends_with(MCAP_MAGIC)
+    });
+    if whole {
+        return None;
+    }
+    let mut out = data[..n.min(data.len())].to_vec();
+    let mut at = n.min(data.len());
+    let mut read = at;
+    while data.len() - at >= 9 {
+        let op = data[at];
+        let len = u64::from_le_bytes(data[at + 1..at + 9].try_into().expect("8 bytes"));
+        if op == 0x0F || op == 0x02 {
+            break; // the data section's end, or a footer without its magic
+        }
+        if len > (data.len() - at - 9) as u64 {
+            // cut off; an uncompressed chunk gives up its complete records
+            if op == 0x06 {
+                read = salvage_chunk(&data[at..], &mut out).map_or(read, |r| at + r);
+            }
+            break;
+        }
+        let end = at + 9 + len as usize;
+        out.extend_from_slice(&data[at..end]);
+        at = end;
+        read = at;
+    }
+    // Data End (data section CRC 0: not checked), Footer (no summary), the magic
+    out.push(0x0F);
+    out.extend_from_slice(&4u64.to_le_bytes());
+    out.extend_from_slice(&0u32.to_le_bytes());
+    out.push(0x02);
+    out.extend_from_slice(&20u64.to_le_bytes());
+    out.extend_from_slice(&[0u8; 20]);
+    out.extend_from_slice(MCAP_MAGIC);
+    Some(Recovered {
+        data: out,
+        read_bytes: read,
+    })
+}
+
+/// The complete schema, channel and message records of a chunk record cut off (`chunk`
+/// starts at its opcode) into `out`; how many bytes of `chunk` they came from. `None` for a
+/// compressed chunk or one cut inside its header.
+fn salvage_chunk(chunk: &[u8], out: &mut Vec<u8>) -> Option<usize> {
+    // opcode, length, start and end time, uncompressed size and CRC
+    let mut at = 9 + 16 + 8 + 4;
+    let compression = u32::from_le_bytes(chunk.get(at..at + 4)?.try_into().ok()?) as usize;
+    if compression != 0 {
+        return None;
+    }
+    at += 4 + 8; // (the records' length, which the cut file no longer has)
+    let mut read = None;
+    while chunk.len().saturating_sub(at) >= 9 {
+        let op = chunk[at];
+        let len = u64::from_le_bytes(chunk[at + 1..at + 9].try_into().ok()?);
+        if len > (chunk.len() - at - 9) as u64 {
+            break;
+        }
+        let end = at + 9 + len as usize;
+        if matches!(op, 0x03..=0x05) {
+            out.extend_from_slice(&chunk[at..end]);
+        }
+        at = end;
+        read = Some(at);
+    }
+    read
+}
+
 /// Checks every record of an MCAP file (`data` starts with the magic).
 pub fn check(data: &[u8]) -> Result<(), LengthError> {
     let Some(records) = data.get(MCAP_MAGIC.len()..) else {
@@ -308,6 +400,47 @@ mod tests {
         assert_eq!(e.what, "the topic");
         let e = check(&file(&[chunk(channel(None), Some(1 << 40))])).unwrap_err();
         assert_eq!(e.what, "the uncompressed size");
+    }
+
+    #[test]
+    fn a_cut_file_keeps_its_complete_records_and_closes_as_mcap() {
+        let header = record(0x01, &[string("ros2"), string("test")].concat());
+        let message = record(0x05, &[0u8; 30]);
+        // an uncompressed chunk with a channel and two messages
+        let inner = [channel(None), message.clone(), message.clone()].concat();
+        let mut chunk_body = vec![0u8; 16];
+        chunk_body.extend((inner.len() as u64).to_le_bytes());
+        chunk_body.extend([0u8; 4]);
+        chunk_body.extend(string(""));
+        chunk_body.extend((inner.len() as u64).to_le_bytes());
+        chunk_body.extend(&inner);
+        let chunk = record(0x06, &chunk_body);
+        let mut whole = MCAP_MAGIC.to_vec();
+        whole.extend(&header);
+        whole.extend(&chunk);
+        let data_end = whole.len();
+        whole.extend(record(0x0F, &[0; 4]));
+        whole.extend(record(0x02, &[0; 20]));
+        whole.extend(MCAP_MAGIC);
+        assert_eq!(recover(&whole), None);
+        // cut inside the chunk's second message: the channel and the first message are kept
+        let chunk_at = MCAP_MAGIC.len() + header.len();
+        let inner_at = chunk_at + chunk.len() - inner.len();
+        let cut_at = inner_at + channel(None).len() + message.len() + 5;
+        let r = recover(&whole[..cut_at]).unwrap();
+        assert_eq!(r.read_bytes, inner_at + channel(None).len() + message.len());
+        let expect = [&whole[..chunk_at], &channel(None)[..], &message[..]].concat();
+        assert!(r.data.starts_with(&expect));
+        assert_eq!(recover(&r.data), None, "closed as a whole file");
+        // cut after the data section: the summary part is dropped, the data kept
+        let r = recover(&whole[..whole.len() - 3]).unwrap();
+        assert_eq!(r.read_bytes, data_end);
+        // every cut point closes as a whole file
+        for n in MCAP_MAGIC.len()..whole.len() {
+            let r = recover(&whole[..n]).unwrap();
+            assert!(r.read_bytes <= n);
+            assert_eq!(recover(&r.data), None, "cut at {n}");
+        }
     }
 
     #[test]

@@ -28,7 +28,7 @@ use std::path::PathBuf;
 pub use cdr::{cdr_decode, cdr_encode, CdrError, CDR_LE_HEADER};
 pub use info::{info, BagInfo};
 pub use qos::QosProfileDesc;
-pub use reader::{BagReader, Messages, RawMessage, TopicInfo};
+pub use reader::{BagReader, Messages, RawMessage, TopicInfo, Truncated};
 pub use writer::{BagWriter, TopicId, WrittenBag};
 
 /// rosbag2 metadata version written by [`BagWriter`] (the newest that Humble reads).

@@ -86,6 +86,32 @@ impl Iterator for Messages {
 pub(super) struct McapFile {
     pub(super) path: PathBuf,
     pub(super) data: Vec<u8>,
+    /// Set if the file was cut short (it is read up to its last complete record): bytes
+    /// read of the file's.
+    pub(super) cut: Option<(usize, usize)>,
+}
+
+/// A file of a bag that was cut short (a recording that did not finish): read up to its
+/// last complete record.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Truncated {
+    pub path: PathBuf,
+    /// Bytes read (the complete records) and the file's size.
+    pub read_bytes: usize,
+    pub file_bytes: usize,
+}
+
+impl std::fmt::Display for Truncated {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} was cut short (a recording that did not finish): read up to its last complete message, {} of {} bytes ({:.1} %); what came after is lost",
+            self.path.display(),
+            self.read_bytes,
+            self.file_bytes,
+            100.0 * self.read_bytes as f64 / self.file_bytes.max(1) as f64
+        )
+    }
 }
 
 /// What `metadata.yaml` says about the topics, used when the MCAP lacks schemas.
@@ -191,9 +217,14 @@ pub(super) fn load_mcap(path: &Path) -> Result<McapFile, BagError> {
         path: path.to_owned(),
         source,
     })?;
+    let (data, cut) = match super::mcap_records::recover(&data) {
+        Some(r) => (r.data, Some((r.read_bytes, data.len()))),
+        None => (data, None),
+    };
     Ok(McapFile {
         path: path.to_owned(),
         data,
+        cut,
     })
 }
 
@@ -227,7 +258,8 @@ pub(super) fn channel_facts(channel: &mcap::Channel<'_>, meta: &MetadataTopics) 
 
 impl BagReader {
     /// Opens a bag directory (with `metadata.yaml`, or containing `.mcap` files) or one `.mcap`
-    /// file, and reads its summary. A truncated or damaged file is a [`BagError::Corrupt`].
+    /// file, and reads its summary. A file cut short is read up to its last complete record
+    /// ([`BagReader::truncated`] says so); a damaged one is a [`BagError::Corrupt`].
     pub fn open(path: impl AsRef<Path>) -> Result<Self, BagError> {
         let path = path.as_ref();
         if !path.exists() {
@@ -354,9 +386,27 @@ impl BagReader {
         self.files.iter().map(|f| f.path.as_path()).collect()
     }
 
-    /// Total size of the MCAP files (bytes).
+    /// Total size of the MCAP files (bytes; of a file cut short, the part read).
     pub fn size_bytes(&self) -> u64 {
-        self.files.iter().map(|f| f.data.len() as u64).sum()
+        self.files
+            .iter()
+            .map(|f| f.cut.map_or(f.data.len(), |(read, _)| read) as u64)
+            .sum()
+    }
+
+    /// The files that were cut short and how much of them was read: a bag whose recording
+    /// did not finish is read up to its last complete record (the caller should say so).
+    pub fn truncated(&self) -> Vec<Truncated> {
+        self.files
+            .iter()
+            .filter_map(|f| {
+                f.cut.map(|(read_bytes, file_bytes)| Truncated {
+                    path: f.path.clone(),
+                    read_bytes,
+                    file_bytes,
+                })
+            })
+            .collect()
     }
 
     /// The topics, in the order of their channels.

@@ -613,29 +613,60 @@ fn a_length_field_claiming_too_much_is_refused_before_parsing() {
     );
 }
 
+/// A recording cut short (the robot lost power, the disk filled) is read up to its last
+/// complete record, and says so; what it yields is what the whole file has before the cut.
 #[test]
-fn truncated_and_damaged_files_give_errors() {
+fn a_file_cut_short_is_read_up_to_its_last_complete_record() {
     let data = fs::read(Path::new(shared(KTH)).join("kth_handover_demo.mcap")).expect("read");
     let tmp = TempDir::new("truncated");
-    for (i, len) in [
-        0usize,
-        5,
-        8,
-        100,
-        data.len() / 2,
-        data.len() - 30,
-        data.len() - 1,
-    ]
-    .into_iter()
-    .enumerate()
+    let whole_path = tmp.0.join("whole.mcap");
+    fs::write(&whole_path, &data).expect("write");
+    let whole = BagReader::open(&whole_path).expect("opens");
+    assert!(whole.truncated().is_empty());
+    let all: Vec<RawMessage> = whole.messages().map(|m| m.unwrap()).collect();
+    for (i, len) in [0usize, 5].into_iter().enumerate() {
+        let path = tmp.0.join(format!("tiny{i}.mcap"));
+        fs::write(&path, &data[..len]).expect("write");
+        let e = BagReader::open(&path).unwrap_err();
+        assert!(matches!(e, BagError::NotMcap { .. }), "{len} bytes: {e}");
+    }
+    for (i, len) in [8usize, 100, data.len() / 2, data.len() - 30, data.len() - 1]
+        .into_iter()
+        .enumerate()
     {
         let path = tmp.0.join(format!("cut{i}.mcap"));
         fs::write(&path, &data[..len]).expect("write");
-        let e = BagReader::open(&path).unwrap_err();
-        assert!(
-            matches!(e, BagError::Corrupt { .. } | BagError::NotMcap { .. }),
-            "{len} bytes: {e}"
-        );
+        let r = BagReader::open(&path).unwrap_or_else(|e| panic!("{len} bytes: {e}"));
+        let t = r.truncated();
+        assert_eq!(t.len(), 1, "{len} bytes: says it was cut");
+        assert!(t[0].read_bytes <= len && t[0].file_bytes == len);
+        assert!(t[0].to_string().contains("cut short"), "{}", t[0]);
+        let got: Vec<RawMessage> = r
+            .messages()
+            .map(|m| m.unwrap_or_else(|e| panic!("{len} bytes: {e}")))
+            .collect();
+        assert_eq!(r.message_count(), got.len() as u64, "{len} bytes");
+        // what it yields, the whole file has: the same messages
+        for m in &got {
+            assert!(
+                all.contains(m),
+                "{len} bytes: a message the whole file lacks"
+            );
+        }
+        if len == data.len() / 2 {
+            // the messages before the cut, those of the cut chunk included
+            assert!(
+                got.len() * 100 >= all.len() * 45,
+                "half the file yields {} of {} messages",
+                got.len(),
+                all.len()
+            );
+            assert!(info(&path).unwrap().to_string().contains("Cut short:"));
+        }
+        if len >= data.len() - 30 {
+            // only the summary was cut: every message is there
+            assert_eq!(got.len(), all.len(), "{len} bytes");
+        }
     }
     // A truncated file in a bag directory.
     let dir = tmp.0.join("bag");
@@ -646,9 +677,17 @@ fn truncated_and_damaged_files_give_errors() {
     )
     .expect("copy");
     fs::write(dir.join("kth_handover_demo.mcap"), &data[..data.len() / 3]).expect("write");
-    let e = BagReader::open(&dir).unwrap_err();
-    assert!(matches!(e, BagError::Corrupt { .. }), "{e}");
-    assert!(e.to_string().contains("corrupt or truncated"), "{e}");
+    let r = BagReader::open(&dir).expect("opens");
+    assert_eq!(r.truncated().len(), 1);
+    assert!(r
+        .read_topic::<PoseStamped>("/mocap/baton")
+        .is_ok_and(|v| !v.is_empty()));
+}
+
+#[test]
+fn damaged_files_give_errors() {
+    let data = fs::read(Path::new(shared(KTH)).join("kth_handover_demo.mcap")).expect("read");
+    let tmp = TempDir::new("damaged");
     // Damage inside the data section (summary intact): errors, never a panic.
     let mut damaged = data.clone();
     for i in (200..data.len() / 2).step_by(997) {

@@ -22,8 +22,15 @@ use hsr_handover_nodes::demo::{self, DemoOptions};
 use hsr_handover_tests::{private_domain, repo};
 
 /// A command may still be on its way when the receiver is declared lost (the executor and
-/// the recorder receive the context at about the same time).
+/// the recorder receive the context at about the same time) (s).
 const GRACE: f64 = 0.25;
+
+/// The executor's monitoring loop (which streams the rolling horizon in the shipped stream
+/// mode) runs in wall time at 20 Hz: on simulated time at `rate` x, one more window may
+/// follow the loss by up to a tick, `rate / 20` simulated seconds.
+fn grace(rate: f64) -> f64 {
+    GRACE + rate / 20.0
+}
 
 /// The replays run on simulated time (every node with `use_sim_time`, `/clock` from the
 /// bag) at this many times real time; the outcomes must be those of real time.
@@ -160,8 +167,16 @@ async fn replay(name: &str, offset: u16) {
             while start > 0 && contexts[start - 1].1 == Posture::Unknown {
                 start -= 1;
             }
+            // after the stop the loss caused, the retreat (streamed in windows in stream
+            // mode, which end short of the carry pose)
+            let stopped_since = commands
+                .iter()
+                .any(|(s, _, c)| is_stop(c) && *s >= contexts[start].0 && s <= t);
+            if stopped_since {
+                continue;
+            }
             assert!(
-                t - contexts[start].0 <= GRACE,
+                t - contexts[start].0 <= grace(rate),
                 "{name}: {topic} command with {} points {:.2} s after the receiver became unknown",
                 m.points.len(),
                 t - contexts[start].0

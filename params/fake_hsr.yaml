@@ -44,3 +44,5 @@ fake_hsr:
       pull_rise: 0.1          # s
       bump_force: 8.0         # N (bumps: a 50 ms push toward the robot, then takes)
       bump_duration: 0.05     # s
+      receivers_file: ""      # a population (params/receivers/*.yaml): the receiver is its
+      name: ""                # member `name` ("" = the first), with their preferred point

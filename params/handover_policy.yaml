@@ -6,3 +6,6 @@ handover_policy:
     replan_distance: 0.15     # re-plan when the receiver moved more than this (m)
     min_confidence: 0.5       # ignore less confident posture estimates
     plan_without_task: false  # true: plan for every context, not only for an active hand-over goal
+    exploration: 0.0          # 0 = the policy's mean; up to 1 = draws from its full Sigma (each goal one draw, in its plan and episode)
+    exploration_box: 0.05     # m: a draw keeps the hand-over point within this of the mean's
+    exploration_seed: 1       # seed of the draws

@@ -30,6 +30,8 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         verbose: false,
         receiver: "takes".into(),
         start_pose: NamedPose::Carry,
+        receivers: None,
+        receiver_name: String::new(),
     };
     let report = demo::run_demo(&opts).await.expect("demo runs");
     for o in &report.outcomes {
@@ -205,6 +207,8 @@ async fn from_start_pose(start_pose: NamedPose, offset: u16) {
         verbose: false,
         receiver: "takes".into(),
         start_pose,
+        receivers: None,
+        receiver_name: String::new(),
     };
     let report = demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
         .await

@@ -17,6 +17,8 @@ mod demo_over_dds;
 mod executor_over_dds;
 #[path = "handover_action_over_dds.rs"]
 mod handover_action_over_dds;
+#[path = "learning_over_dds.rs"]
+mod learning_over_dds;
 #[path = "rclpy_peers.rs"]
 mod rclpy_peers;
 #[path = "replay_bags.rs"]

@@ -26,7 +26,7 @@ use hsr_handover::{
         poses::NamedPose,
     },
     perception::posture::Posture,
-    policy::{context::HandoverContext, upper_level::LinearPolicy},
+    policy::{context::HandoverContext, exploration::Exploration, upper_level::LinearPolicy},
     rng::Rng,
     robot::{
         controller::Waypoint,
@@ -40,6 +40,14 @@ use hsr_handover::{
 use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult;
 use hsr_handover_nodes::handover_policy::load_policy;
 use hsr_handover_tests::repo;
+
+/// The widest exploration a policy node allows (`exploration: 1.0`, the default box).
+fn full_exploration() -> Exploration {
+    Exploration {
+        scale: 1.0,
+        ..Exploration::default()
+    }
+}
 
 /// Start poses; contexts are spread evenly over them.
 const START_POSES: usize = 100;
@@ -252,8 +260,9 @@ impl Checker<'_> {
         dmp: &PositionDmp,
         start: &WholeBody,
         ctx: &HandoverContext,
+        draw: &[f64],
     ) -> Outcome {
-        let planned = match policy.plan(dmp, ctx) {
+        let planned = match policy.plan_explored(dmp, ctx, draw) {
             Ok(p) => p,
             Err(e) => return self.refused(format!("policy: {e}")),
         };
@@ -294,8 +303,9 @@ impl Checker<'_> {
         dmp: &PositionDmp,
         start: &WholeBody,
         ctx: &HandoverContext,
+        draw: &[f64],
     ) -> bool {
-        let Ok(planned) = policy.plan(dmp, ctx) else {
+        let Ok(planned) = policy.plan_explored(dmp, ctx, draw) else {
             return false;
         };
         let carry = whole_body([start[0], start[1], start[2]], NamedPose::Carry.arm());
@@ -386,7 +396,7 @@ fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
         seed,
         case: format!("start pose {k}, context 1: {ctx:?}"),
     };
-    match checker.run(&policy, &dmp, &start, &ctx) {
+    match checker.run(&policy, &dmp, &start, &ctx, &[]) {
         Outcome::Refused(reason) => assert!(
             reason.starts_with("discontinuous: "),
             "refused for another reason: {reason}"
@@ -434,7 +444,20 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
                                     ctx.counter
                                 ),
                             };
-                            tally.add(&checker, policy, dmp, &start, &ctx);
+                            // three in four with an exploration draw at the most a
+                            // policy node allows (the full learned Sigma, clipped to its
+                            // box), from their own generator (the contexts stay those of
+                            // the seed)
+                            let draw = if c % 4 == 0 {
+                                Vec::new()
+                            } else {
+                                let mut r = Rng::new(seed ^ 0xE4_9107 ^ ((k * 100_000 + c) as u64));
+                                policy
+                                    .mean_omega(&ctx)
+                                    .map(|m| full_exploration().draw(policy, &m, &mut r))
+                                    .unwrap_or_default()
+                            };
+                            tally.add(&checker, policy, dmp, &start, &ctx, &draw);
                         }
                     }
                     tally
@@ -452,7 +475,8 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
     }
     let refused: usize = t.refusals.values().map(|r| r.0).sum();
     println!(
-        "{contexts} contexts from {START_POSES} start poses (seed {seed}) in {:.1} s: {} executed on the fake HSR ({} after a reconfiguration; {} commanded points, {} controller steps checked), {refused} refused, 0 limit, speed or separation violations",
+        "{contexts} contexts ({} with an exploration draw) from {START_POSES} start poses (seed {seed}) in {:.1} s: {} executed on the fake HSR ({} after a reconfiguration; {} commanded points, {} controller steps checked), {refused} refused, 0 limit, speed or separation violations",
+        t.explored,
         started.elapsed().as_secs_f64(),
         t.executed,
         t.reconfigured,
@@ -496,6 +520,8 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
 #[derive(Default)]
 struct Tally {
     executed: usize,
+    /// Contexts planned with an exploration draw.
+    explored: usize,
     reconfigured: usize,
     points: usize,
     steps: usize,
@@ -517,12 +543,14 @@ impl Tally {
         dmp: &PositionDmp,
         start: &WholeBody,
         ctx: &HandoverContext,
+        draw: &[f64],
     ) {
         let is_near = ctx.receiver.norm() <= NEAR;
         self.near[0] += usize::from(is_near);
-        let from_carry = checker.reachable_from_carry(policy, dmp, start, ctx);
+        self.explored += usize::from(!draw.is_empty());
+        let from_carry = checker.reachable_from_carry(policy, dmp, start, ctx, draw);
         self.from_carry[0] += usize::from(from_carry);
-        match checker.run(policy, dmp, start, ctx) {
+        match checker.run(policy, dmp, start, ctx, draw) {
             Outcome::Executed {
                 points,
                 steps,
@@ -549,6 +577,7 @@ impl Tally {
 
     fn merge(&mut self, o: Tally) {
         self.executed += o.executed;
+        self.explored += o.explored;
         self.reconfigured += o.reconfigured;
         self.points += o.points;
         self.steps += o.steps;

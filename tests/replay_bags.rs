@@ -73,6 +73,8 @@ async fn replay(name: &str, offset: u16) {
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
         start_pose: NamedPose::Carry,
+        receivers: None,
+        receiver_name: String::new(),
     };
     let rate = std::env::var("HSR_SIM_RATE")
         .ok()

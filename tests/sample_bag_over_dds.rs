@@ -36,6 +36,8 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
         // the receiver never takes the object: the robot presents and follows them
         receiver: "never_pulls".into(),
         start_pose: NamedPose::Carry,
+        receivers: None,
+        receiver_name: String::new(),
     };
     demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
         .await

@@ -61,6 +61,8 @@ fn computed_type_hashes_equal_rosidls() {
         ours::<m::hsr_handover_msgs::ReceiverContext>(),
         ours::<m::hsr_handover_msgs::HandoverPlan>(),
         ours::<m::hsr_handover_msgs::HandoverTask>(),
+        ours::<m::hsr_handover_msgs::HandoverEpisode>(),
+        ours::<m::hsr_handover_msgs::HandoverRating>(),
         ours::<m::hsr_handover_msgs::ExecutionStatus>(),
         // no Jazzy wheels of vision_msgs and control_msgs: computed (their .msg texts
         // parse), not compared

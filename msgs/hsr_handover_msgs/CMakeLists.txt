@@ -13,6 +13,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/HandoverPlan.msg"
   "msg/ExecutionStatus.msg"
   "msg/HandoverTask.msg"
+  "msg/HandoverEpisode.msg"
+  "msg/HandoverRating.msg"
   "action/ExecuteHandover.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs action_msgs
 )

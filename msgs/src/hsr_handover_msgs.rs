@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::builtin_interfaces::Time;
-use crate::geometry_msgs::{Point, Quaternion};
+use crate::geometry_msgs::{Point, Quaternion, Vector3};
 use crate::std_msgs::Header;
 
 /// Text of `hsr_handover_msgs/msg/ReceiverContext.msg`.
@@ -15,6 +15,10 @@ pub const HANDOVER_PLAN_MSG: &str = include_str!("../hsr_handover_msgs/msg/Hando
 pub const EXECUTION_STATUS_MSG: &str = include_str!("../hsr_handover_msgs/msg/ExecutionStatus.msg");
 /// Text of `hsr_handover_msgs/msg/HandoverTask.msg`.
 pub const HANDOVER_TASK_MSG: &str = include_str!("../hsr_handover_msgs/msg/HandoverTask.msg");
+/// Text of `hsr_handover_msgs/msg/HandoverEpisode.msg`.
+pub const HANDOVER_EPISODE_MSG: &str = include_str!("../hsr_handover_msgs/msg/HandoverEpisode.msg");
+/// Text of `hsr_handover_msgs/msg/HandoverRating.msg`.
+pub const HANDOVER_RATING_MSG: &str = include_str!("../hsr_handover_msgs/msg/HandoverRating.msg");
 /// Text of `hsr_handover_msgs/action/ExecuteHandover.action`.
 pub const EXECUTE_HANDOVER_ACTION: &str =
     include_str!("../hsr_handover_msgs/action/ExecuteHandover.action");
@@ -99,6 +103,13 @@ pub struct HandoverPlan {
     pub alpha_g: f64,
     /// The [`HandoverTask::task_id`] the plan was made for (empty: no task).
     pub task_id: String,
+    /// The version of the policy that made it.
+    pub policy_version: String,
+    /// The policy's output names and the meta-parameters omega (mean + exploration).
+    pub omega_labels: Vec<String>,
+    pub omega: Vec<f64>,
+    /// The exploration draw in `omega` (empty: the mean).
+    pub exploration: Vec<f64>,
 }
 
 impl HandoverPlan {
@@ -231,6 +242,71 @@ impl_ros_message!(
     "msg",
     "HandoverTask",
     HANDOVER_TASK_MSG,
+    [Header]
+);
+
+/// `hsr_handover_msgs/msg/HandoverEpisode`: one hand-over as the robot did it (see the
+/// `.msg` file).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct HandoverEpisode {
+    /// When the goal ended (or the rating came); frame of `handover_point`.
+    pub header: Header,
+    pub goal_id: String,
+    pub policy_version: String,
+    /// The context of the plan executed.
+    pub context: ReceiverContext,
+    pub omega_labels: Vec<String>,
+    pub omega: Vec<f64>,
+    pub exploration: Vec<f64>,
+    /// Where the object was presented (NaN: never).
+    pub handover_point: Point,
+    /// An [`ExecuteHandoverResult`] outcome constant, and why.
+    pub outcome: u8,
+    pub reason: String,
+    /// Seconds; NaN where it did not happen.
+    pub approach_time: f64,
+    pub reach_time: f64,
+    pub release_delay: f64,
+    pub retract_time: f64,
+    pub total_time: f64,
+    /// Unit direction of the receiver's pull (zero: none), and its peak force (N).
+    pub pull_direction: Vector3,
+    pub peak_pull_force: f64,
+    /// The operator's rating, [`Self::RATING_WORST`]..=[`Self::RATING_BEST`], if `rated`.
+    pub rated: bool,
+    pub rating: u8,
+}
+
+impl HandoverEpisode {
+    pub const RATING_WORST: u8 = 1;
+    pub const RATING_BEST: u8 = 5;
+}
+
+impl_ros_message!(
+    HandoverEpisode,
+    "hsr_handover_msgs",
+    "msg",
+    "HandoverEpisode",
+    HANDOVER_EPISODE_MSG,
+    [Header, ReceiverContext, Point, Vector3]
+);
+
+/// `hsr_handover_msgs/msg/HandoverRating`: an operator's rating of a hand-over.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct HandoverRating {
+    pub header: Header,
+    /// The goal rated; empty: the one running, or else the last that ended.
+    pub goal_id: String,
+    /// [`HandoverEpisode::RATING_WORST`]..=[`HandoverEpisode::RATING_BEST`].
+    pub rating: u8,
+}
+
+impl_ros_message!(
+    HandoverRating,
+    "hsr_handover_msgs",
+    "msg",
+    "HandoverRating",
+    HANDOVER_RATING_MSG,
     [Header]
 );
 
@@ -463,6 +539,10 @@ mod tests {
                 "basis_overlap",
                 "alpha_g",
                 "task_id",
+                "policy_version",
+                "omega_labels",
+                "omega",
+                "exploration",
             ],
             &[
                 "std_msgs/Header",
@@ -529,6 +609,8 @@ mod tests {
             HANDOVER_PLAN_MSG,
             EXECUTION_STATUS_MSG,
             HANDOVER_TASK_MSG,
+            HANDOVER_EPISODE_MSG,
+            HANDOVER_RATING_MSG,
             action_part(0),
             action_part(1),
             action_part(2),
@@ -626,6 +708,42 @@ mod tests {
                 "detector_statistic",
             ],
             &[],
+        );
+        check::<HandoverEpisode>(
+            HANDOVER_EPISODE_MSG,
+            &[
+                "header",
+                "goal_id",
+                "policy_version",
+                "context",
+                "omega_labels",
+                "omega",
+                "exploration",
+                "handover_point",
+                "outcome",
+                "reason",
+                "approach_time",
+                "reach_time",
+                "release_delay",
+                "retract_time",
+                "total_time",
+                "pull_direction",
+                "peak_pull_force",
+                "rated",
+                "rating",
+            ],
+            &[
+                "std_msgs/Header",
+                "builtin_interfaces/Time",
+                "hsr_handover_msgs/ReceiverContext",
+                "geometry_msgs/Point",
+                "geometry_msgs/Vector3",
+            ],
+        );
+        check::<HandoverRating>(
+            HANDOVER_RATING_MSG,
+            &["header", "goal_id", "rating"],
+            &["std_msgs/Header", "builtin_interfaces/Time"],
         );
         check::<HandoverTask>(
             HANDOVER_TASK_MSG,

@@ -51,6 +51,10 @@ pub struct DemoOptions {
     /// hand-over (the robot retracts to its carry pose) the operator puts the arm back
     /// there with the next object, as an HSR program's `whole_body.move_to_go()` does.
     pub start_pose: NamedPose,
+    /// A population file: the fake receiver is its member `receiver_name` (empty = the
+    /// first), with their preferences (fake_hsr `receiver.receivers_file`).
+    pub receivers: Option<PathBuf>,
+    pub receiver_name: String,
 }
 
 /// The bundled input bag (see [`crate::share`] for where it is looked up).
@@ -228,13 +232,22 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
         }};
     }
     let start_pose = opts.start_pose;
-    start!(
-        fake_hsr,
-        [
-            ("receiver.behaviour", receiver),
-            ("initial_pose", start_pose.name())
-        ]
-    );
+    let receivers_file = opts
+        .receivers
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_default();
+    let mut fake_overrides = vec![
+        ("receiver.behaviour", receiver),
+        ("initial_pose", start_pose.name()),
+    ];
+    if !receivers_file.is_empty() {
+        fake_overrides.push(("receiver.receivers_file", receivers_file.as_str()));
+    }
+    if !opts.receiver_name.is_empty() {
+        fake_overrides.push(("receiver.name", opts.receiver_name.as_str()));
+    }
+    start!(fake_hsr, fake_overrides);
     start!(context_estimator, []);
     start!(handover_policy, []);
     start!(dmp_executor, []);

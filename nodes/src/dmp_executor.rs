@@ -47,7 +47,8 @@ use hsr_handover_msgs::{
     geometry_msgs::{Pose, Quaternion, Vector3 as V3, WrenchStamped},
     hsr_handover_msgs::{
         ExecuteHandover, ExecuteHandoverFeedback, ExecuteHandoverGoal, ExecuteHandoverResult,
-        ExecutionStatus, HandoverPlan, HandoverTask as TaskMsg, ReceiverContext,
+        ExecutionStatus, HandoverEpisode, HandoverPlan, HandoverRating, HandoverTask as TaskMsg,
+        ReceiverContext,
     },
     nav_msgs::Odometry,
     sensor_msgs::JointState,
@@ -321,6 +322,7 @@ struct Io {
     status: ros2_client::Publisher<ExecutionStatus>,
     markers: ros2_client::Publisher<MarkerArray>,
     task: ros2_client::Publisher<TaskMsg>,
+    episodes: ros2_client::Publisher<HandoverEpisode>,
     action: mpsc::Sender<ActionOut>,
     /// The id of the goal feedback is for.
     running: String,
@@ -391,6 +393,11 @@ impl Io {
                     }
                 }
                 Command::Planned(plan) => self.markers(&plan),
+                Command::Episode(e) => {
+                    if let Err(e) = self.episodes.publish(*e) {
+                        self.log.error(format!("episode publish failed: {e}"));
+                    }
+                }
                 Command::Log(level, text) => match level {
                     Level::Info => self.log.info(text),
                     Level::Warn => self.log.warn(text),
@@ -638,6 +645,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
     let wrench_sub = node.subscription::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
     let cancel_sub = node.subscription::<StringMsg>("/handover/cancel", qos::reliable(10))?;
+    let rating_sub = node.subscription::<HandoverRating>("/handover/ratings", qos::reliable(10))?;
     let desc_sub = node.subscription::<StringMsg>("/robot_description", qos::latched())?;
     let mapping = crate::ros::session::service_mapping(&p.service_mapping)
         .map_err(|e| NodeError::Config(format!("service_mapping: {e}")))?;
@@ -680,6 +688,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         status: node.publisher("/handover/status", qos::reliable(10))?,
         markers: node.publisher("/handover/markers", qos::reliable(10))?,
         task: node.publisher("/handover/task", qos::latched())?,
+        episodes: node.publisher("/handover/episodes", qos::history(qos::EPISODE_HISTORY))?,
         action: out_tx,
         running: String::new(),
     };
@@ -713,6 +722,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut contexts = pin!(ctx_sub.async_stream());
     let mut wrenches = pin!(wrench_sub.async_stream());
     let mut cancels = pin!(cancel_sub.async_stream());
+    let mut ratings = pin!(rating_sub.async_stream());
     let mut descriptions = pin!(desc_sub.async_stream());
     let mut tick =
         tokio::time::interval(std::time::Duration::from_secs_f64(1.0 / p.monitor_rate_hz));
@@ -789,6 +799,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     task.handle(io.clock.now_secs(), Event::Context { posture, position: r.iter().all(|v| v.is_finite()).then_some(r) })
                 }
                 Err(e) => { io.log.warn(format!("undecodable receiver context ignored: {e}")); vec![] }
+            },
+            Some(m) = ratings.next() => match m {
+                Ok((r, _)) => task.handle(io.clock.now_secs(), Event::Rating { goal_id: r.goal_id, rating: r.rating }),
+                Err(e) => { io.log.warn(format!("undecodable rating ignored: {e}")); vec![] }
             },
             Some(m) = descriptions.next() => match m {
                 Ok((d, _)) if p.use_robot_description => match HsrKinematics::from_urdf_str(&d.data) {

@@ -48,6 +48,7 @@ use hsr_handover::{
         },
         joints::{Delayed, Sensor, SensorFaults},
         object::{ObjectSettings, ObjectState},
+        population::Population,
         receiver::ReceiverSettings,
         wrist::WristSettings,
     },
@@ -248,6 +249,12 @@ pub struct ReceiverParams {
     /// The bump of `bumps`: peak force (N), duration (s).
     pub bump_force: f64,
     pub bump_duration: f64,
+    /// A population file (params/receivers/*.yaml): the receiver is its member `name` (empty
+    /// = the first), with their preferred point, reach time and the distance beyond which
+    /// they do not take the object; empty = no preference (they take whatever is presented
+    /// within reach after `reaction_time`).
+    pub receivers_file: String,
+    pub name: String,
 }
 
 impl Default for ObjectParams {
@@ -285,6 +292,8 @@ impl Default for ReceiverParams {
             pull_rise: r.pull_rise,
             bump_force: r.bump_force,
             bump_duration: r.bump_duration,
+            receivers_file: String::new(),
+            name: String::new(),
         }
     }
 }
@@ -466,6 +475,31 @@ impl Params {
                 return bad(format!("{n} must be >= 0"));
             }
         }
+        let person = if r.receivers_file.is_empty() {
+            None
+        } else {
+            let population = Population::load(std::path::Path::new(&r.receivers_file))
+                .map_err(|e| NodeError::Config(format!("receiver.receivers_file: {e}")))?;
+            let found = if r.name.is_empty() {
+                population.receivers.first()
+            } else {
+                population.receivers.iter().find(|m| m.name == r.name)
+            };
+            match found {
+                Some(m) => Some(m.clone()),
+                None => {
+                    let names: Vec<&str> = population
+                        .receivers
+                        .iter()
+                        .map(|m| m.name.as_str())
+                        .collect();
+                    return bad(format!(
+                        "receiver.name {:?} is not in {} (it has {names:?})",
+                        r.name, r.receivers_file
+                    ));
+                }
+            }
+        };
         let initial_pose = match &self.initial_pose {
             InitialPose::Joints(j) => j.clone(),
             InitialPose::Named(name) => named_pose(
@@ -494,6 +528,7 @@ impl Params {
                 bump_duration: r.bump_duration,
                 ..ReceiverSettings::default()
             },
+            person,
             wrist: WristSettings {
                 bias: nalgebra::Vector3::from(bias),
                 noise: self.wrist.noise,
@@ -599,6 +634,13 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         world.object.state().name(),
         p.receiver.behaviour
     ));
+    if let Some(m) = &settings.person {
+        node.log.info(format!(
+            "the receiver is {} of {} ({}, {:.2} m tall, likes the object {:.2} m toward the robot, {:.2} m to their left, {:.2} m high; not taken beyond {:.2} m from there)",
+            m.name, p.receiver.receivers_file, m.posture, m.height, m.preferred.toward_robot,
+            m.preferred.sideways, m.preferred.height, m.max_distance
+        ));
+    }
 
     // One merged stream of (controller index, message) so the loop can select on it.
     let streams = subs

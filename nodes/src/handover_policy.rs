@@ -10,13 +10,21 @@
 //! Without an active task nothing is planned (`plan_without_task: true` plans for every
 //! context with the context's own fragility and counter). Unknown postures, low confidence
 //! and malformed contexts are never planned for (logged once per change).
+//!
+//! Every plan names the policy's version and carries its `omega`. With `exploration` > 0 a
+//! goal's plans add one draw from the policy's Gaussian to the mean, kept within
+//! `exploration_box` of the mean hand-over point (`hsr_handover::policy::exploration`); the
+//! draw is in the plan, and so in the goal's episode. A set of `policy_file` takes the new
+//! policy at once (checked as at start-up; a bad file is refused with the reason and the
+//! old one stays): rolling back is setting it back.
 
 use std::{path::PathBuf, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
     perception::posture::Posture, policy::context::HandoverContext,
-    policy::upper_level::LinearPolicy, skill::dmp::PositionDmp,
+    policy::exploration::Exploration, policy::upper_level::LinearPolicy, rng::Rng,
+    skill::dmp::PositionDmp,
 };
 use hsr_handover_msgs::{
     hsr_handover_msgs::{HandoverTask, ReceiverContext},
@@ -46,6 +54,12 @@ pub struct Params {
     pub min_confidence: f64,
     /// Plan for every context, not only for an active hand-over task.
     pub plan_without_task: bool,
+    /// 0 = the policy's mean; up to 1 = draws from its full (floored) Σ.
+    pub exploration: f64,
+    /// Half-width of the box around the mean hand-over point a draw stays in (m).
+    pub exploration_box: f64,
+    /// Seed of the draws (a run is reproducible).
+    pub exploration_seed: i64,
     /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
     /// start-up; see the nodes' `ros::realtime`.
     pub thread_priority: i64,
@@ -59,6 +73,30 @@ impl Default for Params {
             replan_distance: 0.15,
             min_confidence: 0.5,
             plan_without_task: false,
+            exploration: 0.0,
+            exploration_box: 0.05,
+            exploration_seed: 1,
+        }
+    }
+}
+
+impl Params {
+    /// The exploration settings, validated.
+    pub fn exploration(&self) -> Result<Exploration, String> {
+        let e = Exploration {
+            scale: self.exploration,
+            goal_box: self.exploration_box,
+            ..Exploration::default()
+        };
+        e.validate().map(|_| e)
+    }
+
+    /// The policy file to use.
+    pub fn policy_path(&self) -> Result<PathBuf, NodeError> {
+        if self.policy_file.is_empty() {
+            default_policy_path().map_err(|e| NodeError::Config(e.to_string()))
+        } else {
+            Ok(PathBuf::from(&self.policy_file))
         }
     }
 }
@@ -68,9 +106,19 @@ impl crate::ros::NodeParams for Params {
         self.thread_priority
     }
     const FILE: &'static str = include_str!("../../params/handover_policy.yaml");
-    const LIVE: &'static [&'static str] =
-        &["replan_distance", "min_confidence", "plan_without_task"];
+    const LIVE: &'static [&'static str] = &[
+        "replan_distance",
+        "min_confidence",
+        "plan_without_task",
+        "exploration",
+        "exploration_box",
+        "policy_file",
+    ];
     fn check(&self) -> Result<(), String> {
+        self.exploration()?;
+        // the policy as the node loads it: a set of a bad file is refused, the old one stays
+        let path = self.policy_path().map_err(|e| e.to_string())?;
+        load_policy(&path).map_err(|e| format!("policy_file {}: {e}", path.display()))?;
         if !(self.replan_distance >= 0.0 && self.replan_distance.is_finite()) {
             return Err(format!(
                 "replan_distance must be >= 0 m, got {}",
@@ -89,6 +137,8 @@ impl crate::ros::NodeParams for Params {
         match name {
             "replan_distance" => Some((0.0, 5.0)),
             "min_confidence" => Some((0.0, 1.0)),
+            "exploration" => Some((0.0, 1.0)),
+            "exploration_box" => Some((0.0, 0.2)),
             _ => None,
         }
     }
@@ -160,12 +210,12 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
-    let path = if p.policy_file.is_empty() {
-        default_policy_path().map_err(|e| NodeError::Config(e.to_string()))?
-    } else {
-        PathBuf::from(&p.policy_file)
-    };
-    let (policy, dmp) = load_policy(&path)?;
+    let mut path = p.policy_path()?;
+    let (mut policy, mut dmp) = load_policy(&path)?;
+    let mut exploration = p.exploration().map_err(NodeError::Config)?;
+    let mut rng = Rng::new(p.exploration_seed as u64);
+    // one draw per task: its replans keep it
+    let mut drawn: Option<(String, Vec<f64>)> = None;
     let sub =
         node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
     let publisher = node.publisher::<hsr_handover_msgs::hsr_handover_msgs::HandoverPlan>(
@@ -173,10 +223,20 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         qos::reliable(10),
     )?;
     node.log.info(format!(
-        "policy {} ({:?} features, DMP with {} basis functions)",
+        "policy {} version {} ({:?} features, DMP with {} basis functions){}",
         path.display(),
+        policy.version(),
         policy.file.features,
-        dmp.params().num_basis
+        dmp.params().num_basis,
+        if exploration.scale > 0.0 {
+            format!(
+                "; exploring at {:.2} of its Sigma within {:.0} mm of the mean hand-over point",
+                exploration.scale,
+                exploration.goal_box * 1e3
+            )
+        } else {
+            String::new()
+        }
     ));
 
     let task_sub = node.subscription::<HandoverTask>("/handover/task", qos::latched())?;
@@ -219,6 +279,24 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let q = live.borrow_and_update().clone();
                 (p.replan_distance, p.min_confidence, p.plan_without_task) = (q.replan_distance, q.min_confidence, q.plan_without_task);
                 node.log.info(format!("replan_distance {} m, min_confidence {}, plan_without_task {}", p.replan_distance, p.min_confidence, p.plan_without_task));
+                match q.exploration() {
+                    Ok(e) if e != exploration => {
+                        exploration = e;
+                        drawn = None;
+                        node.log.info(format!("exploration {:.2} of Sigma within {:.0} mm", e.scale, e.goal_box * 1e3));
+                    }
+                    _ => {}
+                }
+                // (the parameter services checked the file as at start-up)
+                match q.policy_path().and_then(|new| load_policy(&new).map(|l| (new, l))) {
+                    Ok((new, (np, nd))) if new != path || np.version() != policy.version() => {
+                        node.log.info(format!("policy {} version {} (was {} version {}): planning with it from now on", new.display(), np.version(), path.display(), policy.version()));
+                        (path, policy, dmp) = (new, np, nd);
+                        drawn = None;
+                    }
+                    Ok(_) => {}
+                    Err(e) => node.log.error(format!("policy_file not taken: {e}")),
+                }
                 last_planned = None;
                 match last_context.clone() {
                     Some(c) => c,
@@ -260,15 +338,28 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         if !needs_replan(&last_planned, &ctx, p.replan_distance) {
             continue;
         }
-        // The same plan code as `handover plan`.
-        match policy.plan(&dmp, &ctx) {
+        // The same plan code as `handover plan`, plus the task's exploration draw.
+        let task_id = task.as_ref().map(|t| t.task_id.clone()).unwrap_or_default();
+        let draw = match (&drawn, exploration.scale > 0.0) {
+            (_, false) => Vec::new(),
+            (Some((id, d)), true) if *id == task_id => d.clone(),
+            (_, true) => {
+                let d = policy
+                    .mean_omega(&ctx)
+                    .map(|mean| exploration.draw(&policy, &mean, &mut rng))
+                    .unwrap_or_default();
+                drawn = Some((task_id.clone(), d.clone()));
+                d
+            }
+        };
+        match policy.plan_explored(&dmp, &ctx, &draw) {
             Ok(planned) => {
-                let d = planned.dmp;
-                let mut plan = d.to_plan_msg(
+                let mut plan = planned.to_msg(
+                    &policy,
                     msg.clone(),
                     Header::new(policy.file.frame.clone(), clock.stamp()),
                 );
-                plan.task_id = task.as_ref().map(|t| t.task_id.clone()).unwrap_or_default();
+                plan.task_id = task_id;
                 node.log.info(format!(
                     "plan for a {} receiver at ({:.2}, {:.2}): hand-over at ({:.3}, {:.3}, {:.3}) m, tau {:.2} s",
                     ctx.posture, ctx.receiver.x, ctx.receiver.y, plan.goal.x, plan.goal.y, plan.goal.z, plan.tau

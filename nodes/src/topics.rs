@@ -141,6 +141,20 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
         QosKind::Latched,
     ),
     (
+        "/handover/episodes",
+        "hsr_handover_msgs/msg/HandoverEpisode",
+        QosKind::Offered {
+            reliable: true,
+            transient_local: true,
+            depth: crate::ros::qos::EPISODE_HISTORY as u32,
+        },
+    ),
+    (
+        "/handover/ratings",
+        "hsr_handover_msgs/msg/HandoverRating",
+        QosKind::Reliable,
+    ),
+    (
         "/handover/execute/_action/status",
         "action_msgs/msg/GoalStatusArray",
         QosKind::Latched,
@@ -235,6 +249,8 @@ macro_rules! dispatch_msg_type {
             "hsr_handover_msgs/msg/HandoverPlan" => $f::<m::hsr_handover_msgs::HandoverPlan>($($arg),*),
             "hsr_handover_msgs/msg/ExecutionStatus" => $f::<m::hsr_handover_msgs::ExecutionStatus>($($arg),*),
             "hsr_handover_msgs/msg/HandoverTask" => $f::<m::hsr_handover_msgs::HandoverTask>($($arg),*),
+            "hsr_handover_msgs/msg/HandoverEpisode" => $f::<m::hsr_handover_msgs::HandoverEpisode>($($arg),*),
+            "hsr_handover_msgs/msg/HandoverRating" => $f::<m::hsr_handover_msgs::HandoverRating>($($arg),*),
             "hsr_handover_msgs/action/ExecuteHandover_FeedbackMessage" => $f::<m::hsr_handover_msgs::ExecuteHandoverFeedbackMessage>($($arg),*),
             "action_msgs/msg/GoalStatusArray" => $f::<m::action_msgs::GoalStatusArray>($($arg),*),
             "visualization_msgs/msg/MarkerArray" => $f::<m::visualization_msgs::MarkerArray>($($arg),*),

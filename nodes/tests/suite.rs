@@ -17,6 +17,8 @@ mod fuzz_decoders;
 mod install;
 #[path = "launch.rs"]
 mod launch;
+#[path = "learn_cli.rs"]
+mod learn_cli;
 #[path = "rollout_cli.rs"]
 mod rollout_cli;
 #[path = "security.rs"]

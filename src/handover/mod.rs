@@ -6,8 +6,14 @@
 //! | expected wrist force of the held object (weight, inertia, bias) | [`payload`] |
 //! | the receiver's pull: release detectors | [`release`] |
 //! | the hand-over goal as a state machine (phases, supervision, outcomes) | [`task`] |
+//! | what the state machine is told and does | [`events`] |
+//! | its settings | [`config`] |
+//! | one hand-over as the robot did it, for learning | [`episode`] |
 //! | the executor node's parameters, validated | [`params`] |
 
+pub mod config;
+pub mod episode;
+pub mod events;
 pub mod params;
 pub mod payload;
 pub mod release;

@@ -42,6 +42,8 @@ pub struct Detection {
     pub statistic: f64,
     /// The force change it sees (N): `|r|` (or `|ΔF_z|`).
     pub force_change: f64,
+    /// Its direction in the world (unit), where the detector knows it.
+    pub direction: Option<Vector3<f64>>,
 }
 
 /// A release detector: armed at a time, fed force samples, fires once.
@@ -312,6 +314,7 @@ impl ReleaseDetector for PullDetector {
             onset: self.onset,
             statistic: self.sum / s.threshold,
             force_change: e,
+            direction: (e > 1e-9).then(|| motion.rotation * (residual / e)),
         }
     }
 }
@@ -387,6 +390,7 @@ impl ReleaseDetector for CusumFz {
             onset: self.onset,
             statistic: self.sum / Self::THRESHOLD,
             force_change: x.abs(),
+            direction: None,
         }
     }
 }

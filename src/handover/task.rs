@@ -43,13 +43,16 @@ use hsr_handover_msgs::hsr_handover_msgs::{
     ExecuteHandoverResult as Outcome, ExecutionStatus, HandoverPlan,
 };
 
+pub use super::config::{CommandMode, DetectorKind, TaskConfig};
+pub use super::events::{Command, Controller, Event, Level, Phase, Point, GRIPPER_JOINT};
 use super::{
+    episode,
     payload::SensorMotion,
-    release::{CusumFz, Detection, PullDetector, PullSettings, ReleaseDetector},
+    release::{Detection, ReleaseDetector},
 };
 use crate::{
     motion::{
-        executor::{self, horizon, ExecutorConfig, JointPlan, MotionStart},
+        executor::{self, horizon, JointPlan, MotionStart},
         kinematics::{
             base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
         },
@@ -59,249 +62,9 @@ use crate::{
     skill::dmp::PositionDmp,
 };
 
-/// The gripper joint.
-pub const GRIPPER_JOINT: &str = "hand_motor_joint";
-
 /// The reason a goal or plan is refused with before the first joint state has arrived
 /// (a client that gets it may simply ask again once the robot's state is flowing).
 pub const NO_JOINT_STATE: &str = "no joint state received yet";
-
-/// How plans are sent to the arm and base controllers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CommandMode {
-    /// The whole plan at once.
-    Trajectory,
-    /// A rolling horizon, re-sent on every tick.
-    Stream,
-}
-
-/// Settings of the hand-over (the `dmp_executor` node's parameters).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TaskConfig {
-    pub executor: ExecutorConfig,
-    pub mode: CommandMode,
-    /// Rolling horizon of `Stream` (s).
-    pub horizon: f64,
-    /// Lead time of a trajectory's start (s): arm and base start it together.
-    pub start_delay: f64,
-    /// The arm's carry pose, retreated to after a hand-over (ARM_JOINTS order).
-    pub carry_pose: [f64; 5],
-    pub joint_state_timeout: f64,
-    /// Receiver unknown or context older than this while approaching = lost (s; 0 = off).
-    pub context_timeout: f64,
-    /// Wrist force older than this while holding the object for a receiver (s).
-    pub wrench_timeout: f64,
-    /// Defaults of the goal's timeouts (s).
-    pub receiver_timeout: f64,
-    pub pull_timeout: f64,
-    pub goal_tolerance: f64,
-    pub goal_time_tolerance: f64,
-    pub stop_time: f64,
-    pub max_tracking_error: f64,
-    pub release: PullSettings,
-    /// Which release detector decides (the suite's, or the original one for comparison).
-    pub detector: DetectorKind,
-    /// Gripper command when releasing (rad) and how long the opening takes (s).
-    pub gripper_open: f64,
-    pub gripper_open_time: f64,
-    /// The gripper holds something only below this aperture (rad).
-    pub gripper_holding_max: f64,
-    /// The object has left once the gripper has been measured open (above
-    /// `gripper_holding_max`) for `release_confirm_time` (s); the gripper must get there
-    /// within `release_timeout` (s).
-    pub release_confirm_time: f64,
-    pub release_timeout: f64,
-    /// Start a goal of its own whenever idle.
-    pub auto_start: bool,
-}
-
-impl Default for TaskConfig {
-    fn default() -> Self {
-        TaskConfig {
-            executor: ExecutorConfig::default(),
-            mode: CommandMode::Stream,
-            horizon: 0.5,
-            start_delay: 0.1,
-            carry_pose: [0.05, -0.7, 0.0, -0.87, 0.0],
-            joint_state_timeout: 0.2,
-            context_timeout: 1.5,
-            wrench_timeout: 0.5,
-            receiver_timeout: 30.0,
-            pull_timeout: 20.0,
-            goal_tolerance: 0.02,
-            goal_time_tolerance: 2.0,
-            stop_time: 0.2,
-            max_tracking_error: 0.1,
-            release: PullSettings::default(),
-            detector: DetectorKind::Pull,
-            gripper_open: 1.24,
-            // hand_motor_joint's URDF velocity limit is 1 rad/s: fully open from closed
-            gripper_open_time: 1.3,
-            gripper_holding_max: 0.6,
-            release_confirm_time: 0.2,
-            release_timeout: 3.0,
-            auto_start: false,
-        }
-    }
-}
-
-/// Which release detector a hand-over uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum DetectorKind {
-    /// [`PullDetector`]: payload-compensated, whole force vector, sequential test.
-    #[default]
-    Pull,
-    /// [`CusumFz`]: the original work's one-axis CUSUM (a baseline to compare with).
-    CusumFz,
-}
-
-impl DetectorKind {
-    fn make(self, settings: PullSettings) -> Box<dyn ReleaseDetector + Send> {
-        match self {
-            DetectorKind::Pull => Box::new(PullDetector::new(settings)),
-            DetectorKind::CusumFz => Box::new(CusumFz::new(settings.baseline_window)),
-        }
-    }
-}
-
-impl std::str::FromStr for DetectorKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<DetectorKind, String> {
-        match s {
-            "pull" => Ok(DetectorKind::Pull),
-            "cusum_fz" => Ok(DetectorKind::CusumFz),
-            other => Err(format!(
-                "release detector must be pull or cusum_fz, got {other:?}"
-            )),
-        }
-    }
-}
-
-/// What the machine is told.
-#[derive(Debug, Clone)]
-pub enum Event<'a> {
-    /// The periodic tick (monitoring, streaming, timeouts, feedback).
-    Tick,
-    /// The robot model (at start or from `/robot_description`).
-    Model(Box<HsrKinematics>),
-    /// Measured arm joints (ARM_JOINTS order) and the gripper joint, if in the message, and
-    /// when they were measured (the stamp, s on the task's clock; `None`: on arrival).
-    JointState {
-        arm: [f64; 5],
-        gripper: Option<f64>,
-        stamp: Option<f64>,
-    },
-    /// The base pose `(x, y, yaw)` in `odom`.
-    Odometry([f64; 3]),
-    /// The receiver context: posture and position in `base_footprint`.
-    Context {
-        posture: Posture,
-        position: Option<Vector3<f64>>,
-    },
-    /// The wrist force in the sensor frame (N), and when the sensor measured it (the
-    /// message's stamp, s on the task's clock; `None`: when it arrives).
-    Wrench {
-        force: Vector3<f64>,
-        stamp: Option<f64>,
-    },
-    /// A plan from the policy.
-    Plan(&'a HandoverPlan),
-    /// A new goal with its id.
-    Goal { id: String, goal: Goal },
-    /// Cancel the goal with this id (empty: whatever runs).
-    Cancel { id: String, reason: String },
-    /// A controller refused or failed a command.
-    ControllerFailed(String),
-}
-
-/// Which controller a trajectory is for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Controller {
-    Arm,
-    Base,
-    Gripper,
-}
-
-impl Controller {
-    pub fn joints(self) -> &'static [&'static str] {
-        match self {
-            Controller::Arm => &ARM_JOINTS,
-            Controller::Base => &BASE_JOINTS,
-            Controller::Gripper => &[GRIPPER_JOINT],
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Controller::Arm => "arm",
-            Controller::Base => "base",
-            Controller::Gripper => "gripper",
-        }
-    }
-}
-
-/// One trajectory point: time from the start (s), positions, velocities.
-pub type Point = (f64, Vec<f64>, Vec<f64>);
-
-/// What the machine does.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// A trajectory for a controller starting at `start` (the machine's clock; `None` =
-    /// now); `stop` marks a stop (its outcome does not fail the motion).
-    Trajectory {
-        controller: Controller,
-        start: Option<f64>,
-        points: Vec<Point>,
-        stop: bool,
-    },
-    /// The task for the policy (`active = false`: none).
-    Task {
-        active: bool,
-        id: String,
-        fragility: f64,
-        counter_present: bool,
-    },
-    Feedback(Feedback),
-    /// The goal `id` ended.
-    Result {
-        id: String,
-        result: Outcome,
-    },
-    /// The motion executor's status (`/handover/status`).
-    Status(ExecutionStatus),
-    /// A new motion (for markers: the planned hand path).
-    Planned(JointPlan),
-    /// A log line (info, warn or error).
-    Log(Level, String),
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Level {
-    Info,
-    Warn,
-    Error,
-}
-
-/// The phase of the running goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Phase {
-    WaitingForReceiver,
-    Approaching,
-    Presenting,
-    Releasing,
-    Retracting,
-}
-
-impl Phase {
-    pub fn to_msg(self) -> u8 {
-        match self {
-            Phase::WaitingForReceiver => Feedback::WAITING_FOR_RECEIVER,
-            Phase::Approaching => Feedback::APPROACHING,
-            Phase::Presenting => Feedback::PRESENTING,
-            Phase::Releasing => Feedback::RELEASING,
-            Phase::Retracting => Feedback::RETRACTING,
-        }
-    }
-}
 
 /// A motion being executed.
 #[derive(Debug, Clone)]
@@ -341,6 +104,8 @@ struct Active {
     presenting_since: Option<f64>,
     /// Waiting: why the last plan was out of reach (the receiver may still come closer).
     out_of_reach: Option<String>,
+    /// What its episode records beyond the result.
+    notes: episode::Notes,
 }
 
 /// The hand-over state machine.
@@ -366,6 +131,8 @@ pub struct HandoverTask {
     stop: Option<(f64, JointPlan)>,
     holding: Option<String>,
     active: Option<Active>,
+    /// The episodes of the goals that ended (for ratings that come later).
+    episodes: episode::EpisodeLog,
     auto_count: u64,
     last_status: (u8, String),
     out: Vec<Command>,
@@ -419,6 +186,7 @@ impl HandoverTask {
             stop: None,
             holding: None,
             active: None,
+            episodes: episode::EpisodeLog::default(),
             auto_count: 0,
             last_status: (u8::MAX, String::new()),
             out: Vec::new(),
@@ -514,6 +282,7 @@ impl HandoverTask {
             Event::Goal { id, goal } => self.on_goal(id, goal),
             Event::Cancel { id, reason } => self.on_cancel(&id, &reason),
             Event::ControllerFailed(reason) => self.on_controller_failed(reason),
+            Event::Rating { goal_id, rating } => self.on_rating(&goal_id, rating),
         }
         std::mem::take(&mut self.out)
     }
@@ -646,6 +415,11 @@ impl HandoverTask {
         let motion = self.sensor_motion(t);
         let d = self.detector.update(t, &f, &motion);
         self.last_detection = d;
+        if let Some(a) = self.active.as_mut() {
+            if matches!(a.phase, Phase::Presenting | Phase::Releasing) {
+                a.notes.peak_force = a.notes.peak_force.max(d.force_change);
+            }
+        }
         let Some(a) = self.active.as_ref() else {
             return;
         };
@@ -782,6 +556,7 @@ impl HandoverTask {
             unloaded_since: None,
             presenting_since: None,
             out_of_reach: None,
+            notes: episode::Notes::default(),
         });
         self.log(
             Level::Info,
@@ -842,6 +617,35 @@ impl HandoverTask {
                 );
             }
             _ => self.retreat(Outcome::CANCELED, why),
+        }
+    }
+
+    /// An operator's rating: into the running goal's episode, or a follow-up record of an
+    /// ended one.
+    fn on_rating(&mut self, goal_id: &str, rating: u8) {
+        if let Err(why) = episode::check_rating(rating) {
+            return self.log(Level::Warn, format!("rating ignored: {why}"));
+        }
+        if let Some(a) = self.active.as_mut() {
+            if goal_id.is_empty() || goal_id == a.id {
+                a.notes.rating = Some(rating);
+                let id = a.id.clone();
+                return self.log(
+                    Level::Info,
+                    format!("rating {rating} for hand-over {id}: in its episode when it ends"),
+                );
+            }
+        }
+        match self.episodes.rate(goal_id, rating, self.now) {
+            Ok(e) => {
+                let text = format!(
+                    "rating {rating} for hand-over {}: its episode again",
+                    e.goal_id
+                );
+                self.log(Level::Info, text);
+                self.out.push(Command::Episode(Box::new(e)));
+            }
+            Err(why) => self.log(Level::Warn, format!("rating ignored: {why}")),
         }
     }
 
@@ -1024,6 +828,7 @@ impl HandoverTask {
             a.first_plan.get_or_insert(self.now);
             a.handover_point = Some(goal_odom);
             a.zone = Some(zone);
+            a.notes.plan = Some(episode::PlanFacts::of(msg));
         }
         self.send(start_at);
         self.status(ExecutionStatus::MOVING, "", stamp, goal_odom, 0.0);
@@ -1219,6 +1024,7 @@ impl HandoverTask {
         a.phase = Phase::Presenting;
         a.arrived = Some(now);
         a.presenting_since = Some(now);
+        a.notes.presented = Some(now);
         let took = now - a.first_plan.unwrap_or(a.accepted);
         let posture = a.posture;
         self.log(
@@ -1312,6 +1118,7 @@ impl HandoverTask {
                 });
                 if let Some(a) = self.active.as_mut() {
                     a.phase = Phase::Retracting;
+                    a.notes.retract_started.get_or_insert(start_at);
                 }
                 self.send(start_at);
                 self.feedback();
@@ -1339,11 +1146,14 @@ impl HandoverTask {
             )],
             stop: false,
         });
+        let direction = self.last_detection.direction;
         if let Some(a) = self.active.as_mut() {
             a.phase = Phase::Releasing;
             a.release_onset = Some(onset);
             a.gripper_commanded = Some(now);
             a.unloaded_since = None;
+            a.notes.pull_onset = Some(onset);
+            a.notes.pull_direction = direction;
         }
         self.feedback();
     }
@@ -1415,6 +1225,9 @@ impl HandoverTask {
         {
             self.hold("aborted".into());
         }
+        let ep = episode::episode(&a.id, &a.notes, &result, now);
+        self.episodes.ended(ep.clone());
+        self.out.push(Command::Episode(Box::new(ep)));
         self.out.push(Command::Result {
             id: a.id.clone(),
             result,

@@ -547,7 +547,7 @@ impl Trainer {
         provenance: serde_yaml::Value,
     ) -> PolicyFile {
         let g = &t.policy.gain;
-        PolicyFile {
+        let mut file = PolicyFile {
             frame: "base_footprint".into(),
             features: self.config.policy.features,
             outputs: self.config.policy.outputs.clone(),
@@ -561,9 +561,14 @@ impl Trainer {
                     .collect(),
             ),
             dmp: PathBuf::from(dmp_file),
+            version: None,
+            parent: None,
+            ancestors: Vec::new(),
             domain: Some(self.domain()),
             provenance: Some(provenance),
-        }
+        };
+        file.version = Some(crate::policy::upper_level::content_version(&file));
+        file
     }
 
     /// The contexts the training draws its receivers from (the policy's domain).
@@ -776,7 +781,7 @@ pub fn curve_csv(curve: &[CurvePoint]) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
 
     /// The shipped policy predicts the shipped executor: it was trained with the planning
     /// settings params/dmp_executor.yaml has now (else: retrain with `handover train`).

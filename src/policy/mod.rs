@@ -3,4 +3,5 @@
 
 pub mod context;
 pub mod domain;
+pub mod exploration;
 pub mod upper_level;

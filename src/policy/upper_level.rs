@@ -173,6 +173,17 @@ pub struct PolicyFile {
     pub sigma: Option<Vec<Vec<f64>>>,
     /// The DMP file this policy parameterises, relative to the policy file.
     pub dmp: PathBuf,
+    /// Its version: a content hash of its parameters (see [`LinearPolicy::version`]), written
+    /// by `handover train` and `handover improve`; a file without one gets it computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<String>,
+    /// The version of the policy it was improved from (`handover improve`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
+    /// Every version it descends from, oldest first (its parent last): episodes of these
+    /// teach its reward model too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ancestors: Vec<String>,
     /// The contexts it was trained on (see [`domain`](super::domain)); a file without one is
     /// used as it is everywhere.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -316,6 +327,16 @@ impl LinearPolicy {
         if let Some(d) = &file.domain {
             d.validate().map_err(PolicyError::Invalid)?;
         }
+        if let Some(sigma) = &file.sigma {
+            if sigma.len() != n || sigma.iter().any(|r| r.len() != n) {
+                return Err(PolicyError::Invalid(format!("sigma must be {n} x {n}")));
+            }
+            if sigma.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(PolicyError::Invalid(
+                    "sigma contains NaN or infinity".into(),
+                ));
+            }
+        }
         let flat: Vec<f64> = file.a_matrix.iter().flatten().copied().collect();
         if file.a.iter().chain(flat.iter()).any(|v| !v.is_finite()) {
             return Err(PolicyError::Invalid(
@@ -359,19 +380,47 @@ impl LinearPolicy {
     /// and the hand-over point moves with the receiver ([`domain`](super::domain)); a point
     /// that would lie behind the robot is refused.
     pub fn motion(&self, ctx: &HandoverContext) -> Result<MotionParams, PolicyError> {
+        let omega = self.mean_omega(ctx)?;
+        self.motion_of(ctx, omega.as_slice())
+    }
+
+    /// The policy's mean `omega` for a context (see [`LinearPolicy::motion`]), in the order
+    /// of [`PolicyFile::outputs`].
+    pub fn mean_omega(&self, ctx: &HandoverContext) -> Result<DVector<f64>, PolicyError> {
         ctx.validate()?;
         let Some(domain) = &self.file.domain else {
-            return self.motion_at(ctx);
+            return Ok(self.omega(&ctx.vector()?));
         };
         let inside = domain.inside(ctx);
-        let mut m = self.motion_at(&inside.context)?;
-        m.goal.x += inside.shift.x;
-        m.goal.y += inside.shift.y;
+        let mut omega = self.omega(&inside.context.vector()?);
+        for (o, v) in self.outputs.iter().zip(omega.iter_mut()) {
+            match o {
+                Output::Goal(0) => *v += inside.shift.x,
+                Output::Goal(1) => *v += inside.shift.y,
+                _ => {}
+            }
+        }
+        Ok(omega)
+    }
+
+    /// The motion parameters of `omega` (outputs order) for `ctx`: a hand-over point behind
+    /// the robot is refused, naming the receiver.
+    pub fn motion_of(
+        &self,
+        ctx: &HandoverContext,
+        omega: &[f64],
+    ) -> Result<MotionParams, PolicyError> {
+        let m = motion_from(&self.outputs, &self.file.outputs, omega)?;
         if m.goal.x < MIN_GOAL_X {
+            let domain = self
+                .file
+                .domain
+                .as_ref()
+                .map_or_else(|| "no domain recorded".to_string(), |d| d.describe());
             return Err(PolicyError::OutsideDomain {
                 x: ctx.receiver.x,
                 y: ctx.receiver.y,
-                domain: domain.describe(),
+                domain,
                 reason: format!(
                     "the hand-over point would be at x = {:.2} m, not in front of the robot (at least {MIN_GOAL_X} m): no hand-over is planned",
                     m.goal.x
@@ -379,6 +428,41 @@ impl LinearPolicy {
             });
         }
         Ok(m)
+    }
+
+    /// The version: the file's, or the content hash of its parameters.
+    pub fn version(&self) -> String {
+        self.file
+            .version
+            .clone()
+            .unwrap_or_else(|| content_version(&self.file))
+    }
+
+    /// The exploration covariance `Sigma`, if the file has one.
+    pub fn sigma(&self) -> Option<DMatrix<f64>> {
+        let s = self.file.sigma.as_ref()?;
+        let n = s.len();
+        Some(DMatrix::from_row_slice(
+            n,
+            n,
+            &s.iter().flatten().copied().collect::<Vec<_>>(),
+        ))
+    }
+
+    /// The output index of each goal coordinate (x, y, z).
+    pub fn goal_outputs(&self) -> [usize; 3] {
+        let at = |d| {
+            self.outputs
+                .iter()
+                .position(|o| *o == Output::Goal(d))
+                .expect("from_file checked the goal outputs")
+        };
+        [at(0), at(1), at(2)]
+    }
+
+    /// Whether output `i` is `tau`.
+    pub fn is_tau(&self, i: usize) -> bool {
+        self.outputs.get(i) == Some(&Output::Tau)
     }
 
     /// Whether `ctx` lies outside the training domain (it is then served as
@@ -390,15 +474,32 @@ impl LinearPolicy {
             .is_some_and(|d| d.inside(ctx).shift != nalgebra::Vector2::zeros())
     }
 
-    fn motion_at(&self, ctx: &HandoverContext) -> Result<MotionParams, PolicyError> {
-        let c = ctx.vector()?;
-        let omega = self.omega(&c);
-        motion_from(&self.outputs, &self.file.outputs, omega.as_slice())
-    }
-
     /// The plan for a context (what `handover plan` prints and the policy node publishes).
     pub fn plan(&self, dmp: &PositionDmp, ctx: &HandoverContext) -> Result<Plan, PolicyError> {
-        let motion = self.motion(ctx)?;
+        self.plan_explored(dmp, ctx, &[])
+    }
+
+    /// [`LinearPolicy::plan`] with `exploration` added to the mean `omega` (outputs order;
+    /// empty: the mean), as [`Exploration::draw`](super::exploration::Exploration::draw)
+    /// makes it.
+    pub fn plan_explored(
+        &self,
+        dmp: &PositionDmp,
+        ctx: &HandoverContext,
+        exploration: &[f64],
+    ) -> Result<Plan, PolicyError> {
+        let mut omega = self.mean_omega(ctx)?;
+        if !exploration.is_empty() {
+            if exploration.len() != omega.len() || exploration.iter().any(|v| !v.is_finite()) {
+                return Err(PolicyError::Invalid(format!(
+                    "an exploration draw needs {} finite entries, got {}",
+                    omega.len(),
+                    exploration.len()
+                )));
+            }
+            omega += DVector::from_column_slice(exploration);
+        }
+        let motion = self.motion_of(ctx, omega.as_slice())?;
         let dmp = apply_motion(dmp, &motion)?;
         let evaluated_at = self
             .file
@@ -411,6 +512,8 @@ impl LinearPolicy {
             motion,
             dmp,
             evaluated_at,
+            omega: omega.as_slice().to_vec(),
+            exploration: exploration.to_vec(),
         })
     }
 }
@@ -424,9 +527,29 @@ pub struct Plan {
     /// Outside the training domain: the trained receiver position the policy was evaluated
     /// at (the hand-over point then moved with the receiver).
     pub evaluated_at: Option<nalgebra::Vector2<f64>>,
+    /// The meta-parameters (the policy's outputs order) and the exploration draw in them
+    /// (empty: the mean).
+    pub omega: Vec<f64>,
+    pub exploration: Vec<f64>,
 }
 
 impl Plan {
+    /// The plan message (the DMP, the context it was made for, the policy's version and
+    /// `omega` with the draw in it), stamped and framed by `header`.
+    pub fn to_msg(
+        &self,
+        policy: &LinearPolicy,
+        context: hsr_handover_msgs::hsr_handover_msgs::ReceiverContext,
+        header: hsr_handover_msgs::std_msgs::Header,
+    ) -> hsr_handover_msgs::hsr_handover_msgs::HandoverPlan {
+        let mut msg = self.dmp.to_plan_msg(context, header);
+        msg.policy_version = policy.version();
+        msg.omega_labels = policy.file.outputs.clone();
+        msg.omega = self.omega.clone();
+        msg.exploration = self.exploration.clone();
+        msg
+    }
+
     /// JSON summary: context, goal, tau, and the shape weights (offsets and the per-dimension
     /// norm of the weights).
     pub fn to_json(&self, frame: &str) -> serde_json::Value {
@@ -473,6 +596,34 @@ impl Plan {
             }
         })
     }
+}
+
+/// A policy's version: FNV-1a (64 bit) over its feature map, output names and the bits of
+/// `a`, `A` and `Sigma`, as 12 hex digits. The same numbers give the same version on any
+/// machine; any change of them, another.
+pub fn content_version(file: &PolicyFile) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    eat(format!("{:?}", file.features).as_bytes());
+    for o in &file.outputs {
+        eat(o.as_bytes());
+        eat(&[0]);
+    }
+    let sigma = file.sigma.iter().flatten().flatten();
+    for v in file
+        .a
+        .iter()
+        .chain(file.a_matrix.iter().flatten())
+        .chain(sigma)
+    {
+        eat(&v.to_bits().to_le_bytes());
+    }
+    format!("{:012x}", h >> 16)
 }
 
 /// Motion parameters from an `omega` vector laid out as `names` (policy output names).
@@ -640,6 +791,9 @@ mod tests {
             a_matrix: vec![vec![0.0; 3], vec![0.0; 3]],
             sigma: None,
             dmp: "x.yaml".into(),
+            version: None,
+            parent: None,
+            ancestors: Vec::new(),
             domain: None,
             provenance: None,
         };

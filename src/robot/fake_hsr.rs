@@ -11,6 +11,7 @@ use super::{
     controller::{Trajectory, TrajectoryError, TrajectoryFollower, Waypoint},
     joints::KinematicJoints,
     object::{HeldObject, ObjectSettings, ObjectState},
+    population::Member,
     receiver::{ReceiverSettings, SimReceiver},
     wrist::{WristSensor, WristSettings},
 };
@@ -68,6 +69,8 @@ pub struct FakeHsrSettings {
     /// The gripper holds an object at the start.
     pub object_in_gripper: bool,
     pub receiver: ReceiverSettings,
+    /// The receiver is this person of a population ([`SimReceiver::set_person`]).
+    pub person: Option<Member>,
     pub wrist: WristSettings,
     pub seed: u64,
 }
@@ -81,6 +84,7 @@ impl Default for FakeHsrSettings {
             object: ObjectSettings::default(),
             object_in_gripper: true,
             receiver: ReceiverSettings::default(),
+            person: None,
             wrist: WristSettings::default(),
             seed: 1,
         }
@@ -175,6 +179,7 @@ impl FakeHsr {
             hand_history: [(0.0, Vector3::zeros()); 3],
             touch: Vector3::zeros(),
         };
+        world.receiver.set_person(settings.person.clone());
         let h = world.hand();
         world.hand_history = [(-0.02, h), (-0.01, h), (0.0, h)];
         Ok(world)

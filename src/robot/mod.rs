@@ -7,6 +7,7 @@
 //! | the held object (in the gripper, taken, fallen) | [`object`] |
 //! | the wrist force/torque sensor | [`wrist`] |
 //! | a simulated receiver (reaction, grasp, pull, bump) | [`receiver`] |
+//! | receivers with preferences (where they like to take the object) | [`population`] |
 //! | the fake HSR: controllers, joints, object, sensor, receiver | [`fake_hsr`] |
 //! | whole hand-overs in simulation (task + fake HSR + policy) | [`simulation`] |
 
@@ -14,6 +15,7 @@ pub mod controller;
 pub mod fake_hsr;
 pub mod joints;
 pub mod object;
+pub mod population;
 pub mod receiver;
 pub mod simulation;
 pub mod wrist;

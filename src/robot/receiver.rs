@@ -4,7 +4,10 @@
 
 use nalgebra::Vector3;
 
-use super::object::ObjectState;
+use super::{
+    object::ObjectState,
+    population::{Member, Preference},
+};
 
 /// How the simulated person behaves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,6 +69,10 @@ pub struct ReceiverSettings {
     pub bump_angle: f64,
     /// A grasp not answered by the gripper opening is given up after this (s).
     pub patience: f64,
+    /// Where they like to take the object ([`population`](super::population)): their reach
+    /// time grows with the distance from it, and far from it they do not take the object.
+    /// `None`: whatever is presented within reach, after `reaction_time`.
+    pub preference: Option<Preference>,
 }
 
 impl Default for ReceiverSettings {
@@ -85,6 +92,7 @@ impl Default for ReceiverSettings {
             bump_duration: 0.05,
             bump_angle: 0.0,
             patience: 5.0,
+            preference: None,
         }
     }
 }
@@ -118,6 +126,9 @@ pub struct SimReceiver {
     pull_onset: Option<f64>,
     /// Where the object was when they first saw it.
     first_seen: Option<Vector3<f64>>,
+    /// Who they are, if a population file says: their preference follows them wherever
+    /// they are placed (the robot's start, the odom origin, is "toward the robot").
+    person: Option<Member>,
 }
 
 impl SimReceiver {
@@ -129,11 +140,28 @@ impl SimReceiver {
             bump_at: None,
             pull_onset: None,
             first_seen: None,
+            person: None,
         }
     }
 
     pub fn set_position(&mut self, p: Option<Vector3<f64>>) {
         self.position = p.filter(|p| p.iter().all(|v| v.is_finite()));
+        self.place_preference();
+    }
+
+    /// Makes them `person` of a population (their preferred point, reach time and the
+    /// distance beyond which they do not take it), or nobody in particular.
+    pub fn set_person(&mut self, person: Option<Member>) {
+        self.person = person;
+        self.place_preference();
+    }
+
+    fn place_preference(&mut self) {
+        if let Some(m) = &self.person {
+            self.settings.preference = self
+                .position
+                .map(|p| m.preference_at(p.xy(), nalgebra::Vector2::zeros()));
+        }
     }
 
     pub fn position(&self) -> Option<Vector3<f64>> {
@@ -220,13 +248,15 @@ impl SimReceiver {
                     Behaviour::Takes => in_reach && speed < s.still_speed,
                     Behaviour::Bumps => in_reach && speed < s.still_speed && bump_over,
                 };
-                if ready {
+                // with a preference: not where they would not take it
+                let takes_here = s.preference.is_none_or(|p| p.reach_time(&object).is_some());
+                if ready && takes_here {
                     State::Reacting { since: now }
                 } else {
                     State::Waiting
                 }
             }
-            State::Reacting { since } if now - since >= s.reaction_time => {
+            State::Reacting { since } if now - since >= reaction(&s, &object) => {
                 self.pull_onset = Some(now);
                 State::Holding { since: now }
             }
@@ -240,6 +270,13 @@ impl SimReceiver {
         }
         Touch { force, holds }
     }
+}
+
+/// How long after the object is ready for them they grasp it (s).
+fn reaction(s: &ReceiverSettings, object: &Vector3<f64>) -> f64 {
+    s.preference
+        .and_then(|p| p.reach_time(object))
+        .unwrap_or(s.reaction_time)
 }
 
 #[cfg(test)]

@@ -66,6 +66,11 @@ pub struct Scenario {
     pub max_time: f64,
     /// Lost, duplicated, late and reordered measurements and plans.
     pub faults: MessageFaults,
+    /// The exploration draw the policy adds to its mean (its outputs order; empty: the
+    /// mean), as the `handover_policy` node's `exploration` makes it.
+    pub exploration: Vec<f64>,
+    /// Where the receiver likes to take the object ([`population`](super::population)).
+    pub preference: Option<super::population::Preference>,
     /// `(at, back)`: the task's clock (and the stamps it receives) jumps back by `back` s at
     /// `at` s after the goal, as `/clock` does when a bag is played again (a negative `back`
     /// jumps ahead); the fake robot's controllers keep real time (commands' start times are
@@ -175,6 +180,8 @@ impl Default for Scenario {
             pull_timeout: 0.0,
             max_time: 60.0,
             faults: MessageFaults::default(),
+            exploration: Vec::new(),
+            preference: None,
             clock_jump: None,
         }
     }
@@ -199,6 +206,8 @@ pub struct Report {
     /// What the task logged and what the object did, with the simulated time (s): the
     /// story of a failed case.
     pub log: Vec<(f64, String)>,
+    /// The goal's episode, as the executor publishes it.
+    pub episode: Option<hsr_handover_msgs::hsr_handover_msgs::HandoverEpisode>,
 }
 
 impl Report {
@@ -232,6 +241,7 @@ pub fn world_settings(s: &Scenario) -> FakeHsrSettings {
     w.receiver.pull_lift = s.pull_lift;
     w.receiver.pull_sideways = s.pull_sideways;
     w.receiver.bump_angle = s.bump_angle;
+    w.receiver.preference = s.preference;
     w.wrist.noise = s.noise;
     w.seed = s.seed;
     w
@@ -266,6 +276,7 @@ pub fn run(
         peak_joint_speed_ratio: 0.0,
         duration: 0.0,
         log: Vec::new(),
+        episode: None,
     };
     let mut task_active: Option<(String, f64, bool)> = None;
     let mut planned_posture: Option<Posture> = None;
@@ -343,7 +354,7 @@ pub fn run(
                         fragility,
                         counter,
                     };
-                    if let Ok(planned) = policy.plan(dmp, &ctx) {
+                    if let Ok(planned) = policy.plan_explored(dmp, &ctx, &scenario.exploration) {
                         let context = ReceiverContext {
                             header: Header::new("base_footprint", Time::default()),
                             posture: posture.to_msg(),
@@ -357,7 +368,8 @@ pub fn run(
                             counter_present: counter,
                             ..Default::default()
                         };
-                        let mut msg = planned.dmp.to_plan_msg(
+                        let mut msg = planned.to_msg(
+                            policy,
                             context,
                             Header::new("base_footprint", Time::from_secs_f64(clock)),
                         );
@@ -451,6 +463,7 @@ pub fn run(
                     report.result = Some(result);
                 }
                 Command::Log(_, text) => report.log.push((now, text)),
+                Command::Episode(e) => report.episode = Some(*e),
                 _ => {}
             }
         }

@@ -10,6 +10,9 @@ private, loopback-only domain (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCA
     python ros2_peer.py action                  `ros2 action send_goal /handover/execute` with the
                                                 suite's own interface package built by rosidl:
                                                 feedback phases, result, /handover/plan echoed
+    python ros2_peer.py set NODE NAME VALUE ok|refused
+                                                `ros2 param set NODE NAME VALUE` (a string):
+                                                taken, or refused with a reason (printed)
     python ros2_peer.py hsr URDF                plays the HSR until stdin closes: joint states,
                                                 odometry and a wrist wrench at 100 Hz; follows the
                                                 arm, base and gripper trajectories it is sent,
@@ -397,6 +400,16 @@ def action(node):
        f"{plans[-1].goal.z:.3f}), tau {plans[-1].tau:.2f} s")
 
 
+def set_param(node, target, name, value, expect):
+    client = AsyncParameterClient(node, target)
+    if not client.wait_for_services(timeout_sec=TIMEOUT):
+        fail(f"the parameter services of {target} are not available")
+    r = wait_future(node, client.set_parameters([Parameter(name, value=value)]), "set").results[0]
+    if r.successful != (expect == "ok"):
+        fail(f"set {target} {name} {value!r}: successful={r.successful} reason={r.reason!r}, expected {expect}")
+    ok(f"set {target} {name} {value!r}: {'taken' if r.successful else 'refused: ' + r.reason}")
+
+
 def main():
     if len(sys.argv) < 2:
         fail(__doc__)
@@ -414,6 +427,8 @@ def main():
             clock(node)
         elif what == "action":
             action(node)
+        elif what == "set":
+            set_param(node, *sys.argv[2:6])
         elif what == "hsr":
             hsr(node, sys.argv[2])
         else:

@@ -48,3 +48,15 @@ float64 alpha_g
 # The HandoverTask.task_id this plan was made for (empty: made without a task, in the
 # policy's automatic mode).
 string task_id
+
+# The policy that made the plan: its version (a content hash of its parameters; `handover
+# improve` writes a new one and names its parent).
+string policy_version
+
+# The DMP meta-parameters omega the plan carries, named as the policy's outputs (goal_x,
+# goal_y, goal_z, tau, dw_z_0-9, ...): the policy's mean plus the exploration draw.
+string[] omega_labels
+float64[] omega
+
+# The exploration draw added to the policy's mean (omega's order); empty: the mean itself.
+float64[] exploration

@@ -451,6 +451,44 @@ impl Sample for HandoverPlan {
             basis_overlap: 0.5,
             alpha_g: 0.0,
             task_id: "9f1c".into(),
+            policy_version: "3f2a9c01b7d4".into(),
+            omega_labels: vec!["goal_x".into(), "tau".into()],
+            omega: vec![0.5, 3.5],
+            exploration: vec![0.01, -0.2],
+        }
+    }
+}
+impl Sample for HandoverEpisode {
+    fn sample() -> Self {
+        HandoverEpisode {
+            header: Header::sample(),
+            goal_id: "9f1c".into(),
+            policy_version: "3f2a9c01b7d4".into(),
+            context: ReceiverContext::sample(),
+            omega_labels: vec!["goal_x".into(), "tau".into()],
+            omega: vec![0.5, 3.5],
+            exploration: vec![0.02, 0.0],
+            handover_point: Point::new(0.5, 0.078, 0.7),
+            outcome: 0,
+            reason: "the receiver took the object".into(),
+            approach_time: 3.1,
+            reach_time: 0.45,
+            release_delay: 0.1,
+            retract_time: 2.2,
+            total_time: 6.5,
+            pull_direction: Vector3::new(0.9, 0.0, 0.43),
+            peak_pull_force: 5.2,
+            rated: true,
+            rating: 4,
+        }
+    }
+}
+impl Sample for HandoverRating {
+    fn sample() -> Self {
+        HandoverRating {
+            header: Header::sample(),
+            goal_id: "9f1c".into(),
+            rating: 5,
         }
     }
 }
@@ -611,6 +649,8 @@ macro_rules! for_all_types {
         $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverPlan);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecutionStatus);
         $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverTask);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverEpisode);
+        $m!(hsr_handover_msgs::hsr_handover_msgs::HandoverRating);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverGoal);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult);
         $m!(hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverFeedback);

@@ -20,7 +20,9 @@ pub fn commands() -> Vec<Command> {
         .arg(Arg::new("domain").long("domain").value_parser(value_parser!(u16)).help("ROS domain id [default: from the process id, 60..99]"))
         .arg(Arg::new("receiver").long("receiver").default_value("takes").help("the fake receiver: takes, never_pulls, grabs_early, bumps"))
         .arg(number_arg("sim-rate", positive(), "run every node on simulated time (use_sim_time, /clock from the bag's time) at R times real time").value_name("R"))
-        .arg(Arg::new("start-pose").long("start-pose").value_name("POSE").default_value("carry").value_parser(["carry", "go", "neutral"]).help("where the arm is when each goal is sent: the suite's carry pose, or hsrb_interface's move_to_go / move_to_neutral pose (the operator puts the arm back there after each hand-over)")),]
+        .arg(Arg::new("start-pose").long("start-pose").value_name("POSE").default_value("carry").value_parser(["carry", "go", "neutral"]).help("where the arm is when each goal is sent: the suite's carry pose, or hsrb_interface's move_to_go / move_to_neutral pose (the operator puts the arm back there after each hand-over)"))
+            .arg(Arg::new("receivers").long("receivers").value_name("FILE").value_parser(value_parser!(PathBuf)).help("a population of receivers with preferences (params/receivers/*.yaml): the fake receiver is one of them (where they like to take the object, their reach time, how far off they still take it)"))
+            .arg(Arg::new("receiver-name").long("receiver-name").value_name("NAME").requires("receivers").help("which member of --receivers [default: the first]")),]
 }
 
 pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
@@ -66,6 +68,11 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
             .get_one::<String>("start-pose")
             .map_or(Ok(NamedPose::Carry), |s| s.parse())
             .map_err(super::args::usage)?,
+        receivers: a.get_one::<PathBuf>("receivers").cloned(),
+        receiver_name: a
+            .get_one::<String>("receiver-name")
+            .cloned()
+            .unwrap_or_default(),
     };
     let replay = match a.get_one::<f64>("sim-rate") {
         Some(&r) => demo::Replay::sim_time(r),

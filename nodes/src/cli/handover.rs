@@ -50,7 +50,14 @@ pub fn commands() -> Vec<Command> {
             .arg(Arg::new("runs").long("runs").value_parser(count()).default_value("1000").help("hand-overs per behaviour (at least 1)"))
             .arg(number_arg("noise", non_negative(), "wrist force noise per axis (N) [default: 0.5]"))
             .arg(Arg::new("policy").long("policy").value_parser(value_parser!(PathBuf)).help("policy file [default: params/models/handover_policy.yaml]"))
-            .arg(Arg::new("params").long("params").value_parser(value_parser!(PathBuf)).help("dmp_executor params file [default: params/dmp_executor.yaml]")),
+            .arg(Arg::new("params").long("params").value_parser(value_parser!(PathBuf)).help("dmp_executor params file [default: params/dmp_executor.yaml]"))
+            .arg(Arg::new("receivers").long("receivers").value_parser(value_parser!(PathBuf)).help("a population of receivers with preferences (params/receivers/*.yaml): their hand-overs instead of the detector batches"))
+            .arg(Arg::new("learn").long("learn").value_name("ROUNDS").value_parser(value_parser!(usize)).requires("receivers").help("with --receivers: ROUNDS rounds of hand-overs with exploration, each followed by `handover improve`; prints {\"rounds\": [...]}"))
+            .arg(Arg::new("per-round").long("per-round").value_name("N").value_parser(count()).default_value("20").help("hand-overs per receiver and round"))
+            .arg(Arg::new("seed").long("seed").value_parser(value_parser!(u64)).default_value("1").help("seed of the exploration and the simulated world"))
+            .arg(Arg::new("config").long("config").value_parser(value_parser!(PathBuf)).help("training config for the rehearsal terms [default: params/training/train.yaml]"))
+            .arg(Arg::new("plot").long("plot").value_parser(value_parser!(PathBuf)).help("with --learn: SVG of the distance to the preferred points and the reach time per round"))
+            .arg(Arg::new("record").long("record").value_name("BAG").value_parser(value_parser!(PathBuf)).requires("receivers").help("with --receivers: write every hand-over's episode (/handover/episodes) to this rosbag2 bag, for `handover improve --episodes`")),
     ]
 }
 
@@ -174,6 +181,9 @@ fn release_detect(a: &ArgMatches) -> CmdResult {
 }
 
 fn simulate(a: &ArgMatches) -> CmdResult {
+    if a.contains_id("receivers") {
+        return simulate_receivers(a);
+    }
     let shipped = |rel: &str| crate::share::find(rel).map_err(|e| e.to_string());
     let runs = a.get_one::<usize>("runs").copied().unwrap_or(1000);
     let noise = a.get_one::<f64>("noise").copied().unwrap_or(0.5);
@@ -259,6 +269,153 @@ fn simulate(a: &ArgMatches) -> CmdResult {
         serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
     );
     Ok(if ours_false == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// `handover simulate --receivers FILE [--learn ROUNDS]`: hand-overs to a population of
+/// receivers with preferences; with `--learn` the loop of exploring and improving.
+fn simulate_receivers(a: &ArgMatches) -> CmdResult {
+    use hsr_handover::{
+        learning::{
+            improve::ImproveConfig,
+            practice::{self, PracticeConfig},
+            training::{TrainConfig, Trainer},
+        },
+        policy::exploration::Exploration,
+        robot::population::Population,
+    };
+    let shipped = |rel: &str| crate::share::find(rel).map_err(|e| e.to_string());
+    let file = a.get_one::<PathBuf>("receivers").ok_or("--receivers")?;
+    let population = Population::load(file).map_err(usage)?;
+    let policy_path = a
+        .get_one::<PathBuf>("policy")
+        .cloned()
+        .map_or_else(|| shipped("params/models/handover_policy.yaml"), Ok)?;
+    let params_path = a
+        .get_one::<PathBuf>("params")
+        .cloned()
+        .map_or_else(|| shipped("params/dmp_executor.yaml"), Ok)?;
+    let config_path = a
+        .get_one::<PathBuf>("config")
+        .cloned()
+        .map_or_else(|| shipped("params/training/train.yaml"), Ok)?;
+    let (policy, dmp) =
+        crate::handover_policy::load_policy(&policy_path).map_err(|e| e.to_string())?;
+    let task = ExecutorParams::from_params_file(&params_path, "dmp_executor")
+        .map_err(|e| e.to_string())?
+        .task_config()
+        .map_err(|e| e.to_string())?;
+    let trainer = Trainer::new(
+        TrainConfig::load(&config_path).map_err(|e| e.to_string())?,
+        dmp.clone(),
+    )
+    .map_err(|e| e.to_string())?;
+    let rounds = a.get_one::<usize>("learn").copied().unwrap_or(0);
+    let seed = a.get_one::<u64>("seed").copied().unwrap_or(1);
+    let cfg = PracticeConfig {
+        rounds,
+        per_round: a.get_one::<usize>("per-round").copied().unwrap_or(20),
+        exploration: Exploration {
+            scale: if rounds > 0 { 1.0 } else { 0.0 },
+            ..Exploration::default()
+        },
+        improve: ImproveConfig {
+            seed,
+            ..ImproveConfig::default()
+        },
+        seed,
+        ..PracticeConfig::default()
+    };
+    let started = std::time::Instant::now();
+    let result = practice::practice(&population, &policy, &dmp, &task, &trainer, &cfg, |r| {
+        eprintln!(
+            "[simulate] round {}: {} hand-overs, distance to the preferred point {:.1} cm mean ({:.1} cm the policy's mean point), reach {:.2} s, {} not taken",
+            r.round,
+            r.hand_overs,
+            r.mean_distance * 100.0,
+            r.mean_policy_distance * 100.0,
+            r.mean_reach_time,
+            r.not_taken
+        );
+    })
+    .map_err(|e| e.to_string())?;
+    let r3 = |v: f64| (v * 1000.0).round() / 1000.0;
+    let rounds_json: Vec<serde_json::Value> = result
+        .rounds
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "round": r.round,
+                "exploration": r3(r.exploration),
+                "policy_version": r.policy_version,
+                "hand_overs": r.hand_overs,
+                "mean_distance": r3(r.mean_distance),
+                "max_distance": r3(r.max_distance),
+                "mean_policy_distance": r3(r.mean_policy_distance),
+                "mean_reach_time": r3(r.mean_reach_time),
+                "not_taken": r.not_taken,
+                "violations": r.violations,
+            })
+        })
+        .collect();
+    let updates: Vec<serde_json::Value> = result
+        .updates
+        .iter()
+        .map(|u| {
+            serde_json::json!({
+                "version": u.version,
+                "parent": u.parent_version,
+                "kl": r3(u.kl),
+                "bound_scale": r3(u.bound_scale),
+                "largest_point_move_m": r3(u.largest_point_move_m),
+                "model_r2": r3(u.model_r2),
+                "contexts": u.contexts.iter().map(|c| serde_json::json!({
+                    "posture": c.posture,
+                    "episodes": c.episodes,
+                    "point_before": c.point_before.map(r3),
+                    "point_after": c.point_after.map(r3),
+                    "predicted_before": r3(c.predicted_before),
+                    "predicted_after": r3(c.predicted_after),
+                    "tau_moved_s": r3(c.tau_moved_s),
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let out = serde_json::json!({
+        "receivers": file.display().to_string(),
+        "per_round": cfg.per_round,
+        "seed": seed,
+        "seconds": (started.elapsed().as_secs_f64() * 10.0).round() / 10.0,
+        "rounds": rounds_json,
+        "updates": updates,
+    });
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?
+    );
+    if let Some(bag) = a.get_one::<PathBuf>("record") {
+        let written = hsr_handover::learning::episodes::write_bag(&result.episodes, bag)
+            .map_err(|e| e.to_string())?;
+        eprintln!(
+            "wrote {} episodes to {}",
+            written.message_count,
+            bag.display()
+        );
+    }
+    if let Some(plot) = a.get_one::<PathBuf>("plot") {
+        practice::figure(
+            &result.rounds,
+            &format!("learning from hand-overs: {}", file.display()),
+        )
+        .save_svg(plot)
+        .map_err(|e| format!("{}: {e}", plot.display()))?;
+        eprintln!("wrote {}", plot.display());
+    }
+    let violations: usize = result.rounds.iter().map(|r| r.violations).sum();
+    Ok(if violations == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

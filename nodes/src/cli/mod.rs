@@ -13,6 +13,7 @@ pub mod dmp;
 pub mod handover;
 pub mod kinematics;
 pub mod launch;
+pub mod learn;
 pub mod train;
 
 pub use args::CmdError;
@@ -31,6 +32,7 @@ const GROUPS: &[(Commands, Dispatch)] = &[
     (dmp::commands, dmp::dispatch),
     (bag::commands, bag::dispatch),
     (train::commands, train::dispatch),
+    (learn::commands, learn::dispatch),
     (kinematics::commands, kinematics::dispatch),
     (launch::commands, launch::dispatch),
 ];

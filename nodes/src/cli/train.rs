@@ -145,7 +145,7 @@ fn progress_line(p: &Progress) {
 
 /// The DMP path as the policy file should reference it: relative when it is next to the
 /// output, else absolute.
-fn dmp_reference(dmp: &Path, out: &Path) -> PathBuf {
+pub(crate) fn dmp_reference(dmp: &Path, out: &Path) -> PathBuf {
     let abs = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let out_dir = out
         .parent()

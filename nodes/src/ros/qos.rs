@@ -35,6 +35,15 @@ pub const fn latched() -> QosProfile {
     reliable(1).durability(Durability::TransientLocal)
 }
 
+/// A history late joiners read (transient-local, reliable, keep-last `depth`): the
+/// hand-over episodes, so a recorder started after some goals still gets them.
+pub const fn history(depth: usize) -> QosProfile {
+    reliable(depth).durability(Durability::TransientLocal)
+}
+
+/// Depth of [`history`] for `/handover/episodes`.
+pub const EPISODE_HISTORY: usize = 100;
+
 /// rclcpp's action client QoS: goal/result/cancel services and feedback reliable,
 /// volatile, depth 10; status transient-local, depth 1.
 pub fn action_client() -> ActionClientQosPolicies {

@@ -90,6 +90,10 @@ fn plan() -> HandoverPlan {
         basis_overlap: 0.5,
         alpha_g: 0.0,
         task_id: "3f2a".into(),
+        policy_version: "5e1d2c3b4a09".into(),
+        omega_labels: vec!["goal_x".into(), "tau".into()],
+        omega: vec![0.7, 4.0],
+        exploration: vec![0.01, 0.0],
     }
 }
 

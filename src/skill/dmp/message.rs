@@ -59,6 +59,11 @@ impl PositionDmp {
             basis_overlap: params.overlap,
             alpha_g: params.alpha_g.unwrap_or(0.0),
             task_id: String::new(),
+            // the policy's part (its version, omega and the draw) is the policy's to fill
+            policy_version: String::new(),
+            omega_labels: Vec::new(),
+            omega: Vec::new(),
+            exploration: Vec::new(),
         }
     }
 

@@ -1,5 +1,5 @@
 //! The hand-over's settings (what the `dmp_executor` node's parameters become, see
-//! [`params`](super::params)): limits, timeouts, the command mode, the release detector.
+//! `params.rs`): limits, timeouts, the command mode, the release detector.
 
 use super::release::{CusumFz, PullDetector, PullSettings, ReleaseDetector};
 use crate::motion::{executor::ExecutorConfig, poses::NamedPose};

@@ -1,4 +1,4 @@
-//! What the hand-over state machine ([`task`](super::task)) is told and what it does:
+//! What the hand-over state machine (`task.rs`) is told and what it does:
 //! events in (time, joint states, odometry, receiver context, wrist force, plans, the goal
 //! and its cancel, ratings), commands out (trajectories, the task for the policy, feedback,
 //! status, the result, the episode).

@@ -8,9 +8,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::{
+    config::{CommandMode, TaskConfig},
     payload::PayloadSettings,
     release::PullSettings,
-    task::{CommandMode, TaskConfig},
 };
 use crate::motion::{executor::ExecutorConfig, limiters::SpeedSeparation};
 

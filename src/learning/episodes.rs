@@ -16,7 +16,7 @@
 //! The rehearsal terms of `params/training/train.yaml` that keep a motion smooth and within
 //! the limits (jerk, counter clearance, slow-down by the limits, refusal — not the position,
 //! shape and duration terms, whose targets are what the episodes replace) are added by
-//! [`improve`](super::improve) for every sample it scores.
+//! `improve.rs` for every sample it scores.
 //!
 //! # Which episodes are used
 //!

@@ -480,7 +480,7 @@ impl LinearPolicy {
     }
 
     /// [`LinearPolicy::plan`] with `exploration` added to the mean `omega` (outputs order;
-    /// empty: the mean), as [`Exploration::draw`](super::exploration::Exploration::draw)
+    /// empty: the mean), as `Exploration::draw` (`exploration.rs`)
     /// makes it.
     pub fn plan_explored(
         &self,

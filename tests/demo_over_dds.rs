@@ -6,6 +6,7 @@
 //! rosbags; no recorded joint state leaves its limits and the hand never exceeds the speed
 //! limit.
 
+use hsr_handover::handover::report;
 use hsr_handover::motion::poses::NamedPose;
 use hsr_handover::{
     io::bag::BagReader,
@@ -13,7 +14,9 @@ use hsr_handover::{
     motion::limits,
     perception::posture::Posture,
 };
-use hsr_handover_msgs::{nav_msgs::Odometry, sensor_msgs::JointState};
+use hsr_handover_msgs::{
+    hsr_handover_msgs::ExecuteHandoverResult, nav_msgs::Odometry, sensor_msgs::JointState,
+};
 use hsr_handover_nodes::demo::{self, DemoOptions};
 use hsr_handover_tests::{private_domain, repo};
 
@@ -103,7 +106,64 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
     );
 
     limits_held(&bag);
+    report_shows_each_handover(&bag, report.outcomes.len());
+    foxglove_layout_shows_what_the_bag_holds(&bag);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `handover report`'s page of the demo's bag: one section per goal with its outcome, the
+/// detector's firing where the feedback says RELEASING, and the gripper opening command
+/// (read from its own topic) following it within 0.3 s.
+fn report_shows_each_handover(bag: &BagReader, goals: usize) {
+    let kin = HsrKinematics::default_model();
+    let speed = hsr_handover::motion::limiters::SpeedSeparation::default();
+    let (traces, skipped) = report::traces(bag, &kin, &speed).expect("the demo bag has a report");
+    assert_eq!(skipped, 0, "every message of the report's topics decodes");
+    assert_eq!(traces.len(), goals, "one trace per goal");
+    for t in &traces {
+        let e = t.episode.as_ref().expect("each goal has its episode");
+        assert_eq!(
+            e.outcome,
+            ExecuteHandoverResult::HANDED_OVER,
+            "{}",
+            e.reason
+        );
+        let fired = t.fired_at.expect("the detector fired");
+        assert!(
+            fired > 0.0 && fired < t.duration,
+            "fired at {fired} of {}",
+            t.duration
+        );
+        let open = t
+            .gripper_commands
+            .iter()
+            .find(|(at, g)| *at >= fired - 0.05 && *g > 0.5)
+            .unwrap_or_else(|| {
+                panic!(
+                    "a gripper open command after {fired}: {:?}",
+                    t.gripper_commands
+                )
+            });
+        assert!(
+            open.0 - fired < 0.3,
+            "opened {:.3} s after firing",
+            open.0 - fired
+        );
+        assert!(
+            !t.hand_speed.is_empty() && !t.separation.is_empty() && !t.distance_to_point.is_empty()
+        );
+    }
+    let page = report::html("demo", &traces, skipped).expect("the page renders");
+    assert_eq!(page.matches("<section class=\"handover\"").count(), goals);
+    assert_eq!(page.matches("data-outcome=\"HANDED_OVER\"").count(), goals);
+    for label in [
+        "time since the goal (s)",
+        "allowed (speed and separation)",
+        "release detector",
+        "m/s",
+    ] {
+        assert!(page.contains(label), "the page shows {label:?}");
+    }
 }
 
 /// Limits on everything the fake robot did in a recorded demo: every joint within its URDF
@@ -248,5 +308,96 @@ async fn from_start_pose(start_pose: NamedPose, offset: u16) {
         );
     }
     limits_held(&bag);
+    report_shows_each_handover(&bag, report.outcomes.len());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The messages of `topic` as JSON (field names as ROS names them; NaN is null), for the
+/// types the Foxglove layout plots.
+fn as_json(bag: &BagReader, topic: &str) -> Vec<serde_json::Value> {
+    use hsr_handover_msgs::{
+        geometry_msgs::WrenchStamped, hsr_handover_msgs::ExecuteHandoverFeedbackMessage,
+        trajectory_msgs::JointTrajectory,
+    };
+    let json = |m: hsr_handover::io::bag::RawMessage| {
+        match m.type_name.as_str() {
+            "hsr_handover_msgs/action/ExecuteHandover_FeedbackMessage" => {
+                serde_json::to_value(m.decode::<ExecuteHandoverFeedbackMessage>().unwrap())
+            }
+            "geometry_msgs/msg/WrenchStamped" => {
+                serde_json::to_value(m.decode::<WrenchStamped>().unwrap())
+            }
+            "sensor_msgs/msg/JointState" => serde_json::to_value(m.decode::<JointState>().unwrap()),
+            "trajectory_msgs/msg/JointTrajectory" => {
+                serde_json::to_value(m.decode::<JointTrajectory>().unwrap())
+            }
+            other => {
+                panic!("the layout plots {topic} of type {other}, which this test does not decode")
+            }
+        }
+        .expect("to JSON")
+    };
+    bag.topic_messages(topic)
+        .expect("the topic is in the bag")
+        .map(|m| json(m.expect("it reads")))
+        .collect()
+}
+
+/// `params/foxglove/handover_layout.json` (docs/foxglove.md): every topic it names is in the
+/// demo's bag with messages, every plotted message path resolves to a number in that topic's
+/// first message, and a `/joint_states.position[i]` series is labelled with joint i's name.
+fn foxglove_layout_shows_what_the_bag_holds(bag: &BagReader) {
+    let text = std::fs::read_to_string(repo("params/foxglove/handover_layout.json")).unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&text).expect("the layout is JSON");
+    let panels = layout["configById"].as_object().expect("configById");
+    let topics: Vec<String> = bag.topics().iter().map(|t| t.name.clone()).collect();
+    let mut plotted = 0;
+    for (id, config) in panels {
+        if let Some(t) = config["topicPath"].as_str() {
+            assert!(
+                bag.topic(t).is_ok_and(|i| i.message_count > 0),
+                "{id}: {t} is not in the bag: {topics:?}"
+            );
+        }
+        for path in config["paths"].as_array().into_iter().flatten() {
+            let value = path["value"].as_str().expect("a path's value");
+            let topic = topics
+                .iter()
+                .filter(|t| value.starts_with(&format!("{t}.")))
+                .max_by_key(|t| t.len())
+                .unwrap_or_else(|| panic!("{id}: {value} names no topic of the bag: {topics:?}"));
+            let messages = as_json(bag, topic);
+            let resolve = |json: &serde_json::Value| {
+                let mut v = json.clone();
+                for field in value[topic.len() + 1..].split('.') {
+                    let (name, index) = match field.split_once('[') {
+                        Some((n, i)) => {
+                            (n, Some(i.trim_end_matches(']').parse::<usize>().unwrap()))
+                        }
+                        None => (field, None),
+                    };
+                    v = v[name].clone();
+                    if let Some(i) = index {
+                        v = v[i].clone();
+                    }
+                }
+                v
+            };
+            assert!(
+                messages.iter().any(|m| resolve(m).is_number()),
+                "{id}: {value} is never a number in {topic} (first: {})",
+                resolve(&messages[0])
+            );
+            if let Some(i) = value.strip_prefix("/joint_states.position[") {
+                let i: usize = i.trim_end_matches(']').parse().unwrap();
+                assert_eq!(
+                    messages[0]["name"][i].as_str(),
+                    path["label"].as_str(),
+                    "{id}: {value}"
+                );
+            }
+            plotted += 1;
+        }
+    }
+    assert!(plotted >= 10, "the layout plots {plotted} series");
 }

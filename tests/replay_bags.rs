@@ -8,14 +8,17 @@
 //!   and that the executor holds once it is (every replay ends with the receiver lost: the
 //!   detections stop).
 
-use hsr_handover::motion::poses::NamedPose;
+use hsr_handover::handover::report;
+use hsr_handover::motion::{
+    kinematics::HsrKinematics, limiters::SpeedSeparation, poses::NamedPose,
+};
 use hsr_handover::{
     io::bag::BagReader,
     perception::posture::Posture,
     perception::scenario::{self, Scenario},
 };
 use hsr_handover_msgs::{
-    hsr_handover_msgs::{HandoverPlan, ReceiverContext},
+    hsr_handover_msgs::{ExecuteHandoverFeedback as Phase, HandoverPlan, ReceiverContext},
     trajectory_msgs::JointTrajectory,
 };
 use hsr_handover_nodes::demo::{self, DemoOptions};
@@ -80,7 +83,7 @@ async fn replay(name: &str, offset: u16) {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(SIM_RATE);
-    demo::run_demo_at(&opts, demo::Replay::sim_time(rate))
+    let run = demo::run_demo_at(&opts, demo::Replay::sim_time(rate))
         .await
         .unwrap_or_else(|e| panic!("{name}: the suite runs: {e}"));
 
@@ -198,7 +201,58 @@ async fn replay(name: &str, offset: u16) {
             "{name}: the executor holds when the receiver is lost"
         );
     }
+    report_shows_each_goal(name, &bag, run.outcomes.len());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `handover report`'s page of a replay: one section per goal sent, each that ended with its
+/// episode (the outcome the run reported), and the hand's speed wherever it approached.
+fn report_shows_each_goal(name: &str, bag: &BagReader, goals: usize) {
+    let kin = HsrKinematics::default_model();
+    let speed = SpeedSeparation::default();
+    let traces = match report::traces(bag, &kin, &speed) {
+        Ok((t, skipped)) => {
+            assert_eq!(
+                skipped, 0,
+                "{name}: every message of the report's topics decodes"
+            );
+            t
+        }
+        Err(e) => panic!("{name}: no report: {e}"),
+    };
+    // every goal that ended has its section with its episode; a goal sent after the last
+    // loss may still be waiting when the replay ends (its section says it has no result)
+    let ended = traces.iter().filter(|t| t.episode.is_some()).count();
+    assert_eq!(
+        ended, goals,
+        "{name}: one section with an episode per goal that ended"
+    );
+    assert!(
+        traces.iter().rev().skip(1).all(|t| t.episode.is_some()),
+        "{name}: only the last goal may still be running at the end"
+    );
+    for t in &traces {
+        let reason = t
+            .episode
+            .as_ref()
+            .map_or("still running", |e| e.reason.as_str());
+        assert!(
+            !t.distance_to_point.is_empty() && !t.phases.is_empty(),
+            "{name}: {reason}"
+        );
+        if t.phases.iter().any(|(_, p)| *p == Phase::APPROACHING) {
+            assert!(
+                !t.hand_speed.is_empty(),
+                "{name}: the approach's speed is shown"
+            );
+        }
+    }
+    let page = report::html(name, &traces, 0).expect("the page renders");
+    assert_eq!(
+        page.matches("<section class=\"handover\"").count(),
+        traces.len(),
+        "{name}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]

@@ -376,3 +376,34 @@ fn the_documented_cli_is_the_cli() {
         }
     }
 }
+
+/// `handover report` on a bag with no hand-over in it (a detections bag) or on no bag at all
+/// says why and writes nothing; on a corrupt params file it names the file.
+#[test]
+fn a_report_of_a_bag_without_handovers_says_why_and_writes_nothing() {
+    let dir = scratch("report");
+    let page = dir.join("page.html");
+    let page_s = page.to_str().unwrap();
+    let detections = repo("bags/receiver_standing");
+    let o = handover(&["report", detections.to_str().unwrap(), "-o", page_s]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("has no hand-over goal"), "{}", text(&o));
+    let missing = dir.join("no_such_bag");
+    let o = handover(&["report", missing.to_str().unwrap(), "-o", page_s]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("no_such_bag"), "{}", text(&o));
+    let bad = dir.join("bad.yaml");
+    std::fs::write(&bad, "dmp_executor: [not, a, map").unwrap();
+    let o = handover(&[
+        "report",
+        detections.to_str().unwrap(),
+        "-o",
+        page_s,
+        "--params",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("bad.yaml"), "{}", text(&o));
+    assert!(!page.exists(), "no page is written");
+    let _ = std::fs::remove_dir_all(&dir);
+}

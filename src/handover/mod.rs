@@ -10,6 +10,7 @@
 //! | its settings | [`config`] |
 //! | one hand-over as the robot did it, for learning | [`episode`] |
 //! | the executor node's parameters, validated | [`params`] |
+//! | a bag's hand-overs as a page to look at | [`report`] |
 
 pub mod config;
 pub mod episode;
@@ -17,4 +18,5 @@ pub mod events;
 pub mod params;
 pub mod payload;
 pub mod release;
+pub mod report;
 pub mod task;

@@ -94,6 +94,11 @@ impl Panel {
         self
     }
 
+    /// Whether any of its points is finite (a panel without one cannot be drawn).
+    pub fn has_data(&self) -> bool {
+        self.ranges().is_some()
+    }
+
     /// Axis ranges over the finite points, padded by 5 %; `None` when nothing is finite.
     fn ranges(&self) -> Option<((f64, f64), (f64, f64))> {
         let pts = self
@@ -163,6 +168,15 @@ impl Figure {
 
     /// Writes the figure as an SVG file.
     pub fn save_svg(&self, path: &Path) -> Result<(), PlotError> {
+        let svg = self.to_svg()?;
+        std::fs::write(path, svg).map_err(|e| PlotError::Draw {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })
+    }
+
+    /// The figure as SVG text (to inline in a page).
+    pub fn to_svg(&self) -> Result<String, PlotError> {
         if self.panels.is_empty() {
             return Err(PlotError::Empty(self.title.clone()));
         }
@@ -172,7 +186,7 @@ impl Figure {
             .map(|p| p.ranges().ok_or_else(|| PlotError::NoData(p.title.clone())))
             .collect::<Result<Vec<_>, _>>()?;
         let err = |e: &dyn std::fmt::Display| PlotError::Draw {
-            path: path.display().to_string(),
+            path: self.title.clone(),
             reason: e.to_string(),
         };
         let cols = self.columns.min(self.panels.len());
@@ -181,70 +195,73 @@ impl Figure {
             self.panel_size.0 * cols as u32,
             self.panel_size.1 * rows as u32 + 40,
         );
-        let root = SVGBackend::new(path, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let root = root
-            .titled(&self.title, ("sans-serif", 20))
-            .map_err(|e| err(&e))?;
-        for ((area, panel), ((x0, x1), (y0, y1))) in root
-            .split_evenly((rows, cols))
-            .iter()
-            .zip(&self.panels)
-            .zip(ranges)
+        let mut svg = String::new();
         {
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, ("sans-serif", 15))
-                .margin(10)
-                .x_label_area_size(34)
-                .y_label_area_size(52)
-                .build_cartesian_2d(x0..x1, y0..y1)
+            let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| err(&e))?;
+            let root = root
+                .titled(&self.title, ("sans-serif", 20))
                 .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .x_desc(panel.x_label.as_str())
-                .y_desc(panel.y_label.as_str())
-                .light_line_style(WHITE.mix(0.0))
-                .draw()
-                .map_err(|e| err(&e))?;
-            let mut next_colour = 0;
-            for s in &panel.series {
-                let colour = match s.style {
-                    Style::Faint => RGBColor(150, 150, 150).to_rgba(),
-                    _ => {
-                        next_colour += 1;
-                        TAB10[(next_colour - 1) % TAB10.len()].to_rgba()
-                    }
-                };
-                let pts = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|(x, y)| x.is_finite() && y.is_finite());
-                let anno = match s.style {
-                    Style::Line => chart
-                        .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                        .map_err(|e| err(&e))?,
-                    Style::Faint => chart
-                        .draw_series(LineSeries::new(pts, colour.stroke_width(1)))
-                        .map_err(|e| err(&e))?,
-                    Style::Points => chart
-                        .draw_series(pts.map(|p| Circle::new(p, 2, colour.filled())))
-                        .map_err(|e| err(&e))?,
-                };
-                anno.label(s.name.as_str()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                });
+            for ((area, panel), ((x0, x1), (y0, y1))) in root
+                .split_evenly((rows, cols))
+                .iter()
+                .zip(&self.panels)
+                .zip(ranges)
+            {
+                let mut chart = ChartBuilder::on(area)
+                    .caption(&panel.title, ("sans-serif", 15))
+                    .margin(10)
+                    .x_label_area_size(34)
+                    .y_label_area_size(52)
+                    .build_cartesian_2d(x0..x1, y0..y1)
+                    .map_err(|e| err(&e))?;
+                chart
+                    .configure_mesh()
+                    .x_desc(panel.x_label.as_str())
+                    .y_desc(panel.y_label.as_str())
+                    .light_line_style(WHITE.mix(0.0))
+                    .draw()
+                    .map_err(|e| err(&e))?;
+                let mut next_colour = 0;
+                for s in &panel.series {
+                    let colour = match s.style {
+                        Style::Faint => RGBColor(150, 150, 150).to_rgba(),
+                        _ => {
+                            next_colour += 1;
+                            TAB10[(next_colour - 1) % TAB10.len()].to_rgba()
+                        }
+                    };
+                    let pts = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|(x, y)| x.is_finite() && y.is_finite());
+                    let anno = match s.style {
+                        Style::Line => chart
+                            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                            .map_err(|e| err(&e))?,
+                        Style::Faint => chart
+                            .draw_series(LineSeries::new(pts, colour.stroke_width(1)))
+                            .map_err(|e| err(&e))?,
+                        Style::Points => chart
+                            .draw_series(pts.map(|p| Circle::new(p, 2, colour.filled())))
+                            .map_err(|e| err(&e))?,
+                    };
+                    anno.label(s.name.as_str()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+                    });
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK.mix(0.4))
+                    .position(SeriesLabelPosition::UpperRight)
+                    .draw()
+                    .map_err(|e| err(&e))?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| err(&e))?;
+            root.present().map_err(|e| err(&e))?;
         }
-        root.present().map_err(|e| err(&e))?;
-        Ok(())
+        Ok(svg)
     }
 }
 

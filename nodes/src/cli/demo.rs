@@ -89,6 +89,14 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
         report.bag.display(),
         report.bag.display()
     );
+    let page = super::report::default_output(&report.bag);
+    match crate::share::find("params/dmp_executor.yaml")
+        .map_err(|e| super::CmdError::from(e.to_string()))
+        .and_then(|params| super::report::write(&report.bag, &page, &params))
+    {
+        Ok(_) => println!("report: {} (open it in a browser)", page.display()),
+        Err(e) => println!("no report: {}", e.message()),
+    }
     if report.object_fell() {
         println!("the object FELL: the gripper opened while nobody held it");
     }

@@ -14,6 +14,7 @@ pub mod handover;
 pub mod kinematics;
 pub mod launch;
 pub mod learn;
+pub mod report;
 pub mod train;
 
 pub use args::CmdError;
@@ -33,6 +34,7 @@ const GROUPS: &[(Commands, Dispatch)] = &[
     (bag::commands, bag::dispatch),
     (train::commands, train::dispatch),
     (learn::commands, learn::dispatch),
+    (report::commands, report::dispatch),
     (kinematics::commands, kinematics::dispatch),
     (launch::commands, launch::dispatch),
 ];

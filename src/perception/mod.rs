@@ -7,8 +7,10 @@
 //! | the context estimator (detections → posture, position) | [`estimation`] |
 //! | posture estimate vs ground truth | [`scoring`] |
 //! | synthetic receivers and their detections (scenario bags) | [`scenario`] |
+//! | a family of varied cameras and timelines, tuned on part, reported on the rest | [`family`] |
 
 pub mod estimation;
+pub mod family;
 pub mod posture;
 pub mod scenario;
 pub mod scoring;

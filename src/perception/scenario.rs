@@ -66,6 +66,46 @@ pub struct Scenario {
     /// What the suite must do with this bag (replay tests compare against it).
     #[serde(default)]
     pub expected: Option<Expected>,
+    /// The camera of the image boxes (default: the suite's 640 x 480 wide-angle camera).
+    #[serde(default, skip_serializing_if = "SynthCamera::is_default")]
+    pub camera: SynthCamera,
+}
+
+/// A pinhole camera looking along the robot's +x, for the image boxes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SynthCamera {
+    /// Image size (px).
+    pub width: f64,
+    pub height: f64,
+    /// Focal length (px).
+    pub focal: f64,
+    /// Height of the optical centre above the floor (m).
+    pub mount_height: f64,
+    /// The head tilts to look at the receiver's box centre (as the HSR's head does when it
+    /// tracks a person), boxes are the projection of all eight corners, a box wholly outside
+    /// the image is not detected, and a lying receiver lies across the view. Without it (the
+    /// suite's scenario bags) the camera looks level and sees a lying body's full length.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub tilt_to_receiver: bool,
+}
+
+impl Default for SynthCamera {
+    fn default() -> Self {
+        SynthCamera {
+            width: 640.0,
+            height: 480.0,
+            focal: 250.0,
+            mount_height: 1.0,
+            tilt_to_receiver: false,
+        }
+    }
+}
+
+impl SynthCamera {
+    fn is_default(&self) -> bool {
+        *self == SynthCamera::default()
+    }
 }
 
 /// Another person in view (never the receiver).
@@ -114,11 +154,6 @@ fn body(label: &str) -> Option<[f64; 4]> {
     POSTURES.iter().find(|c| c.name == label).map(|c| c.body)
 }
 
-/// Pinhole model of the synthetic head camera (640 x 480, wide angle).
-const IMAGE: [f64; 2] = [640.0, 480.0];
-const FOCAL: f64 = 250.0;
-const CAMERA_HEIGHT: f64 = 1.0;
-
 /// One generated frame.
 #[derive(Debug, Clone)]
 pub struct Frame {
@@ -150,15 +185,28 @@ impl Scenario {
         self.spans.iter().map(|s| s.end).fold(0.0, f64::max)
     }
 
+    /// The receiver's body box for a posture label. With a camera that projects truly (tilting
+    /// to the receiver), a lying body lies across the view, as a bed the robot comes to from
+    /// its side (seen end-on, a body's image box cannot tell lying from standing).
+    fn body_of(&self, label: &str) -> Option<[f64; 4]> {
+        let mut b = body(label)?;
+        if self.camera.tilt_to_receiver && b[0] > b[1] {
+            b.swap(0, 1);
+        }
+        Some(b)
+    }
+
     /// Body box at `t`, blending through transitions.
     fn body_at(&self, t: f64) -> Option<[f64; 4]> {
         let i = self.spans.iter().position(|s| t >= s.start && t < s.end)?;
         let s = &self.spans[i];
         if s.label != "transition" {
-            return body(&s.label);
+            return self.body_of(&s.label);
         }
-        let before = i.checked_sub(1).and_then(|j| body(&self.spans[j].label))?;
-        let after = self.spans.get(i + 1).and_then(|n| body(&n.label))?;
+        let before = i
+            .checked_sub(1)
+            .and_then(|j| self.body_of(&self.spans[j].label))?;
+        let after = self.spans.get(i + 1).and_then(|n| self.body_of(&n.label))?;
         let a = ((t - s.start) / (s.end - s.start)).clamp(0.0, 1.0);
         let mut out = [0.0; 4];
         for k in 0..4 {
@@ -174,6 +222,7 @@ impl Scenario {
         let mut rng_extra = Rng::new(self.seed ^ 0x0CC1_0DED);
         let n = (self.duration() * self.rate_hz).floor() as usize;
         let mut out = Vec::with_capacity(n);
+        let mut tilt: f64 = 0.0;
         for k in 0..n {
             let t = k as f64 / self.rate_hz;
             if rng.uniform() < self.dropout {
@@ -189,6 +238,7 @@ impl Scenario {
                 header: Header::new("base_footprint", stamp),
                 detections: vec![],
             };
+            // the head's tilt follows the receiver; without one in view it stays where it was
             if let Some(b) = self.body_at(t) {
                 let noisy = |v: f64, rng: &mut Rng| v * (1.0 + self.noise * rng.normal());
                 let size = [
@@ -210,7 +260,10 @@ impl Scenario {
                     pos[2] += hidden / 2.0;
                 }
                 d3.detections.push(det3("1", "person", score, pos, size));
-                d2.detections.push(det2("1", "person", score, pos, size));
+                // the head looks at the body's centre (where the whole body is)
+                tilt = (self.camera.mount_height - b[3]).atan2(pos[0]);
+                d2.detections
+                    .extend(project(&self.camera, tilt, "1", "person", score, pos, size));
             }
             for by in &self.bystanders {
                 if t < by.from || t >= by.until {
@@ -225,7 +278,15 @@ impl Scenario {
                 ];
                 let size = [bb[0], bb[1], bb[2]];
                 d3.detections.push(det3(&by.id, "person", 0.85, pos, size));
-                d2.detections.push(det2(&by.id, "person", 0.85, pos, size));
+                d2.detections.extend(project(
+                    &self.camera,
+                    tilt,
+                    &by.id,
+                    "person",
+                    0.85,
+                    pos,
+                    size,
+                ));
             }
             if self.clutter {
                 d3.detections.push(det3(
@@ -235,15 +296,23 @@ impl Scenario {
                     [3.5, -1.0, 0.87],
                     [0.35, 0.5, 1.75],
                 ));
-                d2.detections.push(det2(
+                d2.detections.extend(project(
+                    &self.camera,
+                    tilt,
                     "2",
                     "person",
                     0.8,
                     [3.5, -1.0, 0.87],
                     [0.35, 0.5, 1.75],
                 ));
-                d2.detections
-                    .push(det2("7", "chair", 0.7, [1.2, 0.8, 0.45], [0.5, 0.5, 0.9]));
+                d2.detections.push(det2(
+                    &self.camera,
+                    "7",
+                    "chair",
+                    0.7,
+                    [1.2, 0.8, 0.45],
+                    [0.5, 0.5, 0.9],
+                ));
             }
             out.push(Frame { t_ns, d2, d3 });
         }
@@ -289,23 +358,105 @@ fn det3(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Det
     }
 }
 
+/// The image box of a robot-frame box: [`tilted`] for a camera that tilts to the receiver,
+/// else [`det2`].
+fn project(
+    cam: &SynthCamera,
+    tilt: f64,
+    id: &str,
+    class: &str,
+    score: f64,
+    pos: [f64; 3],
+    size: [f64; 3],
+) -> Option<Detection2D> {
+    if cam.tilt_to_receiver {
+        tilted(cam, tilt, id, class, score, pos, size)
+    } else {
+        Some(det2(cam, id, class, score, pos, size))
+    }
+}
+
+/// The image box of a robot-frame box seen by a camera pitched down by `tilt` (rad): the
+/// eight corners projected, the box clipped to the image; `None` if it is wholly outside
+/// the image or behind the camera.
+fn tilted(
+    cam: &SynthCamera,
+    tilt: f64,
+    id: &str,
+    class: &str,
+    score: f64,
+    pos: [f64; 3],
+    size: [f64; 3],
+) -> Option<Detection2D> {
+    let (sin, cos) = tilt.sin_cos();
+    let (mut u0, mut u1, mut v0, mut v1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for k in 0..8 {
+        let corner =
+            |axis: usize| pos[axis] + if k >> axis & 1 == 1 { 0.5 } else { -0.5 } * size[axis];
+        let (x, y, dz) = (corner(0), corner(1), corner(2) - cam.mount_height);
+        let forward = x * cos - dz * sin;
+        let up = x * sin + dz * cos;
+        if forward < 0.05 {
+            return None; // a corner at or behind the camera: no detector reports it
+        }
+        let u = cam.width / 2.0 - cam.focal * y / forward;
+        let v = cam.height / 2.0 - cam.focal * up / forward;
+        (u0, u1, v0, v1) = (u0.min(u), u1.max(u), v0.min(v), v1.max(v));
+    }
+    let (u0, u1) = (u0.clamp(0.0, cam.width), u1.clamp(0.0, cam.width));
+    let (v0, v1) = (v0.clamp(0.0, cam.height), v1.clamp(0.0, cam.height));
+    if u1 - u0 < 1.0 || v1 - v0 < 1.0 {
+        return None;
+    }
+    Some(Detection2D {
+        header: Header::default(),
+        results: hypothesis(class, score),
+        bbox: BoundingBox2D {
+            center: Pose2D {
+                position: Point2D {
+                    x: (u0 + u1) / 2.0,
+                    y: (v0 + v1) / 2.0,
+                },
+                theta: 0.0,
+            },
+            size_x: u1 - u0,
+            size_y: v1 - v0,
+        },
+        id: id.into(),
+    })
+}
+
 /// Projects a robot-frame box into the synthetic camera (looking along +x), clipped to the image.
-fn det2(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Detection2D {
+fn det2(
+    cam: &SynthCamera,
+    id: &str,
+    class: &str,
+    score: f64,
+    pos: [f64; 3],
+    size: [f64; 3],
+) -> Detection2D {
+    let image = [cam.width, cam.height];
+    let focal = cam.focal;
     let depth = (pos[0] - size[0] / 2.0).max(0.3);
-    let u = |y: f64| IMAGE[0] / 2.0 - FOCAL * y / depth;
-    let v = |z: f64| IMAGE[1] / 2.0 - FOCAL * (z - CAMERA_HEIGHT) / depth;
+    let u = |y: f64| image[0] / 2.0 - focal * y / depth;
+    let v = |z: f64| image[1] / 2.0 - focal * (z - cam.mount_height) / depth;
     let (u0, u1) = (
-        u(pos[1] + size[1] / 2.0).clamp(0.0, IMAGE[0]),
-        u(pos[1] - size[1] / 2.0).clamp(0.0, IMAGE[0]),
+        u(pos[1] + size[1] / 2.0).clamp(0.0, image[0]),
+        u(pos[1] - size[1] / 2.0).clamp(0.0, image[0]),
     );
     let (v0, v1) = (
-        v(pos[2] + size[2] / 2.0).clamp(0.0, IMAGE[1]),
-        v(pos[2] - size[2] / 2.0).clamp(0.0, IMAGE[1]),
+        v(pos[2] + size[2] / 2.0).clamp(0.0, image[1]),
+        v(pos[2] - size[2] / 2.0).clamp(0.0, image[1]),
     );
     // A box lying along x shows its length in the image only partly (seen end-on): use its
     // larger horizontal extent, as a camera looking at a bed from the side would.
     let w = if size[0] > size[1] {
-        (FOCAL * size[0] / depth).min(IMAGE[0])
+        (focal * size[0] / depth).min(image[0])
     } else {
         u1 - u0
     };
@@ -348,6 +499,7 @@ pub fn stand_sit_lie() -> Scenario {
         start_ns: 1_760_000_000_000_000_000,
         occlusion: 0.0,
         bystanders: vec![],
+        camera: SynthCamera::default(),
         expected: Some(Expected {
             postures: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
             plans: vec![Posture::Standing, Posture::Sitting, Posture::Lying],
@@ -389,6 +541,7 @@ fn base(
         start_ns: 1_760_000_000_000_000_000,
         occlusion: 0.03,
         bystanders: vec![],
+        camera: SynthCamera::default(),
         expected: Some(expected),
     }
 }

@@ -26,7 +26,7 @@ use crate::{
 
 /// Whether member `seed` is held out (not used to choose the estimator's parameters).
 pub fn is_held_out(seed: u64) -> bool {
-    seed % 3 != 0
+    !seed.is_multiple_of(3)
 }
 
 /// The member of the family with this seed.

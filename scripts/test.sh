@@ -53,13 +53,14 @@ fi
 cat "$setup_log"
 rm -f "$setup_log"
 export HSR_ROS_PYTHON="$PWD/$venv/bin/python"
-# Four tests at a time in each test binary (libtest's default is one per core). The DDS
+# Three tests at a time in each test binary (libtest's default is one per core). The DDS
 # tests mostly wait on the network and the clock: at two at a time the DDS binary used 20 %
-# of two cores (146 s wall, 60 s CPU); at four it takes 86 s and the nodes suite 48 s instead
-# of 83 s, and both still pass with two CPU-bound loops running beside them. At eight,
-# starved nodes miss their deadlines (stale detections, tracking errors), so four it is.
-# Each test has its own domain.
-export RUST_TEST_THREADS="${RUST_TEST_THREADS:-4}"
+# of two cores (146 s wall, 60 s CPU). At four it took 86 s, until the start-pose demos on
+# simulated time at 5x joined it: on 2026-12-22 (2-core VM, idle) two of three runs at four
+# failed three timing-bound tests each (tracking errors, a stop that came late: starved
+# nodes), in 101-103 s; at three it passes, in 131 s. At eight, starved nodes miss their
+# deadlines every time. Each test has its own domain.
+export RUST_TEST_THREADS="${RUST_TEST_THREADS:-3}"
 # A DDS test binary that hangs is stopped by its watchdog (tests/support: thread stacks to
 # stderr and to $HSR_HANG_REPORTS); then the suite runs once more, and must pass.
 export HSR_HANG_REPORTS="${CARGO_TARGET_DIR:-$PWD/target}/hang-reports"

@@ -244,7 +244,9 @@ fn limits_held(bag: &BagReader) {
 /// the arm when it has grasped the object, every posture gets its hand-over: the operator
 /// puts the arm back in the pose after each one. The approach includes the arm's
 /// reconfiguration: at most 2 s longer than from the carry pose (3 s standing, 4 s sitting
-/// and lying, above). On simulated time at 5x.
+/// and lying, above). On simulated time at 2x: the executor skips a wrench older than 0.1 s
+/// of its clock, which at 5x is 20 ms of wall time, and on a loaded 2-core machine a pull
+/// went unseen in one of several runs of the whole binary (at 2x: 50 ms).
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn from_go_every_posture_gets_a_handover() {
     from_start_pose(NamedPose::Go, 3).await;
@@ -270,7 +272,7 @@ async fn from_start_pose(start_pose: NamedPose, offset: u16) {
         receivers: None,
         receiver_name: String::new(),
     };
-    let report = demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
+    let report = demo::run_demo_at(&opts, demo::Replay::sim_time(2.0))
         .await
         .expect("demo runs");
     for o in &report.outcomes {

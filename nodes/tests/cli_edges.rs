@@ -383,24 +383,24 @@ fn the_documented_cli_is_the_cli() {
 fn a_report_of_a_bag_without_handovers_says_why_and_writes_nothing() {
     let dir = scratch("report");
     let page = dir.join("page.html");
-    let page_s = page.to_str().unwrap();
-    let detections = repo("bags/receiver_standing");
-    let o = handover(&["report", detections.to_str().unwrap(), "-o", page_s]);
+    let path = |p: &std::path::Path| p.display().to_string();
+    let (page_s, detections) = (path(&page), path(&repo("bags/receiver_standing")));
+    let o = handover(&["report", &detections, "-o", &page_s]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("has no hand-over goal"), "{}", text(&o));
-    let missing = dir.join("no_such_bag");
-    let o = handover(&["report", missing.to_str().unwrap(), "-o", page_s]);
+    let missing = path(&dir.join("no_such_bag"));
+    let o = handover(&["report", &missing, "-o", &page_s]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("no_such_bag"), "{}", text(&o));
     let bad = dir.join("bad.yaml");
-    std::fs::write(&bad, "dmp_executor: [not, a, map").unwrap();
+    std::fs::write(&bad, "dmp_executor: [not, a, map").expect("the scratch directory is writable");
     let o = handover(&[
         "report",
-        detections.to_str().unwrap(),
+        &detections,
         "-o",
-        page_s,
+        &page_s,
         "--params",
-        bad.to_str().unwrap(),
+        &path(&bad),
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("bad.yaml"), "{}", text(&o));

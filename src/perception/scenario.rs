@@ -413,22 +413,13 @@ fn tilted(
     if u1 - u0 < 1.0 || v1 - v0 < 1.0 {
         return None;
     }
-    Some(Detection2D {
-        header: Header::default(),
-        results: hypothesis(class, score),
-        bbox: BoundingBox2D {
-            center: Pose2D {
-                position: Point2D {
-                    x: (u0 + u1) / 2.0,
-                    y: (v0 + v1) / 2.0,
-                },
-                theta: 0.0,
-            },
-            size_x: u1 - u0,
-            size_y: v1 - v0,
-        },
-        id: id.into(),
-    })
+    Some(image_box(
+        id,
+        class,
+        score,
+        [(u0 + u1) / 2.0, (v0 + v1) / 2.0],
+        [u1 - u0, v1 - v0],
+    ))
 }
 
 /// Projects a robot-frame box into the synthetic camera (looking along +x), clipped to the image.
@@ -460,19 +451,30 @@ fn det2(
     } else {
         u1 - u0
     };
+    image_box(
+        id,
+        class,
+        score,
+        [(u0 + u1) / 2.0, (v0 + v1) / 2.0],
+        [w, v1 - v0],
+    )
+}
+
+/// An image detection: its box's centre and size (px).
+fn image_box(id: &str, class: &str, score: f64, centre: [f64; 2], size: [f64; 2]) -> Detection2D {
     Detection2D {
         header: Header::default(),
         results: hypothesis(class, score),
         bbox: BoundingBox2D {
             center: Pose2D {
                 position: Point2D {
-                    x: (u0 + u1) / 2.0,
-                    y: (v0 + v1) / 2.0,
+                    x: centre[0],
+                    y: centre[1],
                 },
                 theta: 0.0,
             },
-            size_x: w,
-            size_y: v1 - v0,
+            size_x: size[0],
+            size_y: size[1],
         },
         id: id.into(),
     }

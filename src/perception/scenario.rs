@@ -305,8 +305,9 @@ impl Scenario {
                     [3.5, -1.0, 0.87],
                     [0.35, 0.5, 1.75],
                 ));
-                d2.detections.push(det2(
+                d2.detections.extend(project(
                     &self.camera,
+                    tilt,
                     "7",
                     "chair",
                     0.7,
@@ -358,8 +359,8 @@ fn det3(id: &str, class: &str, score: f64, pos: [f64; 3], size: [f64; 3]) -> Det
     }
 }
 
-/// The image box of a robot-frame box: [`tilted`] for a camera that tilts to the receiver,
-/// else [`det2`].
+/// The image detection of a robot-frame box: [`tilted`] for a camera that tilts to the
+/// receiver, else [`level`]; `None` where the camera does not see it.
 fn project(
     cam: &SynthCamera,
     tilt: f64,
@@ -369,25 +370,21 @@ fn project(
     pos: [f64; 3],
     size: [f64; 3],
 ) -> Option<Detection2D> {
-    if cam.tilt_to_receiver {
-        tilted(cam, tilt, id, class, score, pos, size)
+    let (centre, extent) = if cam.tilt_to_receiver {
+        tilted(cam, tilt, pos, size)?
     } else {
-        Some(det2(cam, id, class, score, pos, size))
-    }
+        level(cam, pos, size)
+    };
+    Some(image_box(id, class, score, centre, extent))
 }
+
+/// An image box: its centre and size (px).
+type PixelBox = ([f64; 2], [f64; 2]);
 
 /// The image box of a robot-frame box seen by a camera pitched down by `tilt` (rad): the
 /// eight corners projected, the box clipped to the image; `None` if it is wholly outside
 /// the image or behind the camera.
-fn tilted(
-    cam: &SynthCamera,
-    tilt: f64,
-    id: &str,
-    class: &str,
-    score: f64,
-    pos: [f64; 3],
-    size: [f64; 3],
-) -> Option<Detection2D> {
+fn tilted(cam: &SynthCamera, tilt: f64, pos: [f64; 3], size: [f64; 3]) -> Option<PixelBox> {
     let (sin, cos) = tilt.sin_cos();
     let (mut u0, mut u1, mut v0, mut v1) = (
         f64::INFINITY,
@@ -413,24 +410,12 @@ fn tilted(
     if u1 - u0 < 1.0 || v1 - v0 < 1.0 {
         return None;
     }
-    Some(image_box(
-        id,
-        class,
-        score,
-        [(u0 + u1) / 2.0, (v0 + v1) / 2.0],
-        [u1 - u0, v1 - v0],
-    ))
+    Some(([(u0 + u1) / 2.0, (v0 + v1) / 2.0], [u1 - u0, v1 - v0]))
 }
 
-/// Projects a robot-frame box into the synthetic camera (looking along +x), clipped to the image.
-fn det2(
-    cam: &SynthCamera,
-    id: &str,
-    class: &str,
-    score: f64,
-    pos: [f64; 3],
-    size: [f64; 3],
-) -> Detection2D {
+/// Projects a robot-frame box into the synthetic camera looking level along +x, clipped to
+/// the image.
+fn level(cam: &SynthCamera, pos: [f64; 3], size: [f64; 3]) -> PixelBox {
     let image = [cam.width, cam.height];
     let focal = cam.focal;
     let depth = (pos[0] - size[0] / 2.0).max(0.3);
@@ -451,13 +436,7 @@ fn det2(
     } else {
         u1 - u0
     };
-    image_box(
-        id,
-        class,
-        score,
-        [(u0 + u1) / 2.0, (v0 + v1) / 2.0],
-        [w, v1 - v0],
-    )
+    ([(u0 + u1) / 2.0, (v0 + v1) / 2.0], [w, v1 - v0])
 }
 
 /// An image detection: its box's centre and size (px).

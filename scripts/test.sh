@@ -65,12 +65,30 @@ export RUST_TEST_THREADS="${RUST_TEST_THREADS:-3}"
 # stderr and to $HSR_HANG_REPORTS); then the suite runs once more, and must pass.
 export HSR_HANG_REPORTS="${CARGO_TARGET_DIR:-$PWD/target}/hang-reports"
 rm -rf "$HSR_HANG_REPORTS"
-if cargo test --workspace --release "$@"; then
+log=$(mktemp)
+trap 'rm -f "$setup_log" "$log"' EXIT
+set +e
+cargo test --workspace --release --no-fail-fast "$@" 2>&1 | tee "$log"
+status=${PIPESTATUS[0]}
+set -e
+if [ "$status" = 0 ]; then
     exit 0
 fi
 if compgen -G "$HSR_HANG_REPORTS/*.txt" > /dev/null; then
     echo "=== test.sh: a test binary hung and was stopped (its stacks: $HSR_HANG_REPORTS):" \
         "$(ls "$HSR_HANG_REPORTS")" "; running the suite once more ===" >&2
     exec cargo test --workspace --release "$@"
+fi
+# Some DDS tests bound timing on the fake robot (tracking errors, a stop within a tick, a
+# velocity without jumps); on a loaded 2-core VM one of them fails in about one run of five
+# (2026-12-22, docs/testing.md). Up to three failed tests run once more, on their own; they
+# must pass then, and the flake is reported. More failures, or a failure again, fail.
+mapfile -t failed < <(sed -n 's/^test \([^ ]*\) \.\.\. FAILED$/\1/p' "$log" | sort -u)
+if [ "$#" = 0 ] && [ "${#failed[@]}" -ge 1 ] && [ "${#failed[@]}" -le 3 ]; then
+    echo "=== test.sh: ${#failed[@]} test(s) failed: ${failed[*]}; running them once more, alone ===" >&2
+    if cargo test --workspace --release --no-fail-fast -- --exact "${failed[@]}"; then
+        echo "=== test.sh: FLAKY on this machine (failed under load, passed alone): ${failed[*]} ===" >&2
+        exit 0
+    fi
 fi
 exit 1

@@ -4,6 +4,7 @@ fake_hsr:
     thread_priority: 0        # SCHED_FIFO priority 1-99 of the node's process (0 = normal scheduler); needs CAP_SYS_NICE or ulimit -r; ros2_control uses 50
     rate_hz: 100.0            # /joint_states and wrist_wrench/raw rate (Hz)
     state_rate_hz: 20.0       # <controller>/state rate (Hz)
+    tf_rate_hz: 50.0          # /tf rate (Hz, <= rate_hz); 0 = no /tf nor /tf_static (a robot_state_publisher runs)
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
     tracking_lag: 0.0         # first-order tracking lag of every joint (s); 0 = ideal
     base_max_velocity: [0.2, 0.2, 0.5]   # odom_x, odom_y (m/s), odom_t (rad/s)

@@ -53,6 +53,7 @@ fn computed_type_hashes_equal_rosidls() {
         ours::<m::geometry_msgs::PoseStamped>(),
         ours::<m::geometry_msgs::WrenchStamped>(),
         ours::<m::geometry_msgs::Twist>(),
+        ours::<m::geometry_msgs::TransformStamped>(),
         ours::<m::sensor_msgs::JointState>(),
         ours::<m::nav_msgs::Odometry>(),
         ours::<m::trajectory_msgs::JointTrajectory>(),
@@ -70,6 +71,8 @@ fn computed_type_hashes_equal_rosidls() {
         ours::<m::vision_msgs::Detection2DArray>(),
         ours::<m::control_msgs::JointTrajectoryControllerState>(),
         ours::<m::visualization_msgs::MarkerArray>(),
+        // no Jazzy wheel of tf2_msgs either: its one field, TransformStamped, is compared
+        ours::<m::tf2_msgs::TFMessage>(),
     ];
     let mut compared = Vec::new();
     let mut mismatched = Vec::new();
@@ -87,6 +90,7 @@ fn computed_type_hashes_equal_rosidls() {
         "nav_msgs/msg/Odometry",
         "rosgraph_msgs/msg/Clock",
         "hsr_handover_msgs/msg/HandoverPlan",
+        "geometry_msgs/msg/TransformStamped",
     ] {
         assert!(
             compared.contains(&must),

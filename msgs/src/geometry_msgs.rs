@@ -252,6 +252,27 @@ impl_ros_message!(
     [Vector3, Quaternion]
 );
 
+/// `geometry_msgs/msg/TransformStamped`: the transform from `header.frame_id` (the parent)
+/// to `child_frame_id` at `header.stamp`, as tf2 broadcasts it.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct TransformStamped {
+    /// Stamp, and the parent frame.
+    pub header: Header,
+    /// The child frame.
+    pub child_frame_id: String,
+    /// The child frame's pose in the parent frame.
+    pub transform: Transform,
+}
+
+impl_ros_message!(
+    TransformStamped,
+    "geometry_msgs",
+    "msg",
+    "TransformStamped",
+    "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n",
+    [Header, Transform]
+);
+
 /// `geometry_msgs/msg/PoseWithCovariance`: a pose with its 6x6 covariance.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
 pub struct PoseWithCovariance {

@@ -49,6 +49,7 @@ pub mod nav_msgs;
 pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;
+pub mod tf2_msgs;
 pub mod trajectory_msgs;
 pub mod type_hash;
 pub mod vision_msgs;

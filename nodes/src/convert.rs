@@ -92,3 +92,23 @@ pub fn yaw_of(q: &Quaternion) -> Option<f64> {
     let (x, y, z, w) = (q.x / n, q.y / n, q.z / n, q.w / n);
     Some((2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)))
 }
+
+/// A tree edge as tf2 broadcasts it.
+pub fn transform_stamped(
+    e: &hsr_handover::robot::state_publisher::FrameTransform,
+    stamp: Time,
+) -> hsr_handover_msgs::geometry_msgs::TransformStamped {
+    let t = &e.transform.translation.vector;
+    hsr_handover_msgs::geometry_msgs::TransformStamped {
+        header: hsr_handover_msgs::std_msgs::Header::new(e.parent.clone(), stamp),
+        child_frame_id: e.child.clone(),
+        transform: hsr_handover_msgs::geometry_msgs::Transform {
+            translation: hsr_handover_msgs::geometry_msgs::Vector3 {
+                x: t.x,
+                y: t.y,
+                z: t.z,
+            },
+            rotation: quaternion(&e.transform.rotation),
+        },
+    }
+}

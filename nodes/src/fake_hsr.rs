@@ -7,7 +7,10 @@
 //! `hsr_handover::robot::controller`), and publishes `/joint_states` (`sensor_msgs/msg/JointState`,
 //! 100 Hz), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`), each controller's
 //! `state` (`control_msgs/msg/JointTrajectoryControllerState`) and `/robot_description`
-//! (`std_msgs/msg/String`, transient-local). Joints never leave their URDF position limits
+//! (`std_msgs/msg/String`, transient-local), and, as the HSR's robot_state_publisher and
+//! base driver do, `/tf_static` (the URDF's fixed joints) and `/tf` (`odom →
+//! base_footprint` and every moving joint, `tf2_msgs/msg/TFMessage`, at `tf_rate_hz`), so
+//! Foxglove or RViz draws the robot. Joints never leave their URDF position limits
 //! and move no faster than their velocity limits.
 //!
 //! Each controller also serves `/<controller>/follow_joint_trajectory`
@@ -50,6 +53,7 @@ use hsr_handover::{
         object::{ObjectSettings, ObjectState},
         population::Population,
         receiver::ReceiverSettings,
+        state_publisher::{FrameTransform, StatePublisher},
         wrist::WristSettings,
     },
 };
@@ -65,6 +69,7 @@ use hsr_handover_msgs::{
     nav_msgs::Odometry,
     sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
+    tf2_msgs::TFMessage,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
     vision_msgs::Detection3DArray,
 };
@@ -316,6 +321,9 @@ pub struct Params {
     pub rate_hz: f64,
     /// Controller `state` topics rate (Hz).
     pub state_rate_hz: f64,
+    /// `/tf` rate (Hz; at most `rate_hz`); 0 = publish neither `/tf` nor `/tf_static` (a
+    /// robot_state_publisher runs beside the fake HSR).
+    pub tf_rate_hz: f64,
     /// Start pose: a name (`carry`, or hsrb_interface's `go` and `neutral`) or joint name →
     /// position (m or rad; base: odom_x, odom_y, odom_t).
     pub initial_pose: InitialPose,
@@ -367,6 +375,7 @@ impl Default for Params {
             thread_priority: 0,
             rate_hz: 100.0,
             state_rate_hz: 20.0,
+            tf_rate_hz: 50.0,
             initial_pose: InitialPose::Joints(default_pose()),
             urdf_file: String::new(),
             tracking_lag: 0.0,
@@ -410,6 +419,7 @@ impl crate::ros::NodeParams for Params {
         match name {
             "rate_hz" => Some((1.0, 1000.0)),
             "state_rate_hz" => Some((0.1, 1000.0)),
+            "tf_rate_hz" => Some((0.0, 1000.0)),
             "joint_state_drop_rate" | "joint_state_duplicate_rate" | "joint_state_delay" => {
                 Some((0.0, 1.0))
             }
@@ -425,6 +435,12 @@ impl Params {
         let bad = |m: String| Err(NodeError::Config(m));
         if !(self.rate_hz > 0.0 && self.rate_hz <= 1000.0) || !(self.state_rate_hz > 0.0) {
             return bad("rate_hz must be in (0, 1000] and state_rate_hz > 0".into());
+        }
+        if !(self.tf_rate_hz >= 0.0 && self.tf_rate_hz <= self.rate_hz) {
+            return bad(format!(
+                "tf_rate_hz must be in [0, rate_hz = {}] (0: no /tf)",
+                self.rate_hz
+            ));
         }
         if !(self.command_latency >= 0.0 && self.command_latency <= 10.0)
             || !(self.joint_state_noise >= 0.0 && self.joint_state_noise.is_finite())
@@ -577,6 +593,16 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let desc_pub = node.publisher::<StringMsg>("/robot_description", qos::latched())?;
     let wrench_pub = node.publisher::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
     let object_pub = node.publisher::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
+    // tf2's broadcaster QoS: reliable, volatile, keep-last 100; static: transient-local
+    let tf = if p.tf_rate_hz > 0.0 {
+        let tree = StatePublisher::from_urdf_str(&urdf_text)
+            .map_err(|e| NodeError::Config(format!("the URDF as a /tf tree: {e}")))?;
+        let tf_pub = node.publisher::<TFMessage>("/tf", qos::reliable(100))?;
+        let static_pub = node.publisher::<TFMessage>("/tf_static", qos::latched())?;
+        Some((tree, tf_pub, static_pub))
+    } else {
+        None
+    };
     let detections = if p.receiver.detections_topic.is_empty() || !p.receiver.position.is_empty() {
         None
     } else {
@@ -626,6 +652,17 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         });
     };
     publish_object(world.object.state());
+    if let Some((tree, _, static_pub)) = &tf {
+        let stamp = node.clock().stamp();
+        let transforms = tree
+            .fixed()
+            .iter()
+            .map(|e| convert::transform_stamped(e, stamp))
+            .collect();
+        if let Err(e) = static_pub.publish(TFMessage { transforms }) {
+            node.log.warn(format!("could not publish /tf_static: {e}"));
+        }
+    }
     node.log.info(format!(
         "fake HSR up: {} Hz joint states and wrist wrench, controllers {:?}, object {:.2} kg {}, receiver {}",
         p.rate_hz,
@@ -657,6 +694,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let ticker = |rate_hz: f64| clock.ticker(std::time::Duration::from_secs_f64(1.0 / rate_hz));
     let mut tick = ticker(p.rate_hz);
     let mut state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
+    let mut tf_every = (p.rate_hz / p.tf_rate_hz.max(1e-3)).round().max(1.0) as u64;
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
@@ -756,6 +794,11 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     wrench: Wrench { force: V3 { x: f.x, y: f.y, z: f.z }, torque: V3::default() },
                 });
                 let _ = odom_pub.publish(odometry(&world.controllers[BASE], &stamp));
+                if let Some((tree, tf_pub, _)) = &tf {
+                    if ticks.is_multiple_of(tf_every) {
+                        let _ = tf_pub.publish(tf_message(tree, &world, stamp));
+                    }
+                }
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {
                     for ((c, pubr), fb) in world.controllers.iter().zip(&state_pubs).zip(&feedback_txs) {
@@ -822,6 +865,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 let q = live.borrow_and_update().clone();
                 tick = ticker(q.rate_hz);
                 state_every = (q.rate_hz / q.state_rate_hz).round().max(1.0) as u64;
+                tf_every = (q.rate_hz / p.tf_rate_hz.max(1e-3)).round().max(1.0) as u64;
                 sensor = Sensor::new(q.sensor_faults(), q.noise_seed as u64);
                 node.log.info(format!("now {} Hz joint states, {} Hz controller states", q.rate_hz, q.state_rate_hz));
             }
@@ -848,6 +892,28 @@ fn joint_state(world: &FakeHsr, stamp: &hsr_handover_msgs::builtin_interfaces::T
     msg.velocity.push(0.5 * arm.velocities()[0]);
     msg.effort = vec![0.0; msg.name.len()];
     msg
+}
+
+/// `/tf`: `odom → base_footprint` (the base's odometry) and the moving joints' transforms
+/// for the true joint positions (the `/joint_states` before their simulated faults).
+fn tf_message(
+    tree: &StatePublisher,
+    world: &FakeHsr,
+    stamp: hsr_handover_msgs::builtin_interfaces::Time,
+) -> TFMessage {
+    let js = joint_state(world, &stamp);
+    let q = world.controllers[BASE].joints.positions();
+    let base = FrameTransform {
+        parent: "odom".into(),
+        child: hsr_handover::motion::kinematics::BASE_FRAME.into(),
+        transform: hsr_handover::motion::kinematics::base_pose(&[q[0], q[1], q[2]]),
+    };
+    TFMessage {
+        transforms: std::iter::once(base)
+            .chain(tree.moving(&js.name, &js.position))
+            .map(|e| convert::transform_stamped(&e, stamp))
+            .collect(),
+    }
 }
 
 fn odometry(base: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> Odometry {

@@ -234,6 +234,18 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
         "std_msgs/msg/String",
         QosKind::Latched,
     ),
+    // tf2's broadcaster QoS: /tf reliable, volatile, keep-last 100; /tf_static
+    // transient-local, keep-last 1 (one message with every fixed joint)
+    (
+        "/tf",
+        "tf2_msgs/msg/TFMessage",
+        QosKind::Offered {
+            reliable: true,
+            transient_local: false,
+            depth: 100,
+        },
+    ),
+    ("/tf_static", "tf2_msgs/msg/TFMessage", QosKind::Latched),
 ];
 
 /// Calls `$f::<T>($args...)` for the message type named `$ty` (`pkg/msg/Type`), or evaluates
@@ -262,6 +274,7 @@ macro_rules! dispatch_msg_type {
             "geometry_msgs/msg/PoseStamped" => $f::<m::geometry_msgs::PoseStamped>($($arg),*),
             "geometry_msgs/msg/WrenchStamped" => $f::<m::geometry_msgs::WrenchStamped>($($arg),*),
             "geometry_msgs/msg/Twist" => $f::<m::geometry_msgs::Twist>($($arg),*),
+            "tf2_msgs/msg/TFMessage" => $f::<m::tf2_msgs::TFMessage>($($arg),*),
             "rosgraph_msgs/msg/Clock" => $f::<m::rosgraph_msgs::Clock>($($arg),*),
             _ => $otherwise,
         }

@@ -8,6 +8,7 @@
 //! | the wrist force/torque sensor | [`wrist`] |
 //! | a simulated receiver (reaction, grasp, pull, bump) | [`receiver`] |
 //! | receivers with preferences (where they like to take the object) | [`population`] |
+//! | robot_state_publisher: the URDF's joints as `/tf` transforms | [`state_publisher`] |
 //! | the fake HSR: controllers, joints, object, sensor, receiver | [`fake_hsr`] |
 //! | whole hand-overs in simulation (task + fake HSR + policy) | [`simulation`] |
 
@@ -18,4 +19,5 @@ pub mod object;
 pub mod population;
 pub mod receiver;
 pub mod simulation;
+pub mod state_publisher;
 pub mod wrist;

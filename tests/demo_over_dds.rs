@@ -108,7 +108,75 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
     limits_held(&bag);
     report_shows_each_handover(&bag, report.outcomes.len());
     foxglove_layout_shows_what_the_bag_holds(&bag);
+    tf_draws_the_robot_where_it_is(&bag);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The bag's `/tf_static` and `/tf` (what Foxglove's 3-D panel draws the URDF with) put the
+/// hand where the recorded joint states and odometry of the same tick put it.
+fn tf_draws_the_robot_where_it_is(bag: &BagReader) {
+    use hsr_handover::robot::state_publisher::{lookup, FrameTransform};
+    use hsr_handover_msgs::tf2_msgs::TFMessage;
+    let edges = |m: &TFMessage| -> Vec<FrameTransform> {
+        m.transforms
+            .iter()
+            .map(|t| {
+                let (v, q) = (&t.transform.translation, &t.transform.rotation);
+                FrameTransform {
+                    parent: t.header.frame_id.clone(),
+                    child: t.child_frame_id.clone(),
+                    transform: nalgebra::Isometry3::from_parts(
+                        nalgebra::Translation3::new(v.x, v.y, v.z),
+                        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                            q.w, q.x, q.y, q.z,
+                        )),
+                    ),
+                }
+            })
+            .collect()
+    };
+    let fixed = bag.read_topic::<TFMessage>("/tf_static").unwrap();
+    assert_eq!(fixed.len(), 1, "one latched /tf_static message");
+    let fixed = edges(&fixed[0].1);
+    let states: std::collections::HashMap<i64, JointState> = bag
+        .read_topic::<JointState>("/joint_states")
+        .unwrap()
+        .into_iter()
+        .map(|(_, js)| (js.header.stamp.to_nanos(), js))
+        .collect();
+    let kin = HsrKinematics::default_model();
+    let tf = bag.read_topic::<TFMessage>("/tf").unwrap();
+    assert!(tf.len() > 100, "{} /tf messages", tf.len());
+    let mut compared = 0;
+    for (_, m) in &tf {
+        let Some(stamp) = m.transforms.first().map(|t| t.header.stamp.to_nanos()) else {
+            panic!("an empty /tf message")
+        };
+        let Some(js) = states.get(&stamp) else {
+            continue;
+        };
+        let mut all = fixed.clone();
+        all.extend(edges(m));
+        let hand = lookup(&all, "odom", "hand_palm_link").expect("odom → hand in /tf");
+        let base = lookup(&all, "odom", "base_footprint").unwrap();
+        let arm = ARM_JOINTS.map(|n| js.position[js.name.iter().position(|x| x == n).unwrap()]);
+        let fk = base * kin.hand_pose_in_base(&arm);
+        let err = (hand.translation.vector - fk.translation.vector).norm();
+        assert!(
+            err < 1e-6,
+            "/tf puts the hand {err} m from the joint states' FK"
+        );
+        assert!(
+            lookup(&all, "odom", "head_tilt_link").is_some(),
+            "the head is drawn"
+        );
+        compared += 1;
+    }
+    assert!(
+        compared * 2 > tf.len(),
+        "{compared} of {} /tf messages paired",
+        tf.len()
+    );
 }
 
 /// `handover report`'s page of the demo's bag: one section per goal with its outcome, the
@@ -355,6 +423,27 @@ fn foxglove_layout_shows_what_the_bag_holds(bag: &BagReader) {
     let topics: Vec<String> = bag.topics().iter().map(|t| t.name.clone()).collect();
     let mut plotted = 0;
     for (id, config) in panels {
+        // the 3-D panel's topics (URDF, markers), and its fixed frame in the bag's /tf
+        for t in config["topics"]
+            .as_object()
+            .into_iter()
+            .flat_map(|o| o.keys())
+        {
+            assert!(
+                bag.topic(t).is_ok_and(|i| i.message_count > 0),
+                "{id}: {t} is not in the bag: {topics:?}"
+            );
+        }
+        if let Some(frame) = config["followTf"].as_str() {
+            let tf = bag
+                .read_topic::<hsr_handover_msgs::tf2_msgs::TFMessage>("/tf")
+                .unwrap();
+            assert!(
+                tf.iter()
+                    .any(|(_, m)| m.transforms.iter().any(|t| t.header.frame_id == frame)),
+                "{id}: no /tf transform from {frame}"
+            );
+        }
         if let Some(t) = config["topicPath"].as_str() {
             assert!(
                 bag.topic(t).is_ok_and(|i| i.message_count > 0),

@@ -25,6 +25,8 @@ context_estimator:
       kappa_noise: 0.05       # relative noise of a measured kappa (soft votes)
       stale_timeout: 1.0      # s without seeing the receiver -> lost, posture unknown
       disagreement_timeout: 1.0   # s of confident 2-D/3-D disagreement -> unknown
+      trend_window: 0.8       # s, fit of ln(kappa)'s trend (0 = no pass-through gate)
+      pass_through_slope: 0.8 # 1/s: sitting is not reported while ln(kappa) still heads past it
     evidence:
       truncated_weight: 0.5   # weight of an image box cut by the image border
       border_margin: 2.0      # px: a box side this close to the border is cut

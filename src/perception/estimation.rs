@@ -22,8 +22,11 @@
 //!    (`time_constant`, weighted by the time each frame covers, so the result does not
 //!    depend on the frame rate). The reported posture changes to another when that one has
 //!    at least `switch_support` of the recent evidence and `switch_margin` more than the
-//!    current one, continuously for `switch_dwell` s. Confidence = the share of recent
-//!    evidence that supports the reported posture.
+//!    current one, continuously for `switch_dwell` s — unless the body is *passing through*
+//!    it: a posture between the reported one and another in kappa (sitting, between
+//!    standing and lying) is not reported while a source's `ln kappa`, fitted over
+//!    `trend_window` s, still moves toward the other faster than `pass_through_slope`.
+//!    Confidence = the share of recent evidence that supports the reported posture.
 //! 4. **Unknown** when the receiver has not been seen for `stale_timeout` s (lost), or when
 //!    the 2-D and 3-D sources each confidently report different postures for
 //!    `disagreement_timeout` s.
@@ -61,6 +64,13 @@ pub struct FilterParams {
     pub stale_timeout: f64,
     /// Seconds of confident 2-D/3-D disagreement before the posture becomes unknown.
     pub disagreement_timeout: f64,
+    /// Window (s) over which the trend of `ln kappa` is fitted, for the pass-through gate; 0
+    /// turns the gate off.
+    pub trend_window: f64,
+    /// A posture between the reported one and another is not reported while `ln kappa`
+    /// still moves toward that other one faster than this (1/s): the body is passing
+    /// through it (a stand-to-lie passes through sitting's ratios).
+    pub pass_through_slope: f64,
 }
 
 impl Default for FilterParams {
@@ -74,6 +84,8 @@ impl Default for FilterParams {
             kappa_noise: 0.05,
             stale_timeout: 1.0,
             disagreement_timeout: 1.0,
+            trend_window: 0.8,
+            pass_through_slope: 0.8,
         }
     }
 }
@@ -207,6 +219,15 @@ impl EstimatorParams {
         }
         if !(f.switch_dwell.is_finite() && f.switch_dwell >= 0.0) {
             return bad("filter.switch_dwell", "must be ≥ 0");
+        }
+        if !(f.trend_window.is_finite() && f.trend_window >= 0.0) {
+            return bad(
+                "filter.trend_window",
+                "must be ≥ 0 (0 = no pass-through gate)",
+            );
+        }
+        if !pos(f.pass_through_slope) {
+            return bad("filter.pass_through_slope", "must be > 0");
         }
         if !(f.kappa_hysteresis.is_finite() && (0.0..0.5).contains(&f.kappa_hysteresis)) {
             return bad("filter.kappa_hysteresis", "must be in [0, 0.5)");
@@ -453,7 +474,11 @@ struct Source {
     told_order: bool,
     sizes: VecDeque<(f64, [f64; 2])>,
     evidence: Evidence,
-    last_obs: f64,
+    /// When this source last added a vote: a box cut on every side, or one that says
+    /// nothing, keeps no source's evidence fresh (its old lead would look current).
+    last_vote: f64,
+    /// `(t, ln kappa)` of the receiver's full, unoccluded boxes over the trend window.
+    trend: VecDeque<(f64, f64)>,
 }
 
 impl Source {
@@ -464,7 +489,8 @@ impl Source {
             told_order: false,
             sizes: VecDeque::new(),
             evidence: Evidence::default(),
-            last_obs: f64::NEG_INFINITY,
+            last_vote: f64::NEG_INFINITY,
+            trend: VecDeque::new(),
         }
     }
 
@@ -536,6 +562,35 @@ impl Source {
     fn reset_receiver(&mut self) {
         self.sizes.clear();
         self.evidence.clear();
+        self.trend.clear();
+    }
+
+    /// Records a full, unoccluded box's `ln kappa` at `t` and forgets what is older than
+    /// `window`.
+    fn record_trend(&mut self, t: f64, kappa: f64, window: f64) {
+        self.trend.push_back((t, kappa.ln()));
+        while self.trend.front().is_some_and(|(ts, _)| t - ts > window) {
+            self.trend.pop_front();
+        }
+    }
+
+    /// The least-squares line of `ln kappa` over the window: its slope (1/s) and its value
+    /// at `now`, once at least three boxes spanning half of it are in it and the newest is
+    /// no older than `window`.
+    fn trend(&self, now: f64, window: f64) -> Option<(f64, f64)> {
+        let (t_first, t_last) = (self.trend.front()?.0, self.trend.back()?.0);
+        if self.trend.len() < 3 || t_last - t_first < window / 2.0 || now - t_last > window {
+            return None;
+        }
+        let n = self.trend.len() as f64;
+        let (mt, my) = self
+            .trend
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / n, b + y / n));
+        let (sxy, sxx) = self.trend.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
+            (a + (t - mt) * (y - my), b + (t - mt) * (t - mt))
+        });
+        (sxx > 0.0).then(|| (sxy / sxx, my + sxy / sxx * (now - mt)))
     }
 }
 
@@ -544,6 +599,8 @@ struct Observation {
     kappa: f64,
     censor: Censor,
     weight: f64,
+    /// Taken as occluded (a sudden shrink): its kappa says little about the trend.
+    occluded: bool,
 }
 
 /// The estimator.
@@ -558,6 +615,9 @@ pub struct ContextEstimator {
     reported: Posture,
     status: Status,
     pending: Option<(Posture, f64)>,
+    /// Image boxes have carried the 3-D receiver's id: the two detectors share ids, so an
+    /// image box without it is somebody else.
+    ids_shared: bool,
     disagree_since: Option<f64>,
     position: Option<[f64; 3]>,
     stamp: Time,
@@ -613,6 +673,7 @@ impl ContextEstimator {
             reported: Posture::Unknown,
             status: Status::NoReceiver,
             pending: None,
+            ids_shared: false,
             disagree_since: None,
             position: None,
             stamp: Time::default(),
@@ -781,12 +842,18 @@ impl ContextEstimator {
         if let Choice::Acquired(_) = choice {
             self.s2.reset_receiver();
         }
+        self.ids_shared |= shared.is_some();
+        // Where the detectors share ids and this image holds no box with the 3-D receiver's
+        // (it has left the view, or is hidden), the box the image tracker picked is somebody
+        // else's: a bystander's posture is not the receiver's.
+        let someone_else = self.ids_shared
+            && shared.is_none()
+            && self.tracker3.current().is_some_and(|c| !c.id.is_empty());
         let obs = choice.index().and_then(|i| {
             // With 3-D in use, 2-D evidence counts only while the 3-D receiver is present.
-            if self.p.use_3d && !self.present(t) {
+            if self.p.use_3d && (!self.present(t) || someone_else) {
                 return None;
             }
-            self.s2.last_obs = t;
             Some(self.observe_2d(t, &cands[i]))
         });
         self.stamp = msg.header.stamp;
@@ -825,7 +892,6 @@ impl ContextEstimator {
         let obs = choice.index().map(|i| {
             let c = &cands[i];
             self.position = Some(c.center);
-            self.s3.last_obs = t;
             let size = [c.size[0].max(c.size[1]), c.size[2]];
             let occluded = self.s3.occluded(t, size, &self.p.evidence, [false, false]);
             let w = c.score.clamp(0.0, 1.0)
@@ -838,6 +904,7 @@ impl ContextEstimator {
                 kappa: size[1] / size[0],
                 censor: Censor::None,
                 weight: w,
+                occluded,
             }
         });
         self.stamp = msg.header.stamp;
@@ -868,6 +935,7 @@ impl ContextEstimator {
             kappa: c.size[1] / c.size[0],
             censor,
             weight,
+            occluded,
         }
     }
 
@@ -892,6 +960,10 @@ impl ContextEstimator {
                     self.fused.add(t, f.time_constant, &v, w);
                     let src = if is_3d { &mut self.s3 } else { &mut self.s2 };
                     src.evidence.add(t, f.time_constant, &v, w);
+                    src.last_vote = t;
+                    if o.censor == Censor::None && !o.occluded && f.trend_window > 0.0 {
+                        src.record_trend(t, o.kappa, f.trend_window);
+                    }
                 }
             }
         }
@@ -914,7 +986,7 @@ impl ContextEstimator {
             self.disagree_since = None;
         } else {
             // Disagreement between fresh, confident sources.
-            let fresh = |s: &Source| t - s.last_obs <= f.stale_timeout;
+            let fresh = |s: &Source| t - s.last_vote <= f.stale_timeout;
             let (l2, c2) = self.s2.evidence.leader();
             let (l3, c3) = self.s3.evidence.leader();
             let disagree = self.p.use_2d
@@ -974,7 +1046,7 @@ impl ContextEstimator {
                     _ => t,
                 };
                 self.pending = Some((p, since));
-                if t - since >= f.switch_dwell {
+                if t - since >= f.switch_dwell && !self.passing_through(t, p) {
                     self.reported = p;
                     self.pending = None;
                 }
@@ -986,6 +1058,45 @@ impl ContextEstimator {
         } else {
             Status::Tracking
         };
+    }
+
+    /// Whether the body is passing through `to` on its way from the reported posture to
+    /// one beyond it: `to` lies strictly between the two in kappa and a fresh source's
+    /// `ln kappa` still moves that way faster than `pass_through_slope`, or its latest
+    /// boxes are already past `to`'s interval (the averaged evidence lags behind them).
+    fn passing_through(&self, t: f64, to: Posture) -> bool {
+        let f = self.p.filter;
+        let (Some(a), Some(b)) = (self.reported.index(), to.index()) else {
+            return false;
+        };
+        if f.trend_window <= 0.0 {
+            return false;
+        }
+        let from = &self.p.thresholds.from;
+        let up = from[b] > from[a];
+        let beyond = (0..NUM_POSTURES).any(|k| {
+            if up {
+                from[k] > from[b]
+            } else {
+                from[k] < from[b]
+            }
+        });
+        if !beyond {
+            return false;
+        }
+        let (lo, hi) = self
+            .p
+            .thresholds
+            .intervals(self.reported, f.kappa_hysteresis)[b];
+        let sources = [(self.p.use_2d, &self.s2), (self.p.use_3d, &self.s3)];
+        sources.iter().any(|(used, s)| {
+            *used
+                && s.trend(t, f.trend_window).is_some_and(|(k, now)| {
+                    let toward = if up { k } else { -k };
+                    let past = if up { now > hi.ln() } else { now < lo.ln() };
+                    toward > f.pass_through_slope || past
+                })
+        })
     }
 
     /// The current estimate.
@@ -1352,5 +1463,88 @@ mod tests {
         })
         .unwrap_err();
         assert_eq!(err.name, "use_2d/use_3d");
+    }
+
+    /// A stand-to-lie passes through sitting's ratios: the pass-through gate reports one
+    /// change, standing to lying; without it (`trend_window` 0) sitting is reported on the way.
+    #[test]
+    fn a_stand_to_lie_is_not_reported_as_sitting_on_the_way() {
+        let changes = |trend_window: f64| {
+            let mut p = EstimatorParams {
+                use_2d: false,
+                ..EstimatorParams::default()
+            };
+            p.filter.trend_window = trend_window;
+            let mut e = ContextEstimator::new(p).unwrap();
+            let dt = 1.0 / 15.0;
+            let mut reported = vec![];
+            for k in 0..120 {
+                let t = k as f64 * dt;
+                // 1 s standing, 2 s going down at an even pace, then lying
+                let a = ((t - 1.0) / 2.0).clamp(0.0, 1.0);
+                let size = [0, 1, 2].map(|i| STAND[i] + a * (LIE[i] - STAND[i]));
+                let u = e
+                    .update_3d(t, &arr3(t, vec![d3("1", 1.5, 0.0, size)]))
+                    .unwrap();
+                if reported.last() != Some(&u.estimate.posture) {
+                    reported.push(u.estimate.posture);
+                }
+            }
+            reported
+        };
+        use Posture::*;
+        assert_eq!(changes(0.8), [Unknown, Standing, Lying]);
+        assert_eq!(changes(0.0), [Unknown, Standing, Sitting, Lying]);
+    }
+
+    /// An image box cut on every side carries no vote; it must not keep the image source's
+    /// old lead current, or the sources "disagree" and the posture goes unknown.
+    #[test]
+    fn a_box_that_says_nothing_keeps_no_source_fresh() {
+        let mut e = ContextEstimator::new(EstimatorParams::default()).unwrap();
+        let dt = 1.0 / 15.0;
+        let mut last = None;
+        for k in 0..75 {
+            let t = k as f64 * dt;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, SIT)]))
+                .unwrap();
+            // 0.4 s of a wide, low image box (lying), then one filling the whole image
+            let b = if t < 0.4 {
+                d2("1", 320.0, 300.0, 300.0, 100.0)
+            } else {
+                d2("1", 320.0, 240.0, 640.0, 480.0)
+            };
+            let u = e.update_2d(t, &arr2(t, vec![b])).unwrap();
+            if t > 2.0 {
+                assert_ne!(u.estimate.status, Status::Disagreement, "at {t:.2} s");
+            }
+            last = Some(u.estimate);
+        }
+        assert_eq!(last.unwrap().posture, Posture::Sitting);
+    }
+
+    /// When the 3-D receiver leaves the view, a bystander's image box (another id) adds no
+    /// evidence: the receiver is lost, never reported with the bystander's posture.
+    #[test]
+    fn a_bystanders_image_box_is_not_the_receiver_who_left() {
+        let mut e = ContextEstimator::new(EstimatorParams::default()).unwrap();
+        let dt = 1.0 / 15.0;
+        let mut seen = vec![];
+        for k in 0..60 {
+            let t = k as f64 * dt;
+            let lying = d2("1", 320.0, 300.0, 300.0, 100.0);
+            let bystander = d2("2", 500.0, 200.0, 60.0, 180.0);
+            let (d3s, d2s) = if t < 2.0 {
+                (vec![d3("1", 1.2, 0.0, LIE)], vec![lying, bystander])
+            } else {
+                (vec![], vec![bystander])
+            };
+            e.update_3d(t, &arr3(t, d3s)).unwrap();
+            let u = e.update_2d(t, &arr2(t, d2s)).unwrap();
+            if seen.last() != Some(&u.estimate.posture) {
+                seen.push(u.estimate.posture);
+            }
+        }
+        assert_eq!(seen, [Posture::Unknown, Posture::Lying, Posture::Unknown]);
     }
 }

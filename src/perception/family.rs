@@ -280,8 +280,8 @@ mod tests {
 
     /// The shipped estimator (both sources) on the held-out members: no posture change
     /// reported while the receiver held still more than once per 10 minutes, every true
-    /// change reported, >= 98.5 % of scored frames right. (Measured 2026-12-22: 98.82 %,
-    /// 0.18 per 10 min while still, 5.5 more around transitions.)
+    /// change reported, >= 98.5 % of scored frames right. (Measured 2026-12-22: 99.10 %,
+    /// 0 while still, 0.37 around transitions.)
     #[test]
     fn the_estimator_holds_still_on_cameras_it_was_not_tuned_on() {
         let held = scores(
@@ -314,17 +314,16 @@ mod tests {
     }
 
     /// Issue 27's criterion, with both sources as shipped: >= 99 % of scored frames and at
-    /// most one change that did not happen per 10 minutes, on the held-out members, counting
-    /// those around transitions too. It does not hold yet (2026-12-22: 98.82 %, 5.67 per 10
-    /// min, almost all of them the sitting a stand-to-lie transition passes through, reported
-    /// for a moment). Run it with
-    /// `cargo test --release -p hsr_handover --lib family -- --ignored --nocapture`.
+    /// most one change that did not happen per 10 minutes, counting those around transitions
+    /// too, on the held-out members: the 16 of seeds 0–23 and 32 more (24–71) first run after
+    /// the parameters were chosen. Measured 2026-12-22: 99.10 %, 0.37 per 10 min on the 16;
+    /// 99.10 %, 0.81 on the 32 (without the pass-through gate 6.2: the sitting a
+    /// stand-to-lie passes through, reported for a moment).
     #[test]
-    #[ignore = "issue 27: a posture passed through in a transition is still reported"]
     fn no_change_is_reported_that_did_not_happen() {
         let p = EstimatorParams::default();
         let tune = scores(&p, (0..24).filter(|s| !is_held_out(*s)));
-        let held = scores(&p, (0..24).filter(|s| is_held_out(*s)));
+        let held = scores(&p, (0..72).filter(|s| is_held_out(*s)));
         print(&tune);
         print(&held);
         let (t, h) = (totals(&tune), totals(&held));
@@ -332,5 +331,30 @@ mod tests {
         assert!(h.accuracy >= 0.99, "held out: {h:?}");
         assert!(h.spurious_per_10_min <= 1.0, "held out: {h:?}");
         assert_eq!(h.missed_changes, 0, "held out: {h:?}");
+    }
+
+    /// The pass-through gate's parameters, swept on the tuning set only (seeds 0 mod 3):
+    /// `cargo test --release -p hsr_handover --lib family::tests::sweep -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "a tuning sweep, not a check"]
+    fn sweep_the_pass_through_gate_on_the_tuning_set() {
+        for window in [0.0, 0.3, 0.5, 0.8, 1.0] {
+            for slope in [0.3, 0.5, 0.8, 1.0] {
+                let mut p = EstimatorParams::default();
+                p.filter.trend_window = window;
+                p.filter.pass_through_slope = slope;
+                let t = totals(&scores(&p, (0..24).filter(|s| !is_held_out(*s))));
+                println!(
+                    "window {window:.1} s slope {slope:.1}/s: {:.2} %, {:.2} spurious/10 min ({:.2} while still), {} missed",
+                    100.0 * t.accuracy,
+                    t.spurious_per_10_min,
+                    t.while_still_per_10_min,
+                    t.missed_changes
+                );
+                if window == 0.0 {
+                    break;
+                }
+            }
+        }
     }
 }

@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
-# Builds the suite's interface package msgs/hsr_handover_msgs with the real rosidl generators
-# of the ROS 2 wheels in VENV (default .venv-ros) and installs it into
-# VENV/ws/hsr_handover_msgs, so rclpy can decode /handover/plan and call /handover/execute.
-# Rebuilds only when the package's files changed. Needs gcc/g++ and Python.h (CPython's
+# Builds the suite's interface packages with the real rosidl generators of the ROS 2 wheels in
+# VENV (default .venv-ros) and installs them into VENV/ws/hsr_handover_msgs:
+# msgs/hsr_handover_msgs, so rclpy can decode /handover/plan and call /handover/execute, and
+# tests/ros_pkgs/hri_msgs (ROS4HRI's IdsList and BodyPosture) and tests/ros_pkgs/tf2_msgs
+# (TFMessage only), so an rclpy peer can stand in for a REP 155 body detector and its TF
+# frames: PyPI has no wheel of either package (tests/ros_pkgs/README.md).
+# Rebuilds only when the packages' files changed. Needs gcc/g++ and Python.h (CPython's
 # include directory); cmake and ninja come from PyPI (tests/python/requirements-ros-build.txt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=${1:-.venv-ros}
 venv=$(cd "$venv" && pwd)
-pkg=msgs/hsr_handover_msgs
+pkgs="tests/ros_pkgs/tf2_msgs tests/ros_pkgs/hri_msgs msgs/hsr_handover_msgs"
 prefix=$venv/ws/hsr_handover_msgs
 stamp=$prefix/.built-from
-want=$(cat "$pkg"/package.xml "$pkg"/CMakeLists.txt "$pkg"/msg/*.msg "$pkg"/action/*.action | sha256sum | cut -d' ' -f1)
+want=$(for pkg in $pkgs; do cat "$pkg"/package.xml "$pkg"/CMakeLists.txt "$pkg"/msg/*.msg; done \
+    | cat - msgs/hsr_handover_msgs/action/*.action | sha256sum | cut -d' ' -f1)
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$want" ]; then
     exit 0
 fi
@@ -30,11 +34,14 @@ fi
 build=$(mktemp -d)
 trap 'rm -rf "$build"' EXIT
 export PATH="$venv/bin:$PATH" AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv"
-cmake -S "$pkg" -B "$build" -G Ninja -DCMAKE_INSTALL_PREFIX="$prefix" \
-    -DPython3_EXECUTABLE="$venv/bin/python" -DBUILD_TESTING=OFF >"$build/configure.log" 2>&1 \
-    || { cat "$build/configure.log" >&2; exit 1; }
-cmake --build "$build" >"$build/build.log" 2>&1 || { tail -50 "$build/build.log" >&2; exit 1; }
 rm -rf "$prefix"
-cmake --install "$build" >/dev/null
+for pkg in $pkgs; do
+    b=$build/$(basename "$pkg")
+    cmake -S "$pkg" -B "$b" -G Ninja -DCMAKE_INSTALL_PREFIX="$prefix" \
+        -DPython3_EXECUTABLE="$venv/bin/python" -DBUILD_TESTING=OFF >"$b.configure.log" 2>&1 \
+        || { cat "$b.configure.log" >&2; exit 1; }
+    cmake --build "$b" >"$b.build.log" 2>&1 || { tail -50 "$b.build.log" >&2; exit 1; }
+    cmake --install "$b" >/dev/null
+done
 echo "$want" >"$stamp"
-echo "built $pkg with rosidl into $prefix"
+echo "built $pkgs with rosidl into $prefix"

@@ -65,14 +65,16 @@ fn computed_type_hashes_equal_rosidls() {
         ours::<m::hsr_handover_msgs::HandoverEpisode>(),
         ours::<m::hsr_handover_msgs::HandoverRating>(),
         ours::<m::hsr_handover_msgs::ExecutionStatus>(),
+        // ROS4HRI's and tf2_msgs' (no wheels), built by rosidl from tests/ros_pkgs
+        ours::<m::hri_msgs::IdsList>(),
+        ours::<m::hri_msgs::BodyPosture>(),
+        ours::<m::tf2_msgs::TFMessage>(),
         // no Jazzy wheels of vision_msgs and control_msgs: computed (their .msg texts
         // parse), not compared
         ours::<m::vision_msgs::Detection3DArray>(),
         ours::<m::vision_msgs::Detection2DArray>(),
         ours::<m::control_msgs::JointTrajectoryControllerState>(),
         ours::<m::visualization_msgs::MarkerArray>(),
-        // no Jazzy wheel of tf2_msgs either: its one field, TransformStamped, is compared
-        ours::<m::tf2_msgs::TFMessage>(),
     ];
     let mut compared = Vec::new();
     let mut mismatched = Vec::new();
@@ -91,6 +93,9 @@ fn computed_type_hashes_equal_rosidls() {
         "rosgraph_msgs/msg/Clock",
         "hsr_handover_msgs/msg/HandoverPlan",
         "geometry_msgs/msg/TransformStamped",
+        "hri_msgs/msg/IdsList",
+        "hri_msgs/msg/BodyPosture",
+        "tf2_msgs/msg/TFMessage",
     ] {
         assert!(
             compared.contains(&must),

@@ -43,6 +43,7 @@ pub mod action_msgs;
 pub mod builtin_interfaces;
 pub mod control_msgs;
 pub mod geometry_msgs;
+pub mod hri_msgs;
 pub mod hsr_handover_msgs;
 pub mod msgdef;
 pub mod nav_msgs;

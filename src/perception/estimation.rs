@@ -41,6 +41,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     perception::posture::{Posture, PostureThresholds, NUM_POSTURES},
+    perception::ros4hri::{Body, Ros4HriParams},
     perception::tracker::{Choice, Person2d, Person3d, ReceiverTracker, TrackingParams},
 };
 
@@ -150,6 +151,10 @@ pub struct EstimatorParams {
     pub min_score: f64,
     pub use_2d: bool,
     pub use_3d: bool,
+    /// ROS4HRI (REP 155) bodies: their stated posture fused with the boxes' evidence, their
+    /// frames for position (without 3-D boxes) and stature.
+    pub use_ros4hri: bool,
+    pub ros4hri: Ros4HriParams,
     /// Frame the 3-D detections must be in (the receiver position's frame); empty = any.
     pub robot_frame: String,
     pub thresholds: PostureThresholds,
@@ -166,6 +171,8 @@ impl Default for EstimatorParams {
             min_score: 0.3,
             use_2d: true,
             use_3d: true,
+            use_ros4hri: false,
+            ros4hri: Ros4HriParams::default(),
             robot_frame: "base_footprint".into(),
             thresholds: PostureThresholds::default(),
             filter: FilterParams::default(),
@@ -199,8 +206,11 @@ impl EstimatorParams {
         let tr = &self.tracking;
         let pos = |v: f64| v.is_finite() && v > 0.0;
         let unit = |v: f64| v.is_finite() && (0.0..=1.0).contains(&v);
-        if !(self.use_2d || self.use_3d) {
+        if !(self.use_2d || self.use_3d || self.use_ros4hri) {
             return bad("use_2d/use_3d", "at least one source must be used");
+        }
+        if let Err(e) = self.ros4hri.validate() {
+            return bad("ros4hri", &e);
         }
         if !(self.min_score.is_finite()) {
             return bad("min_score", "must be finite");
@@ -308,8 +318,12 @@ pub struct Estimate {
     pub posture: Posture,
     /// Share of the recent evidence supporting `posture` (0 when unknown).
     pub confidence: f64,
-    /// Receiver box centre in the robot frame (3-D source only).
+    /// Receiver box centre (or REP 155 body frame) in the robot frame (3-D source or
+    /// ROS4HRI only).
     pub position: Option<[f64; 3]>,
+    /// The receiver's stature (m), from a REP 155 head frame seen while standing; `None`
+    /// when not perceived.
+    pub stature: Option<f64>,
     /// Stamp of the detection message the estimate came from.
     pub stamp: Time,
     pub receiver_id: Option<String>,
@@ -618,6 +632,9 @@ pub struct ContextEstimator {
     /// Image boxes have carried the 3-D receiver's id: the two detectors share ids, so an
     /// image box without it is somebody else.
     ids_shared: bool,
+    /// ROS4HRI's stated postures, as a source.
+    sh: Source,
+    stature: Option<f64>,
     disagree_since: Option<f64>,
     position: Option<[f64; 3]>,
     stamp: Time,
@@ -674,6 +691,8 @@ impl ContextEstimator {
             status: Status::NoReceiver,
             pending: None,
             ids_shared: false,
+            sh: Source::new(),
+            stature: None,
             disagree_since: None,
             position: None,
             stamp: Time::default(),
@@ -790,8 +809,14 @@ impl ContextEstimator {
     }
 
     /// The receiver is present: seen by the source that defines it within `stale_timeout`.
+    /// Whether the receiver is located in 3-D (by 3-D boxes, or by ROS4HRI's body frames):
+    /// then that track defines the receiver.
+    fn located(&self) -> bool {
+        self.p.use_3d || self.p.use_ros4hri
+    }
+
     fn present(&self, t: f64) -> bool {
-        let seen = if self.p.use_3d {
+        let seen = if self.located() {
             self.tracker3.last_seen()
         } else {
             self.tracker2.last_seen()
@@ -820,8 +845,7 @@ impl ContextEstimator {
         let span = self.s2.span(t);
         // With 3-D in use, the receiver is the 3-D track's person: an image box with its id.
         let shared = self
-            .p
-            .use_3d
+            .located()
             .then(|| self.tracker3.current().map(|c| c.id.clone()))
             .flatten()
             .filter(|id| !id.is_empty())
@@ -851,7 +875,7 @@ impl ContextEstimator {
             && self.tracker3.current().is_some_and(|c| !c.id.is_empty());
         let obs = choice.index().and_then(|i| {
             // With 3-D in use, 2-D evidence counts only while the 3-D receiver is present.
-            if self.p.use_3d && (!self.present(t) || someone_else) {
+            if self.located() && (!self.present(t) || someone_else) {
                 return None;
             }
             Some(self.observe_2d(t, &cands[i]))
@@ -909,6 +933,100 @@ impl ContextEstimator {
         });
         self.stamp = msg.header.stamp;
         Ok(self.step(t, obs.map(|o| (o, span, true))))
+    }
+
+    /// The REP 155 bodies at time `t` (s; [`crate::perception::ros4hri::Bodies::bodies`]).
+    /// Without 3-D boxes the bodies with a fresh frame are the receiver's candidates
+    /// (nearest first, followed by id); with them, the body of the 3-D receiver's id, or
+    /// else the one nearest to its box within the association gate, is the receiver's. The
+    /// receiver's stated posture is one more source of votes, fused with the boxes'; its
+    /// head frame, while it stands, gives its stature.
+    pub fn update_bodies(&mut self, t: f64, bodies: &[Body]) -> Result<Update, InputError> {
+        if !self.p.use_ros4hri {
+            return Err(InputError::Disabled("ros4hri"));
+        }
+        let t = self.check_time(t)?;
+        let gate = self.p.tracking.association_gate;
+        let receiver = if self.p.use_3d {
+            let current = self.tracker3.current().cloned();
+            current.and_then(|c| {
+                bodies
+                    .iter()
+                    .find(|b| !c.id.is_empty() && b.id == c.id)
+                    .or_else(|| {
+                        bodies
+                            .iter()
+                            .filter_map(|b| {
+                                let p = b.position?;
+                                let d = (p[0] - c.center[0]).hypot(p[1] - c.center[1]);
+                                (d <= gate).then_some((b, d))
+                            })
+                            .min_by(|a, b| a.1.total_cmp(&b.1))
+                            .map(|(b, _)| b)
+                    })
+            })
+        } else {
+            let cands: Vec<Person3d> = bodies
+                .iter()
+                .filter_map(|b| {
+                    let p = b.position?;
+                    (p.iter().all(|v| v.is_finite())
+                        && p[0].hypot(p[1]) <= self.p.tracking.max_receiver_distance)
+                        .then(|| Person3d {
+                            id: b.id.clone(),
+                            score: 1.0,
+                            center: p,
+                            size: [f64::NAN; 3],
+                            gate,
+                        })
+                })
+                .collect();
+            let choice = self.tracker3.update(t, &cands);
+            if let Choice::Acquired(_) = choice {
+                self.s2.reset_receiver();
+                self.sh.reset_receiver();
+                self.fused.clear();
+                self.pending = None;
+                self.stature = None;
+                self.reported = Posture::Unknown;
+            }
+            choice.index().and_then(|i| {
+                self.position = Some(cands[i].center);
+                bodies.iter().find(|b| b.id == cands[i].id)
+            })
+        };
+        let span = self.sh.span(t);
+        let h = self.p.ros4hri;
+        if let Some(b) = receiver {
+            if let Some(i) = b.posture.and_then(Posture::index) {
+                let mut v =
+                    [(1.0 - h.posture_confidence) / (NUM_POSTURES - 1) as f64; NUM_POSTURES + 1];
+                v[i] = h.posture_confidence;
+                v[IMPLAUSIBLE] = 0.0;
+                let w = h.posture_weight * span;
+                if w > 0.0 {
+                    let tau = self.p.filter.time_constant;
+                    self.fused.add(t, tau, &v, w);
+                    self.sh.evidence.add(t, tau, &v, w);
+                    self.sh.last_vote = t;
+                }
+            }
+            // standing as the detector says, or as reported where it says nothing
+            let standing = b.posture.map_or(self.reported == Posture::Standing, |p| {
+                p == Posture::Standing
+            });
+            if let (Some(head), true) = (b.head_height, standing) {
+                let s = head + h.head_top;
+                if s.is_finite() && (0.5..2.6).contains(&s) {
+                    // smoothed over about a second of frames
+                    self.stature = Some(match self.stature {
+                        Some(old) => old + (s - old) * (span / 1.0).min(1.0),
+                        None => s,
+                    });
+                }
+            }
+        }
+        Ok(self.step(t, None))
     }
 
     fn observe_2d(&mut self, t: f64, c: &Person2d) -> Observation {
@@ -970,15 +1088,18 @@ impl ContextEstimator {
         self.fused.decay_to(t, f.time_constant);
         self.s2.evidence.decay_to(t, f.time_constant);
         self.s3.evidence.decay_to(t, f.time_constant);
+        self.sh.evidence.decay_to(t, f.time_constant);
 
         if !self.present(t) {
             if self.status != Status::NoReceiver {
                 self.fused.clear();
                 self.s2.reset_receiver();
                 self.s3.reset_receiver();
+                self.sh.reset_receiver();
                 self.tracker2.reset();
                 self.tracker3.reset();
                 self.position = None;
+                self.stature = None;
             }
             self.reported = Posture::Unknown;
             self.status = Status::NoReceiver;
@@ -1106,7 +1227,7 @@ impl ContextEstimator {
         } else {
             self.fused.share(index_of(self.reported))
         };
-        let receiver_id = if self.p.use_3d {
+        let receiver_id = if self.located() {
             self.tracker3.current().map(|c| c.id.clone())
         } else {
             self.tracker2.current().map(|c| c.id.clone())
@@ -1114,7 +1235,8 @@ impl ContextEstimator {
         Estimate {
             posture: self.reported,
             confidence,
-            position: if self.p.use_3d { self.position } else { None },
+            position: if self.located() { self.position } else { None },
+            stature: self.stature,
             stamp: self.stamp,
             receiver_id,
             status: self.status,
@@ -1546,5 +1668,110 @@ mod tests {
             }
         }
         assert_eq!(seen, [Posture::Unknown, Posture::Lying, Posture::Unknown]);
+    }
+
+    fn body(id: &str, x: f64, posture: Option<Posture>, head: Option<f64>) -> Body {
+        Body {
+            id: id.into(),
+            position: Some([x, 0.0, 0.9]),
+            posture,
+            head_height: head,
+        }
+    }
+
+    /// REP 155 bodies alone: the nearest is the receiver, its stated posture is reported
+    /// once it has the evidence, its head frame gives its stature, and it is lost when gone.
+    #[test]
+    fn ros4hri_bodies_alone_give_receiver_posture_and_stature() {
+        let mut e = ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            use_3d: false,
+            use_ros4hri: true,
+            ..EstimatorParams::default()
+        })
+        .unwrap();
+        let dt = 1.0 / 30.0;
+        let mut t = 0.0;
+        for _ in 0..30 {
+            let bodies = [
+                body("far", 2.5, Some(Posture::Lying), Some(0.4)),
+                body("near", 1.3, Some(Posture::Standing), Some(1.62)),
+            ];
+            e.update_bodies(t, &bodies).unwrap();
+            t += dt;
+        }
+        let est = e.estimate();
+        assert_eq!(est.posture, Posture::Standing);
+        assert_eq!(est.receiver_id.as_deref(), Some("near"));
+        assert_eq!(est.position.unwrap()[0], 1.3);
+        assert!(
+            (est.stature.unwrap() - 1.73).abs() < 1e-9,
+            "{:?}",
+            est.stature
+        );
+        // sits down (the detector says so): sitting; the stature stays what standing gave
+        for _ in 0..30 {
+            e.update_bodies(t, &[body("near", 1.3, Some(Posture::Sitting), Some(1.15))])
+                .unwrap();
+            t += dt;
+        }
+        let est = e.estimate();
+        assert_eq!(est.posture, Posture::Sitting);
+        assert!((est.stature.unwrap() - 1.73).abs() < 1e-9);
+        // gone: lost after the stale timeout, and nothing of it remains
+        for _ in 0..40 {
+            e.update_bodies(t, &[]).unwrap();
+            t += dt;
+        }
+        let est = e.estimate();
+        assert_eq!(
+            (est.posture, est.status),
+            (Posture::Unknown, Status::NoReceiver)
+        );
+        assert_eq!((est.position, est.stature), (None, None));
+        // not enabled: refused by name
+        let mut boxes = ContextEstimator::new(EstimatorParams::default()).unwrap();
+        assert!(boxes
+            .update_bodies(0.0, &[])
+            .unwrap_err()
+            .to_string()
+            .contains("ros4hri"));
+    }
+
+    /// With 3-D boxes, the stated posture is fused, not copied: a detector that says
+    /// "standing" for a body whose box is clearly lying does not make it standing.
+    #[test]
+    fn ros4hri_posture_is_fused_with_the_boxes() {
+        let mut e = ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            use_ros4hri: true,
+            ..EstimatorParams::default()
+        })
+        .unwrap();
+        let dt = 1.0 / 15.0;
+        for k in 0..45 {
+            let t = k as f64 * dt;
+            e.update_3d(t, &arr3(t, vec![d3("7", 1.2, 0.0, LIE)]))
+                .unwrap();
+            let mut b = body("7", 1.2, Some(Posture::Standing), None);
+            b.position = Some([1.2, 0.0, 0.3]);
+            e.update_bodies(t, &[b]).unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Lying);
+        // and agreeing, they report it
+        let mut f = ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            use_ros4hri: true,
+            ..EstimatorParams::default()
+        })
+        .unwrap();
+        for k in 0..15 {
+            let t = k as f64 * dt;
+            f.update_3d(t, &arr3(t, vec![d3("7", 1.2, 0.0, SIT)]))
+                .unwrap();
+            f.update_bodies(t, &[body("7", 1.2, Some(Posture::Sitting), None)])
+                .unwrap();
+        }
+        assert_eq!(f.estimate().posture, Posture::Sitting);
     }
 }

@@ -4,6 +4,8 @@
 //! |---|---|
 //! | posture from bounding boxes | [`posture`] |
 //! | receiver choice and id tracking | [`tracker`] |
+//! | the newest transform of each TF edge, and lookups through the tree | [`tf_buffer`] |
+//! | ROS4HRI (REP 155) bodies: tracked ids, stated postures, body frames | [`ros4hri`] |
 //! | the context estimator (detections → posture, position) | [`estimation`] |
 //! | posture estimate vs ground truth | [`scoring`] |
 //! | synthetic receivers and their detections (scenario bags) | [`scenario`] |
@@ -12,6 +14,8 @@
 pub mod estimation;
 pub mod family;
 pub mod posture;
+pub mod ros4hri;
 pub mod scenario;
 pub mod scoring;
+pub mod tf_buffer;
 pub mod tracker;

@@ -10,6 +10,13 @@ context_estimator:
     min_score: 0.3            # minimum hypothesis score
     use_2d: true
     use_3d: true              # with 3-D, the 3-D track defines the receiver (and its position)
+    input: detections         # detections (the topics above) | ros4hri (REP 155 bodies) | both
+    bodies_tracked_topic: /humans/bodies/tracked  # hri_msgs/msg/IdsList; per body <ns>/<id>/posture, frames on /tf
+    ros4hri:                  # how REP 155 input counts (input: ros4hri or both)
+      posture_confidence: 0.8 # probability given to a body's stated posture (BodyPosture)
+      posture_weight: 0.5     # one second of BodyPosture against one of boxes
+      max_frame_age: 0.5      # s: an older body_<id> / head_<id> frame is not used
+      head_top: 0.11          # m from head_<id> (the eyes) to the top of the head, for stature
     robot_frame: base_footprint   # frame of the 3-D detections and the receiver position
     thresholds:               # kappa = height / width (spec §2): each posture from its value
       standing: 1.65          # up to the next higher one

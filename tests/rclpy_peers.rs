@@ -192,3 +192,34 @@ async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_packa
     perception.abort();
     assert!(out.contains("HANDED_OVER"), "{out}");
 }
+
+/// A stand-in for `hri_fullbody` (rclpy, REP 155: `/humans/bodies/tracked`, per-body
+/// `posture` topics, `body_<id>` / `head_<id>` frames on `/tf` in `odom`, with
+/// `hri_msgs` and `tf2_msgs` built by rosidl from `tests/ros_pkgs`) drives the suite to a
+/// completed hand-over: the context estimator on `input: ros4hri` follows the bodies as
+/// they appear, picks the nearest, places it through the fake HSR's TF tree, and the goal
+/// sent from rclpy ends HANDED_OVER.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rclpy_ros4hri_detector_drives_a_handover() {
+    assert!(
+        ros_msgs_prefix()
+            .join("share/hri_msgs/package.xml")
+            .exists(),
+        "{} missing: run scripts/test.sh (it builds tests/ros_pkgs/hri_msgs with rosidl)",
+        ros_msgs_prefix().display()
+    );
+    let dds = private_domain(55);
+    start(&["dmp_executor", "handover_policy"], &dds);
+    start_with(&["context_estimator"], &dds, &["input:=ros4hri"]);
+    start_with(
+        &["fake_hsr"],
+        &dds,
+        &[
+            "receiver.position:=[1.0, 0.078]",
+            "receiver.behaviour:=takes",
+        ],
+    );
+    let out = peer(&dds, &["hri", "1.0", "0.078"]).await;
+    assert!(out.contains("receiver context from REP 155"), "{out}");
+    assert!(out.contains("HANDED_OVER"), "{out}");
+}

@@ -8,6 +8,13 @@
 //! came from. The estimation itself is `hsr_handover::perception::estimation` (receiver choice
 //! and id tracking, censored/occluded box evidence, hysteresis in kappa and time, unknown when
 //! stale or when the sources disagree); this node only moves messages and time into it.
+//!
+//! With `input: ros4hri` or `both` it also reads ROS4HRI (REP 155): `bodies_tracked_topic`
+//! (`/humans/bodies/tracked`, `hri_msgs/msg/IdsList`), and for each tracked body, subscribed
+//! as it appears and dropped as it goes, `/humans/bodies/<id>/posture`
+//! (`hri_msgs/msg/BodyPosture`); the body frames (`body_<id>`, `head_<id>`) come from `/tf`
+//! and `/tf_static` (`hsr_handover::perception::ros4hri`). Both best-effort except the TF
+//! topics, which are subscribed as tf2's listener does (reliable, depth 100; latched).
 
 use std::pin::pin;
 
@@ -18,13 +25,16 @@ use hsr_handover::{
         Status,
     },
     perception::posture::{Posture, PostureThresholds},
+    perception::ros4hri::{Bodies, Ros4HriParams},
     perception::tracker::TrackingParams,
     policy::context::{HandoverContext, CONTEXT_LABELS},
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
+    hri_msgs::{BodyPosture, IdsList},
     hsr_handover_msgs::ReceiverContext,
     std_msgs::Header,
+    tf2_msgs::TFMessage,
     vision_msgs::{Detection2DArray, Detection3DArray},
 };
 use serde::{Deserialize, Serialize};
@@ -56,6 +66,13 @@ pub struct Params {
     /// Use the 2-D and/or 3-D detection topics.
     pub use_2d: bool,
     pub use_3d: bool,
+    /// `detections` (the vision_msgs topics, as `use_2d` / `use_3d` say), `ros4hri` (REP 155
+    /// bodies only) or `both`.
+    pub input: String,
+    /// REP 155's list of tracked bodies; each body's topics are `<its namespace>/<id>/…`.
+    pub bodies_tracked_topic: String,
+    /// How ROS4HRI input counts (`hsr_handover::perception::ros4hri`).
+    pub ros4hri: Ros4HriParams,
     /// Frame of the 3-D detections and of the published receiver position.
     pub robot_frame: String,
     /// Posture thresholds on kappa = height / width (spec §2).
@@ -87,6 +104,9 @@ impl Default for Params {
             min_score: e.min_score,
             use_2d: e.use_2d,
             use_3d: e.use_3d,
+            input: "detections".into(),
+            bodies_tracked_topic: "/humans/bodies/tracked".into(),
+            ros4hri: e.ros4hri,
             robot_frame: e.robot_frame,
             thresholds: e.thresholds,
             filter: e.filter,
@@ -106,8 +126,10 @@ impl Params {
         EstimatorParams {
             class_id: self.class_id.clone(),
             min_score: self.min_score,
-            use_2d: self.use_2d,
-            use_3d: self.use_3d,
+            use_2d: self.use_2d && self.input != "ros4hri",
+            use_3d: self.use_3d && self.input != "ros4hri",
+            use_ros4hri: self.input != "detections",
+            ros4hri: self.ros4hri,
             robot_frame: self.robot_frame.clone(),
             thresholds: self.thresholds,
             filter: self.filter,
@@ -129,6 +151,18 @@ impl crate::ros::NodeParams for Params {
             return Err(format!(
                 "publish_rate_hz must be > 0, got {}",
                 self.publish_rate_hz
+            ));
+        }
+        if !["detections", "ros4hri", "both"].contains(&self.input.as_str()) {
+            return Err(format!(
+                "input must be detections, ros4hri or both, got {:?}",
+                self.input
+            ));
+        }
+        if self.input != "detections" && !self.bodies_tracked_topic.ends_with("/tracked") {
+            return Err(format!(
+                "bodies_tracked_topic must end in /tracked (REP 155: the bodies' topics are its siblings), got {:?}",
+                self.bodies_tracked_topic
             ));
         }
         if !(0.0..=1.0).contains(&self.fragility) {
@@ -160,41 +194,136 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
+    let ep = p.estimator();
     let mut est =
-        ContextEstimator::new(p.estimator()).map_err(|e| NodeError::Config(e.to_string()))?;
+        ContextEstimator::new(ep.clone()).map_err(|e| NodeError::Config(e.to_string()))?;
     let sub2 = node.subscription::<Detection2DArray>(&p.detections_2d_topic, qos::sensor())?;
     let sub3 = node.subscription::<Detection3DArray>(&p.detections_3d_topic, qos::sensor())?;
     let publisher = node.publisher::<ReceiverContext>(&p.context_topic, qos::reliable(10))?;
-    let sources: Vec<String> = [
-        (p.use_2d, &p.detections_2d_topic),
-        (p.use_3d, &p.detections_3d_topic),
+    // ROS4HRI: the tracked list and the TF tree here; each body's posture topic in a task of
+    // its own, started as the body appears and ended as it goes, forwarding into `posture_rx`
+    let bodies_ns = node
+        .resolve(&p.bodies_tracked_topic)
+        .trim_end_matches("/tracked")
+        .to_string();
+    let (tracked, tf, tf_static) = if ep.use_ros4hri {
+        (
+            Some(node.subscription::<IdsList>(&p.bodies_tracked_topic, qos::sensor())?),
+            Some(node.subscription::<TFMessage>("/tf", qos::reliable(100))?),
+            Some(node.subscription::<TFMessage>("/tf_static", qos::latched())?),
+        )
+    } else {
+        (None, None, None)
+    };
+    let (posture_tx, mut posture_rx) = tokio::sync::mpsc::channel::<(String, BodyPosture)>(64);
+    let mut posture_tasks: std::collections::HashMap<String, tokio::task::JoinHandle<()>> =
+        Default::default();
+    let mut bodies = Bodies::default();
+    let mut sources: Vec<String> = [
+        (ep.use_2d, &p.detections_2d_topic),
+        (ep.use_3d, &p.detections_3d_topic),
+        (ep.use_ros4hri, &p.bodies_tracked_topic),
     ]
     .iter()
     .filter(|(on, _)| *on)
     .map(|(_, t)| node.resolve(t))
     .collect();
+    if ep.use_ros4hri {
+        sources.push(format!("{bodies_ns}/<id>/posture, /tf"));
+    }
+    let class = if ep.use_2d || ep.use_3d {
+        format!(" (detections of class {:?})", p.class_id)
+    } else {
+        String::new()
+    };
     node.log.info(format!(
-        "estimating the receiver context from {} (class {:?})",
+        "estimating the receiver context from {}{class}",
         sources.join(" and "),
-        p.class_id
     ));
 
     let clock = node.clock();
     let mut s2 = pin!(sub2.async_stream());
     let mut s3 = pin!(sub3.async_stream());
+    let mut s_tracked =
+        pin!(futures::stream::iter(tracked.as_ref()).flat_map(|s| s.async_stream()));
+    let mut s_tf = pin!(futures::stream::iter(tf.as_ref()).flat_map(|s| s.async_stream()));
+    let mut s_tf_static =
+        pin!(futures::stream::iter(tf_static.as_ref()).flat_map(|s| s.async_stream()));
+    let mut last_tf_refusal = String::new();
     let mut tick = clock.ticker(std::time::Duration::from_secs_f64(1.0 / p.publish_rate_hz));
     let mut last_input_error = String::new();
     let mut last: Option<Estimate> = None;
     loop {
         let mut periodic = false;
         let update = tokio::select! {
-            Some(m) = s2.next(), if p.use_2d => match m {
+            Some(m) = s2.next(), if ep.use_2d => match m {
                 Ok((msg, _)) => est.update_2d(clock.span_secs(), &msg),
                 Err(e) => { node.log.warn(format!("undecodable Detection2DArray ignored: {e}")); continue; }
             },
-            Some(m) = s3.next(), if p.use_3d => match m {
+            Some(m) = s3.next(), if ep.use_3d => match m {
                 Ok((msg, _)) => est.update_3d(clock.span_secs(), &msg),
                 Err(e) => { node.log.warn(format!("undecodable Detection3DArray ignored: {e}")); continue; }
+            },
+            Some(m) = s_tracked.next() => match m {
+                Ok((msg, _)) => {
+                    let (appeared, gone, bad) = bodies.set_tracked(&msg);
+                    if !bad.is_empty() {
+                        node.log.warn(format!("tracked body ids that cannot name a topic ignored: {bad:?}"));
+                    }
+                    for id in gone {
+                        if let Some(task) = posture_tasks.remove(&id) {
+                            task.abort();
+                        }
+                        node.log.info(format!("body {id} no longer tracked"));
+                    }
+                    for id in appeared {
+                        let topic = format!("{bodies_ns}/{id}/posture");
+                        match node.subscription::<BodyPosture>(&topic, qos::sensor()) {
+                            Ok(sub) => {
+                                let tx = posture_tx.clone();
+                                let body = id.clone();
+                                posture_tasks.insert(id.clone(), tokio::spawn(async move {
+                                    let mut stream = pin!(sub.async_stream());
+                                    while let Some(m) = stream.next().await {
+                                        if let Ok((msg, _)) = m {
+                                            if tx.send((body.clone(), msg)).await.is_err() {
+                                                break;
+                                            }
+                                        }
+                                    }
+                                }));
+                                node.log.info(format!("body {id} tracked: following {topic}"));
+                            }
+                            Err(e) => node.log.warn(format!("body {id}: cannot subscribe to {topic}: {e}")),
+                        }
+                    }
+                    est.update_bodies(clock.span_secs(), &bodies.bodies(clock.now_secs(), &p.robot_frame, &p.ros4hri))
+                }
+                Err(e) => { node.log.warn(format!("undecodable IdsList ignored: {e}")); continue; }
+            },
+            Some((id, msg)) = posture_rx.recv() => {
+                bodies.set_posture(&id, &msg);
+                est.update_bodies(clock.span_secs(), &bodies.bodies(clock.now_secs(), &p.robot_frame, &p.ros4hri))
+            },
+            Some(m) = s_tf.next() => match m {
+                Ok((msg, _)) => {
+                    let refused = bodies.add_tf(&msg, false);
+                    if let Some(r) = refused.first().filter(|r| **r != last_tf_refusal) {
+                        node.log.warn(format!("/tf transform refused: {r}"));
+                        last_tf_refusal = r.clone();
+                    }
+                    est.update_bodies(clock.span_secs(), &bodies.bodies(clock.now_secs(), &p.robot_frame, &p.ros4hri))
+                }
+                Err(e) => { node.log.warn(format!("undecodable TFMessage ignored: {e}")); continue; }
+            },
+            Some(m) = s_tf_static.next() => match m {
+                Ok((msg, _)) => {
+                    for r in bodies.add_tf(&msg, true) {
+                        node.log.warn(format!("/tf_static transform refused: {r}"));
+                    }
+                    continue;
+                }
+                Err(e) => { node.log.warn(format!("undecodable TFMessage ignored: {e}")); continue; }
             },
             _ = tick.tick() => { periodic = true; est.tick(clock.span_secs()) },
             Ok(()) = live.changed() => {

@@ -246,6 +246,13 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
         },
     ),
     ("/tf_static", "tf2_msgs/msg/TFMessage", QosKind::Latched),
+    // ROS4HRI (REP 155), read by the context estimator with input: ros4hri or both; each
+    // body's /humans/bodies/<id>/posture is recorded when discovered
+    (
+        "/humans/bodies/tracked",
+        "hri_msgs/msg/IdsList",
+        QosKind::Sensor,
+    ),
 ];
 
 /// Calls `$f::<T>($args...)` for the message type named `$ty` (`pkg/msg/Type`), or evaluates
@@ -275,6 +282,8 @@ macro_rules! dispatch_msg_type {
             "geometry_msgs/msg/WrenchStamped" => $f::<m::geometry_msgs::WrenchStamped>($($arg),*),
             "geometry_msgs/msg/Twist" => $f::<m::geometry_msgs::Twist>($($arg),*),
             "tf2_msgs/msg/TFMessage" => $f::<m::tf2_msgs::TFMessage>($($arg),*),
+            "hri_msgs/msg/IdsList" => $f::<m::hri_msgs::IdsList>($($arg),*),
+            "hri_msgs/msg/BodyPosture" => $f::<m::hri_msgs::BodyPosture>($($arg),*),
             "rosgraph_msgs/msg/Clock" => $f::<m::rosgraph_msgs::Clock>($($arg),*),
             _ => $otherwise,
         }

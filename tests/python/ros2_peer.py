@@ -13,6 +13,11 @@ private, loopback-only domain (ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCA
     python ros2_peer.py set NODE NAME VALUE ok|refused
                                                 `ros2 param set NODE NAME VALUE` (a string):
                                                 taken, or refused with a reason (printed)
+    python ros2_peer.py hri X Y                 stands in for hri_fullbody (REP 155): a standing
+                                                receiver at (X, Y) in odom and a seated bystander
+                                                farther away, as /humans/bodies/tracked, per-body
+                                                posture topics and body/head frames on /tf; then
+                                                runs `action` and checks the plan's context
     python ros2_peer.py hsr URDF                plays the HSR until stdin closes: joint states,
                                                 odometry and a wrist wrench at 100 Hz; follows the
                                                 arm, base and gripper trajectories it is sent,
@@ -400,6 +405,60 @@ def action(node):
        f"{plans[-1].goal.z:.3f}), tau {plans[-1].tau:.2f} s")
 
 
+def hri(node, x, y):
+    from geometry_msgs.msg import TransformStamped
+    from hri_msgs.msg import BodyPosture, IdsList
+    from hsr_handover_msgs.msg import HandoverPlan, ReceiverContext
+    from tf2_msgs.msg import TFMessage
+
+    # (id, position in odom, posture, head height): the receiver, and a bystander 1.6 m
+    # farther who sits (the estimator must pick the nearest and keep its posture apart)
+    bodies = [("b7fa3", (x, y), BodyPosture.STANDING, 1.62),
+              ("c2e01", (x + 1.6, y - 0.4), BodyPosture.SITTING, 1.15)]
+    tracked = node.create_publisher(IdsList, "/humans/bodies/tracked", 10)
+    postures = {b: node.create_publisher(BodyPosture, f"/humans/bodies/{b}/posture", 10) for b, *_ in bodies}
+    tf = node.create_publisher(TFMessage, "/tf", 100)
+
+    def frame(child, px, py, pz, stamp):
+        t = TransformStamped()
+        t.header.stamp = stamp
+        t.header.frame_id = "odom"
+        t.child_frame_id = child
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = px, py, pz
+        t.transform.rotation.w = 1.0
+        return t
+
+    def publish():
+        now = node.get_clock().now().to_msg()
+        ids = IdsList()
+        ids.header.stamp = now
+        ids.ids = [b for b, *_ in bodies]
+        tracked.publish(ids)
+        msg = TFMessage()
+        for b, (px, py), posture, head in bodies:
+            m = BodyPosture()
+            m.header.stamp = now
+            m.posture = posture
+            postures[b].publish(m)
+            msg.transforms.append(frame(f"body_{b}", px, py, 0.9, now))
+            msg.transforms.append(frame(f"head_{b}", px, py, head, now))
+        tf.publish(msg)
+
+    node.create_timer(1.0 / 15.0, publish)
+    contexts = []
+    node.create_subscription(ReceiverContext, "/handover/receiver_context", contexts.append, 10)
+    standing = lambda: [c for c in contexts if c.posture == ReceiverContext.POSTURE_STANDING]
+    if not spin_until(node, lambda: standing()):
+        fail(f"no standing receiver on /handover/receiver_context in {TIMEOUT} s: "
+             f"{len(contexts)} contexts, postures {sorted(set(c.posture for c in contexts))}")
+    c = standing()[-1]
+    p = c.receiver_position
+    if abs(p.x - x) > 0.05 or abs(p.y - y) > 0.05:
+        fail(f"receiver context at ({p.x:.3f}, {p.y:.3f}), the body is at ({x}, {y})")
+    ok(f"receiver context from REP 155: standing at ({p.x:.3f}, {p.y:.3f}) in {c.header.frame_id}")
+    action(node)
+
+
 def set_param(node, target, name, value, expect):
     client = AsyncParameterClient(node, target)
     if not client.wait_for_services(timeout_sec=TIMEOUT):
@@ -429,6 +488,8 @@ def main():
             action(node)
         elif what == "set":
             set_param(node, *sys.argv[2:6])
+        elif what == "hri":
+            hri(node, float(sys.argv[2]), float(sys.argv[3]))
         elif what == "hsr":
             hsr(node, sys.argv[2])
         else:

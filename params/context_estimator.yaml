@@ -16,7 +16,7 @@ context_estimator:
       posture_confidence: 0.8 # probability given to a body's stated posture (BodyPosture)
       posture_weight: 0.5     # one second of BodyPosture against one of boxes
       max_frame_age: 0.5      # s: an older body_<id> / head_<id> frame is not used
-      head_top: 0.11          # m from head_<id> (the eyes) to the top of the head, for stature
+      eye_height_fraction: 0.936  # standing eye height / stature: stature = head_<id> height / this
     robot_frame: base_footprint   # frame of the 3-D detections and the receiver position
     thresholds:               # kappa = height / width (spec §2): each posture from its value
       standing: 1.65          # up to the next higher one

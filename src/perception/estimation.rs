@@ -634,6 +634,9 @@ pub struct ContextEstimator {
     ids_shared: bool,
     /// ROS4HRI's stated postures, as a source.
     sh: Source,
+    /// `(t, stature)` measured over the last [`STATURE_WINDOW`] s; the estimate is their
+    /// median, kept while the receiver does not stand.
+    stature_samples: VecDeque<(f64, f64)>,
     stature: Option<f64>,
     disagree_since: Option<f64>,
     position: Option<[f64; 3]>,
@@ -642,6 +645,9 @@ pub struct ContextEstimator {
     /// Set-up problems noticed in the input, for the node to log once each.
     warnings: Vec<String>,
 }
+
+/// Window (s) of the head-frame measurements whose median is the stature.
+const STATURE_WINDOW: f64 = 2.0;
 
 /// Common camera resolutions (px), which a too-small configured image size is raised to.
 const RESOLUTIONS: [(f64, f64); 11] = [
@@ -692,6 +698,7 @@ impl ContextEstimator {
             pending: None,
             ids_shared: false,
             sh: Source::new(),
+            stature_samples: VecDeque::new(),
             stature: None,
             disagree_since: None,
             position: None,
@@ -981,6 +988,15 @@ impl ContextEstimator {
                         })
                 })
                 .collect();
+            // REP 155 says when a body is gone (it leaves the tracked list): the receiver is
+            // lost then, without waiting for the stale timeout
+            let gone = self
+                .tracker3
+                .current()
+                .is_some_and(|c| !bodies.iter().any(|b| b.id == c.id));
+            if gone {
+                self.tracker3.reset();
+            }
             let choice = self.tracker3.update(t, &cands);
             if let Choice::Acquired(_) = choice {
                 self.s2.reset_receiver();
@@ -988,6 +1004,7 @@ impl ContextEstimator {
                 self.fused.clear();
                 self.pending = None;
                 self.stature = None;
+                self.stature_samples.clear();
                 self.reported = Posture::Unknown;
             }
             choice.index().and_then(|i| {
@@ -1011,18 +1028,24 @@ impl ContextEstimator {
                     self.sh.last_vote = t;
                 }
             }
-            // standing as the detector says, or as reported where it says nothing
-            let standing = b.posture.map_or(self.reported == Posture::Standing, |p| {
-                p == Posture::Standing
-            });
+            // standing as the detector says and as reported (one mislabelled frame of a
+            // lying body must not count)
+            let standing = self.reported == Posture::Standing
+                && b.posture.is_none_or(|p| p == Posture::Standing);
             if let (Some(head), true) = (b.head_height, standing) {
-                let s = head + h.head_top;
+                let s = head / h.eye_height_fraction;
                 if s.is_finite() && (0.5..2.6).contains(&s) {
-                    // smoothed over about a second of frames
-                    self.stature = Some(match self.stature {
-                        Some(old) => old + (s - old) * (span / 1.0).min(1.0),
-                        None => s,
-                    });
+                    self.stature_samples.push_back((t, s));
+                    while self
+                        .stature_samples
+                        .front()
+                        .is_some_and(|(ts, _)| t - ts > STATURE_WINDOW)
+                    {
+                        self.stature_samples.pop_front();
+                    }
+                    let mut v: Vec<f64> = self.stature_samples.iter().map(|(_, s)| *s).collect();
+                    v.sort_by(f64::total_cmp);
+                    self.stature = Some(v[v.len() / 2]);
                 }
             }
         }
@@ -1100,6 +1123,7 @@ impl ContextEstimator {
                 self.tracker3.reset();
                 self.position = None;
                 self.stature = None;
+                self.stature_samples.clear();
             }
             self.reported = Posture::Unknown;
             self.status = Status::NoReceiver;
@@ -1705,7 +1729,7 @@ mod tests {
         assert_eq!(est.receiver_id.as_deref(), Some("near"));
         assert_eq!(est.position.unwrap()[0], 1.3);
         assert!(
-            (est.stature.unwrap() - 1.73).abs() < 1e-9,
+            (est.stature.unwrap() - 1.62 / 0.936).abs() < 1e-9,
             "{:?}",
             est.stature
         );
@@ -1717,7 +1741,7 @@ mod tests {
         }
         let est = e.estimate();
         assert_eq!(est.posture, Posture::Sitting);
-        assert!((est.stature.unwrap() - 1.73).abs() < 1e-9);
+        assert!((est.stature.unwrap() - 1.62 / 0.936).abs() < 1e-9);
         // gone: lost after the stale timeout, and nothing of it remains
         for _ in 0..40 {
             e.update_bodies(t, &[]).unwrap();

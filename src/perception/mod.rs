@@ -6,11 +6,13 @@
 //! | receiver choice and id tracking | [`tracker`] |
 //! | the newest transform of each TF edge, and lookups through the tree | [`tf_buffer`] |
 //! | ROS4HRI (REP 155) bodies: tracked ids, stated postures, body frames | [`ros4hri`] |
+//! | synthetic REP 155 streams: a child, a tall adult, a wheelchair user, … | [`body_scenarios`] |
 //! | the context estimator (detections → posture, position) | [`estimation`] |
 //! | posture estimate vs ground truth | [`scoring`] |
 //! | synthetic receivers and their detections (scenario bags) | [`scenario`] |
 //! | a family of varied cameras and timelines, tuned on part, reported on the rest | [`family`] |
 
+pub mod body_scenarios;
 pub mod estimation;
 pub mod family;
 pub mod posture;

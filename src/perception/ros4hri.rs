@@ -7,8 +7,8 @@
 //!   the suite's three postures; CROUCHING counts as sitting (a low body: the hand-over point
 //!   of a seated receiver suits it); OTHER says nothing.
 //! - `/tf`, `/tf_static`: the body's frames. `body_<id>` gives its position in the robot
-//!   frame, `head_<id>` its height (stature: the head frame, at the eyes, plus
-//!   [`Ros4HriParams::head_top`]; only while standing).
+//!   frame, `head_<id>` its height (stature: the head frame, at the eyes, over
+//!   [`Ros4HriParams::eye_height_fraction`]; only while standing).
 //!
 //! This module keeps that state and turns it into [`Body`] observations; which body is the
 //! receiver and how its posture is fused with the boxes' evidence is
@@ -36,9 +36,10 @@ pub struct Ros4HriParams {
     pub posture_weight: f64,
     /// A body frame older than this (s) is not used (the detector lost it).
     pub max_frame_age: f64,
-    /// From the head frame (REP 155: between the eyes) to the top of the head (m): 0.11 m,
-    /// the adult vertex-to-eye height (about 6.5 % of stature; Drillis and Contini, 1966).
-    pub head_top: f64,
+    /// Standing eye height as a fraction of stature: the head frame (REP 155: between the
+    /// eyes) over it is the stature. 0.936 (Drillis and Contini, 1966, as tabulated in
+    /// Winter, *Biomechanics and Motor Control of Human Movement*).
+    pub eye_height_fraction: f64,
 }
 
 impl Default for Ros4HriParams {
@@ -47,7 +48,7 @@ impl Default for Ros4HriParams {
             posture_confidence: 0.8,
             posture_weight: 0.5,
             max_frame_age: 0.5,
-            head_top: 0.11,
+            eye_height_fraction: 0.936,
         }
     }
 }
@@ -66,8 +67,11 @@ impl Ros4HriParams {
         if !(self.max_frame_age.is_finite() && self.max_frame_age > 0.0) {
             return Err("ros4hri.max_frame_age must be > 0".into());
         }
-        if !(self.head_top.is_finite() && (0.0..0.3).contains(&self.head_top)) {
-            return Err("ros4hri.head_top must be in [0, 0.3) m".into());
+        let f = self.eye_height_fraction;
+        if !(f.is_finite() && (0.8..1.0).contains(&f)) {
+            return Err(format!(
+                "ros4hri.eye_height_fraction must be in [0.8, 1), got {f}"
+            ));
         }
         Ok(())
     }

@@ -911,14 +911,7 @@ impl ContextEstimator {
         let span = self.s3.span(t);
         let choice = self.tracker3.update(t, &cands);
         if let Choice::Acquired(_) = choice {
-            // A different person: nothing of the previous receiver's evidence applies.
-            self.s3.reset_receiver();
-            self.s2.reset_receiver();
-            self.fused.clear();
-            self.pending = None;
-            if self.reported != Posture::Unknown {
-                self.reported = Posture::Unknown;
-            }
+            self.forget_receiver();
         }
         let obs = choice.index().map(|i| {
             let c = &cands[i];
@@ -940,6 +933,19 @@ impl ContextEstimator {
         });
         self.stamp = msg.header.stamp;
         Ok(self.step(t, obs.map(|o| (o, span, true))))
+    }
+
+    /// A different receiver (or none): nothing of the previous one's evidence applies, its
+    /// posture is unknown until its own evidence says, its stature unknown.
+    fn forget_receiver(&mut self) {
+        self.s2.reset_receiver();
+        self.s3.reset_receiver();
+        self.sh.reset_receiver();
+        self.fused.clear();
+        self.pending = None;
+        self.stature = None;
+        self.stature_samples.clear();
+        self.reported = Posture::Unknown;
     }
 
     /// The REP 155 bodies at time `t` (s; [`crate::perception::ros4hri::Bodies::bodies`]).
@@ -999,13 +1005,7 @@ impl ContextEstimator {
             }
             let choice = self.tracker3.update(t, &cands);
             if let Choice::Acquired(_) = choice {
-                self.s2.reset_receiver();
-                self.sh.reset_receiver();
-                self.fused.clear();
-                self.pending = None;
-                self.stature = None;
-                self.stature_samples.clear();
-                self.reported = Posture::Unknown;
+                self.forget_receiver();
             }
             choice.index().and_then(|i| {
                 self.position = Some(cands[i].center);
@@ -1115,19 +1115,13 @@ impl ContextEstimator {
 
         if !self.present(t) {
             if self.status != Status::NoReceiver {
-                self.fused.clear();
-                self.s2.reset_receiver();
-                self.s3.reset_receiver();
-                self.sh.reset_receiver();
+                self.forget_receiver();
                 self.tracker2.reset();
                 self.tracker3.reset();
                 self.position = None;
-                self.stature = None;
-                self.stature_samples.clear();
             }
             self.reported = Posture::Unknown;
             self.status = Status::NoReceiver;
-            self.pending = None;
             self.disagree_since = None;
         } else {
             // Disagreement between fresh, confident sources.

@@ -6,6 +6,8 @@ fake_hsr:
     state_rate_hz: 20.0       # <controller>/state rate (Hz)
     tf_rate_hz: 50.0          # /tf rate (Hz, <= rate_hz); 0 = no /tf nor /tf_static (a robot_state_publisher runs)
     urdf_file: ""             # "" = the embedded urdf/hsrb.urdf
+    world_file: ""            # boxes and cylinders in odom (src/robot/world.rs); "" = an empty room
+    scan_rate_hz: 20.0        # /scan, the base laser ray-cast in the world (721 beams, +-2.1 rad); 0 = none
     tracking_lag: 0.0         # first-order tracking lag of every joint (s); 0 = ideal
     base_max_velocity: [0.2, 0.2, 0.5]   # odom_x, odom_y (m/s), odom_t (rad/s)
     command_latency: 0.0      # s between a trajectory's arrival and the controller acting on it

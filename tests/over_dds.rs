@@ -25,3 +25,5 @@ mod rclpy_peers;
 mod replay_bags;
 #[path = "sample_bag_over_dds.rs"]
 mod sample_bag_over_dds;
+#[path = "scan_over_dds.rs"]
+mod scan_over_dds;

@@ -55,6 +55,7 @@ fn computed_type_hashes_equal_rosidls() {
         ours::<m::geometry_msgs::Twist>(),
         ours::<m::geometry_msgs::TransformStamped>(),
         ours::<m::sensor_msgs::JointState>(),
+        ours::<m::sensor_msgs::LaserScan>(),
         ours::<m::nav_msgs::Odometry>(),
         ours::<m::trajectory_msgs::JointTrajectory>(),
         ours::<m::rosgraph_msgs::Clock>(),
@@ -88,6 +89,7 @@ fn computed_type_hashes_equal_rosidls() {
     assert!(mismatched.is_empty(), "{mismatched:#?}");
     for must in [
         "sensor_msgs/msg/JointState",
+        "sensor_msgs/msg/LaserScan",
         "trajectory_msgs/msg/JointTrajectory",
         "nav_msgs/msg/Odometry",
         "rosgraph_msgs/msg/Clock",

@@ -1,4 +1,4 @@
-//! `sensor_msgs`: JointState, CompressedImage.
+//! `sensor_msgs`: JointState, CompressedImage, LaserScan.
 
 use serde::{Deserialize, Serialize};
 
@@ -70,5 +70,41 @@ impl_ros_message!(
     "msg",
     "CompressedImage",
     "std_msgs/Header header\nstring format\nuint8[] data\n",
+    [Header]
+);
+
+/// `sensor_msgs/msg/LaserScan` (`/scan`, the HSR's base laser): one planar sweep. REP 117:
+/// a range of `+inf` is no return within `range_max`, `-inf` an object closer than
+/// `range_min`, NaN an invalid measurement.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq, Default)]
+pub struct LaserScan {
+    /// Acquisition time of the first beam; the laser's frame.
+    pub header: Header,
+    /// Angle of the first beam (rad, about the frame's z axis; 0 = x).
+    pub angle_min: f32,
+    /// Angle of the last beam (rad).
+    pub angle_max: f32,
+    /// Between beams (rad).
+    pub angle_increment: f32,
+    /// Between measurements (s).
+    pub time_increment: f32,
+    /// Between scans (s).
+    pub scan_time: f32,
+    /// Minimum range value (m).
+    pub range_min: f32,
+    /// Maximum range value (m).
+    pub range_max: f32,
+    /// Range per beam (m).
+    pub ranges: Vec<f32>,
+    /// Intensity per beam (device units), or empty.
+    pub intensities: Vec<f32>,
+}
+
+impl_ros_message!(
+    LaserScan,
+    "sensor_msgs",
+    "msg",
+    "LaserScan",
+    "std_msgs/Header header\nfloat32 angle_min\nfloat32 angle_max\nfloat32 angle_increment\nfloat32 time_increment\nfloat32 scan_time\nfloat32 range_min\nfloat32 range_max\nfloat32[] ranges\nfloat32[] intensities\n",
     [Header]
 );

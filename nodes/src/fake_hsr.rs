@@ -10,7 +10,9 @@
 //! (`std_msgs/msg/String`, transient-local), and, as the HSR's robot_state_publisher and
 //! base driver do, `/tf_static` (the URDF's fixed joints) and `/tf` (`odom →
 //! base_footprint` and every moving joint, `tf2_msgs/msg/TFMessage`, at `tf_rate_hz`), so
-//! Foxglove or RViz draws the robot. Joints never leave their URDF position limits
+//! Foxglove or RViz draws the robot, and `/scan` (`sensor_msgs/msg/LaserScan`, sensor QoS, at
+//! `scan_rate_hz`): the base laser ray-cast in the `world_file`'s boxes and cylinders with its
+//! real angles and beam count. Joints never leave their URDF position limits
 //! and move no faster than their velocity limits.
 //!
 //! Each controller also serves `/<controller>/follow_joint_trajectory`
@@ -54,6 +56,7 @@ use hsr_handover::{
         population::Population,
         receiver::ReceiverSettings,
         state_publisher::{FrameTransform, StatePublisher},
+        world::{LaserSpec, World},
         wrist::WristSettings,
     },
 };
@@ -67,7 +70,7 @@ use hsr_handover_msgs::{
         WrenchStamped,
     },
     nav_msgs::Odometry,
-    sensor_msgs::JointState,
+    sensor_msgs::{JointState, LaserScan},
     std_msgs::{Header, String as StringMsg},
     tf2_msgs::TFMessage,
     trajectory_msgs::{JointTrajectory, JointTrajectoryPoint},
@@ -329,6 +332,12 @@ pub struct Params {
     pub initial_pose: InitialPose,
     /// URDF to take limits from; empty = the embedded `urdf/hsrb.urdf`.
     pub urdf_file: String,
+    /// World file (boxes and cylinders in `odom`, `hsr_handover::robot::world`); empty = an
+    /// empty room.
+    pub world_file: String,
+    /// `/scan` rate (Hz; the base laser ray-cast in the world, 721 beams over ±2.1 rad);
+    /// 0 = no `/scan`.
+    pub scan_rate_hz: f64,
     /// First-order tracking lag of every joint (s); 0 = ideal tracking.
     pub tracking_lag: f64,
     /// Base velocity limits for odom_x, odom_y (m/s) and odom_t (rad/s).
@@ -378,6 +387,8 @@ impl Default for Params {
             tf_rate_hz: 50.0,
             initial_pose: InitialPose::Joints(default_pose()),
             urdf_file: String::new(),
+            world_file: String::new(),
+            scan_rate_hz: 20.0,
             tracking_lag: 0.0,
             base_max_velocity: vec![0.2, 0.2, 0.5],
             command_latency: 0.0,
@@ -435,6 +446,12 @@ impl Params {
         let bad = |m: String| Err(NodeError::Config(m));
         if !(self.rate_hz > 0.0 && self.rate_hz <= 1000.0) || !(self.state_rate_hz > 0.0) {
             return bad("rate_hz must be in (0, 1000] and state_rate_hz > 0".into());
+        }
+        if !(self.scan_rate_hz >= 0.0 && self.scan_rate_hz <= self.rate_hz) {
+            return bad(format!(
+                "scan_rate_hz must be in [0, rate_hz = {}] (0: no /scan)",
+                self.rate_hz
+            ));
         }
         if !(self.tf_rate_hz >= 0.0 && self.tf_rate_hz <= self.rate_hz) {
             return bad(format!(
@@ -593,6 +610,27 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let desc_pub = node.publisher::<StringMsg>("/robot_description", qos::latched())?;
     let wrench_pub = node.publisher::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
     let object_pub = node.publisher::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
+    // the base laser in the world (sensor QoS, as the HSR's driver publishes it)
+    let scan = if p.scan_rate_hz > 0.0 {
+        let room = if p.world_file.is_empty() {
+            World::default()
+        } else {
+            World::load(std::path::Path::new(&p.world_file)).map_err(NodeError::Config)?
+        };
+        node.log.info(format!(
+            "world: {} obstacle(s){}; /scan at {} Hz",
+            room.obstacles.len(),
+            if p.world_file.is_empty() {
+                String::new()
+            } else {
+                format!(" from {}", p.world_file)
+            },
+            p.scan_rate_hz
+        ));
+        Some((room, node.publisher::<LaserScan>("/scan", qos::sensor())?))
+    } else {
+        None
+    };
     // tf2's broadcaster QoS: reliable, volatile, keep-last 100; static: transient-local
     let tf = if p.tf_rate_hz > 0.0 {
         let tree = StatePublisher::from_urdf_str(&urdf_text)
@@ -695,6 +733,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut tick = ticker(p.rate_hz);
     let mut state_every = (p.rate_hz / p.state_rate_hz).round().max(1.0) as u64;
     let mut tf_every = (p.rate_hz / p.tf_rate_hz.max(1e-3)).round().max(1.0) as u64;
+    let mut scan_every = (p.rate_hz / p.scan_rate_hz.max(1e-3)).round().max(1.0) as u64;
     let mut live = node
         .live_params::<Params>()
         .ok_or_else(|| NodeError::Config("live parameters".into()))?;
@@ -799,6 +838,11 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                         let _ = tf_pub.publish(tf_message(tree, &world, stamp));
                     }
                 }
+                if let Some((room, scan_pub)) = &scan {
+                    if ticks.is_multiple_of(scan_every) {
+                        let _ = scan_pub.publish(laser_scan(room, &world, stamp, 1.0 / p.scan_rate_hz));
+                    }
+                }
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {
                     for ((c, pubr), fb) in world.controllers.iter().zip(&state_pubs).zip(&feedback_txs) {
@@ -866,6 +910,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 tick = ticker(q.rate_hz);
                 state_every = (q.rate_hz / q.state_rate_hz).round().max(1.0) as u64;
                 tf_every = (q.rate_hz / p.tf_rate_hz.max(1e-3)).round().max(1.0) as u64;
+                scan_every = (q.rate_hz / p.scan_rate_hz.max(1e-3)).round().max(1.0) as u64;
                 sensor = Sensor::new(q.sensor_faults(), q.noise_seed as u64);
                 node.log.info(format!("now {} Hz joint states, {} Hz controller states", q.rate_hz, q.state_rate_hz));
             }
@@ -915,6 +960,36 @@ fn tf_message(
             .collect(),
     }
 }
+
+/// `/scan`: the base laser (at [`LaserSpec::HSR_MOUNT`] in `base_link`, which is
+/// `base_footprint`) ray-cast in the world from the base's true pose.
+fn laser_scan(
+    room: &World,
+    world: &FakeHsr,
+    stamp: hsr_handover_msgs::builtin_interfaces::Time,
+    scan_time: f64,
+) -> LaserScan {
+    let q = world.controllers[BASE].joints.positions();
+    let [mx, my, mz] = LaserSpec::HSR_MOUNT;
+    let (s, c) = q[2].sin_cos();
+    let pose = [q[0] + c * mx - s * my, q[1] + s * mx + c * my, mz, q[2]];
+    let spec = LaserSpec::HSR;
+    LaserScan {
+        header: Header::new(LASER_FRAME, stamp),
+        angle_min: spec.angle_min as f32,
+        angle_max: spec.angle_max as f32,
+        angle_increment: spec.increment() as f32,
+        time_increment: (scan_time / spec.beams as f64) as f32,
+        scan_time: scan_time as f32,
+        range_min: spec.range_min as f32,
+        range_max: spec.range_max as f32,
+        ranges: room.scan(pose, &spec),
+        intensities: vec![],
+    }
+}
+
+/// The base laser's frame (Toyota's URDF).
+pub const LASER_FRAME: &str = "base_range_sensor_link";
 
 fn odometry(base: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> Odometry {
     let q = base.joints.positions();

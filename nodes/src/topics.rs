@@ -283,6 +283,7 @@ macro_rules! dispatch_msg_type {
             "geometry_msgs/msg/Twist" => $f::<m::geometry_msgs::Twist>($($arg),*),
             "tf2_msgs/msg/TFMessage" => $f::<m::tf2_msgs::TFMessage>($($arg),*),
             "hri_msgs/msg/IdsList" => $f::<m::hri_msgs::IdsList>($($arg),*),
+            "sensor_msgs/msg/LaserScan" => $f::<m::sensor_msgs::LaserScan>($($arg),*),
             "hri_msgs/msg/BodyPosture" => $f::<m::hri_msgs::BodyPosture>($($arg),*),
             "rosgraph_msgs/msg/Clock" => $f::<m::rosgraph_msgs::Clock>($($arg),*),
             _ => $otherwise,

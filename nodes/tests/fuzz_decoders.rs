@@ -665,6 +665,7 @@ fn mutated_inputs_get_a_value_or_a_clear_error() {
             "geometry_msgs/msg/Twist",
             "rosgraph_msgs/msg/Clock",
             "hri_msgs/msg/BodyPosture",
+            "sensor_msgs/msg/LaserScan",
         ])
         .collect::<std::collections::BTreeSet<_>>()
         .into_iter()

@@ -5,6 +5,7 @@
 //! | posture from bounding boxes | [`posture`] |
 //! | receiver choice and id tracking | [`tracker`] |
 //! | the newest transform of each TF edge, and lookups through the tree | [`tf_buffer`] |
+//! | the base laser's scans read as REP 117 says | [`laser`] |
 //! | ROS4HRI (REP 155) bodies: tracked ids, stated postures, body frames | [`ros4hri`] |
 //! | synthetic REP 155 streams: a child, a tall adult, a wheelchair user, … | [`body_scenarios`] |
 //! | the context estimator (detections → posture, position) | [`estimation`] |
@@ -15,6 +16,7 @@
 pub mod body_scenarios;
 pub mod estimation;
 pub mod family;
+pub mod laser;
 pub mod posture;
 pub mod ros4hri;
 pub mod scenario;

@@ -9,6 +9,7 @@
 //! | a simulated receiver (reaction, grasp, pull, bump) | [`receiver`] |
 //! | receivers with preferences (where they like to take the object) | [`population`] |
 //! | robot_state_publisher: the URDF's joints as `/tf` transforms | [`state_publisher`] |
+//! | the world: boxes and cylinders, and the base laser's scan of them | [`world`] |
 //! | the fake HSR: controllers, joints, object, sensor, receiver | [`fake_hsr`] |
 //! | whole hand-overs in simulation (task + fake HSR + policy) | [`simulation`] |
 
@@ -20,4 +21,5 @@ pub mod population;
 pub mod receiver;
 pub mod simulation;
 pub mod state_publisher;
+pub mod world;
 pub mod wrist;

@@ -1,0 +1,254 @@
+//! The fake HSR's world: boxes and vertical cylinders (a bed, a table, a wall, a chair's
+//! legs) in `odom`, loaded from a YAML file, and the base laser's scan of it by ray casting
+//! from the laser's pose with its real angles and beam count.
+//!
+//! The file (`world_file` of the fake HSR):
+//!
+//! ```yaml
+//! obstacles:
+//!   - name: bed                          # for messages
+//!     box: {center: [1.6, 0.0], size: [2.0, 0.9], yaw: 0.0, z: [0.0, 0.55]}
+//!   - name: chair_leg
+//!     cylinder: {center: [0.9, 0.4], radius: 0.02, z: [0.0, 0.45]}
+//! ```
+//!
+//! `center` and `size` are metres in `odom` (the box's footprint, turned by `yaw` rad), `z`
+//! the heights it spans. The laser sees what spans its height.
+
+use serde::{Deserialize, Serialize};
+
+/// One obstacle's shape.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum Shape {
+    Box {
+        center: [f64; 2],
+        size: [f64; 2],
+        #[serde(default)]
+        yaw: f64,
+        z: [f64; 2],
+    },
+    Cylinder {
+        center: [f64; 2],
+        radius: f64,
+        z: [f64; 2],
+    },
+}
+
+/// A named obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Obstacle {
+    pub name: String,
+    #[serde(flatten)]
+    pub shape: Shape,
+}
+
+/// The world: obstacles in `odom`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct World {
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+}
+
+/// A laser's geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaserSpec {
+    pub angle_min: f64,
+    pub angle_max: f64,
+    pub beams: usize,
+    pub range_min: f64,
+    pub range_max: f64,
+}
+
+impl LaserSpec {
+    /// The HSR-B's base laser (hsr_ros2_doc; Toyota's URDF): ±2.1 rad, 721 beams,
+    /// 0.05–60 m, at xyz (0.1675, 0, 0.1844) in `base_link`.
+    pub const HSR: LaserSpec = LaserSpec {
+        angle_min: -2.1,
+        angle_max: 2.1,
+        beams: 721,
+        range_min: 0.05,
+        range_max: 60.0,
+    };
+    /// The laser's mounting in `base_link` (m).
+    pub const HSR_MOUNT: [f64; 3] = [0.1675, 0.0, 0.1844];
+
+    pub fn increment(&self) -> f64 {
+        (self.angle_max - self.angle_min) / (self.beams.max(2) - 1) as f64
+    }
+}
+
+fn check(name: &str, shape: &Shape) -> Result<(), String> {
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let (ok, what) = match shape {
+        Shape::Box {
+            center,
+            size,
+            yaw,
+            z,
+        } => (
+            finite(center)
+                && finite(size)
+                && yaw.is_finite()
+                && finite(z)
+                && size[0] > 0.0
+                && size[1] > 0.0
+                && z[1] > z[0],
+            "a box needs finite values, a positive size and z[0] < z[1]",
+        ),
+        Shape::Cylinder { center, radius, z } => (
+            finite(center) && radius.is_finite() && *radius > 0.0 && finite(z) && z[1] > z[0],
+            "a cylinder needs finite values, a positive radius and z[0] < z[1]",
+        ),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("obstacle {name:?}: {what}"))
+    }
+}
+
+impl World {
+    /// Parses and checks a world file's text.
+    pub fn from_yaml(text: &str) -> Result<World, String> {
+        let w: World = serde_yaml::from_str(text).map_err(|e| format!("world file: {e}"))?;
+        for o in &w.obstacles {
+            check(&o.name, &o.shape)?;
+        }
+        Ok(w)
+    }
+
+    /// Loads a world file.
+    pub fn load(path: &std::path::Path) -> Result<World, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("world file {}: {e}", path.display()))?;
+        World::from_yaml(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Distance (m) along the horizontal ray from `origin` (x, y, z) in direction `heading`
+    /// (rad in `odom`) to the first obstacle spanning height z, if any.
+    pub fn ray(&self, origin: [f64; 3], heading: f64) -> Option<f64> {
+        let (dx, dy) = (heading.cos(), heading.sin());
+        self.obstacles
+            .iter()
+            .filter_map(|o| match &o.shape {
+                Shape::Box {
+                    center,
+                    size,
+                    yaw,
+                    z,
+                } => {
+                    if !(z[0] <= origin[2] && origin[2] <= z[1]) {
+                        return None;
+                    }
+                    // the ray in the box's frame, then the slab method
+                    let (c, s) = (yaw.cos(), yaw.sin());
+                    let (rx, ry) = (origin[0] - center[0], origin[1] - center[1]);
+                    let p = [c * rx + s * ry, -s * rx + c * ry];
+                    let d = [c * dx + s * dy, -s * dx + c * dy];
+                    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+                    for k in 0..2 {
+                        let h = size[k] / 2.0;
+                        if d[k].abs() < 1e-12 {
+                            if p[k].abs() > h {
+                                return None;
+                            }
+                        } else {
+                            let (a, b) = ((-h - p[k]) / d[k], (h - p[k]) / d[k]);
+                            t0 = t0.max(a.min(b));
+                            t1 = t1.min(a.max(b));
+                        }
+                    }
+                    (t1 >= t0.max(0.0)).then_some(t0.max(0.0))
+                }
+                Shape::Cylinder { center, radius, z } => {
+                    if !(z[0] <= origin[2] && origin[2] <= z[1]) {
+                        return None;
+                    }
+                    let (rx, ry) = (origin[0] - center[0], origin[1] - center[1]);
+                    // |r + t d|^2 = radius^2, |d| = 1
+                    let b = rx * dx + ry * dy;
+                    let c = rx * rx + ry * ry - radius * radius;
+                    if c <= 0.0 {
+                        return Some(0.0); // inside
+                    }
+                    let disc = b * b - c;
+                    (disc >= 0.0 && -b - disc.sqrt() >= 0.0).then(|| -b - disc.sqrt())
+                }
+            })
+            .min_by(f64::total_cmp)
+    }
+
+    /// The ranges a laser at `pose` (x, y, z, yaw in `odom`) measures, as a driver reports
+    /// them (REP 117: `+inf` nothing within `range_max`, `-inf` closer than `range_min`).
+    pub fn scan(&self, pose: [f64; 4], spec: &LaserSpec) -> Vec<f32> {
+        let inc = spec.increment();
+        (0..spec.beams)
+            .map(|i| {
+                let a = spec.angle_min + i as f64 * inc;
+                match self.ray([pose[0], pose[1], pose[2]], pose[3] + a) {
+                    Some(d) if d < spec.range_min => f32::NEG_INFINITY,
+                    Some(d) if d <= spec.range_max => d as f32,
+                    _ => f32::INFINITY,
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ROOM: &str = "
+obstacles:
+  - name: bed
+    box: {center: [2.0, 0.0], size: [1.0, 2.0], yaw: 0.0, z: [0.0, 0.55]}
+  - name: wall
+    box: {center: [-1.5, 0.0], size: [0.1, 6.0], z: [0.0, 2.5]}
+  - name: leg
+    cylinder: {center: [0.0, 1.0], radius: 0.1, z: [0.0, 0.45]}
+  - name: table top
+    box: {center: [0.0, -1.0], size: [0.8, 0.8], z: [0.7, 0.74]}
+";
+
+    #[test]
+    fn rays_hit_what_spans_the_laser_height() {
+        let w = World::from_yaml(ROOM).unwrap();
+        let z = 0.1844;
+        // ahead: the bed's near face at x = 1.5
+        assert!((w.ray([0.0, 0.0, z], 0.0).unwrap() - 1.5).abs() < 1e-12);
+        // behind: the wall's face at x = -1.45
+        assert!((w.ray([0.0, 0.0, z], std::f64::consts::PI).unwrap() - 1.45).abs() < 1e-9);
+        // left: the leg, radius 0.1 at 1 m
+        assert!((w.ray([0.0, 0.0, z], std::f64::consts::FRAC_PI_2).unwrap() - 0.9).abs() < 1e-9);
+        // right: the table top is above the laser: nothing
+        assert_eq!(w.ray([0.0, 0.0, z], -std::f64::consts::FRAC_PI_2), None);
+        // a turned box: a 45° square's corner
+        let turned = World::from_yaml(
+            "obstacles: [{name: crate, box: {center: [2.0, 0.0], size: [1.0, 1.0], yaw: 0.7853981633974483, z: [0, 1]}}]",
+        )
+        .unwrap();
+        let d = turned.ray([0.0, 0.0, z], 0.0).unwrap();
+        assert!((d - (2.0 - 0.5 * 2f64.sqrt())).abs() < 1e-9, "{d}");
+        // the scan: the HSR's beams, the bed straight ahead, REP 117 for nothing and too close
+        let ranges = w.scan([0.0, 0.0, z, 0.0], &LaserSpec::HSR);
+        assert_eq!(ranges.len(), 721);
+        assert!((ranges[360] - 1.5).abs() < 1e-6);
+        let near = World::from_yaml(
+            "obstacles: [{name: box, cylinder: {center: [0.03, 0], radius: 0.01, z: [0, 1]}}]",
+        )
+        .unwrap()
+        .scan([0.0, 0.0, z, 0.0], &LaserSpec::HSR);
+        assert_eq!(near[360], f32::NEG_INFINITY);
+        assert_eq!(near[0], f32::INFINITY);
+        // bad worlds are refused with the obstacle's name
+        let e = World::from_yaml(
+            "obstacles: [{name: flat, box: {center: [0, 0], size: [0, 1], z: [0, 1]}}]",
+        )
+        .unwrap_err();
+        assert!(e.contains("flat"), "{e}");
+        assert!(World::from_yaml("obstacles: [{name: x, sphere: {center: [0, 0]}}]").is_err());
+    }
+}

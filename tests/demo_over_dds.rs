@@ -35,6 +35,7 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
         start_pose: NamedPose::Carry,
         receivers: None,
         receiver_name: String::new(),
+        world: None,
     };
     let report = demo::run_demo(&opts).await.expect("demo runs");
     for o in &report.outcomes {
@@ -339,6 +340,7 @@ async fn from_start_pose(start_pose: NamedPose, offset: u16) {
         start_pose,
         receivers: None,
         receiver_name: String::new(),
+        world: None,
     };
     let report = demo::run_demo_at(&opts, demo::Replay::sim_time(2.0))
         .await

@@ -78,6 +78,7 @@ async fn replay(name: &str, offset: u16) {
         start_pose: NamedPose::Carry,
         receivers: None,
         receiver_name: String::new(),
+        world: None,
     };
     let rate = std::env::var("HSR_SIM_RATE")
         .ok()

@@ -38,6 +38,7 @@ async fn sample_bag_through_the_node_meets_the_criteria() {
         start_pose: NamedPose::Carry,
         receivers: None,
         receiver_name: String::new(),
+        world: None,
     };
     demo::run_demo_at(&opts, demo::Replay::sim_time(5.0))
         .await

@@ -55,6 +55,8 @@ pub struct DemoOptions {
     /// first), with their preferences (fake_hsr `receiver.receivers_file`).
     pub receivers: Option<PathBuf>,
     pub receiver_name: String,
+    /// A world file for the fake HSR (its `/scan` sees it; fake_hsr `world_file`).
+    pub world: Option<PathBuf>,
 }
 
 /// The bundled input bag (see [`crate::share`] for where it is looked up).
@@ -246,6 +248,14 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     }
     if !opts.receiver_name.is_empty() {
         fake_overrides.push(("receiver.name", opts.receiver_name.as_str()));
+    }
+    let world_file = opts
+        .world
+        .as_ref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_default();
+    if !world_file.is_empty() {
+        fake_overrides.push(("world_file", world_file.as_str()));
     }
     start!(fake_hsr, fake_overrides);
     start!(context_estimator, []);

@@ -22,7 +22,8 @@ pub fn commands() -> Vec<Command> {
         .arg(number_arg("sim-rate", positive(), "run every node on simulated time (use_sim_time, /clock from the bag's time) at R times real time").value_name("R"))
         .arg(Arg::new("start-pose").long("start-pose").value_name("POSE").default_value("carry").value_parser(["carry", "go", "neutral"]).help("where the arm is when each goal is sent: the suite's carry pose, or hsrb_interface's move_to_go / move_to_neutral pose (the operator puts the arm back there after each hand-over)"))
             .arg(Arg::new("receivers").long("receivers").value_name("FILE").value_parser(value_parser!(PathBuf)).help("a population of receivers with preferences (params/receivers/*.yaml): the fake receiver is one of them (where they like to take the object, their reach time, how far off they still take it)"))
-            .arg(Arg::new("receiver-name").long("receiver-name").value_name("NAME").requires("receivers").help("which member of --receivers [default: the first]")),]
+            .arg(Arg::new("receiver-name").long("receiver-name").value_name("NAME").requires("receivers").help("which member of --receivers [default: the first]"))
+            .arg(Arg::new("world").long("world").value_name("FILE").value_parser(value_parser!(PathBuf)).help("a world file for the fake HSR (boxes and cylinders in odom, src/robot/world.rs): its /scan sees them; the suite does not avoid them yet")),]
 }
 
 pub fn dispatch(name: &str, a: &ArgMatches, rt: &Runtime) -> Option<CmdResult> {
@@ -73,6 +74,7 @@ async fn demo_cmd(a: &ArgMatches) -> CmdResult {
             .get_one::<String>("receiver-name")
             .cloned()
             .unwrap_or_default(),
+        world: a.get_one::<PathBuf>("world").cloned(),
     };
     let replay = match a.get_one::<f64>("sim-rate") {
         Some(&r) => demo::Replay::sim_time(r),

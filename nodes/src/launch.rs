@@ -294,6 +294,18 @@ mod tests {
         assert!(nodes[3]
             .ros_args()
             .contains(&"use_sim_time:=true".to_string()));
+        // the context estimator's input: boxes by default, a REP 155 detector on request
+        let input = |nodes: &[NodeLaunch]| {
+            crate::ros::RosArgs::parse(nodes[0].ros_args())
+                .unwrap()
+                .params
+                .into_iter()
+                .find(|(k, _)| k == "input")
+                .map(|(_, v)| v)
+        };
+        assert_eq!(input(&shipped(&[]).unwrap()).as_deref(), Some("detections"));
+        let hri = shipped(&[("perception", "ros4hri")]).unwrap();
+        assert_eq!(input(&hri).as_deref(), Some("ros4hri"));
         // the real-time priority of every node, as ros2_control's controller_manager runs
         let nodes = shipped(&[("thread_priority", "50")]).unwrap();
         for n in &nodes {

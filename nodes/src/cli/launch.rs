@@ -13,7 +13,7 @@ use crate::launch;
 pub fn commands() -> Vec<Command> {
     vec![Command::new("launch")
         .about("Start the suite's nodes as launch/handover.launch.xml says, without ROS (ROS_DOMAIN_ID etc. are passed on)")
-        .arg(Arg::new("args").num_args(0..).help("launch arguments NAME:=VALUE: fake_hsr:=true, use_sim_time:=true, thread_priority:=P (SCHED_FIFO 1-99 for every node; 0 = normal), params_dir:=DIR"))
+        .arg(Arg::new("args").num_args(0..).help("launch arguments NAME:=VALUE: fake_hsr:=true, use_sim_time:=true, thread_priority:=P (SCHED_FIFO 1-99 for every node; 0 = normal), perception:=detections|ros4hri|both (the context estimator's input), params_dir:=DIR"))
         .arg(Arg::new("file").long("file").value_parser(value_parser!(PathBuf)).help("another launch file [default: the shipped launch/handover.launch.xml]")),]
 }
 

@@ -116,29 +116,12 @@ async fn standing_sitting_lying_receivers_each_get_a_handover() {
 /// The bag's `/tf_static` and `/tf` (what Foxglove's 3-D panel draws the URDF with) put the
 /// hand where the recorded joint states and odometry of the same tick put it.
 fn tf_draws_the_robot_where_it_is(bag: &BagReader) {
-    use hsr_handover::robot::state_publisher::{lookup, FrameTransform};
+    use hsr_handover::perception::tf_buffer::TfBuffer;
     use hsr_handover_msgs::tf2_msgs::TFMessage;
-    let edges = |m: &TFMessage| -> Vec<FrameTransform> {
-        m.transforms
-            .iter()
-            .map(|t| {
-                let (v, q) = (&t.transform.translation, &t.transform.rotation);
-                FrameTransform {
-                    parent: t.header.frame_id.clone(),
-                    child: t.child_frame_id.clone(),
-                    transform: nalgebra::Isometry3::from_parts(
-                        nalgebra::Translation3::new(v.x, v.y, v.z),
-                        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                            q.w, q.x, q.y, q.z,
-                        )),
-                    ),
-                }
-            })
-            .collect()
-    };
     let fixed = bag.read_topic::<TFMessage>("/tf_static").unwrap();
     assert_eq!(fixed.len(), 1, "one latched /tf_static message");
-    let fixed = edges(&fixed[0].1);
+    let mut buffer = TfBuffer::default();
+    assert_eq!(buffer.insert(&fixed[0].1, true), Vec::<String>::new());
     let states: std::collections::HashMap<i64, JointState> = bag
         .read_topic::<JointState>("/joint_states")
         .unwrap()
@@ -156,10 +139,11 @@ fn tf_draws_the_robot_where_it_is(bag: &BagReader) {
         let Some(js) = states.get(&stamp) else {
             continue;
         };
-        let mut all = fixed.clone();
-        all.extend(edges(m));
-        let hand = lookup(&all, "odom", "hand_palm_link").expect("odom → hand in /tf");
-        let base = lookup(&all, "odom", "base_footprint").unwrap();
+        // each message holds every moving edge: it replaces the last one's
+        assert_eq!(buffer.insert(m, false), Vec::<String>::new());
+        let at = |frame: &str| buffer.lookup("odom", frame).map(|l| l.pose);
+        let hand = at("hand_palm_link").expect("odom → hand in /tf");
+        let base = at("base_footprint").unwrap();
         let arm = ARM_JOINTS.map(|n| js.position[js.name.iter().position(|x| x == n).unwrap()]);
         let fk = base * kin.hand_pose_in_base(&arm);
         let err = (hand.translation.vector - fk.translation.vector).norm();
@@ -167,10 +151,7 @@ fn tf_draws_the_robot_where_it_is(bag: &BagReader) {
             err < 1e-6,
             "/tf puts the hand {err} m from the joint states' FK"
         );
-        assert!(
-            lookup(&all, "odom", "head_tilt_link").is_some(),
-            "the head is drawn"
-        );
+        assert!(at("head_tilt_link").is_some(), "the head is drawn");
         compared += 1;
     }
     assert!(

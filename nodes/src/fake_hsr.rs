@@ -971,8 +971,9 @@ fn laser_scan(
 ) -> LaserScan {
     let q = world.controllers[BASE].joints.positions();
     let [mx, my, mz] = LaserSpec::HSR_MOUNT;
-    let (s, c) = q[2].sin_cos();
-    let pose = [q[0] + c * mx - s * my, q[1] + s * mx + c * my, mz, q[2]];
+    let at = hsr_handover::motion::kinematics::base_pose(&[q[0], q[1], q[2]])
+        * nalgebra::Point3::new(mx, my, mz);
+    let pose = [at.x, at.y, at.z, q[2]];
     let spec = LaserSpec::HSR;
     LaserScan {
         header: Header::new(LASER_FRAME, stamp),

@@ -6,15 +6,13 @@
 //! Heights come from anthropometry as fractions of stature S (Drillis and Contini, 1966, the
 //! figures Winter's *Biomechanics and Motor Control of Human Movement* tabulates): standing
 //! eye height 0.936 S (so the head frame, at the eyes, is 0.064 S below the vertex: 0.11 m
-//! for 1.7 m), seated eye height above the seat 0.45 S, and the body frame (REP 155: at the
-//! pelvis... `hri_fullbody` puts it at the torso) about 0.53 S standing. A lying body's
-//! frames are a bed height plus 0.1 m.
+//! for 1.7 m), seated eye height above the seat 0.45 S, and the body frame at about the
+//! hips, 0.53 S standing (only its horizontal position is used). A lying body's frames are a
+//! bed height plus 0.1 m.
 //!
 //! A detector does not label a transition cleanly: in the first half it keeps the old
 //! posture's label, in the second it gives the new one; and `label_error` of its frames carry
 //! a random wrong label (or OTHER).
-
-use std::collections::BTreeMap;
 
 use hsr_handover_msgs::{
     builtin_interfaces::Time,
@@ -309,17 +307,6 @@ pub fn expected_stature(s: &BodyScenario) -> Option<f64> {
         .then_some(r.stature)
 }
 
-/// Counts per label, for a description of a stream.
-pub fn label_counts(frames: &[BodyFrame]) -> BTreeMap<u8, usize> {
-    let mut m = BTreeMap::new();
-    for f in frames {
-        for (_, p) in &f.postures {
-            *m.entry(p.posture).or_default() += 1;
-        }
-    }
-    m
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,6 +315,17 @@ mod tests {
         ros4hri::Bodies,
         scoring::{score, Truth},
     };
+
+    /// Frames per `BodyPosture` value in a stream (how many labels the errors changed).
+    fn label_counts(frames: &[BodyFrame]) -> std::collections::BTreeMap<u8, usize> {
+        let mut m = std::collections::BTreeMap::new();
+        for f in frames {
+            for (_, p) in &f.postures {
+                *m.entry(p.posture).or_default() += 1;
+            }
+        }
+        m
+    }
 
     /// Each ROS4HRI scenario through `Bodies` and the estimator on `input: ros4hri` (no
     /// boxes), as the node feeds them: posture right on >= 99 % of all scored frames (each
@@ -356,7 +354,8 @@ mod tests {
             let mut samples = vec![];
             let mut ids = std::collections::BTreeSet::new();
             let mut last = None;
-            for f in s.frames() {
+            let frames = s.frames();
+            for f in &frames {
                 bodies.set_tracked(&f.tracked);
                 for (id, m) in &f.postures {
                     bodies.set_posture(id, m);
@@ -381,7 +380,7 @@ mod tests {
                 sc.scored,
                 last.stature,
                 expected_stature(&s),
-                label_counts(&s.frames())
+                label_counts(&frames)
             );
             assert!(sc.accuracy() >= 0.985, "{}: {:.4}", s.name, sc.accuracy());
             (scored, correct) = (scored + sc.scored, correct + sc.correct);

@@ -131,16 +131,6 @@ impl Scan {
             })
             .collect()
     }
-
-    /// Share of beams that measured nothing (NaN).
-    pub fn invalid_share(&self) -> f64 {
-        let bad = self
-            .beams
-            .iter()
-            .filter(|(_, r)| *r == Reading::Invalid)
-            .count();
-        bad as f64 / self.beams.len().max(1) as f64
-    }
 }
 
 #[cfg(test)]

@@ -87,6 +87,19 @@ impl TfBuffer {
         refused
     }
 
+    /// Sets the edge `parent → child` (the child's pose in the parent), broadcast at `stamp`
+    /// (s; `+inf` for a static one), as a robot_state_publisher's transform would.
+    pub fn set(&mut self, parent: &str, child: &str, pose: Isometry3<f64>, stamp: f64) {
+        self.edges.insert(
+            child.to_string(),
+            Edge {
+                parent: parent.to_string(),
+                pose,
+                stamp,
+            },
+        );
+    }
+
     /// `frame`'s pose in `root`, if the received edges connect them (`frame` below `root`
     /// in the tree, or both below a common ancestor).
     pub fn lookup(&self, root: &str, frame: &str) -> Option<Lookup> {

@@ -205,31 +205,27 @@ impl StatePublisher {
     }
 }
 
-/// `frame`'s pose in `root`, composed from the edges (as a tf2 lookup would), if the edges
-/// connect them.
-pub fn lookup(edges: &[FrameTransform], root: &str, frame: &str) -> Option<Isometry3<f64>> {
-    let parent_of: HashMap<&str, &FrameTransform> =
-        edges.iter().map(|e| (e.child.as_str(), e)).collect();
-    let mut pose = Isometry3::identity();
-    let mut link = frame;
-    for _ in 0..=edges.len() {
-        if link == root {
-            return Some(pose);
-        }
-        let e = parent_of.get(link)?;
-        pose = e.transform * pose;
-        link = e.parent.as_str();
-    }
-    None
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::motion::kinematics::{
         HsrKinematics, ARM_JOINTS, BASE_FRAME, DEFAULT_URDF, HAND_FRAME,
     };
+    use crate::perception::tf_buffer::TfBuffer;
     use crate::rng::Rng;
+
+    /// `frame`'s pose in `root` through the edges, as a tf2 listener given them finds it.
+    fn lookup(
+        edges: &[FrameTransform],
+        root: &str,
+        frame: &str,
+    ) -> Option<nalgebra::Isometry3<f64>> {
+        let mut tf = TfBuffer::default();
+        for e in edges {
+            tf.set(&e.parent, &e.child, e.transform, f64::INFINITY);
+        }
+        tf.lookup(root, frame).map(|l| l.pose)
+    }
 
     fn names(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| s.to_string()).collect()

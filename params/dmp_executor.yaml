@@ -57,6 +57,11 @@ dmp_executor:
       memory: 3.0             # s forgetting of the payload model
       confirm_time: 0.2       # s the gripper must be measured open before the retreat
       timeout: 3.0            # s for the gripper to open
+    base:                     # the base kept clear of the laser's returns on /scan
+      footprint_radius: 0.215 # m: the HSR-B is a 430 mm circle
+      margin: 0.1             # m the footprint keeps from every return along a planned path
+      scan_timeout: 0.5       # s: an older scan while the base moves stops it; 0 = no laser (unchecked)
+      scan_beams: 721         # beams a scan must have (0 = any)
     gripper:                  # hand_motor_joint
       open: 1.24              # rad, the URDF's upper limit
       open_time: 1.3          # s (the URDF's 1 rad/s)

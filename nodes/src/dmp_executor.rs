@@ -8,7 +8,10 @@
 //! goal's task, and only from the `plan_source` node: see [`PlanSource`]), `/joint_states`
 //! (`sensor_msgs/msg/JointState`, arm and `hand_motor_joint`), `/omni_base_controller/wheel_odom` (`nav_msgs/msg/Odometry`),
 //! `/handover/receiver_context`, `wrist_wrench/raw` (`geometry_msgs/msg/WrenchStamped`,
-//! best effort), `/handover/cancel` (`std_msgs/msg/String`, the reason: cancels whatever
+//! best effort), `/scan` (`sensor_msgs/msg/LaserScan`, sensor QoS: the base laser, read as
+//! REP 117 says; the base keeps `base.margin` from its returns, a scan older than
+//! `base.scan_timeout` stops a moving base; a scan with the wrong geometry is refused with
+//! the reason, once per reason, and counts as none), `/handover/cancel` (`std_msgs/msg/String`, the reason: cancels whatever
 //! runs) and, with `use_robot_description`, `/robot_description` (transient-local).
 //! Publishes `/handover/task` (`hsr_handover_msgs/msg/HandoverTask`, transient-local: the
 //! policy plans only for an active task), `trajectory_msgs/msg/JointTrajectory` on
@@ -51,7 +54,7 @@ use hsr_handover_msgs::{
         ReceiverContext,
     },
     nav_msgs::Odometry,
-    sensor_msgs::JointState,
+    sensor_msgs::{JointState, LaserScan},
     std_msgs::{ColorRGBA, Header, String as StringMsg},
     trajectory_msgs::JointTrajectory,
     visualization_msgs::{Marker, MarkerArray},
@@ -103,6 +106,9 @@ impl crate::ros::NodeParams for Params {
         "release.threshold",
         "release.confirm_time",
         "release.timeout",
+        "base.margin",
+        "base.footprint_radius",
+        "base.scan_timeout",
     ];
     fn check(&self) -> Result<(), String> {
         crate::ros::session::service_mapping(&self.service_mapping)
@@ -645,6 +651,9 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(10))?;
     let wrench_sub = node.subscription::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
     let cancel_sub = node.subscription::<StringMsg>("/handover/cancel", qos::reliable(10))?;
+    let scan_sub = node.subscription::<LaserScan>("/scan", qos::sensor())?;
+    let scan_beams = usize::try_from(p.base.scan_beams).ok().filter(|b| *b > 0);
+    let mut scan_refusals = std::collections::HashSet::new();
     let rating_sub = node.subscription::<HandoverRating>("/handover/ratings", qos::reliable(10))?;
     let desc_sub = node.subscription::<StringMsg>("/robot_description", qos::latched())?;
     let mapping = crate::ros::session::service_mapping(&p.service_mapping)
@@ -721,6 +730,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let mut odoms = pin!(odom_sub.async_stream());
     let mut contexts = pin!(ctx_sub.async_stream());
     let mut wrenches = pin!(wrench_sub.async_stream());
+    let mut scans = pin!(scan_sub.async_stream());
     let mut cancels = pin!(cancel_sub.async_stream());
     let mut ratings = pin!(rating_sub.async_stream());
     let mut descriptions = pin!(desc_sub.async_stream());
@@ -784,6 +794,19 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     task.handle(io.clock.now_secs(), Event::Wrench { force: convert::vector3(&w.wrench.force), stamp })
                 }
                 Err(e) => { io.log.warn(format!("undecodable wrist wrench ignored: {e}")); vec![] }
+            },
+            Some(m) = scans.next() => match m {
+                Ok((s, _)) => match hsr_handover::perception::laser::Scan::read(&s, scan_beams) {
+                    Ok(scan) => task.handle(io.clock.now_secs(), Event::Scan(scan)),
+                    Err(e) => {
+                        // (said once per kind of refusal: a broken driver sends it 20 times a second)
+                        if scan_refusals.insert(std::mem::discriminant(&e)) {
+                            io.log.error(format!("laser scan on /scan refused ({} beams, frame {:?}): {e}; the base does not move without a valid scan", s.ranges.len(), s.header.frame_id));
+                        }
+                        vec![]
+                    }
+                },
+                Err(e) => { io.log.warn(format!("undecodable laser scan ignored: {e}")); vec![] }
             },
             Some(m) = plans.next() => match m {
                 Ok((msg, info)) => match sources.offer(io.clock.now_secs(), info.publisher_gid(), msg, |w| io.log.warn(w)) {

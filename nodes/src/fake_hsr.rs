@@ -56,7 +56,7 @@ use hsr_handover::{
         population::Population,
         receiver::ReceiverSettings,
         state_publisher::{FrameTransform, StatePublisher},
-        world::{LaserSpec, World},
+        world::World,
         wrist::WristSettings,
     },
 };
@@ -611,26 +611,33 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     let wrench_pub = node.publisher::<WrenchStamped>("wrist_wrench/raw", qos::sensor())?;
     let object_pub = node.publisher::<StringMsg>("/fake_hsr/object_state", qos::latched())?;
     // the base laser in the world (sensor QoS, as the HSR's driver publishes it)
-    let scan = if p.scan_rate_hz > 0.0 {
-        let room = if p.world_file.is_empty() {
-            World::default()
+    let mut room = if p.world_file.is_empty() {
+        World::default()
+    } else {
+        World::load(std::path::Path::new(&p.world_file)).map_err(NodeError::Config)?
+    };
+    node.log.info(format!(
+        "world: {} obstacle(s){}{}",
+        room.obstacles.len(),
+        if p.world_file.is_empty() {
+            String::new()
         } else {
-            World::load(std::path::Path::new(&p.world_file)).map_err(NodeError::Config)?
-        };
-        node.log.info(format!(
-            "world: {} obstacle(s){}; /scan at {} Hz",
-            room.obstacles.len(),
-            if p.world_file.is_empty() {
-                String::new()
-            } else {
-                format!(" from {}", p.world_file)
-            },
-            p.scan_rate_hz
-        ));
-        Some((room, node.publisher::<LaserScan>("/scan", qos::sensor())?))
+            format!(" from {}", p.world_file)
+        },
+        if p.scan_rate_hz > 0.0 {
+            format!("; /scan at {} Hz", p.scan_rate_hz)
+        } else {
+            "; no /scan".into()
+        }
+    ));
+    let scan_pub = if p.scan_rate_hz > 0.0 {
+        Some(node.publisher::<LaserScan>("/scan", qos::sensor())?)
     } else {
         None
     };
+    // every contact between the robot and the world, as it begins (and in the log)
+    let contact_pub = node.publisher::<StringMsg>("/fake_hsr/contacts", qos::reliable(10))?;
+    let mut touching: Option<String> = None;
     // tf2's broadcaster QoS: reliable, volatile, keep-last 100; static: transient-local
     let tf = if p.tf_rate_hz > 0.0 {
         let tree = StatePublisher::from_urdf_str(&urdf_text)
@@ -838,10 +845,22 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                         let _ = tf_pub.publish(tf_message(tree, &world, stamp));
                     }
                 }
-                if let Some((room, scan_pub)) = &scan {
+                let q = world.controllers[BASE].joints.positions();
+                room.base_at([q[0], q[1]]);
+                if let Some(scan_pub) = &scan_pub {
                     if ticks.is_multiple_of(scan_every) {
-                        let _ = scan_pub.publish(laser_scan(room, &world, stamp, 1.0 / p.scan_rate_hz));
+                        let _ = scan_pub.publish(room.laser_scan([q[0], q[1], q[2]], stamp, 1.0 / p.scan_rate_hz));
                     }
+                }
+                match room.base_contact([q[0], q[1]], hsr_handover::motion::base_clearance::HSR_FOOTPRINT_RADIUS) {
+                    Some((name, depth)) if touching.as_deref() != Some(name) => {
+                        let text = format!("contact: the base touches {name} ({:.0} mm deep) at ({:.3}, {:.3}) odom", depth * 1e3, q[0], q[1]);
+                        node.log.error(&text);
+                        let _ = contact_pub.publish(StringMsg { data: text });
+                        touching = Some(name.to_string());
+                    }
+                    Some(_) => {}
+                    None => touching = None,
                 }
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {
@@ -961,36 +980,6 @@ fn tf_message(
     }
 }
 
-/// `/scan`: the base laser (at [`LaserSpec::HSR_MOUNT`] in `base_link`, which is
-/// `base_footprint`) ray-cast in the world from the base's true pose.
-fn laser_scan(
-    room: &World,
-    world: &FakeHsr,
-    stamp: hsr_handover_msgs::builtin_interfaces::Time,
-    scan_time: f64,
-) -> LaserScan {
-    let q = world.controllers[BASE].joints.positions();
-    let [mx, my, mz] = LaserSpec::HSR_MOUNT;
-    let at = hsr_handover::motion::kinematics::base_pose(&[q[0], q[1], q[2]])
-        * nalgebra::Point3::new(mx, my, mz);
-    let pose = [at.x, at.y, at.z, q[2]];
-    let spec = LaserSpec::HSR;
-    LaserScan {
-        header: Header::new(LASER_FRAME, stamp),
-        angle_min: spec.angle_min as f32,
-        angle_max: spec.angle_max as f32,
-        angle_increment: spec.increment() as f32,
-        time_increment: (scan_time / spec.beams as f64) as f32,
-        scan_time: scan_time as f32,
-        range_min: spec.range_min as f32,
-        range_max: spec.range_max as f32,
-        ranges: room.scan(pose, &spec),
-        intensities: vec![],
-    }
-}
-
-/// The base laser's frame (Toyota's URDF).
-pub const LASER_FRAME: &str = "base_range_sensor_link";
 
 fn odometry(base: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> Odometry {
     let q = base.joints.positions();

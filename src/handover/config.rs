@@ -2,7 +2,7 @@
 //! `params.rs`): limits, timeouts, the command mode, the release detector.
 
 use super::release::{CusumFz, PullDetector, PullSettings, ReleaseDetector};
-use crate::motion::{executor::ExecutorConfig, poses::NamedPose};
+use crate::motion::{base_clearance::ClearanceConfig, executor::ExecutorConfig, poses::NamedPose};
 
 /// How plans are sent to the arm and base controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -17,6 +17,8 @@ pub enum CommandMode {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaskConfig {
     pub executor: ExecutorConfig,
+    /// The base kept clear of the laser's returns (`scan_timeout` 0: no laser, unchecked).
+    pub clearance: ClearanceConfig,
     pub mode: CommandMode,
     /// Rolling horizon of `Stream` (s).
     pub horizon: f64,
@@ -57,6 +59,7 @@ impl Default for TaskConfig {
     fn default() -> Self {
         TaskConfig {
             executor: ExecutorConfig::default(),
+            clearance: ClearanceConfig::default(),
             mode: CommandMode::Stream,
             horizon: 0.5,
             start_delay: 0.1,

@@ -37,6 +37,9 @@ pub enum Event<'a> {
     },
     /// The base pose `(x, y, yaw)` in `odom`.
     Odometry([f64; 3]),
+    /// A base laser scan (read as REP 117 says), measured with the base where the latest
+    /// odometry has it.
+    Scan(crate::perception::laser::Scan),
     /// The receiver context: posture and position in `base_footprint`.
     Context {
         posture: Posture,

@@ -74,6 +74,27 @@ pub struct GripperParams {
     pub holding_max: f64,
 }
 
+/// The base kept clear of the laser's returns (`motion::base_clearance`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BaseParams {
+    /// Radius of the base's footprint (m; the HSR-B's 430 mm diameter).
+    pub footprint_radius: f64,
+    /// The least distance from the footprint to a scanned return on a planned path (m).
+    pub margin: f64,
+    /// A scan older than this while the base moves stops it; a plan that moves the base
+    /// needs a scan this fresh (s; 0 = no laser: the base's path is not checked).
+    pub scan_timeout: f64,
+    /// Beams a scan must have (0 = any; the HSR-B's laser has 721).
+    pub scan_beams: i64,
+}
+
+impl Default for BaseParams {
+    fn default() -> Self {
+        ExecutorParams::default().base
+    }
+}
+
 /// Parameters of the `dmp_executor` node.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -140,6 +161,7 @@ pub struct ExecutorParams {
     pub plan_source: String,
     pub release: ReleaseParams,
     pub gripper: GripperParams,
+    pub base: BaseParams,
     /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
     /// start-up; see the nodes' `ros::realtime`.
     pub thread_priority: i64,
@@ -227,6 +249,14 @@ impl Default for ExecutorParams {
                 open: t.gripper_open,
                 open_time: t.gripper_open_time,
                 holding_max: t.gripper_holding_max,
+            },
+            base: BaseParams {
+                footprint_radius: t.clearance.footprint_radius,
+                margin: t.clearance.margin,
+                // the node has a laser: a base move needs its scan (the library's
+                // simulations without one use TaskConfig's 0)
+                scan_timeout: 0.5,
+                scan_beams: crate::perception::laser::HSR_LASER_BEAMS as i64,
             },
         }
     }
@@ -445,8 +475,18 @@ impl ExecutorParams {
         };
         release.validate().map_err(|e| bad("release", e))?;
         let detector = r.detector.parse().map_err(|e| bad("release.detector", e))?;
+        let clearance = crate::motion::base_clearance::ClearanceConfig {
+            footprint_radius: self.base.footprint_radius,
+            margin: self.base.margin,
+            scan_timeout: self.base.scan_timeout,
+        };
+        clearance.validate().map_err(|e| bad("base", e))?;
+        if self.base.scan_beams < 0 {
+            return Err(bad("base.scan_beams", "must be >= 0 (0 = any)"));
+        }
         Ok(TaskConfig {
             executor,
+            clearance,
             mode,
             horizon: self.horizon,
             start_delay: TaskConfig::default().start_delay,
@@ -508,12 +548,23 @@ mod tests {
     #[test]
     fn defaults_are_the_task_defaults_and_bad_values_are_named() {
         let p = ExecutorParams::default();
-        assert_eq!(p.task_config().unwrap(), TaskConfig::default());
+        // but one: the node has a laser, a library simulation need not
+        let mut with_laser = TaskConfig::default();
+        with_laser.clearance.scan_timeout = 0.5;
+        assert_eq!(p.task_config().unwrap(), with_laser);
         for (edit, name) in [
             (
                 Box::new(|p: &mut ExecutorParams| p.control_period = -1.0)
                     as Box<dyn Fn(&mut ExecutorParams)>,
                 "control_period",
+            ),
+            (
+                Box::new(|p: &mut ExecutorParams| p.base.margin = f64::NAN),
+                "base",
+            ),
+            (
+                Box::new(|p: &mut ExecutorParams| p.base.scan_beams = -1),
+                "base.scan_beams",
             ),
             (
                 Box::new(|p: &mut ExecutorParams| p.command_mode = "fast".into()),

@@ -52,11 +52,12 @@ use super::{
 };
 use crate::{
     motion::{
-        executor::{self, horizon, JointPlan, MotionStart},
+        executor::{self, horizon, JointPlan, MotionStart, PlanError},
         kinematics::{
             base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
         },
         limiters::SeparationZone,
+        base_clearance::{self, BaseClearance, Obstacles},
     },
     perception::posture::Posture,
     skill::dmp::PositionDmp,
@@ -106,6 +107,15 @@ struct Active {
     out_of_reach: Option<String>,
     /// What its episode records beyond the result.
     notes: episode::Notes,
+    /// The latest plan for it and the base pose it was made from (re-planned from a stop
+    /// for an obstacle, its points kept where they are in `odom`).
+    last_plan: Option<(Box<HandoverPlan>, [f64; 3])>,
+    /// Stopped mid-approach for an obstacle in the base's way: since when, why; the next
+    /// re-plan is tried at `retry_at`.
+    blocked: Option<(f64, String)>,
+    retry_at: f64,
+    /// The retreat leaves the base where it is (its way back is blocked, or unseen).
+    base_stays: bool,
 }
 
 /// The hand-over state machine.
@@ -118,6 +128,10 @@ pub struct HandoverTask {
     joints_at: f64,
     base: Option<[f64; 3]>,
     odom_at: f64,
+    /// The latest scan's returns in `odom`, and when it came.
+    obstacles: Option<Obstacles>,
+    scan_at: f64,
+    scan_unplaced_warned: bool,
     receiver: (Posture, Option<Vector3<f64>>),
     receiver_at: f64,
     /// When the newest wrist force the detector used was measured.
@@ -137,6 +151,25 @@ pub struct HandoverTask {
     last_status: (u8, String),
     out: Vec<Command>,
 }
+
+/// `msg` made from base pose `from`, as made from `to` (`odom`): its hand-over point and
+/// receiver stay where they are.
+fn rebased(msg: &HandoverPlan, from: [f64; 3], to: [f64; 3]) -> HandoverPlan {
+    let (a, b) = (base_pose(&from), base_pose(&to));
+    let move_point = |x: f64, y: f64, z: f64| {
+        let p = b.inverse_transform_point(&(a * nalgebra::Point3::new(x, y, z)));
+        (p.x, p.y, p.z)
+    };
+    let mut m = msg.clone();
+    (m.goal.x, m.goal.y, m.goal.z) = move_point(msg.goal.x, msg.goal.y, msg.goal.z);
+    let r = msg.context.receiver_position;
+    let p = &mut m.context.receiver_position;
+    (p.x, p.y, p.z) = move_point(r.x, r.y, r.z);
+    m
+}
+
+/// How often a hand-over stopped for an obstacle plans again (s).
+const BLOCKED_RETRY: f64 = 0.5;
 
 /// How long after a stop has ended a new plan still starts from the stopping point (s).
 const STOP_MEMORY: f64 = 1.0;
@@ -176,6 +209,9 @@ impl HandoverTask {
             joints_at: f64::NEG_INFINITY,
             base: None,
             odom_at: f64::NEG_INFINITY,
+            obstacles: None,
+            scan_at: f64::NEG_INFINITY,
+            scan_unplaced_warned: false,
             receiver: (Posture::Unknown, None),
             receiver_at: f64::NEG_INFINITY,
             wrench_at: f64::NEG_INFINITY,
@@ -265,6 +301,21 @@ impl HandoverTask {
                     self.odom_at = now;
                 }
             }
+            Event::Scan(scan) => match self.base {
+                Some(base) => {
+                    self.obstacles = Some(Obstacles::from_scan(&scan, base));
+                    self.scan_at = now;
+                    self.check_base_way();
+                }
+                None if !self.scan_unplaced_warned => {
+                    self.scan_unplaced_warned = true;
+                    self.log(
+                        Level::Warn,
+                        "laser scans ignored until odometry arrives (they cannot be placed in odom)",
+                    );
+                }
+                None => {}
+            },
             Event::Context { posture, position } => {
                 self.receiver = (
                     posture,
@@ -557,6 +608,10 @@ impl HandoverTask {
             presenting_since: None,
             out_of_reach: None,
             notes: episode::Notes::default(),
+            last_plan: None,
+            blocked: None,
+            retry_at: f64::NEG_INFINITY,
+            base_stays: false,
         });
         self.log(
             Level::Info,
@@ -682,6 +737,10 @@ impl HandoverTask {
         ) {
             return;
         }
+        let base_now = self.joints().map(|q| base_of(&q));
+        if let (Some(a), Some(b)) = (self.active.as_mut(), base_now) {
+            a.last_plan = Some((Box::new(msg.clone()), b));
+        }
         let stamp = msg.header.stamp;
         let target_nominal = Vector3::new(msg.goal.x, msg.goal.y, msg.goal.z);
         let refuse = |s: &mut HandoverTask, reason: String| {
@@ -692,7 +751,9 @@ impl HandoverTask {
                 target_nominal,
                 0.0,
             );
-            let moving = s.motion.is_some();
+            // moving, or stopped on the way for an obstacle: away from where it started
+            let moving = s.motion.is_some()
+                || s.active.as_ref().is_some_and(|a| a.blocked.is_some());
             if moving {
                 // the running motion continues only if it is still valid: stop and go back
                 s.retreat(Outcome::REFUSED, format!("plan refused: {reason}"));
@@ -743,7 +804,9 @@ impl HandoverTask {
         let receiver = Vector3::new(r.x, r.y, r.z);
         // (a fragility outside [0, 1] plans from the start only, as before)
         let fragility = msg.context.fragility;
-        let plan = match executor::plan_from_any_start(
+        let obstacles = self.fresh_obstacles();
+        let clear = obstacles.map(|o| BaseClearance::new(o, &self.cfg.clearance));
+        let plan = match base_clearance::plan_keeping_clear(
             &kin,
             &self.cfg.executor,
             &start,
@@ -751,12 +814,29 @@ impl HandoverTask {
             Some(&receiver),
             &dmp,
             fragility,
+            clear.as_ref(),
         ) {
-            Ok(p) => p,
-            Err(e) if e.is_out_of_reach() && self.motion.is_none() => {
-                // Not yet moving: a receiver out of reach may walk closer. Say why and keep
-                // waiting (until receiver_timeout).
-                let reason = format!("the {posture} receiver is out of reach: {e}");
+            Ok((p, how)) => {
+                if how != base_clearance::Shortening::None {
+                    self.log(
+                        Level::Info,
+                        format!("the base's part of the motion is shortened to keep {:.2} m from the laser's returns ({how}); the arm takes the rest", self.cfg.clearance.margin),
+                    );
+                }
+                p
+            }
+            Err(e @ PlanError::Blocked { .. }) if self.motion.is_some() => {
+                // a replan mid-motion into an obstacle: stop short of it and wait
+                return self.block(e.to_string());
+            }
+            Err(e) if e.keeps_waiting() && self.motion.is_none() => {
+                // Not yet moving (or stopped for an obstacle): a receiver out of reach may
+                // walk closer, an obstacle may go. Say why and keep waiting (until
+                // receiver_timeout).
+                let reason = match e {
+                    PlanError::Blocked { .. } => e.to_string(),
+                    _ => format!("the {posture} receiver is out of reach: {e}"),
+                };
                 self.status(
                     ExecutionStatus::FAILED,
                     reason.clone(),
@@ -767,10 +847,12 @@ impl HandoverTask {
                 let a = self.active.as_mut().expect("checked");
                 if a.out_of_reach.as_deref() != Some(reason.as_str()) {
                     a.out_of_reach = Some(reason.clone());
-                    self.log(
-                        Level::Warn,
-                        format!("{reason}; waiting for them to come closer"),
-                    );
+                    let wait = if reason.starts_with("blocked") {
+                        "waiting for the way to clear"
+                    } else {
+                        "waiting for them to come closer"
+                    };
+                    self.log(Level::Warn, format!("{reason}; {wait}"));
                 }
                 return;
             }
@@ -782,6 +864,15 @@ impl HandoverTask {
             return refuse(
                 self,
                 "the hand-over point needs the base to move, but there is no fresh odometry on /omni_base_controller/wheel_odom".into(),
+            );
+        }
+        if plan.uses_base && !self.scan_fresh() {
+            return refuse(
+                self,
+                format!(
+                    "the hand-over point needs the base to move, but there is no laser scan on /scan from the last {:.0} ms (base.scan_timeout)",
+                    self.cfg.clearance.scan_timeout * 1e3
+                ),
             );
         }
         self.log(
@@ -825,6 +916,7 @@ impl HandoverTask {
             a.phase = Phase::Approaching;
             a.posture = posture;
             a.presenting_since = None;
+            a.blocked = None;
             a.first_plan.get_or_insert(self.now);
             a.handover_point = Some(goal_odom);
             a.zone = Some(zone);
@@ -881,6 +973,14 @@ impl HandoverTask {
                 );
                 return self.fault_and_retreat(reason);
             }
+            if m.plan.uses_base && !self.scan_fresh() {
+                let reason = format!(
+                    "laser scan stale ({:.0} ms > {:.0} ms) while the base moves",
+                    (now - self.scan_at) * 1e3,
+                    self.cfg.clearance.scan_timeout * 1e3
+                );
+                return self.fault_and_retreat(reason);
+            }
             if self.holding.is_none() {
                 if let Some((err, joint)) = self.tracking_error(now) {
                     if err > self.cfg.max_tracking_error {
@@ -906,6 +1006,31 @@ impl HandoverTask {
                         None => format!("no receiver to hand over to within {t:.0} s"),
                     };
                     return self.end(Outcome::NO_RECEIVER, reason);
+                }
+            }
+            Phase::Approaching if a.blocked.is_some() => {
+                if lost && self.cfg.context_timeout > 0.0 {
+                    return self.retreat(
+                        Outcome::RECEIVER_LOST,
+                        "the receiver was lost while the robot waited for its way to clear".into(),
+                    );
+                }
+                let (since, why) = a.blocked.clone().expect("checked");
+                if now - since > a.receiver_timeout {
+                    let reason = format!(
+                        "{why}: the way stayed blocked for {:.0} s",
+                        a.receiver_timeout
+                    );
+                    return self.fault_and_retreat(reason);
+                }
+                if now >= a.retry_at {
+                    let plan = a.last_plan.clone();
+                    if let Some(a) = self.active.as_mut() {
+                        a.retry_at = now + BLOCKED_RETRY;
+                    }
+                    if let (Some((plan, from)), Some(q)) = (plan, self.joints()) {
+                        self.on_plan(&rebased(&plan, from, base_of(&q)));
+                    }
                 }
             }
             Phase::Approaching => {
@@ -1093,11 +1218,32 @@ impl HandoverTask {
                 None => return self.end(Outcome::ABORTED, "no joint state to retreat from".into()),
             },
         };
-        let target = whole_body(
+        let mut target = whole_body(
             [a.start_q[0], a.start_q[1], a.start_q[2]],
             self.cfg.carry_pose,
         );
         let zone = a.zone;
+        let mut stays = a.base_stays.then(|| "its way back was blocked".to_string());
+        if stays.is_none() && !self.scan_fresh() {
+            stays = Some("no fresh laser scan".into());
+        }
+        if stays.is_none() {
+            let clear = self
+                .fresh_obstacles()
+                .map(|o| BaseClearance::new(o, &self.cfg.clearance));
+            let (t, why) = base_clearance::joint_move_target(clear.as_ref(), &from.q, &target);
+            target = t;
+            stays = why.map(|e| e.to_string());
+        }
+        if let Some(why) = stays {
+            for j in 0..3 {
+                target[j] = from.q[j];
+            }
+            self.log(
+                Level::Warn,
+                format!("the retreat leaves the base where it is ({why}): the arm alone goes back to the carry pose"),
+            );
+        }
         match executor::plan_joint_move(&kin, &self.cfg.executor, &from, &target, zone) {
             Ok(plan) => {
                 if plan.uses_base && self.base.is_none() {
@@ -1292,6 +1438,84 @@ impl HandoverTask {
             position_error: (hand - target).norm(),
             progress,
         }));
+    }
+
+    /// Whether the laser is fresh enough for the base to move (always, without a laser).
+    fn scan_fresh(&self) -> bool {
+        let timeout = self.cfg.clearance.scan_timeout;
+        timeout <= 0.0 || self.now - self.scan_at <= timeout
+    }
+
+    /// The latest scan's returns, if the laser is in use and they are fresh.
+    fn fresh_obstacles(&self) -> Option<&Obstacles> {
+        (self.cfg.clearance.scan_timeout > 0.0 && self.scan_fresh())
+            .then_some(self.obstacles.as_ref())
+            .flatten()
+    }
+
+    /// A new scan: the rest of a running base motion still keeps the margin, or it stops.
+    fn check_base_way(&mut self) {
+        let Some(m) = self.motion.as_ref().filter(|_| self.holding.is_none()) else {
+            return;
+        };
+        if !m.plan.uses_base {
+            return;
+        }
+        let Some(o) = self.fresh_obstacles() else {
+            return;
+        };
+        let clear = BaseClearance::new(o, &self.cfg.clearance);
+        // from the command now on (the first point behind now, so the base's position now
+        // is on it)
+        let elapsed = self.now - m.started;
+        let k0 = m.plan.t.partition_point(|t| *t <= elapsed).saturating_sub(1);
+        if let Err(e) = clear.check_points(&m.plan.t[k0..], &m.plan.q[k0..]) {
+            self.block(e.to_string());
+        }
+    }
+
+    /// An obstacle in the base's way: stop smoothly; while approaching, wait for the way to
+    /// clear (re-planning from the stop, the base shortened if it must); while retreating,
+    /// retreat with the arm alone.
+    fn block(&mut self, reason: String) {
+        let Some(phase) = self.phase() else {
+            return;
+        };
+        self.hold(reason.clone());
+        let now = self.now;
+        let retry_at = now + self.cfg.stop_time;
+        let Some(a) = self.active.as_mut() else {
+            return;
+        };
+        match phase {
+            Phase::Retracting => {
+                a.base_stays = true;
+                self.log(Level::Warn, format!("{reason}: the base stops"));
+                self.start_retract();
+            }
+            Phase::Approaching | Phase::Presenting | Phase::WaitingForReceiver => {
+                let first = a.blocked.is_none();
+                a.phase = Phase::Approaching;
+                a.presenting_since = None;
+                a.blocked.get_or_insert((now, reason.clone()));
+                a.retry_at = retry_at;
+                let goal = a.handover_point.unwrap_or_default();
+                if first {
+                    self.log(
+                        Level::Warn,
+                        format!("{reason}: the base stops; waiting for the way to clear"),
+                    );
+                }
+                self.status(
+                    ExecutionStatus::FAILED,
+                    reason,
+                    Default::default(),
+                    goal,
+                    0.0,
+                );
+            }
+            Phase::Releasing => {}
+        }
     }
 
     /// The command of the running motion at absolute time `t` (position, velocity); after a

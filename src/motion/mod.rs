@@ -3,10 +3,12 @@
 //! | concept | module |
 //! |---|---|
 //! | HSR-B forward/inverse kinematics | [`kinematics`] |
+//! | the base kept clear of the laser's returns | [`base_clearance`] |
 //! | joint limits from the URDF | [`limits`] |
 //! | plan → limited joint trajectory, rolling horizon, reconfiguration from any start | [`executor`] |
 //! | the HSR's named poses (carry, hsrb_interface's go and neutral) | [`poses`] |
 
+pub mod base_clearance;
 pub mod executor;
 pub mod kinematics;
 pub mod limiters;

@@ -42,6 +42,16 @@ pub enum PlanError {
         via: String,
         transition: String,
     },
+    /// The base's path would come closer than the margin to a scanned return, and a
+    /// shortened base path with the arm taking the rest does not reach either.
+    #[error("blocked: an obstacle at {distance:.2} m from the base (at ({:.2}, {:.2}) odom) is within the {margin:.2} m margin of the base's path at t = {t:.2} s", at[0], at[1])]
+    Blocked {
+        /// From the base's footprint at the start to the obstacle (m).
+        distance: f64,
+        at: [f64; 2],
+        margin: f64,
+        t: f64,
+    },
     #[error("DMP: {0}")]
     Dmp(#[from] DmpError),
 }
@@ -57,5 +67,11 @@ impl PlanError {
                 | PlanError::Unreachable { .. }
                 | PlanError::Discontinuous { .. }
         )
+    }
+
+    /// The goal keeps waiting after this refusal (rather than ending): out of reach, or
+    /// blocked by an obstacle (either may change).
+    pub fn keeps_waiting(&self) -> bool {
+        self.is_out_of_reach() || matches!(self, PlanError::Blocked { .. })
     }
 }

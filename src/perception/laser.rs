@@ -9,6 +9,12 @@
 
 use hsr_handover_msgs::sensor_msgs::LaserScan;
 
+/// Where the HSR-B's base laser sits in `base_link` (m): `base_range_sensor_link`'s fixed
+/// joint in Toyota's URDF (hsrb_description), not turned against the base.
+pub const HSR_LASER_MOUNT: [f64; 3] = [0.1675, 0.0, 0.1844];
+/// The HSR-B's base laser's beam count (hsr_ros2_doc: ±2.1 rad at 0.005833 rad).
+pub const HSR_LASER_BEAMS: usize = 721;
+
 /// One beam's reading.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Reading {

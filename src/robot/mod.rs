@@ -12,9 +12,11 @@
 //! | the world: boxes and cylinders, and the base laser's scan of them | [`world`] |
 //! | the fake HSR: controllers, joints, object, sensor, receiver | [`fake_hsr`] |
 //! | whole hand-overs in simulation (task + fake HSR + policy) | [`simulation`] |
+//! | hand-overs among furniture: the worlds the base's clearance is tested in | [`furniture`] |
 
 pub mod controller;
 pub mod fake_hsr;
+pub mod furniture;
 pub mod joints;
 pub mod object;
 pub mod population;

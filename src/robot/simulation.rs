@@ -76,6 +76,11 @@ pub struct Scenario {
     /// jumps ahead); the fake robot's controllers keep real time (commands' start times are
     /// translated).
     pub clock_jump: Option<(f64, f64)>,
+    /// The furniture around (`odom`): the base laser scans it at 20 Hz, the base must not
+    /// touch it.
+    pub world: super::world::World,
+    /// The base laser goes silent at this time (s after the goal).
+    pub laser_stops_at: Option<f64>,
 }
 
 /// What a lossy, duplicating, reordering network does to the messages the task receives
@@ -183,6 +188,8 @@ impl Default for Scenario {
             exploration: Vec::new(),
             preference: None,
             clock_jump: None,
+            world: Default::default(),
+            laser_stops_at: None,
         }
     }
 }
@@ -208,6 +215,10 @@ pub struct Report {
     pub log: Vec<(f64, String)>,
     /// The goal's episode, as the executor publishes it.
     pub episode: Option<hsr_handover_msgs::hsr_handover_msgs::HandoverEpisode>,
+    /// The least distance between the base's footprint and the furniture it could touch
+    /// (m; infinite in an empty world), and the first contact (time, obstacle).
+    pub min_base_clearance: f64,
+    pub base_contact: Option<(f64, String)>,
 }
 
 impl Report {
@@ -263,6 +274,7 @@ pub fn run(
         world.receiver.set_position(Some(receiver_world));
     }
     let mut task = HandoverTask::new(cfg.clone(), Some(world.kin.clone()));
+    let mut room = scenario.world.clone();
     let dt = 0.01;
     let goal_at = GOAL_AT;
     let mut now = 0.0;
@@ -277,6 +289,8 @@ pub fn run(
         duration: 0.0,
         log: Vec::new(),
         episode: None,
+        min_base_clearance: f64::INFINITY,
+        base_contact: None,
     };
     let mut task_active: Option<(String, f64, bool)> = None;
     let mut planned_posture: Option<Posture> = None;
@@ -328,8 +342,37 @@ pub fn run(
             }),
         ];
         let since_goal = now - goal_at;
+        let radius = crate::motion::base_clearance::HSR_FOOTPRINT_RADIUS;
+        room.base_at([q[0], q[1]]);
+        if let Some(d) = room
+            .present()
+            .filter(|o| o.shape.z_span()[0] < super::world::BASE_BODY_HEIGHT)
+            .map(|o| o.shape.distance_2d([q[0], q[1]]) - radius)
+            .min_by(f64::total_cmp)
+        {
+            report.min_base_clearance = report.min_base_clearance.min(d);
+        }
+        if report.base_contact.is_none() {
+            if let Some((name, depth)) = room.base_contact([q[0], q[1]], radius) {
+                report.base_contact = Some((since_goal, name.to_string()));
+                report.log.push((
+                    since_goal,
+                    format!("CONTACT: the base touches {name} ({:.0} mm deep)", depth * 1e3),
+                ));
+            }
+        }
         let perceive = step.is_multiple_of(5);
         if perceive {
+            // the base laser at 20 Hz
+            let scan = room.laser_scan(
+                [q[0], q[1], q[2]],
+                Time::from_secs_f64(clock.max(0.0)),
+                0.05,
+            );
+            let silent = scenario.laser_stops_at.is_some_and(|t| since_goal >= t);
+            if let (Ok(scan), false) = (crate::perception::laser::Scan::read(&scan, Some(721)), silent) {
+                sent.push(Message::Event(Event::Scan(scan)));
+            }
             // perception at 20 Hz: the receiver in base_footprint
             let lost =
                 scenario.no_receiver || scenario.lose_receiver_at.is_some_and(|t| since_goal >= t);

@@ -13,9 +13,22 @@
 //! ```
 //!
 //! `center` and `size` are metres in `odom` (the box's footprint, turned by `yaw` rad), `z`
-//! the heights it spans. The laser sees what spans its height.
+//! the heights it spans. The laser sees what spans its height. An obstacle with
+//! `after_base_moved: D` (m) is not there until the base has moved `D` from where it first
+//! stood (a chair pushed into its way mid-approach).
 
+use hsr_handover_msgs::{builtin_interfaces::Time, sensor_msgs::LaserScan, std_msgs::Header};
 use serde::{Deserialize, Serialize};
+
+use crate::motion::kinematics::base_pose;
+
+/// The base laser's frame (Toyota's URDF).
+pub const LASER_FRAME: &str = "base_range_sensor_link";
+
+/// The HSR-B's base body as the fake world sees it: a vertical cylinder of the footprint's
+/// radius up to the arm's lowest shoulder height (`arm_lift_joint`'s origin, 0.340 m above
+/// `base_link` in Toyota's URDF; the arm sits on the base there).
+pub const BASE_BODY_HEIGHT: f64 = 0.34;
 
 /// One obstacle's shape.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,6 +54,9 @@ pub struct Obstacle {
     pub name: String,
     #[serde(flatten)]
     pub shape: Shape,
+    /// Appears once the base has moved this far from where it first stood (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub after_base_moved: Option<f64>,
 }
 
 /// The world: obstacles in `odom`.
@@ -49,6 +65,9 @@ pub struct Obstacle {
 pub struct World {
     #[serde(default)]
     pub obstacles: Vec<Obstacle>,
+    /// Where the base first stood and how far it has moved from there since (m).
+    #[serde(skip)]
+    base_travel: Option<([f64; 2], f64)>,
 }
 
 /// A laser's geometry.
@@ -72,7 +91,7 @@ impl LaserSpec {
         range_max: 60.0,
     };
     /// The laser's mounting in `base_link` (m).
-    pub const HSR_MOUNT: [f64; 3] = [0.1675, 0.0, 0.1844];
+    pub const HSR_MOUNT: [f64; 3] = crate::perception::laser::HSR_LASER_MOUNT;
 
     pub fn increment(&self) -> f64 {
         (self.angle_max - self.angle_min) / (self.beams.max(2) - 1) as f64
@@ -110,11 +129,25 @@ fn check(name: &str, shape: &Shape) -> Result<(), String> {
 }
 
 impl World {
+    /// A world of these obstacles.
+    pub fn new(obstacles: Vec<Obstacle>) -> World {
+        World {
+            obstacles,
+            base_travel: None,
+        }
+    }
+
     /// Parses and checks a world file's text.
     pub fn from_yaml(text: &str) -> Result<World, String> {
         let w: World = serde_yaml::from_str(text).map_err(|e| format!("world file: {e}"))?;
         for o in &w.obstacles {
             check(&o.name, &o.shape)?;
+            if o.after_base_moved.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+                return Err(format!(
+                    "obstacle {:?}: after_base_moved must be a distance >= 0 m",
+                    o.name
+                ));
+            }
         }
         Ok(w)
     }
@@ -126,12 +159,25 @@ impl World {
         World::from_yaml(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
+    /// The base is at `xy` (`odom`): obstacles waiting for it to have moved appear.
+    pub fn base_at(&mut self, xy: [f64; 2]) {
+        let (from, moved) = self.base_travel.get_or_insert((xy, 0.0));
+        *moved = moved.max((xy[0] - from[0]).hypot(xy[1] - from[1]));
+    }
+
+    /// The obstacles there now.
+    pub fn present(&self) -> impl Iterator<Item = &Obstacle> {
+        let moved = self.base_travel.map_or(0.0, |(_, m)| m);
+        self.obstacles
+            .iter()
+            .filter(move |o| o.after_base_moved.is_none_or(|d| moved >= d))
+    }
+
     /// Distance (m) along the horizontal ray from `origin` (x, y, z) in direction `heading`
     /// (rad in `odom`) to the first obstacle spanning height z, if any.
     pub fn ray(&self, origin: [f64; 3], heading: f64) -> Option<f64> {
         let (dx, dy) = (heading.cos(), heading.sin());
-        self.obstacles
-            .iter()
+        self.present()
             .filter_map(|o| match &o.shape {
                 Shape::Box {
                     center,
@@ -197,6 +243,86 @@ impl World {
     }
 }
 
+impl World {
+    /// `/scan` as the HSR's base laser measures it with the base at `base` (x, y, yaw in
+    /// `odom`): from [`LaserSpec::HSR_MOUNT`] in `base_link`, with its real angles and
+    /// beam count.
+    pub fn laser_scan(&self, base: [f64; 3], stamp: Time, scan_time: f64) -> LaserScan {
+        let [mx, my, mz] = LaserSpec::HSR_MOUNT;
+        let at = base_pose(&base) * nalgebra::Point3::new(mx, my, mz);
+        let spec = LaserSpec::HSR;
+        LaserScan {
+            header: Header::new(LASER_FRAME, stamp),
+            angle_min: spec.angle_min as f32,
+            angle_max: spec.angle_max as f32,
+            angle_increment: spec.increment() as f32,
+            time_increment: (scan_time / spec.beams as f64) as f32,
+            scan_time: scan_time as f32,
+            range_min: spec.range_min as f32,
+            range_max: spec.range_max as f32,
+            ranges: self.scan([at.x, at.y, at.z, base[2]], &spec),
+            intensities: vec![],
+        }
+    }
+
+    /// The obstacle the base body (a cylinder of `radius` about `(x, y)`, up to
+    /// [`BASE_BODY_HEIGHT`]) touches, and how far it reaches into it (m), if any.
+    pub fn base_contact(&self, xy: [f64; 2], radius: f64) -> Option<(&str, f64)> {
+        self.present()
+            .filter(|o| o.shape.z_span()[0] < BASE_BODY_HEIGHT)
+            .map(|o| (o.name.as_str(), radius - o.shape.distance_2d(xy)))
+            .filter(|(_, depth)| *depth > 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// Distance from `(x, y)` to the nearest obstacle's footprint among those spanning
+    /// height `z` (m; 0 inside one), if any spans it.
+    pub fn distance_at_height(&self, xy: [f64; 2], z: f64) -> Option<f64> {
+        self.present()
+            .filter(|o| {
+                let [lo, hi] = o.shape.z_span();
+                lo <= z && z <= hi
+            })
+            .map(|o| o.shape.distance_2d(xy))
+            .min_by(f64::total_cmp)
+    }
+}
+
+impl Shape {
+    /// The heights it spans (m).
+    pub fn z_span(&self) -> [f64; 2] {
+        match self {
+            Shape::Box { z, .. } | Shape::Cylinder { z, .. } => *z,
+        }
+    }
+
+    /// Horizontal distance from `(x, y)` to its footprint (m; 0 inside).
+    pub fn distance_2d(&self, xy: [f64; 2]) -> f64 {
+        match self {
+            Shape::Box {
+                center, size, yaw, ..
+            } => {
+                let (c, s) = (yaw.cos(), yaw.sin());
+                let (rx, ry) = (xy[0] - center[0], xy[1] - center[1]);
+                let p = [c * rx + s * ry, -s * rx + c * ry];
+                let dx = (p[0].abs() - size[0] / 2.0).max(0.0);
+                let dy = (p[1].abs() - size[1] / 2.0).max(0.0);
+                dx.hypot(dy)
+            }
+            Shape::Cylinder { center, radius, .. } => {
+                ((xy[0] - center[0]).hypot(xy[1] - center[1]) - radius).max(0.0)
+            }
+        }
+    }
+
+    /// Distance from a point to the solid (m; 0 inside).
+    pub fn distance_3d(&self, p: [f64; 3]) -> f64 {
+        let [lo, hi] = self.z_span();
+        let dz = (lo - p[2]).max(p[2] - hi).max(0.0);
+        self.distance_2d([p[0], p[1]]).hypot(dz)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -250,5 +376,26 @@ obstacles:
         .unwrap_err();
         assert!(e.contains("flat"), "{e}");
         assert!(World::from_yaml("obstacles: [{name: x, sphere: {center: [0, 0]}}]").is_err());
+    }
+
+    #[test]
+    fn the_base_touches_what_reaches_below_its_top_and_distances_are_exact() {
+        let w = World::from_yaml(ROOM).unwrap();
+        // the bed's near face at x = 1.5: a base 0.2 m short of touching, then 0.05 m in
+        assert_eq!(w.base_contact([1.085, 0.0], 0.215), None);
+        let (name, depth) = w.base_contact([1.335, 0.0], 0.215).unwrap();
+        assert_eq!(name, "bed");
+        assert!((depth - 0.05).abs() < 1e-9, "{depth}");
+        // the table top (0.70-0.74 m) is above the base: no base contact under it
+        assert_eq!(w.base_contact([0.0, -1.0], 0.215), None);
+        // 3-D distance: a hand 0.1 m above the table top
+        let table = &w.obstacles[3].shape;
+        assert!((table.distance_3d([0.0, -1.0, 0.84]) - 0.1).abs() < 1e-9);
+        assert_eq!(table.distance_3d([0.1, -1.1, 0.72]), 0.0);
+        // the laser at its mount, the bed ahead: the scan's middle beam
+        let scan = w.laser_scan([0.0, 0.0, 0.0], Time::default(), 0.05);
+        assert_eq!(scan.header.frame_id, LASER_FRAME);
+        assert!((scan.ranges[360] as f64 - (1.5 - 0.1675)).abs() < 1e-5);
+        assert_eq!(w.distance_at_height([0.0, 0.0], 0.2), Some(0.9));
     }
 }

@@ -1,0 +1,391 @@
+//! The base keeps clear of what its laser sees (no DDS).
+//!
+//! The HSR-B's base is a vertical cylinder of 0.43 m diameter (Toyota's HSR-B
+//! specification: "body diameter 430 mm"; the footprint `move_base` is configured with in
+//! hsrb_rosnav_config is the same 0.215 m circle). A planned motion moves the base's centre
+//! along `odom_x`/`odom_y`; [`BaseClearance`] refuses one whose footprint would come closer
+//! than `margin` to a return of the latest scan ([`Obstacles`], the returns moved into
+//! `odom` with the base pose they were measured from). A base already closer than the
+//! margin (something came up to it) may move only so that it gets no closer.
+//!
+//! [`plan_keeping_clear`] shortens a plan whose base part is blocked ([`Shortening`]): the
+//! same hand-over planned again with the base's IK cost raised (10×, 100×, 1000×), so the
+//! base moves less and the arm more, the first that keeps clear. The arm takes up to its
+//! reach: arm-only, the hand gets 0.62 m ahead of `base_footprint` (IK of the embedded
+//! URDF, any height from 0.6 to 1.0 m), and the whole body with a raised base cost reaches
+//! about as far, so a base held 5 cm short of where it would go is what shortening can make
+//! up. If no plan keeps clear, it is refused as [`PlanError::Blocked`] ("blocked: an
+//! obstacle at … m"), which a hand-over waits out like a receiver out of reach.
+
+use nalgebra::{Vector2, Vector3};
+
+use super::{
+    executor::{plan_from_any_start, ExecutorConfig, JointPlan, MotionStart},
+    kinematics::{base_pose, HsrKinematics, WholeBody},
+    limiters::{Limiter, SampledPath},
+    plan_error::PlanError,
+};
+use crate::{
+    perception::laser::{Scan, HSR_LASER_MOUNT},
+    skill::dmp::PositionDmp,
+};
+
+/// The HSR-B's footprint radius (m): half its 430 mm body diameter (see the module).
+pub const HSR_FOOTPRINT_RADIUS: f64 = 0.215;
+
+/// A base movement below this (m or rad) is "the base stays".
+const BASE_STILL: f64 = 1e-6;
+
+/// The base's clearance settings (`dmp_executor`'s `base.*` parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClearanceConfig {
+    /// Radius of the base's footprint (m).
+    pub footprint_radius: f64,
+    /// The least distance from the footprint to a scanned return (m).
+    pub margin: f64,
+    /// A scan older than this while the base moves stops it (s); 0: no laser, the base's
+    /// path is not checked (for simulations without one).
+    pub scan_timeout: f64,
+}
+
+impl Default for ClearanceConfig {
+    fn default() -> Self {
+        ClearanceConfig {
+            footprint_radius: HSR_FOOTPRINT_RADIUS,
+            margin: 0.1,
+            scan_timeout: 0.0,
+        }
+    }
+}
+
+impl ClearanceConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        if ok(self.footprint_radius) && ok(self.margin) && ok(self.scan_timeout) {
+            Ok(())
+        } else {
+            Err(format!(
+                "base clearance: footprint_radius, margin and scan_timeout must be finite and >= 0 (got {self:?})"
+            ))
+        }
+    }
+}
+
+/// Scanned returns in `odom` (x, y).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Obstacles {
+    points: Vec<Vector2<f64>>,
+}
+
+impl Obstacles {
+    /// The returns of `scan` (the base laser, at [`HSR_LASER_MOUNT`] in `base_link`)
+    /// measured with the base at `base` (x, y, yaw in `odom`).
+    pub fn from_scan(scan: &Scan, base: [f64; 3]) -> Obstacles {
+        let pose = base_pose(&base);
+        let points = scan
+            .points()
+            .into_iter()
+            .map(|[x, y]| {
+                let p = nalgebra::Point3::new(HSR_LASER_MOUNT[0] + x, HSR_LASER_MOUNT[1] + y, 0.0);
+                pose.transform_point(&p).coords.xy()
+            })
+            .collect();
+        Obstacles { points }
+    }
+
+    /// Returns given in `odom` directly.
+    pub fn from_points(points: impl IntoIterator<Item = [f64; 2]>) -> Obstacles {
+        Obstacles {
+            points: points
+                .into_iter()
+                .filter(|p| p.iter().all(|v| v.is_finite()))
+                .map(|[x, y]| Vector2::new(x, y))
+                .collect(),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The return nearest to `xy` and its distance from it (m).
+    pub fn nearest(&self, xy: &Vector2<f64>) -> Option<(f64, Vector2<f64>)> {
+        self.points
+            .iter()
+            .map(|p| ((p - xy).norm(), *p))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+}
+
+/// The base's path kept `margin` from every return (refuses).
+#[derive(Debug, Clone, Copy)]
+pub struct BaseClearance<'a> {
+    pub obstacles: &'a Obstacles,
+    pub footprint_radius: f64,
+    pub margin: f64,
+}
+
+impl<'a> BaseClearance<'a> {
+    pub fn new(obstacles: &'a Obstacles, cfg: &ClearanceConfig) -> BaseClearance<'a> {
+        BaseClearance {
+            obstacles,
+            footprint_radius: cfg.footprint_radius,
+            margin: cfg.margin,
+        }
+    }
+
+    /// Distance from the footprint with its centre at `xy` to the nearest return (m; below
+    /// 0: a return inside it), and where that return is.
+    pub fn clearance(&self, xy: &Vector2<f64>) -> Option<(f64, Vector2<f64>)> {
+        self.obstacles
+            .nearest(xy)
+            .map(|(d, p)| (d - self.footprint_radius, p))
+    }
+
+    /// The first point of a path whose base is inside the margin (and closer than at the
+    /// start), as the refusal; a path whose base does not move passes.
+    pub fn check_points(&self, t: &[f64], q: &[WholeBody]) -> Result<(), PlanError> {
+        let Some(first) = q.first() else {
+            return Ok(());
+        };
+        let moves = q
+            .iter()
+            .any(|p| (0..3).any(|j| (p[j] - first[j]).abs() > BASE_STILL));
+        if !moves {
+            return Ok(());
+        }
+        let xy = |p: &WholeBody| Vector2::new(p[0], p[1]);
+        let Some((c0, _)) = self.clearance(&xy(first)) else {
+            return Ok(());
+        };
+        // a base already inside the margin may move out, or along, but not closer
+        let floor = self.margin.min(c0 - 1e-3);
+        for (k, p) in q.iter().enumerate() {
+            if let Some((c, at)) = self.clearance(&xy(p)) {
+                if c < floor {
+                    return Err(PlanError::Blocked {
+                        distance: c0,
+                        at: [at.x, at.y],
+                        margin: self.margin,
+                        t: t.get(k).copied().unwrap_or(0.0),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Limiter for BaseClearance<'_> {
+    fn name(&self) -> &'static str {
+        "base clearance"
+    }
+    fn check(&self, path: &SampledPath) -> Result<(), PlanError> {
+        self.check_points(path.t, path.q)
+    }
+}
+
+/// How much the base's IK cost is raised, in turn, to shorten a blocked base path.
+const COST_RAISES: [f64; 3] = [10.0, 100.0, 1000.0];
+
+/// How a plan's base part was shortened to keep clear.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shortening {
+    /// Not at all: the plan as planned keeps clear.
+    None,
+    /// The base's IK cost raised this many times.
+    Cost(f64),
+}
+
+impl std::fmt::Display for Shortening {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Shortening::None => write!(f, "not shortened"),
+            Shortening::Cost(c) => write!(f, "the base's IK cost raised {c:.0}x"),
+        }
+    }
+}
+
+/// Plans a hand-over motion ([`plan_from_any_start`]) whose base keeps `clear`'s margin
+/// (none: unchecked), shortening the base part if it must (see the module). The plan that
+/// is returned passed `clear`.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_keeping_clear(
+    kin: &HsrKinematics,
+    cfg: &ExecutorConfig,
+    start: &MotionStart,
+    goal_base: &Vector3<f64>,
+    receiver_base: Option<&Vector3<f64>>,
+    dmp: &PositionDmp,
+    fragility: f64,
+    clear: Option<&BaseClearance>,
+) -> Result<(JointPlan, Shortening), PlanError> {
+    // the configured plan's own refusal stands
+    let first = plan_from_any_start(kin, cfg, start, goal_base, receiver_base, dmp, fragility)?;
+    let Some(clear) = clear else {
+        return Ok((first, Shortening::None));
+    };
+    let blocked = match clear.check_points(&first.t, &first.q) {
+        Ok(()) => return Ok((first, Shortening::None)),
+        Err(e) => e,
+    };
+    for factor in COST_RAISES {
+        let mut c = cfg.clone();
+        for w in c.ik.weights.iter_mut().take(3) {
+            *w *= factor;
+        }
+        // (a shortened plan that fails is only one try less)
+        if let Ok(p) = plan_from_any_start(kin, &c, start, goal_base, receiver_base, dmp, fragility)
+        {
+            if clear.check_points(&p.t, &p.q).is_ok() {
+                return Ok((p, Shortening::Cost(factor)));
+            }
+        }
+    }
+    Err(blocked)
+}
+
+/// A joint-space move's base target kept clear: `target` if the straight base move to it
+/// keeps `clear`'s margin, else `target` with the base where `start` has it (the arm alone
+/// moves).
+pub fn joint_move_target(
+    clear: Option<&BaseClearance>,
+    start: &WholeBody,
+    target: &WholeBody,
+) -> (WholeBody, Option<PlanError>) {
+    let Some(clear) = clear else {
+        return (*target, None);
+    };
+    let steps = 50;
+    let t: Vec<f64> = (0..=steps).map(|k| k as f64 / steps as f64).collect();
+    let q: Vec<WholeBody> = t.iter().map(|s| start + (target - start) * *s).collect();
+    match clear.check_points(&t, &q) {
+        Ok(()) => (*target, None),
+        Err(e) => {
+            let mut stay = *target;
+            for j in 0..3 {
+                stay[j] = start[j];
+            }
+            (stay, Some(e))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::{
+        kinematics::whole_body,
+        poses::NamedPose,
+    };
+    use hsr_handover_msgs::sensor_msgs::LaserScan;
+
+    fn wall_at_x(x: f64) -> Obstacles {
+        Obstacles::from_points((-20..=20).map(|k| [x, k as f64 * 0.05]))
+    }
+
+    #[test]
+    fn scan_returns_land_in_odom_through_the_laser_mount_and_the_base_pose() {
+        // one return 1 m straight ahead of the laser
+        let mut ranges = vec![f32::INFINITY; 721];
+        ranges[360] = 1.0;
+        let msg = LaserScan {
+            angle_min: -2.1,
+            angle_max: 2.1,
+            angle_increment: 4.2 / 720.0,
+            range_min: 0.05,
+            range_max: 60.0,
+            ranges,
+            ..Default::default()
+        };
+        let scan = Scan::read(&msg, Some(721)).unwrap();
+        let o = Obstacles::from_scan(&scan, [1.0, 2.0, std::f64::consts::FRAC_PI_2]);
+        assert_eq!(o.len(), 1);
+        // the base faces +y: the return is 1.1675 m along +y of the base
+        let (d, p) = o.nearest(&Vector2::new(1.0, 2.0)).unwrap();
+        assert!((p - Vector2::new(1.0, 3.1675)).norm() < 1e-6, "{p}");
+        assert!((d - 1.1675).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_base_path_into_the_margin_is_refused_one_out_of_it_passes() {
+        let o = wall_at_x(1.0);
+        let c = BaseClearance::new(&o, &ClearanceConfig::default());
+        let arm = NamedPose::Carry.arm();
+        let path = |x1: f64| -> (Vec<f64>, Vec<WholeBody>) {
+            let t: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
+            let q = t
+                .iter()
+                .map(|s| whole_body([x1 * s, 0.0, 0.0], arm))
+                .collect();
+            (t, q)
+        };
+        // the footprint's edge stops 1 - 0.6 - 0.215 = 0.185 m short: clear
+        let (t, q) = path(0.6);
+        c.check_points(&t, &q).unwrap();
+        // 1 - 0.7 - 0.215 = 0.085 < 0.1: blocked, at 1 - 0.215 = 0.785 m from the base
+        let (t, q) = path(0.7);
+        let e = c.check_points(&t, &q).unwrap_err();
+        let text = e.to_string();
+        assert!(text.starts_with("blocked: an obstacle at 0.79 m"), "{text}");
+        assert!(matches!(e, PlanError::Blocked { .. }) && e.keeps_waiting());
+        // a base that does not move passes, however close
+        let near = wall_at_x(0.25);
+        let c = BaseClearance::new(&near, &ClearanceConfig::default());
+        let still = vec![whole_body([0.0; 3], arm); 3];
+        c.check_points(&[0.0, 0.1, 0.2], &still).unwrap();
+        // inside the margin already: backing away passes, closing in does not
+        let (t, q) = path(-0.3);
+        c.check_points(&t, &q).unwrap();
+        let (t, q) = path(0.01);
+        assert!(c.check_points(&t, &q).is_err());
+    }
+
+    #[test]
+    fn a_blocked_base_is_shortened_and_the_arm_takes_the_rest_or_the_plan_waits() {
+        let kin = HsrKinematics::default_model();
+        let cfg = ExecutorConfig::default();
+        let dmp = crate::motion::executor::fixtures::dmp(2.0);
+        let start = MotionStart::at_rest(whole_body([0.0; 3], NamedPose::Carry.arm()));
+        // a point the arm alone does not reach (0.9 m ahead): the base drives 0.32 m, 5 cm
+        // more than it must (the IK shares the move between base and arm by their costs)
+        let goal = Vector3::new(0.9, 0.0, 0.8);
+        let (free, how) =
+            plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, None).unwrap();
+        assert_eq!(how, Shortening::None);
+        assert!(free.uses_base);
+        let travel = |p: &JointPlan| p.q.last().unwrap()[0];
+        let driven = travel(&free);
+        // a wall whose margin the unshortened base path would enter by 3 cm
+        let wall_x = driven + HSR_FOOTPRINT_RADIUS + 0.07;
+        let o = wall_at_x(wall_x);
+        let clear = BaseClearance::new(&o, &ClearanceConfig::default());
+        assert!(clear.check_points(&free.t, &free.q).is_err());
+        let (short, how) =
+            plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, Some(&clear))
+                .expect("the arm reaches the rest");
+        assert!(matches!(how, Shortening::Cost(_)), "{how}");
+        clear.check_points(&short.t, &short.q).unwrap();
+        assert!(travel(&short) < driven, "{} < {driven}", travel(&short));
+        assert!((short.hand.last().unwrap() - short.goal_odom).norm() < 2e-3);
+        // a wall right in front: nothing passes, the refusal says blocked
+        let o = wall_at_x(HSR_FOOTPRINT_RADIUS + 0.12);
+        let clear = BaseClearance::new(&o, &ClearanceConfig::default());
+        let e = plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, Some(&clear))
+            .unwrap_err();
+        assert!(e.to_string().starts_with("blocked:"), "{e}");
+        // the retreat's base stays where a wall is in the way
+        let back = whole_body([-0.5, 0.0, 0.0], NamedPose::Carry.arm());
+        let behind = wall_at_x(-0.6);
+        let clear = BaseClearance::new(&behind, &ClearanceConfig::default());
+        let (target, why) = joint_move_target(Some(&clear), &start.q, &back);
+        assert!(why.is_some());
+        assert_eq!(target[0], 0.0);
+        let (target, why) = joint_move_target(None, &start.q, &back);
+        assert!(why.is_none() && target[0] == -0.5);
+    }
+}

@@ -15,6 +15,8 @@ mod bad_input_over_dds;
 mod demo_over_dds;
 #[path = "executor_over_dds.rs"]
 mod executor_over_dds;
+#[path = "furniture_over_dds.rs"]
+mod furniture_over_dds;
 #[path = "handover_action_over_dds.rs"]
 mod handover_action_over_dds;
 #[path = "learning_over_dds.rs"]

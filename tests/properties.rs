@@ -37,6 +37,13 @@ use hsr_handover::{
     },
     skill::dmp::PositionDmp,
 };
+use hsr_handover::{
+    motion::base_clearance::{
+        plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, UNSEEN_SLACK,
+    },
+    perception::laser::Scan,
+    robot::world::{LaserSpec, Obstacle, Shape, World},
+};
 use hsr_handover_msgs::hsr_handover_msgs::ExecuteHandoverResult;
 use hsr_handover_nodes::handover_policy::load_policy;
 use hsr_handover_tests::repo;
@@ -355,6 +362,89 @@ impl Checker<'_> {
         }
     }
 
+    /// As [`Self::run`], among `world`'s furniture: the executor sees it through the base
+    /// laser's scan from the start (REP 117 ranges, the HSR's 721 beams) and plans keeping
+    /// the base clear; the base's planned footprint never comes nearer than the margin (less
+    /// the beams' spacing) to anything the laser sees, nor touches anything at all.
+    fn run_among(
+        &self,
+        policy: &LinearPolicy,
+        dmp: &PositionDmp,
+        start: &WholeBody,
+        ctx: &HandoverContext,
+        world: &World,
+        clearance: &ClearanceConfig,
+    ) -> Outcome {
+        let planned = match policy.plan_explored(dmp, ctx, &[]) {
+            Ok(p) => p,
+            Err(e) => return self.refused(format!("policy: {e}")),
+        };
+        let goal = planned.dmp.goal();
+        let receiver = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
+        let base0 = [start[0], start[1], start[2]];
+        let msg = world.laser_scan(base0, Default::default(), 0.05);
+        let scan = Scan::read(&msg, Some(721))
+            .unwrap_or_else(|e| self.fail(format!("the fake laser's scan: {e}")));
+        let obstacles = Obstacles::from_scan(&scan, base0);
+        let clear = BaseClearance::new(&obstacles, clearance);
+        let plan = match plan_keeping_clear(
+            self.kin,
+            self.cfg,
+            &MotionStart::at_rest(*start),
+            &goal,
+            Some(&receiver),
+            &planned.dmp,
+            ctx.fragility,
+            Some(&clear),
+        ) {
+            Ok((p, _)) => p,
+            Err(e) => return self.refused(e.to_string()),
+        };
+        let base = base_pose(&base0);
+        let zone = SeparationZone {
+            handover_point: base.transform_point(&goal.into()).coords,
+            receiver: Some(base.transform_point(&receiver.into()).coords),
+        };
+        self.plan_ok(&plan, &zone);
+        self.reconfiguration_ok(&plan, &zone);
+        let laser_z = LaserSpec::HSR_MOUNT[2];
+        // the beams' spacing where the nearest furniture is (the laser sees points on it
+        // 0.0058 rad apart): how far a corner between two beams may stand out
+        let spacing = 3.0 * LaserSpec::HSR.increment();
+        for (k, q) in plan.q.iter().enumerate() {
+            let xy = [q[0], q[1]];
+            if let Some((name, depth)) = world.base_contact(xy, clearance.footprint_radius) {
+                self.fail(format!(
+                    "the planned base touches {name} ({:.0} mm deep) at t = {:.2} s",
+                    depth * 1e3,
+                    plan.t[k]
+                ));
+            }
+            if plan.uses_base {
+                if let Some(d) = world.distance_at_height(xy, laser_z) {
+                    let c = d - clearance.footprint_radius;
+                    let from_laser = (xy[0] - start[0]).hypot(xy[1] - start[1]) + d + 0.5;
+                    // (what the laser cannot see, behind the base, the base may come
+                    // up to UNSEEN_SLACK nearer to, see base_clearance)
+                    if c < clearance.margin - UNSEEN_SLACK - spacing * from_laser - 1e-3 {
+                        self.fail(format!(
+                            "the planned base comes {:.0} mm from the furniture at t = {:.2} s (margin {:.0} mm)",
+                            c * 1e3,
+                            plan.t[k],
+                            clearance.margin * 1e3
+                        ));
+                    }
+                }
+            }
+        }
+        let steps = self.execute(start, &plan, &zone);
+        Outcome::Executed {
+            points: plan.t.len(),
+            steps,
+            reconfigured: plan.transition.is_some(),
+        }
+    }
+
     fn refused(&self, reason: String) -> Outcome {
         if kind_of(&reason).is_empty() || reason.len() < 10 {
             self.fail(format!("a refusal without a reason: {reason:?}"));
@@ -591,6 +681,156 @@ impl Tally {
             }
         }
     }
+}
+
+/// Furniture at random around a start pose (in its `base_footprint`, then `odom`): one to
+/// four boxes (a bed, a table's solid side, a cabinet: 0.1–1.2 m) or cylinders (a leg, a
+/// pole, a bin: 0.02–0.3 m radius), from the floor to 0.3–2.0 m, 0.45–2.5 m from the base,
+/// none within the margin of where the base stands.
+fn random_world(rng: &mut Rng, start: &WholeBody, margin: f64) -> World {
+    let base = base_pose(&[start[0], start[1], start[2]]);
+    let mut obstacles = Vec::new();
+    let n = 1 + (rng.next_u64() % 4) as usize;
+    while obstacles.len() < n {
+        let (r, a) = (
+            rng.range(0.45, 2.5),
+            rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+        );
+        let c = base.transform_point(&nalgebra::Point3::new(r * a.cos(), r * a.sin(), 0.0));
+        let z = [0.0, rng.range(0.3, 2.0)];
+        let shape = if rng.uniform() < 0.5 {
+            Shape::Box {
+                center: [c.x, c.y],
+                size: [rng.range(0.1, 1.2), rng.range(0.1, 1.2)],
+                yaw: rng.range(-1.6, 1.6),
+                z,
+            }
+        } else {
+            Shape::Cylinder {
+                center: [c.x, c.y],
+                radius: rng.range(0.02, 0.3),
+                z,
+            }
+        };
+        if shape.distance_2d([start[0], start[1]]) > 0.215 + margin {
+            obstacles.push(Obstacle {
+                name: format!("furniture {}", obstacles.len()),
+                shape,
+                after_base_moved: None,
+            });
+        }
+    }
+    World::new(obstacles)
+}
+
+/// Random furniture × random receivers × random start poses (10,000 cases; the seed and
+/// count as above, `HSR_PROPERTY_WORLDS` for the count): the executor plans keeping the
+/// base clear of what its laser sees, and every plan stays within every limit, keeps the
+/// margin and touches nothing; the share of hand-overs still possible is reported.
+#[test]
+fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
+    let seed = env_u64("HSR_PROPERTY_SEED", 2026);
+    let cases = env_u64("HSR_PROPERTY_WORLDS", 10_000) as usize;
+    let (policy, dmp, task, kin) = suite();
+    let cfg = task.executor;
+    let clearance = task.clearance;
+    let started = std::time::Instant::now();
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(4);
+    let per_pose = cases.div_ceil(START_POSES);
+    let results: Vec<(
+        usize,
+        usize,
+        BTreeMap<String, (usize, String)>,
+        usize,
+        usize,
+    )> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+                .map(|w| {
+                    let (policy, dmp, cfg, kin, clearance) = (&policy, &dmp, &cfg, &kin, &clearance);
+                    s.spawn(move || {
+                        let (mut tried, mut executed, mut with_base, mut near_ok) = (0, 0, 0, 0);
+                        let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
+                        for k in (w..START_POSES).step_by(threads) {
+                            let mut rng = Rng::new(seed ^ 0xF0_0D ^ (k as u64).wrapping_mul(0x9E37));
+                            let start = start_pose(kin, &mut rng, k);
+                            for c in 0..per_pose.min(cases.saturating_sub(k * per_pose)) {
+                                // receivers where a hand-over may be possible (the other
+                                // property covers the whole box)
+                                let mut ctx = random_context(&mut rng);
+                                ctx.receiver = Vector2::new(rng.range(0.6, 1.6), rng.range(-0.5, 0.5));
+                                let world = random_world(&mut rng, &start, clearance.margin);
+                                let checker = Checker {
+                                    kin,
+                                    cfg,
+                                    seed,
+                                    case: format!(
+                                        "start pose {k} {:?}, case {c}: {:?} receiver at ({:.3}, {:.3}) m; world {:?}",
+                                        start.as_slice(),
+                                        ctx.posture,
+                                        ctx.receiver.x,
+                                        ctx.receiver.y,
+                                        world.obstacles
+                                    ),
+                                };
+                                tried += 1;
+                                match checker.run_among(policy, dmp, &start, &ctx, &world, clearance) {
+                                    Outcome::Executed { .. } => {
+                                        executed += 1;
+                                        near_ok += usize::from(ctx.receiver.norm() <= NEAR);
+                                    }
+                                    Outcome::Refused(reason) => {
+                                        with_base += usize::from(reason.starts_with("blocked"));
+                                        let kind = if reason.starts_with("blocked: the base would move into space") {
+                                            "blocked (unseen space)".to_string()
+                                        } else if reason.starts_with("blocked") {
+                                            "blocked (within the margin)".to_string()
+                                        } else {
+                                            kind_of(&reason)
+                                        };
+                                        if std::env::var("HSR_PROPERTY_SHOW").is_ok_and(|v| kind.contains(&v)) {
+                                            println!("{kind}: {reason}\n  {}", checker.case);
+                                        }
+                                        let e = refusals.entry(kind).or_insert((0, reason));
+                                        e.0 += 1;
+                                    }
+                                }
+                            }
+                        }
+                        (tried, executed, refusals, with_base, near_ok)
+                    })
+                })
+                .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    let (mut tried, mut executed, mut blocked, mut near_ok) = (0, 0, 0, 0);
+    let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
+    for (t, e, r, b, n) in results {
+        tried += t;
+        executed += e;
+        blocked += b;
+        near_ok += n;
+        for (k, (n, ex)) in r {
+            refusals.entry(k).or_insert((0, ex)).0 += n;
+        }
+    }
+    println!(
+        "{tried} random worlds x receivers x start poses (seed {seed}) in {:.1} s: {executed} ({:.1} %) executed on the fake HSR with the base clear, {blocked} blocked by furniture, 0 contacts, 0 limit, speed or margin violations; {near_ok} of the executed within {NEAR} m",
+        started.elapsed().as_secs_f64(),
+        100.0 * executed as f64 / tried.max(1) as f64
+    );
+    for (kind, (n, example)) in &refusals {
+        println!("  refused {n:5}: {kind} (e.g. {example})");
+    }
+    assert_eq!(tried, cases, "every case was tried");
+    assert!(
+        executed > 0 && blocked > 0,
+        "a test that exercises both: {executed} executed, {blocked} blocked"
+    );
 }
 
 /// The policy over the whole context box, behind and far from the robot too: every

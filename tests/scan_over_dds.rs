@@ -71,3 +71,158 @@ async fn the_fake_laser_sees_the_world_file() {
     assert!(err.to_string().contains("flat bed"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Scans the executor cannot trust never move the base: a zero or negative angle increment,
+/// a beam count that does not match the angles or the HSR's laser, and a scan of NaN
+/// readings (REP 117: not measured) are each refused (or count as none), and a plan that
+/// needs the base is refused naming `/scan`, with no base command; a valid scan of empty
+/// space (every beam +inf: nothing within range) lets the same plan move the base.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn scans_that_cannot_be_trusted_never_move_the_base() {
+    use hsr_handover_msgs::{
+        hsr_handover_msgs::{ExecuteHandoverGoal, ExecuteHandoverResult as R, HandoverPlan},
+        trajectory_msgs::JointTrajectory,
+    };
+    use hsr_handover_nodes::{convert, dmp_executor};
+    use hsr_handover_tests::{collect, result_of, straight_plan, Operator};
+    let dds = private_domain(61);
+    // the fake's own laser off: the test is the laser
+    let robot = tokio::spawn(fake_hsr::run(ros_args(&["scan_rate_hz:=0.0"]), dds.clone()));
+    let exec = tokio::spawn(dmp_executor::run(
+        ros_args(&["context_timeout:=0.0", "plan_source:=/bad_scan_test"]),
+        dds.clone(),
+    ));
+    let (mut t, _): (RosNode, NoParams) =
+        RosNode::start("bad_scan_test", &RosArgs::default(), &dds).unwrap();
+    let plans = t
+        .publisher::<HandoverPlan>("/handover/plan", qos::reliable(10))
+        .unwrap();
+    let scans = std::sync::Arc::new(t.publisher::<LaserScan>("/scan", qos::sensor()).unwrap());
+    let base = collect(
+        t.subscription::<JointTrajectory>(
+            "/omni_base_controller/joint_trajectory",
+            qos::reliable(10),
+        )
+        .unwrap(),
+    );
+    let operator = Operator::new(&mut t);
+    tokio::time::sleep(std::time::Duration::from_millis(2000)).await;
+    let good = || LaserScan {
+        header: hsr_handover_msgs::std_msgs::Header::new(
+            "base_range_sensor_link",
+            convert::stamp_now(),
+        ),
+        angle_min: -2.1,
+        angle_max: 2.1,
+        angle_increment: 4.2 / 720.0,
+        range_min: 0.05,
+        range_max: 60.0,
+        ranges: vec![f32::INFINITY; 721],
+        ..Default::default()
+    };
+    let bad: Vec<(&str, LaserScan)> = vec![
+        (
+            "zero increment",
+            LaserScan {
+                angle_increment: 0.0,
+                ..good()
+            },
+        ),
+        (
+            "negative increment",
+            LaserScan {
+                angle_increment: -4.2 / 720.0,
+                ..good()
+            },
+        ),
+        (
+            "600 beams",
+            LaserScan {
+                ranges: vec![f32::INFINITY; 600],
+                ..good()
+            },
+        ),
+        (
+            "another laser's 1081 beams",
+            LaserScan {
+                angle_increment: 4.2 / 1080.0,
+                ranges: vec![f32::INFINITY; 1081],
+                ..good()
+            },
+        ),
+        (
+            "NaN everywhere",
+            LaserScan {
+                ranges: vec![f32::NAN; 721],
+                ..good()
+            },
+        ),
+    ];
+    // a hand-over point 0.9 m ahead: the base must move
+    let plan = straight_plan([0.9, 0.078, 0.7], 2.0, convert::stamp_now());
+    let mut cases: Vec<(&str, Option<LaserScan>)> =
+        bad.into_iter().map(|(w, s)| (w, Some(s))).collect();
+    cases.push(("no scan at all", None));
+    for (what, scan) in cases {
+        let feeding = scan.clone().map(|s| {
+            let scans = scans.clone();
+            tokio::spawn(async move {
+                loop {
+                    let mut m = s.clone();
+                    m.header.stamp = convert::stamp_now();
+                    let _ = scans.publish(m);
+                    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+                }
+            })
+        });
+        tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+        let goal = operator.send(ExecuteHandoverGoal {
+            receiver_timeout: 2.0,
+            ..Default::default()
+        });
+        let mut p = plan.clone();
+        p.task_id = operator.task_id().await;
+        plans.publish(p).unwrap();
+        let result = result_of(goal, 20.0).await;
+        assert_eq!(result.outcome, R::REFUSED, "{what}: {}", result.reason);
+        assert!(
+            result.reason.contains("no laser scan on /scan"),
+            "{what}: {}",
+            result.reason
+        );
+        assert!(
+            base.lock().unwrap().is_empty(),
+            "{what}: the base was commanded"
+        );
+        if let Some(f) = feeding {
+            f.abort();
+        }
+    }
+    // valid and empty: the base moves
+    let s = good();
+    let feeding = tokio::spawn({
+        let scans = scans.clone();
+        async move {
+            loop {
+                let mut m = s.clone();
+                m.header.stamp = convert::stamp_now();
+                let _ = scans.publish(m);
+                tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+            }
+        }
+    });
+    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+    let goal = operator.send(ExecuteHandoverGoal {
+        receiver_timeout: 2.0,
+        pull_timeout: 1.0,
+        ..Default::default()
+    });
+    let mut p = plan.clone();
+    p.task_id = operator.task_id().await;
+    plans.publish(p).unwrap();
+    let result = result_of(goal, 40.0).await;
+    assert!(!base.lock().unwrap().is_empty(), "{}", result.reason);
+    feeding.abort();
+    robot.abort();
+    exec.abort();
+}

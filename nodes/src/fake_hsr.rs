@@ -980,7 +980,6 @@ fn tf_message(
     }
 }
 
-
 fn odometry(base: &Controller, stamp: &hsr_handover_msgs::builtin_interfaces::Time) -> Odometry {
     let q = base.joints.positions();
     let v = base.joints.velocities();

@@ -52,12 +52,12 @@ use super::{
 };
 use crate::{
     motion::{
+        base_clearance::{self, BaseClearance, Obstacles},
         executor::{self, horizon, JointPlan, MotionStart, PlanError},
         kinematics::{
             base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
         },
         limiters::SeparationZone,
-        base_clearance::{self, BaseClearance, Obstacles},
     },
     perception::posture::Posture,
     skill::dmp::PositionDmp,
@@ -132,6 +132,10 @@ pub struct HandoverTask {
     obstacles: Option<Obstacles>,
     scan_at: f64,
     scan_unplaced_warned: bool,
+    scan_blind_warned: bool,
+    /// Where the base has been since the goal started (`odom`, every 2 cm): its footprint
+    /// there is known free.
+    trail: Vec<[f64; 2]>,
     receiver: (Posture, Option<Vector3<f64>>),
     receiver_at: f64,
     /// When the newest wrist force the detector used was measured.
@@ -167,6 +171,13 @@ fn rebased(msg: &HandoverPlan, from: [f64; 3], to: [f64; 3]) -> HandoverPlan {
     (p.x, p.y, p.z) = move_point(r.x, r.y, r.z);
     m
 }
+
+/// The base's trail: a point every this far (m), at most this many.
+const TRAIL_STEP: f64 = 0.02;
+const MAX_TRAIL: usize = 5000;
+
+/// A scan with fewer of its beams measured (not NaN) than this is blind, no scan.
+const MIN_MEASURED_SHARE: f64 = 0.5;
 
 /// How often a hand-over stopped for an obstacle plans again (s).
 const BLOCKED_RETRY: f64 = 0.5;
@@ -212,6 +223,8 @@ impl HandoverTask {
             obstacles: None,
             scan_at: f64::NEG_INFINITY,
             scan_unplaced_warned: false,
+            scan_blind_warned: false,
+            trail: Vec::new(),
             receiver: (Posture::Unknown, None),
             receiver_at: f64::NEG_INFINITY,
             wrench_at: f64::NEG_INFINITY,
@@ -299,6 +312,24 @@ impl HandoverTask {
                 if b.iter().all(|v| v.is_finite()) {
                     self.base = Some(b);
                     self.odom_at = now;
+                    let moved = self
+                        .trail
+                        .last()
+                        .is_none_or(|l| (l[0] - b[0]).hypot(l[1] - b[1]) >= TRAIL_STEP);
+                    if self.active.is_some() && moved && self.trail.len() < MAX_TRAIL {
+                        self.trail.push([b[0], b[1]]);
+                    }
+                }
+            }
+            Event::Scan(scan) if scan.measured_share() < MIN_MEASURED_SHARE => {
+                // a laser that reports NaN for most beams is blind: no scan
+                if !self.scan_blind_warned {
+                    self.scan_blind_warned = true;
+                    let text = format!(
+                        "laser scans with {:.0} % of their beams NaN (REP 117: not measured) count as no scan",
+                        (1.0 - scan.measured_share()) * 100.0
+                    );
+                    self.log(Level::Warn, text);
                 }
             }
             Event::Scan(scan) => match self.base {
@@ -589,6 +620,7 @@ impl HandoverTask {
         self.detector.arm(self.now);
         self.last_detection = Detection::default();
         let or = |v: f64, d: f64| if v > 0.0 { v } else { d };
+        self.trail = vec![[q[0], q[1]]];
         self.active = Some(Active {
             receiver_timeout: or(goal.receiver_timeout, self.cfg.receiver_timeout),
             pull_timeout: or(goal.pull_timeout, self.cfg.pull_timeout),
@@ -752,8 +784,8 @@ impl HandoverTask {
                 0.0,
             );
             // moving, or stopped on the way for an obstacle: away from where it started
-            let moving = s.motion.is_some()
-                || s.active.as_ref().is_some_and(|a| a.blocked.is_some());
+            let moving =
+                s.motion.is_some() || s.active.as_ref().is_some_and(|a| a.blocked.is_some());
             if moving {
                 // the running motion continues only if it is still valid: stop and go back
                 s.retreat(Outcome::REFUSED, format!("plan refused: {reason}"));
@@ -805,7 +837,8 @@ impl HandoverTask {
         // (a fragility outside [0, 1] plans from the start only, as before)
         let fragility = msg.context.fragility;
         let obstacles = self.fresh_obstacles();
-        let clear = obstacles.map(|o| BaseClearance::new(o, &self.cfg.clearance));
+        let clear =
+            obstacles.map(|o| BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail));
         let plan = match base_clearance::plan_keeping_clear(
             &kin,
             &self.cfg.executor,
@@ -825,7 +858,9 @@ impl HandoverTask {
                 }
                 p
             }
-            Err(e @ PlanError::Blocked { .. }) if self.motion.is_some() => {
+            Err(e @ (PlanError::Blocked { .. } | PlanError::Unseen { .. }))
+                if self.motion.is_some() =>
+            {
                 // a replan mid-motion into an obstacle: stop short of it and wait
                 return self.block(e.to_string());
             }
@@ -834,7 +869,7 @@ impl HandoverTask {
                 // walk closer, an obstacle may go. Say why and keep waiting (until
                 // receiver_timeout).
                 let reason = match e {
-                    PlanError::Blocked { .. } => e.to_string(),
+                    PlanError::Blocked { .. } | PlanError::Unseen { .. } => e.to_string(),
                     _ => format!("the {posture} receiver is out of reach: {e}"),
                 };
                 self.status(
@@ -1230,7 +1265,7 @@ impl HandoverTask {
         if stays.is_none() {
             let clear = self
                 .fresh_obstacles()
-                .map(|o| BaseClearance::new(o, &self.cfg.clearance));
+                .map(|o| BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail));
             let (t, why) = base_clearance::joint_move_target(clear.as_ref(), &from.q, &target);
             target = t;
             stays = why.map(|e| e.to_string());
@@ -1464,11 +1499,15 @@ impl HandoverTask {
         let Some(o) = self.fresh_obstacles() else {
             return;
         };
-        let clear = BaseClearance::new(o, &self.cfg.clearance);
+        let clear = BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail);
         // from the command now on (the first point behind now, so the base's position now
         // is on it)
         let elapsed = self.now - m.started;
-        let k0 = m.plan.t.partition_point(|t| *t <= elapsed).saturating_sub(1);
+        let k0 = m
+            .plan
+            .t
+            .partition_point(|t| *t <= elapsed)
+            .saturating_sub(1);
         if let Err(e) = clear.check_points(&m.plan.t[k0..], &m.plan.q[k0..]) {
             self.block(e.to_string());
         }

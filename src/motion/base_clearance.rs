@@ -75,6 +75,40 @@ impl ClearanceConfig {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Obstacles {
     points: Vec<Vector2<f64>>,
+    /// What the laser saw free, if these came from a scan.
+    view: Option<View>,
+}
+
+/// The free space a scan saw: from the laser along each beam up to what it measured.
+#[derive(Debug, Clone, PartialEq)]
+struct View {
+    origin: Vector2<f64>,
+    yaw: f64,
+    angle_min: f64,
+    increment: f64,
+    /// Free range per beam (m): up to the return, `range_max` for no return, 0 for a beam
+    /// too close or not measured.
+    free: Vec<f64>,
+}
+
+impl View {
+    /// Whether `p` (`odom`) lies on a beam short of what the beam measured (and of its two
+    /// neighbours': a point between beams is as free as the nearer of them says).
+    fn sees_free(&self, p: &Vector2<f64>) -> bool {
+        let d = p - self.origin;
+        let r = d.norm();
+        let a = (d.y.atan2(d.x) - self.yaw + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        let k = ((a - self.angle_min) / self.increment).round();
+        if !(k >= 0.0 && (k as usize) < self.free.len()) {
+            return false;
+        }
+        let k = k as usize;
+        let lo = k.saturating_sub(1);
+        let hi = (k + 1).min(self.free.len() - 1);
+        self.free[lo..=hi].iter().all(|f| r < *f)
+    }
 }
 
 impl Obstacles {
@@ -82,6 +116,35 @@ impl Obstacles {
     /// measured with the base at `base` (x, y, yaw in `odom`).
     pub fn from_scan(scan: &Scan, base: [f64; 3]) -> Obstacles {
         let pose = base_pose(&base);
+        let origin = pose
+            .transform_point(&nalgebra::Point3::new(
+                HSR_LASER_MOUNT[0],
+                HSR_LASER_MOUNT[1],
+                0.0,
+            ))
+            .coords
+            .xy();
+        let free = scan
+            .beams
+            .iter()
+            .map(|(_, r)| match r {
+                crate::perception::laser::Reading::Return(d) => *d,
+                crate::perception::laser::Reading::NoReturn => scan.range_max,
+                _ => 0.0,
+            })
+            .collect();
+        let (angle_min, increment) = match scan.beams.as_slice() {
+            [a, b, ..] => (a.0, b.0 - a.0),
+            [a] => (a.0, 1.0),
+            [] => (0.0, 1.0),
+        };
+        let view = Some(View {
+            origin,
+            yaw: base[2],
+            angle_min,
+            increment,
+            free,
+        });
         let points = scan
             .points()
             .into_iter()
@@ -90,7 +153,7 @@ impl Obstacles {
                 pose.transform_point(&p).coords.xy()
             })
             .collect();
-        Obstacles { points }
+        Obstacles { points, view }
     }
 
     /// Returns given in `odom` directly.
@@ -101,6 +164,7 @@ impl Obstacles {
                 .filter(|p| p.iter().all(|v| v.is_finite()))
                 .map(|[x, y]| Vector2::new(x, y))
                 .collect(),
+            view: None,
         }
     }
 
@@ -121,13 +185,33 @@ impl Obstacles {
     }
 }
 
-/// The base's path kept `margin` from every return (refuses).
+/// The base's path kept `margin` from every return, and its footprint in space the laser
+/// saw free or the base itself has just occupied (refuses).
+///
+/// The laser sees ±2.1 rad at its height (0.18 m): the 120° behind the base are blind. A
+/// footprint there is free only where the base has been during this hand-over (its
+/// `trail`, or where the path starts): the way it came, not the space behind it.
 #[derive(Debug, Clone, Copy)]
 pub struct BaseClearance<'a> {
     pub obstacles: &'a Obstacles,
     pub footprint_radius: f64,
     pub margin: f64,
+    /// Where the base's centre has been (`odom`), its footprint known free.
+    pub trail: &'a [[f64; 2]],
 }
+
+/// Points on a footprint's leading edge checked to be in known free space.
+const RIM_POINTS: usize = 16;
+
+/// How far beyond where it has been the base may move into space the laser has not seen
+/// (m). The whole-body IK shifts the base backward, into the blind sector, as the arm swings
+/// out from hsrb_interface's `go` or `neutral` (by up to 10 cm for every receiver the
+/// policy was trained for, 0.9–1.2 m away): refusing that would refuse most hand-overs from
+/// those poses. So the base keeps the margin from what the laser sees, and comes at most
+/// this much nearer to what it cannot see: from a start the margin (0.1 m) clear of
+/// everything, it touches nothing; a receiver nearer than that (0.7 m) needs more and is
+/// refused as blocked.
+pub const UNSEEN_SLACK: f64 = 0.1;
 
 impl<'a> BaseClearance<'a> {
     pub fn new(obstacles: &'a Obstacles, cfg: &ClearanceConfig) -> BaseClearance<'a> {
@@ -135,7 +219,43 @@ impl<'a> BaseClearance<'a> {
             obstacles,
             footprint_radius: cfg.footprint_radius,
             margin: cfg.margin,
+            trail: &[],
         }
+    }
+
+    /// With the base's trail (where its footprint is known free).
+    pub fn with_trail(self, trail: &'a [[f64; 2]]) -> BaseClearance<'a> {
+        BaseClearance { trail, ..self }
+    }
+
+    /// Whether the leading edge of the footprint centred at `xy`, moving in direction
+    /// `heading`, lies in known free space (see the type), the footprint centred at `start`
+    /// counting as known; `None`: yes (or no scan view to judge by), else a rim point that
+    /// does not. The leading edge is the rim within 60° of the heading: what the footprint
+    /// sweeps into (the rest it has just swept).
+    fn unseen_rim(
+        &self,
+        xy: &Vector2<f64>,
+        heading: f64,
+        start: &Vector2<f64>,
+    ) -> Option<Vector2<f64>> {
+        let view = self.obstacles.view.as_ref()?;
+        let r = self.footprint_radius;
+        let inside = |c: &Vector2<f64>, p: &Vector2<f64>| (p - c).norm() <= r + UNSEEN_SLACK;
+        let lead = std::f64::consts::FRAC_PI_3;
+        (0..RIM_POINTS)
+            .map(|i| {
+                let a = heading - lead + 2.0 * lead * i as f64 / (RIM_POINTS - 1) as f64;
+                xy + Vector2::new(a.cos(), a.sin()) * r
+            })
+            .find(|p| {
+                !(inside(start, p)
+                    || self
+                        .trail
+                        .iter()
+                        .any(|c| inside(&Vector2::new(c[0], c[1]), p))
+                    || view.sees_free(p))
+            })
     }
 
     /// Distance from the footprint with its centre at `xy` to the nearest return (m; below
@@ -159,13 +279,25 @@ impl<'a> BaseClearance<'a> {
             return Ok(());
         }
         let xy = |p: &WholeBody| Vector2::new(p[0], p[1]);
-        let Some((c0, _)) = self.clearance(&xy(first)) else {
-            return Ok(());
-        };
+        let start = xy(first);
+        let c0 = self.clearance(&start).map_or(f64::INFINITY, |c| c.0);
         // a base already inside the margin may move out, or along, but not closer
         let floor = self.margin.min(c0 - 1e-3);
+        let mut prev = start;
         for (k, p) in q.iter().enumerate() {
-            if let Some((c, at)) = self.clearance(&xy(p)) {
+            let here = xy(p);
+            let step = here - prev;
+            if step.norm() > 1e-9 && (here - start).norm() > 1e-3 {
+                let heading = step.y.atan2(step.x);
+                prev = here;
+                if let Some(at) = self.unseen_rim(&here, heading, &start) {
+                    return Err(PlanError::Unseen {
+                        at: [at.x, at.y],
+                        t: t.get(k).copied().unwrap_or(0.0),
+                    });
+                }
+            }
+            if let Some((c, at)) = self.clearance(&here) {
                 if c < floor {
                     return Err(PlanError::Blocked {
                         distance: c0,
@@ -278,10 +410,7 @@ pub fn joint_move_target(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::{
-        kinematics::whole_body,
-        poses::NamedPose,
-    };
+    use crate::motion::{kinematics::whole_body, poses::NamedPose};
     use hsr_handover_msgs::sensor_msgs::LaserScan;
 
     fn wall_at_x(x: f64) -> Obstacles {
@@ -309,6 +438,60 @@ mod tests {
         let (d, p) = o.nearest(&Vector2::new(1.0, 2.0)).unwrap();
         assert!((p - Vector2::new(1.0, 3.1675)).norm() < 1e-6, "{p}");
         assert!((d - 1.1675).abs() < 1e-6);
+    }
+
+    /// The laser sees ±2.1 rad: backing up moves the footprint into its blind sector,
+    /// refused unless the base has been there; driving ahead into seen space passes.
+    #[test]
+    fn the_base_moves_only_where_the_laser_saw_free_space_or_it_has_been() {
+        let msg = LaserScan {
+            angle_min: -2.1,
+            angle_max: 2.1,
+            angle_increment: 4.2 / 720.0,
+            range_min: 0.05,
+            range_max: 60.0,
+            ranges: vec![f32::INFINITY; 721],
+            ..Default::default()
+        };
+        let scan = Scan::read(&msg, Some(721)).unwrap();
+        let o = Obstacles::from_scan(&scan, [0.0; 3]);
+        let c = BaseClearance::new(&o, &ClearanceConfig::default());
+        let arm = NamedPose::Carry.arm();
+        let line = |x1: f64| -> (Vec<f64>, Vec<WholeBody>) {
+            let t: Vec<f64> = (0..=20).map(|k| k as f64 * 0.1).collect();
+            let q = t
+                .iter()
+                .map(|s| whole_body([x1 * s / 2.0, 0.0, 0.0], arm))
+                .collect();
+            (t, q)
+        };
+        let (t, q) = line(0.5);
+        c.check_points(&t, &q).unwrap();
+        let (t, q) = line(-0.3);
+        let e = c.check_points(&t, &q).unwrap_err();
+        assert!(
+            matches!(e, PlanError::Unseen { .. }) && e.keeps_waiting(),
+            "{e}"
+        );
+        assert!(e
+            .to_string()
+            .starts_with("blocked: the base would move into space its laser has not seen"));
+        // where it came from is known: back along its trail
+        let trail: Vec<[f64; 2]> = (0..=15).map(|k| [-0.3 + k as f64 * 0.02, 0.0]).collect();
+        c.with_trail(&trail).check_points(&t, &q).unwrap();
+        // a wall 1 m ahead: the space behind it is not seen free either
+        let mut ranges = vec![f32::INFINITY; 721];
+        for r in ranges.iter_mut().take(460).skip(260) {
+            *r = 1.0;
+        }
+        let scan = Scan::read(&LaserScan { ranges, ..msg }, Some(721)).unwrap();
+        let o = Obstacles::from_scan(&scan, [0.0; 3]);
+        let c = BaseClearance {
+            margin: 0.0,
+            ..BaseClearance::new(&o, &ClearanceConfig::default())
+        };
+        let (t, q) = line(2.0);
+        assert!(c.check_points(&t, &q).is_err());
     }
 
     #[test]

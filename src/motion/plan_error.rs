@@ -52,6 +52,10 @@ pub enum PlanError {
         margin: f64,
         t: f64,
     },
+    /// The base's footprint would move into space the laser has not seen free (its blind
+    /// sector behind, or behind a return) and the base has not occupied.
+    #[error("blocked: the base would move into space its laser has not seen (its footprint's edge at ({:.2}, {:.2}) odom at t = {t:.2} s; the laser sees ±2.1 rad ahead)", at[0], at[1])]
+    Unseen { at: [f64; 2], t: f64 },
     #[error("DMP: {0}")]
     Dmp(#[from] DmpError),
 }
@@ -72,6 +76,7 @@ impl PlanError {
     /// The goal keeps waiting after this refusal (rather than ending): out of reach, or
     /// blocked by an obstacle (either may change).
     pub fn keeps_waiting(&self) -> bool {
-        self.is_out_of_reach() || matches!(self, PlanError::Blocked { .. })
+        self.is_out_of_reach()
+            || matches!(self, PlanError::Blocked { .. } | PlanError::Unseen { .. })
     }
 }

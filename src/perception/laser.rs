@@ -122,6 +122,17 @@ impl Scan {
         })
     }
 
+    /// The share of beams that measured something (a return, nothing within range, or
+    /// something too close), not NaN.
+    pub fn measured_share(&self) -> f64 {
+        let n = self.beams.len().max(1) as f64;
+        self.beams
+            .iter()
+            .filter(|(_, r)| *r != Reading::Invalid)
+            .count() as f64
+            / n
+    }
+
     /// The returns as points `(x, y)` in the laser frame (m); a too-close beam counts as a
     /// point at `range_min` (something is there, nearer than that).
     pub fn points(&self) -> Vec<[f64; 2]> {

@@ -81,19 +81,19 @@ pub fn scenarios() -> Vec<FurnitureScenario> {
         name: "chair_pushed",
         scenario: Scenario {
             world: World::new(vec![
-                    bed(0.9, y),
-                    Obstacle {
-                        after_base_moved: Some(0.05),
-                        ..obstacle(
-                            "chair",
-                            Shape::Box {
-                                center: [0.75, y],
-                                size: [0.4, 0.4],
-                                yaw: 0.3,
-                                z: [0.0, 0.45],
-                            },
-                        )
-                    },
+                bed(0.9, y),
+                Obstacle {
+                    after_base_moved: Some(0.05),
+                    ..obstacle(
+                        "chair",
+                        Shape::Box {
+                            center: [0.75, y],
+                            size: [0.4, 0.4],
+                            yaw: 0.3,
+                            z: [0.0, 0.45],
+                        },
+                    )
+                },
             ]),
             ..lying_at(1.35, y)
         },
@@ -123,16 +123,16 @@ pub fn scenarios() -> Vec<FurnitureScenario> {
         name: "wall_behind",
         scenario: Scenario {
             world: World::new(vec![
-                    bed(0.9, y),
-                    obstacle(
-                        "wall",
-                        Shape::Box {
-                            center: [-0.215 - 0.15 - 0.05, 0.0],
-                            size: [0.1, 4.0],
-                            yaw: 0.0,
-                            z: [0.0, 2.5],
-                        },
-                    ),
+                bed(0.9, y),
+                obstacle(
+                    "wall",
+                    Shape::Box {
+                        center: [-0.215 - 0.15 - 0.05, 0.0],
+                        size: [0.1, 4.0],
+                        yaw: 0.0,
+                        z: [0.0, 2.5],
+                    },
+                ),
             ]),
             ..lying_at(1.35, y)
         },
@@ -164,8 +164,7 @@ mod tests {
 
     fn shipped() -> (LinearPolicy, crate::skill::dmp::PositionDmp) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let policy =
-            LinearPolicy::load(&root.join("params/models/handover_policy.yaml")).unwrap();
+        let policy = LinearPolicy::load(&root.join("params/models/handover_policy.yaml")).unwrap();
         let dmp = crate::skill::dmp::CartesianDmp::load_yaml(&policy.dmp_path)
             .unwrap()
             .0
@@ -196,7 +195,8 @@ mod tests {
         assert_eq!(res.outcome, R::ABORTED, "{:?}", r.log);
         assert!(res.reason.starts_with("laser scan stale"), "{}", res.reason);
         assert!(
-            r.log.iter().any(|(_, l)| l.contains("the retreat leaves the base where it is (no fresh laser scan)")),
+            r.log.iter().any(|(_, l)| l
+                .contains("the retreat leaves the base where it is (no fresh laser scan)")),
             "{:?}",
             r.log
         );
@@ -213,7 +213,11 @@ mod tests {
         .unwrap();
         let res = r.result.as_ref().unwrap();
         assert_eq!(res.outcome, R::REFUSED, "{:?}", r.log);
-        assert!(res.reason.contains("no laser scan on /scan"), "{}", res.reason);
+        assert!(
+            res.reason.contains("no laser scan on /scan"),
+            "{}",
+            res.reason
+        );
         // a standing receiver at 1 m: the arm alone, no scan needed
         let r = run(
             &Scenario {
@@ -228,6 +232,34 @@ mod tests {
         assert_eq!(r.outcome(), Some(R::HANDED_OVER), "{:?}", r.log);
     }
 
+    /// With the laser on, an empty room changes nothing: from hsrb_interface's `go` and
+    /// `neutral` and from the carry pose, every posture at the trained receivers' distances
+    /// is handed over (the base's small backward shifts stay within `UNSEEN_SLACK`).
+    #[test]
+    fn with_the_laser_on_an_empty_room_changes_nothing() {
+        let (policy, dmp) = shipped();
+        let cfg = with_laser();
+        for start in crate::motion::poses::NamedPose::ALL {
+            for posture in Posture::KNOWN {
+                for x in [0.9, 1.05, 1.2] {
+                    let s = Scenario {
+                        start_arm: start.arm(),
+                        posture,
+                        receiver: Vector2::new(x, 0.078),
+                        ..Scenario::default()
+                    };
+                    let r = run(&s, &policy, &dmp, &cfg).unwrap();
+                    assert_eq!(
+                        r.outcome(),
+                        Some(R::HANDED_OVER),
+                        "{start} {posture:?} at {x} m: {:?}",
+                        r.log
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn hand_overs_among_furniture_keep_the_base_clear() {
         let (policy, dmp) = shipped();
@@ -235,16 +267,14 @@ mod tests {
         let margin = cfg.clearance.margin;
         for f in scenarios() {
             let r = run(&f.scenario, &policy, &dmp, &cfg).unwrap();
-            let story: Vec<String> = r
-                .log
-                .iter()
-                .map(|(t, l)| format!("{t:.2} {l}"))
-                .collect();
+            let story: Vec<String> = r.log.iter().map(|(t, l)| format!("{t:.2} {l}")).collect();
             let story = story.join("\n");
             eprintln!(
                 "{}: {:?} min clearance {:.3}\n{story}",
                 f.name,
-                r.result.as_ref().map(|r| (R::outcome_name(r.outcome), &r.reason)),
+                r.result
+                    .as_ref()
+                    .map(|r| (R::outcome_name(r.outcome), &r.reason)),
                 r.min_base_clearance
             );
             assert_eq!(r.base_contact, None, "{}: {story}", f.name);

@@ -357,7 +357,10 @@ pub fn run(
                 report.base_contact = Some((since_goal, name.to_string()));
                 report.log.push((
                     since_goal,
-                    format!("CONTACT: the base touches {name} ({:.0} mm deep)", depth * 1e3),
+                    format!(
+                        "CONTACT: the base touches {name} ({:.0} mm deep)",
+                        depth * 1e3
+                    ),
                 ));
             }
         }
@@ -370,7 +373,10 @@ pub fn run(
                 0.05,
             );
             let silent = scenario.laser_stops_at.is_some_and(|t| since_goal >= t);
-            if let (Ok(scan), false) = (crate::perception::laser::Scan::read(&scan, Some(721)), silent) {
+            if let (Ok(scan), false) = (
+                crate::perception::laser::Scan::read(&scan, Some(721)),
+                silent,
+            ) {
                 sent.push(Message::Event(Event::Scan(scan)));
             }
             // perception at 20 Hz: the receiver in base_footprint

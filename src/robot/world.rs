@@ -142,7 +142,9 @@ impl World {
         let w: World = serde_yaml::from_str(text).map_err(|e| format!("world file: {e}"))?;
         for o in &w.obstacles {
             check(&o.name, &o.shape)?;
-            if o.after_base_moved.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+            if o.after_base_moved
+                .is_some_and(|d| !(d.is_finite() && d >= 0.0))
+            {
                 return Err(format!(
                     "obstacle {:?}: after_base_moved must be a distance >= 0 m",
                     o.name

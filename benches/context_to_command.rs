@@ -9,7 +9,9 @@
 //! limits → command, the robot moving, so every plan after the first replaces a running
 //! motion). It all runs inside one `ExecuteHandover` goal (the policy plans only for an
 //! active hand-over task) whose receiver never pulls and whose timeouts outlast the run.
-//! Prints median and p99 of both; criterion reports the mean of (b).
+//! Prints median and p99 of both; criterion reports the mean of (b). The fake HSR stands in
+//! a furnished room (`ROOM`): the executor checks every base-moving plan against the laser's
+//! full scan of it.
 //! Run: `cargo bench -p hsr_handover_benches --bench context_to_command`.
 
 use std::{
@@ -64,6 +66,17 @@ fn context(posture: u8, stamp_ns: i64, base: [f64; 3]) -> ReceiverContext {
 /// What one context produced: (context → plan, context → arm command).
 type Sample = (Duration, Duration);
 
+/// The room: a wall behind and on both sides, a cabinet, a bin, chair legs beside the way.
+const ROOM: &str = "obstacles:
+  - {name: back wall, box: {center: [-1.2, 0.0], size: [0.1, 5.0], z: [0.0, 2.5]}}
+  - {name: left wall, box: {center: [0.5, 1.6], size: [5.0, 0.1], z: [0.0, 2.5]}}
+  - {name: right wall, box: {center: [0.5, -1.6], size: [5.0, 0.1], z: [0.0, 2.5]}}
+  - {name: cabinet, box: {center: [0.4, 1.1], size: [0.6, 0.4], z: [0.0, 1.2]}}
+  - {name: bin, cylinder: {center: [-0.3, -0.9], radius: 0.15, z: [0.0, 0.5]}}
+  - {name: chair leg 1, cylinder: {center: [1.5, -0.6], radius: 0.02, z: [0.0, 0.45]}}
+  - {name: chair leg 2, cylinder: {center: [1.9, -0.6], radius: 0.02, z: [0.0, 0.45]}}
+";
+
 fn bench(c: &mut Criterion) {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(4)
@@ -72,8 +85,13 @@ fn bench(c: &mut Criterion) {
         .unwrap();
     let dds = private_domain(41);
     let _guard = rt.enter();
+    // a furnished room the base laser sees (returns on every side, none in the way), so the
+    // executor's base clearance checks its plans against a full scan
+    let room = std::env::temp_dir().join(format!("context_to_command_room_{}.yaml", std::process::id()));
+    std::fs::write(&room, ROOM).unwrap();
+    let room_arg = room.display().to_string();
     let robot = rt.spawn(fake_hsr::run(
-        args(&[("receiver.behaviour", "never_pulls")]),
+        args(&[("receiver.behaviour", "never_pulls"), ("world_file", &room_arg)]),
         dds.clone(),
     ));
     // The contexts come only on a change here, not at the estimator's rate: no staleness hold.

@@ -39,7 +39,7 @@ use hsr_handover::{
 };
 use hsr_handover::{
     motion::base_clearance::{
-        plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, UNSEEN_SLACK,
+        plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, Shortening, UNSEEN_SLACK,
     },
     perception::laser::Scan,
     robot::world::{LaserSpec, Obstacle, Shape, World},
@@ -397,16 +397,41 @@ impl Checker<'_> {
             ctx.fragility,
             Some(&clear),
         ) {
-            Ok((p, _)) => p,
+            Ok((p, how)) => {
+                if how != Shortening::None {
+                    // the rest of the checks say how the plan was shortened
+                    let shortened = Checker {
+                        case: format!("{}; shortened: {how}", self.case),
+                        ..*self
+                    };
+                    return shortened.check_among(start, ctx, world, clearance, &p, &goal, &receiver);
+                }
+                p
+            }
             Err(e) => return self.refused(e.to_string()),
         };
+        self.check_among(start, ctx, world, clearance, &plan, &goal, &receiver)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn check_among(
+        &self,
+        start: &WholeBody,
+        _ctx: &HandoverContext,
+        world: &World,
+        clearance: &ClearanceConfig,
+        plan: &JointPlan,
+        goal: &Vector3<f64>,
+        receiver: &Vector3<f64>,
+    ) -> Outcome {
+        let base0 = [start[0], start[1], start[2]];
         let base = base_pose(&base0);
         let zone = SeparationZone {
-            handover_point: base.transform_point(&goal.into()).coords,
-            receiver: Some(base.transform_point(&receiver.into()).coords),
+            handover_point: base.transform_point(&(*goal).into()).coords,
+            receiver: Some(base.transform_point(&(*receiver).into()).coords),
         };
-        self.plan_ok(&plan, &zone);
-        self.reconfiguration_ok(&plan, &zone);
+        self.plan_ok(plan, &zone);
+        self.reconfiguration_ok(plan, &zone);
         let laser_z = LaserSpec::HSR_MOUNT[2];
         // the beams' spacing where the nearest furniture is (the laser sees points on it
         // 0.0058 rad apart): how far a corner between two beams may stand out
@@ -437,7 +462,7 @@ impl Checker<'_> {
                 }
             }
         }
-        let steps = self.execute(start, &plan, &zone);
+        let steps = self.execute(start, plan, &zone);
         Outcome::Executed {
             points: plan.t.len(),
             steps,

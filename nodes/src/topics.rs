@@ -175,6 +175,12 @@ pub const SUITE_TOPICS: &[(&str, &str, QosKind)] = &[
         QosKind::Latched,
     ),
     (
+        "/fake_hsr/contacts",
+        "std_msgs/msg/String",
+        QosKind::Reliable,
+    ),
+    ("/scan", "sensor_msgs/msg/LaserScan", QosKind::Sensor),
+    (
         "/handover/markers",
         "visualization_msgs/msg/MarkerArray",
         QosKind::Reliable,

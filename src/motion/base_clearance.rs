@@ -9,8 +9,10 @@
 //! margin (something came up to it) may move only so that it gets no closer.
 //!
 //! [`plan_keeping_clear`] shortens a plan whose base part is blocked ([`Shortening`]): the
-//! same hand-over planned again with the base's IK cost raised (10×, 100×, 1000×), so the
-//! base moves less and the arm more, the first that keeps clear. The arm takes up to its
+//! same hand-over planned again with the base's IK cost raised (3×, 10×), so the base moves
+//! less and the arm more, the first that keeps clear (more than 10× gave plans from odd arm
+//! configurations whose interpolated hand speed the property test caught 0.4 % over the
+//! limit, seed 7). The arm takes up to its
 //! reach: arm-only, the hand gets 0.62 m ahead of `base_footprint` (IK of the embedded
 //! URDF, any height from 0.6 to 1.0 m), and the whole body with a raised base cost reaches
 //! about as far, so a base held 5 cm short of where it would go is what shortening can make
@@ -200,6 +202,10 @@ pub struct BaseClearance<'a> {
     pub trail: &'a [[f64; 2]],
 }
 
+/// A path is checked every this much of the base's travel (m): a point between two checked
+/// ones is at most this far from one of them.
+const CHECK_STEP: f64 = 0.002;
+
 /// Points on a footprint's leading edge checked to be in known free space.
 const RIM_POINTS: usize = 16;
 
@@ -238,6 +244,7 @@ impl<'a> BaseClearance<'a> {
         xy: &Vector2<f64>,
         heading: f64,
         start: &Vector2<f64>,
+        trail: &[Vector2<f64>],
     ) -> Option<Vector2<f64>> {
         let view = self.obstacles.view.as_ref()?;
         let r = self.footprint_radius;
@@ -250,10 +257,7 @@ impl<'a> BaseClearance<'a> {
             })
             .find(|p| {
                 !(inside(start, p)
-                    || self
-                        .trail
-                        .iter()
-                        .any(|c| inside(&Vector2::new(c[0], c[1]), p))
+                    || trail.iter().any(|c| inside(c, p))
                     || view.sees_free(p))
             })
     }
@@ -280,24 +284,60 @@ impl<'a> BaseClearance<'a> {
         }
         let xy = |p: &WholeBody| Vector2::new(p[0], p[1]);
         let start = xy(first);
-        let c0 = self.clearance(&start).map_or(f64::INFINITY, |c| c.0);
+        // only what the path can come near counts: the returns and trail points within
+        // reach of its bounding box
+        let (mut lo, mut hi) = (start, start);
+        for p in q {
+            lo = lo.inf(&xy(p));
+            hi = hi.sup(&xy(p));
+        }
+        let r = self.footprint_radius;
+        let within = |p: &Vector2<f64>, by: f64| {
+            p.x >= lo.x - by && p.x <= hi.x + by && p.y >= lo.y - by && p.y <= hi.y + by
+        };
+        let reach = r + self.margin + CHECK_STEP;
+        let near: Vec<Vector2<f64>> = self
+            .obstacles
+            .points
+            .iter()
+            .filter(|p| within(p, reach))
+            .copied()
+            .collect();
+        let trail: Vec<Vector2<f64>> = self
+            .trail
+            .iter()
+            .map(|c| Vector2::new(c[0], c[1]))
+            .filter(|c| within(c, 2.0 * r + UNSEEN_SLACK))
+            .collect();
+        let clearance = |p: &Vector2<f64>| {
+            near.iter()
+                .map(|o| ((o - p).norm() - r, *o))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+        };
+        let c0 = clearance(&start).map_or(f64::INFINITY, |c| c.0);
         // a base already inside the margin may move out, or along, but not closer
         let floor = self.margin.min(c0 - 1e-3);
         let mut prev = start;
+        let mut checked = start;
         for (k, p) in q.iter().enumerate() {
             let here = xy(p);
+            // every CHECK_STEP of the base's travel, and its end
+            if k + 1 < q.len() && (here - checked).norm() < CHECK_STEP {
+                continue;
+            }
+            checked = here;
             let step = here - prev;
             if step.norm() > 1e-9 && (here - start).norm() > 1e-3 {
                 let heading = step.y.atan2(step.x);
                 prev = here;
-                if let Some(at) = self.unseen_rim(&here, heading, &start) {
+                if let Some(at) = self.unseen_rim(&here, heading, &start, &trail) {
                     return Err(PlanError::Unseen {
                         at: [at.x, at.y],
                         t: t.get(k).copied().unwrap_or(0.0),
                     });
                 }
             }
-            if let Some((c, at)) = self.clearance(&here) {
+            if let Some((c, at)) = clearance(&here) {
                 if c < floor {
                     return Err(PlanError::Blocked {
                         distance: c0,
@@ -322,7 +362,7 @@ impl Limiter for BaseClearance<'_> {
 }
 
 /// How much the base's IK cost is raised, in turn, to shorten a blocked base path.
-const COST_RAISES: [f64; 3] = [10.0, 100.0, 1000.0];
+const COST_RAISES: [f64; 2] = [3.0, 10.0];
 
 /// How a plan's base part was shortened to keep clear.
 #[derive(Debug, Clone, Copy, PartialEq)]

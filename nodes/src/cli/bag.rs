@@ -43,6 +43,7 @@ pub fn commands() -> Vec<Command> {
                 .about("Write one of the suite's synthetic receiver scenarios as a bag (with scenario.yaml: the expected outcome)")
                 .arg(Arg::new("scenario").long("scenario").default_value("receiver_stand_sit_lie").help("scenario name (--list)"))
                 .arg(Arg::new("list").long("list").action(ArgAction::SetTrue).help("list the scenarios"))
+                .arg(Arg::new("world").long("world").conflicts_with("scenario").help("write one of the furniture scenarios' world file (for fake_hsr's world_file, handover demo --world) instead of a bag (--list)"))
                 .arg(Arg::new("out").short('o').long("output").value_parser(value_parser!(PathBuf)).required_unless_present("list")),
         ),]
 }
@@ -213,14 +214,47 @@ async fn record(a: &ArgMatches) -> CmdResult {
 
 fn synth(a: &ArgMatches) -> CmdResult {
     use hsr_handover::perception::scenario;
+    use hsr_handover::robot::furniture;
     if a.get_flag("list") {
         for n in scenario::NAMES {
             let s = scenario::by_name(n).ok_or("scenario table")?;
             println!("{n:32} {:5.1} s  {}", s.duration(), s.description);
         }
+        for f in furniture::scenarios() {
+            println!(
+                "{:32} world  {} receiver at ({:.2}, {:.2}) m (--world)",
+                f.name,
+                f.scenario.posture,
+                f.scenario.receiver.x,
+                f.scenario.receiver.y
+            );
+        }
         return Ok(ExitCode::SUCCESS);
     }
     let out = a.get_one::<PathBuf>("out").ok_or("no output")?;
+    if let Some(name) = a.get_one::<String>("world") {
+        let all = furniture::scenarios();
+        let f = all.iter().find(|f| f.name == name).ok_or_else(|| {
+            usage(format!(
+                "unknown world {name:?}; known: {}",
+                all.iter().map(|f| f.name).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
+        let s = &f.scenario;
+        let yaml = serde_yaml::to_string(&s.world).map_err(|e| e.to_string())?;
+        let text = format!(
+            "# furniture scenario {}: a {} receiver at ({:.3}, {:.3}) m in odom\n# (fake_hsr receiver.position:=[{:.3}, {:.3}]); the robot starts at the origin\n{yaml}",
+            f.name, s.posture, s.receiver.x, s.receiver.y, s.receiver.x, s.receiver.y
+        );
+        std::fs::write(out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+        println!(
+            "wrote {} ({} obstacle(s), scenario {})",
+            out.display(),
+            s.world.obstacles.len(),
+            f.name
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let name = a
         .get_one::<String>("scenario")
         .map(String::as_str)

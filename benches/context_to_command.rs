@@ -87,11 +87,17 @@ fn bench(c: &mut Criterion) {
     let _guard = rt.enter();
     // a furnished room the base laser sees (returns on every side, none in the way), so the
     // executor's base clearance checks its plans against a full scan
-    let room = std::env::temp_dir().join(format!("context_to_command_room_{}.yaml", std::process::id()));
+    let room = std::env::temp_dir().join(format!(
+        "context_to_command_room_{}.yaml",
+        std::process::id()
+    ));
     std::fs::write(&room, ROOM).unwrap();
     let room_arg = room.display().to_string();
     let robot = rt.spawn(fake_hsr::run(
-        args(&[("receiver.behaviour", "never_pulls"), ("world_file", &room_arg)]),
+        args(&[
+            ("receiver.behaviour", "never_pulls"),
+            ("world_file", &room_arg),
+        ]),
         dds.clone(),
     ));
     // The contexts come only on a change here, not at the estimator's rate: no staleness hold.

@@ -404,7 +404,8 @@ impl Checker<'_> {
                         case: format!("{}; shortened: {how}", self.case),
                         ..*self
                     };
-                    return shortened.check_among(start, ctx, world, clearance, &p, &goal, &receiver);
+                    return shortened
+                        .check_among(start, ctx, world, clearance, &p, &goal, &receiver);
                 }
                 p
             }
@@ -748,6 +749,16 @@ fn random_world(rng: &mut Rng, start: &WholeBody, margin: f64) -> World {
     World::new(obstacles)
 }
 
+/// One worker's count: tried, executed, refusals by kind (how many, an example), blocked,
+/// executed within [`NEAR`].
+type WorldTally = (
+    usize,
+    usize,
+    BTreeMap<String, (usize, String)>,
+    usize,
+    usize,
+);
+
 /// Random furniture × random receivers × random start poses (10,000 cases; the seed and
 /// count as above, `HSR_PROPERTY_WORLDS` for the count): the executor plans keeping the
 /// base clear of what its laser sees, and every plan stays within every limit, keeps the
@@ -764,13 +775,7 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
         .map_or(2, |n| n.get())
         .min(4);
     let per_pose = cases.div_ceil(START_POSES);
-    let results: Vec<(
-        usize,
-        usize,
-        BTreeMap<String, (usize, String)>,
-        usize,
-        usize,
-    )> = std::thread::scope(|s| {
+    let results: Vec<WorldTally> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
                 .map(|w| {
                     let (policy, dmp, cfg, kin, clearance) = (&policy, &dmp, &cfg, &kin, &clearance);

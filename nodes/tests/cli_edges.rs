@@ -424,12 +424,22 @@ fn a_furniture_world_is_written_for_the_fake_hsr() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let written = std::fs::read_to_string(&file).unwrap();
-    assert!(written.starts_with("# furniture scenario chair_pushed: a lying receiver"), "{written}");
+    assert!(
+        written.starts_with("# furniture scenario chair_pushed: a lying receiver"),
+        "{written}"
+    );
     let world = hsr_handover::robot::world::World::load(&file).unwrap();
     let names: Vec<&str> = world.obstacles.iter().map(|o| o.name.as_str()).collect();
     assert_eq!(names, ["bed", "chair"]);
     assert_eq!(world.obstacles[1].after_base_moved, Some(0.05));
-    let o = handover(&["bag", "synth", "--world", "sofa", "-o", file.to_str().unwrap()]);
+    let o = handover(&[
+        "bag",
+        "synth",
+        "--world",
+        "sofa",
+        "-o",
+        file.to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("footstool_pushed"), "{}", text(&o));
     let _ = std::fs::remove_dir_all(&dir);

@@ -256,9 +256,7 @@ impl<'a> BaseClearance<'a> {
                 xy + Vector2::new(a.cos(), a.sin()) * r
             })
             .find(|p| {
-                !(inside(start, p)
-                    || trail.iter().any(|c| inside(c, p))
-                    || view.sees_free(p))
+                !(inside(start, p) || trail.iter().any(|c| inside(c, p)) || view.sees_free(p))
             })
     }
 

@@ -68,77 +68,77 @@ pub fn bed(edge: f64, y: f64) -> Obstacle {
 /// The scenarios of the table in the module's documentation.
 pub fn scenarios() -> Vec<FurnitureScenario> {
     let y = 0.078;
-    let mut out = Vec::new();
-    out.push(FurnitureScenario {
-        name: "bed_edge",
-        scenario: Scenario {
-            world: World::new(vec![bed(0.75, y)]),
-            ..lying_at(1.2, y)
+    vec![
+        FurnitureScenario {
+            name: "bed_edge",
+            scenario: Scenario {
+                world: World::new(vec![bed(0.75, y)]),
+                ..lying_at(1.2, y)
+            },
+            must_hand_over: true,
         },
-        must_hand_over: true,
-    });
-    out.push(FurnitureScenario {
-        name: "chair_pushed",
-        scenario: Scenario {
-            world: World::new(vec![
-                bed(0.9, y),
-                Obstacle {
-                    after_base_moved: Some(0.05),
+        FurnitureScenario {
+            name: "chair_pushed",
+            scenario: Scenario {
+                world: World::new(vec![
+                    bed(0.9, y),
+                    Obstacle {
+                        after_base_moved: Some(0.05),
+                        ..obstacle(
+                            "chair",
+                            Shape::Box {
+                                center: [0.75, y],
+                                size: [0.4, 0.4],
+                                yaw: 0.3,
+                                z: [0.0, 0.45],
+                            },
+                        )
+                    },
+                ]),
+                ..lying_at(1.35, y)
+            },
+            must_hand_over: false,
+        },
+        FurnitureScenario {
+            name: "footstool_pushed",
+            scenario: Scenario {
+                posture: Posture::Sitting,
+                receiver: Vector2::new(1.2, y),
+                world: World::new(vec![Obstacle {
+                    after_base_moved: Some(0.02),
                     ..obstacle(
-                        "chair",
-                        Shape::Box {
-                            center: [0.75, y],
-                            size: [0.4, 0.4],
-                            yaw: 0.3,
-                            z: [0.0, 0.45],
+                        "footstool",
+                        Shape::Cylinder {
+                            center: [FOOTSTOOL_X, y],
+                            radius: 0.1,
+                            z: [0.0, 0.4],
                         },
                     )
-                },
-            ]),
-            ..lying_at(1.35, y)
+                }]),
+                ..Scenario::default()
+            },
+            must_hand_over: true,
         },
-        must_hand_over: false,
-    });
-    out.push(FurnitureScenario {
-        name: "footstool_pushed",
-        scenario: Scenario {
-            posture: Posture::Sitting,
-            receiver: Vector2::new(1.2, y),
-            world: World::new(vec![Obstacle {
-                after_base_moved: Some(0.02),
-                ..obstacle(
-                    "footstool",
-                    Shape::Cylinder {
-                        center: [FOOTSTOOL_X, y],
-                        radius: 0.1,
-                        z: [0.0, 0.4],
-                    },
-                )
-            }]),
-            ..Scenario::default()
+        FurnitureScenario {
+            name: "wall_behind",
+            scenario: Scenario {
+                world: World::new(vec![
+                    bed(0.9, y),
+                    obstacle(
+                        "wall",
+                        Shape::Box {
+                            center: [-0.215 - 0.15 - 0.05, 0.0],
+                            size: [0.1, 4.0],
+                            yaw: 0.0,
+                            z: [0.0, 2.5],
+                        },
+                    ),
+                ]),
+                ..lying_at(1.35, y)
+            },
+            must_hand_over: true,
         },
-        must_hand_over: true,
-    });
-    out.push(FurnitureScenario {
-        name: "wall_behind",
-        scenario: Scenario {
-            world: World::new(vec![
-                bed(0.9, y),
-                obstacle(
-                    "wall",
-                    Shape::Box {
-                        center: [-0.215 - 0.15 - 0.05, 0.0],
-                        size: [0.1, 4.0],
-                        yaw: 0.0,
-                        z: [0.0, 2.5],
-                    },
-                ),
-            ]),
-            ..lying_at(1.35, y)
-        },
-        must_hand_over: true,
-    });
-    out
+    ]
 }
 
 #[cfg(test)]

@@ -223,10 +223,7 @@ fn synth(a: &ArgMatches) -> CmdResult {
         for f in furniture::scenarios() {
             println!(
                 "{:32} world  {} receiver at ({:.2}, {:.2}) m (--world)",
-                f.name,
-                f.scenario.posture,
-                f.scenario.receiver.x,
-                f.scenario.receiver.y
+                f.name, f.scenario.posture, f.scenario.receiver.x, f.scenario.receiver.y
             );
         }
         return Ok(ExitCode::SUCCESS);

@@ -164,17 +164,7 @@ async fn scans_that_cannot_be_trusted_never_move_the_base() {
         bad.into_iter().map(|(w, s)| (w, Some(s))).collect();
     cases.push(("no scan at all", None));
     for (what, scan) in cases {
-        let feeding = scan.clone().map(|s| {
-            let scans = scans.clone();
-            tokio::spawn(async move {
-                loop {
-                    let mut m = s.clone();
-                    m.header.stamp = convert::stamp_now();
-                    let _ = scans.publish(m);
-                    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-                }
-            })
-        });
+        let feeding = scan.clone().map(|s| feed(&scans, s));
         tokio::time::sleep(std::time::Duration::from_millis(300)).await;
         let goal = operator.send(ExecuteHandoverGoal {
             receiver_timeout: 2.0,
@@ -199,18 +189,7 @@ async fn scans_that_cannot_be_trusted_never_move_the_base() {
         }
     }
     // valid and empty: the base moves
-    let s = good();
-    let feeding = tokio::spawn({
-        let scans = scans.clone();
-        async move {
-            loop {
-                let mut m = s.clone();
-                m.header.stamp = convert::stamp_now();
-                let _ = scans.publish(m);
-                tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-            }
-        }
-    });
+    let feeding = feed(&scans, good());
     tokio::time::sleep(std::time::Duration::from_millis(300)).await;
     let goal = operator.send(ExecuteHandoverGoal {
         receiver_timeout: 2.0,
@@ -225,4 +204,20 @@ async fn scans_that_cannot_be_trusted_never_move_the_base() {
     feeding.abort();
     robot.abort();
     exec.abort();
+}
+
+/// Publishes `scan` at the laser's 20 Hz, stamped now, until aborted.
+fn feed(
+    scans: &std::sync::Arc<ros2_client::Publisher<LaserScan>>,
+    scan: LaserScan,
+) -> tokio::task::JoinHandle<()> {
+    let scans = scans.clone();
+    tokio::spawn(async move {
+        loop {
+            let mut m = scan.clone();
+            m.header.stamp = hsr_handover_nodes::convert::stamp_now();
+            let _ = scans.publish(m);
+            tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        }
+    })
 }

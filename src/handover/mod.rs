@@ -6,6 +6,7 @@
 //! | expected wrist force of the held object (weight, inertia, bias) | [`payload`] |
 //! | the receiver's pull: release detectors | [`release`] |
 //! | the hand-over goal as a state machine (phases, supervision, outcomes) | [`task`] |
+//! | its watch over the base's surroundings (scans, the base's trail, stops for obstacles) | `task/base_watch.rs` |
 //! | what the state machine is told and does | [`events`] |
 //! | its settings | [`config`] |
 //! | one hand-over as the robot did it, for learning | [`episode`] |

@@ -63,6 +63,8 @@ use crate::{
     skill::dmp::PositionDmp,
 };
 
+mod base_watch;
+
 /// The reason a goal or plan is refused with before the first joint state has arrived
 /// (a client that gets it may simply ask again once the robot's state is flowing).
 pub const NO_JOINT_STATE: &str = "no joint state received yet";
@@ -155,32 +157,6 @@ pub struct HandoverTask {
     last_status: (u8, String),
     out: Vec<Command>,
 }
-
-/// `msg` made from base pose `from`, as made from `to` (`odom`): its hand-over point and
-/// receiver stay where they are.
-fn rebased(msg: &HandoverPlan, from: [f64; 3], to: [f64; 3]) -> HandoverPlan {
-    let (a, b) = (base_pose(&from), base_pose(&to));
-    let move_point = |x: f64, y: f64, z: f64| {
-        let p = b.inverse_transform_point(&(a * nalgebra::Point3::new(x, y, z)));
-        (p.x, p.y, p.z)
-    };
-    let mut m = msg.clone();
-    (m.goal.x, m.goal.y, m.goal.z) = move_point(msg.goal.x, msg.goal.y, msg.goal.z);
-    let r = msg.context.receiver_position;
-    let p = &mut m.context.receiver_position;
-    (p.x, p.y, p.z) = move_point(r.x, r.y, r.z);
-    m
-}
-
-/// The base's trail: a point every this far (m), at most this many.
-const TRAIL_STEP: f64 = 0.02;
-const MAX_TRAIL: usize = 5000;
-
-/// A scan with fewer of its beams measured (not NaN) than this is blind, no scan.
-const MIN_MEASURED_SHARE: f64 = 0.5;
-
-/// How often a hand-over stopped for an obstacle plans again (s).
-const BLOCKED_RETRY: f64 = 0.5;
 
 /// How long after a stop has ended a new plan still starts from the stopping point (s).
 const STOP_MEMORY: f64 = 1.0;
@@ -308,45 +284,8 @@ impl HandoverTask {
                     self.feedback();
                 }
             }
-            Event::Odometry(b) => {
-                if b.iter().all(|v| v.is_finite()) {
-                    self.base = Some(b);
-                    self.odom_at = now;
-                    let moved = self
-                        .trail
-                        .last()
-                        .is_none_or(|l| (l[0] - b[0]).hypot(l[1] - b[1]) >= TRAIL_STEP);
-                    if self.active.is_some() && moved && self.trail.len() < MAX_TRAIL {
-                        self.trail.push([b[0], b[1]]);
-                    }
-                }
-            }
-            Event::Scan(scan) if scan.measured_share() < MIN_MEASURED_SHARE => {
-                // a laser that reports NaN for most beams is blind: no scan
-                if !self.scan_blind_warned {
-                    self.scan_blind_warned = true;
-                    let text = format!(
-                        "laser scans with {:.0} % of their beams NaN (REP 117: not measured) count as no scan",
-                        (1.0 - scan.measured_share()) * 100.0
-                    );
-                    self.log(Level::Warn, text);
-                }
-            }
-            Event::Scan(scan) => match self.base {
-                Some(base) => {
-                    self.obstacles = Some(Obstacles::from_scan(&scan, base));
-                    self.scan_at = now;
-                    self.check_base_way();
-                }
-                None if !self.scan_unplaced_warned => {
-                    self.scan_unplaced_warned = true;
-                    self.log(
-                        Level::Warn,
-                        "laser scans ignored until odometry arrives (they cannot be placed in odom)",
-                    );
-                }
-                None => {}
-            },
+            Event::Odometry(b) => self.on_odometry(now, b),
+            Event::Scan(scan) => self.on_scan(now, &scan),
             Event::Context { posture, position } => {
                 self.receiver = (
                     posture,
@@ -1050,23 +989,7 @@ impl HandoverTask {
                         "the receiver was lost while the robot waited for its way to clear".into(),
                     );
                 }
-                let (since, why) = a.blocked.clone().expect("checked");
-                if now - since > a.receiver_timeout {
-                    let reason = format!(
-                        "{why}: the way stayed blocked for {:.0} s",
-                        a.receiver_timeout
-                    );
-                    return self.fault_and_retreat(reason);
-                }
-                if now >= a.retry_at {
-                    let plan = a.last_plan.clone();
-                    if let Some(a) = self.active.as_mut() {
-                        a.retry_at = now + BLOCKED_RETRY;
-                    }
-                    if let (Some((plan, from)), Some(q)) = (plan, self.joints()) {
-                        self.on_plan(&rebased(&plan, from, base_of(&q)));
-                    }
-                }
+                self.tick_blocked();
             }
             Phase::Approaching => {
                 if lost && self.cfg.context_timeout > 0.0 {
@@ -1473,88 +1396,6 @@ impl HandoverTask {
             position_error: (hand - target).norm(),
             progress,
         }));
-    }
-
-    /// Whether the laser is fresh enough for the base to move (always, without a laser).
-    fn scan_fresh(&self) -> bool {
-        let timeout = self.cfg.clearance.scan_timeout;
-        timeout <= 0.0 || self.now - self.scan_at <= timeout
-    }
-
-    /// The latest scan's returns, if the laser is in use and they are fresh.
-    fn fresh_obstacles(&self) -> Option<&Obstacles> {
-        (self.cfg.clearance.scan_timeout > 0.0 && self.scan_fresh())
-            .then_some(self.obstacles.as_ref())
-            .flatten()
-    }
-
-    /// A new scan: the rest of a running base motion still keeps the margin, or it stops.
-    fn check_base_way(&mut self) {
-        let Some(m) = self.motion.as_ref().filter(|_| self.holding.is_none()) else {
-            return;
-        };
-        if !m.plan.uses_base {
-            return;
-        }
-        let Some(o) = self.fresh_obstacles() else {
-            return;
-        };
-        let clear = BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail);
-        // from the command now on (the first point behind now, so the base's position now
-        // is on it)
-        let elapsed = self.now - m.started;
-        let k0 = m
-            .plan
-            .t
-            .partition_point(|t| *t <= elapsed)
-            .saturating_sub(1);
-        if let Err(e) = clear.check_points(&m.plan.t[k0..], &m.plan.q[k0..]) {
-            self.block(e.to_string());
-        }
-    }
-
-    /// An obstacle in the base's way: stop smoothly; while approaching, wait for the way to
-    /// clear (re-planning from the stop, the base shortened if it must); while retreating,
-    /// retreat with the arm alone.
-    fn block(&mut self, reason: String) {
-        let Some(phase) = self.phase() else {
-            return;
-        };
-        self.hold(reason.clone());
-        let now = self.now;
-        let retry_at = now + self.cfg.stop_time;
-        let Some(a) = self.active.as_mut() else {
-            return;
-        };
-        match phase {
-            Phase::Retracting => {
-                a.base_stays = true;
-                self.log(Level::Warn, format!("{reason}: the base stops"));
-                self.start_retract();
-            }
-            Phase::Approaching | Phase::Presenting | Phase::WaitingForReceiver => {
-                let first = a.blocked.is_none();
-                a.phase = Phase::Approaching;
-                a.presenting_since = None;
-                a.blocked.get_or_insert((now, reason.clone()));
-                a.retry_at = retry_at;
-                let goal = a.handover_point.unwrap_or_default();
-                if first {
-                    self.log(
-                        Level::Warn,
-                        format!("{reason}: the base stops; waiting for the way to clear"),
-                    );
-                }
-                self.status(
-                    ExecutionStatus::FAILED,
-                    reason,
-                    Default::default(),
-                    goal,
-                    0.0,
-                );
-            }
-            Phase::Releasing => {}
-        }
     }
 
     /// The command of the running motion at absolute time `t` (position, velocity); after a

@@ -260,14 +260,6 @@ impl<'a> BaseClearance<'a> {
             })
     }
 
-    /// Distance from the footprint with its centre at `xy` to the nearest return (m; below
-    /// 0: a return inside it), and where that return is.
-    pub fn clearance(&self, xy: &Vector2<f64>) -> Option<(f64, Vector2<f64>)> {
-        self.obstacles
-            .nearest(xy)
-            .map(|(d, p)| (d - self.footprint_radius, p))
-    }
-
     /// The first point of a path whose base is inside the margin (and closer than at the
     /// start), as the refusal; a path whose base does not move passes.
     pub fn check_points(&self, t: &[f64], q: &[WholeBody]) -> Result<(), PlanError> {

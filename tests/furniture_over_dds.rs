@@ -10,9 +10,7 @@
 use std::time::Duration;
 
 use hsr_handover::{
-    motion::base_clearance::HSR_FOOTPRINT_RADIUS,
-    perception::posture::Posture,
-    robot::{furniture, world::BASE_BODY_HEIGHT},
+    motion::base_clearance::HSR_FOOTPRINT_RADIUS, perception::posture::Posture, robot::furniture,
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -133,10 +131,8 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
     for (_, o) in odom.lock().unwrap().iter() {
         let xy = [o.pose.pose.position.x, o.pose.pose.position.y];
         world.base_at(xy);
-        for ob in world.present() {
-            if ob.shape.z_span()[0] < BASE_BODY_HEIGHT {
-                min_clearance = min_clearance.min(ob.shape.distance_2d(xy) - HSR_FOOTPRINT_RADIUS);
-            }
+        if let Some((_, gap)) = world.base_clearance(xy, HSR_FOOTPRINT_RADIUS) {
+            min_clearance = min_clearance.min(gap);
         }
     }
     for n in [robot, exec, policy] {

@@ -52,7 +52,7 @@ use super::{
 };
 use crate::{
     motion::{
-        base_clearance::{self, BaseClearance, Obstacles},
+        base_clearance::{self, Obstacles},
         executor::{self, horizon, JointPlan, MotionStart, PlanError},
         kinematics::{
             base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
@@ -775,9 +775,7 @@ impl HandoverTask {
         let receiver = Vector3::new(r.x, r.y, r.z);
         // (a fragility outside [0, 1] plans from the start only, as before)
         let fragility = msg.context.fragility;
-        let obstacles = self.fresh_obstacles();
-        let clear =
-            obstacles.map(|o| BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail));
+        let clear = self.base_clearance();
         let plan = match base_clearance::plan_keeping_clear(
             &kin,
             &self.cfg.executor,
@@ -1186,9 +1184,7 @@ impl HandoverTask {
             stays = Some("no fresh laser scan".into());
         }
         if stays.is_none() {
-            let clear = self
-                .fresh_obstacles()
-                .map(|o| BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail));
+            let clear = self.base_clearance();
             let (t, why) = base_clearance::joint_move_target(clear.as_ref(), &from.q, &target);
             target = t;
             stays = why.map(|e| e.to_string());

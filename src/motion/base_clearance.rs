@@ -24,7 +24,6 @@ use nalgebra::{Vector2, Vector3};
 use super::{
     executor::{plan_from_any_start, ExecutorConfig, JointPlan, MotionStart},
     kinematics::{base_pose, HsrKinematics, WholeBody},
-    limiters::{Limiter, SampledPath},
     plan_error::PlanError,
 };
 use crate::{
@@ -35,7 +34,7 @@ use crate::{
 /// The HSR-B's footprint radius (m): half its 430 mm body diameter (see the module).
 pub const HSR_FOOTPRINT_RADIUS: f64 = 0.215;
 
-/// A base movement below this (m or rad) is "the base stays".
+/// A base displacement below this (m or rad) is "the base stays".
 const BASE_STILL: f64 = 1e-6;
 
 /// The base's clearance settings (`dmp_executor`'s `base.*` parameters).
@@ -126,15 +125,7 @@ impl Obstacles {
             ))
             .coords
             .xy();
-        let free = scan
-            .beams
-            .iter()
-            .map(|(_, r)| match r {
-                crate::perception::laser::Reading::Return(d) => *d,
-                crate::perception::laser::Reading::NoReturn => scan.range_max,
-                _ => 0.0,
-            })
-            .collect();
+        let free = scan.free_ranges();
         let (angle_min, increment) = match scan.beams.as_slice() {
             [a, b, ..] => (a.0, b.0 - a.0),
             [a] => (a.0, 1.0),
@@ -339,15 +330,6 @@ impl<'a> BaseClearance<'a> {
             }
         }
         Ok(())
-    }
-}
-
-impl Limiter for BaseClearance<'_> {
-    fn name(&self) -> &'static str {
-        "base clearance"
-    }
-    fn check(&self, path: &SampledPath) -> Result<(), PlanError> {
-        self.check_points(path.t, path.q)
     }
 }
 

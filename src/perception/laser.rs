@@ -133,6 +133,19 @@ impl Scan {
             / n
     }
 
+    /// How far each beam saw free space (m): up to its return, `range_max` for no return,
+    /// nothing for one too close or not measured.
+    pub fn free_ranges(&self) -> Vec<f64> {
+        self.beams
+            .iter()
+            .map(|(_, r)| match r {
+                Reading::Return(d) => *d,
+                Reading::NoReturn => self.range_max,
+                Reading::TooClose | Reading::Invalid => 0.0,
+            })
+            .collect()
+    }
+
     /// The returns as points `(x, y)` in the laser frame (m); a too-close beam counts as a
     /// point at `range_min` (something is there, nearer than that).
     pub fn points(&self) -> Vec<[f64; 2]> {

@@ -344,12 +344,7 @@ pub fn run(
         let since_goal = now - goal_at;
         let radius = crate::motion::base_clearance::HSR_FOOTPRINT_RADIUS;
         room.base_at([q[0], q[1]]);
-        if let Some(d) = room
-            .present()
-            .filter(|o| o.shape.z_span()[0] < super::world::BASE_BODY_HEIGHT)
-            .map(|o| o.shape.distance_2d([q[0], q[1]]) - radius)
-            .min_by(f64::total_cmp)
-        {
+        if let Some((_, d)) = room.base_clearance([q[0], q[1]], radius) {
             report.min_base_clearance = report.min_base_clearance.min(d);
         }
         if report.base_contact.is_none() {

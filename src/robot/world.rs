@@ -267,14 +267,21 @@ impl World {
         }
     }
 
-    /// The obstacle the base body (a cylinder of `radius` about `(x, y)`, up to
-    /// [`BASE_BODY_HEIGHT`]) touches, and how far it reaches into it (m), if any.
-    pub fn base_contact(&self, xy: [f64; 2], radius: f64) -> Option<(&str, f64)> {
+    /// The obstacle nearest to the base body (a cylinder of `radius` about `(x, y)`, up to
+    /// [`BASE_BODY_HEIGHT`]) among those it could touch, and the gap to it (m; 0 or less:
+    /// they touch), if there is any such obstacle.
+    pub fn base_clearance(&self, xy: [f64; 2], radius: f64) -> Option<(&str, f64)> {
         self.present()
             .filter(|o| o.shape.z_span()[0] < BASE_BODY_HEIGHT)
-            .map(|o| (o.name.as_str(), radius - o.shape.distance_2d(xy)))
-            .filter(|(_, depth)| *depth > 0.0)
-            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|o| (o.name.as_str(), o.shape.distance_2d(xy) - radius))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The obstacle the base body touches and how far it reaches into it (m), if any.
+    pub fn base_contact(&self, xy: [f64; 2], radius: f64) -> Option<(&str, f64)> {
+        self.base_clearance(xy, radius)
+            .filter(|(_, gap)| *gap < 0.0)
+            .map(|(name, gap)| (name, -gap))
     }
 
     /// Distance from `(x, y)` to the nearest obstacle's footprint among those spanning
@@ -315,13 +322,6 @@ impl Shape {
                 ((xy[0] - center[0]).hypot(xy[1] - center[1]) - radius).max(0.0)
             }
         }
-    }
-
-    /// Distance from a point to the solid (m; 0 inside).
-    pub fn distance_3d(&self, p: [f64; 3]) -> f64 {
-        let [lo, hi] = self.z_span();
-        let dz = (lo - p[2]).max(p[2] - hi).max(0.0);
-        self.distance_2d([p[0], p[1]]).hypot(dz)
     }
 }
 
@@ -390,10 +390,10 @@ obstacles:
         assert!((depth - 0.05).abs() < 1e-9, "{depth}");
         // the table top (0.70-0.74 m) is above the base: no base contact under it
         assert_eq!(w.base_contact([0.0, -1.0], 0.215), None);
-        // 3-D distance: a hand 0.1 m above the table top
-        let table = &w.obstacles[3].shape;
-        assert!((table.distance_3d([0.0, -1.0, 0.84]) - 0.1).abs() < 1e-9);
-        assert_eq!(table.distance_3d([0.1, -1.1, 0.72]), 0.0);
+        // the gap to the nearest thing the base could touch: the bed, 0.2 m ahead
+        let (name, gap) = w.base_clearance([1.085, 0.0], 0.215).unwrap();
+        assert_eq!(name, "bed");
+        assert!((gap - 0.2).abs() < 1e-9, "{gap}");
         // the laser at its mount, the bed ahead: the scan's middle beam
         let scan = w.laser_scan([0.0, 0.0, 0.0], Time::default(), 0.05);
         assert_eq!(scan.header.frame_id, LASER_FRAME);

@@ -123,11 +123,13 @@ impl HandoverTask {
         timeout <= 0.0 || self.now - self.scan_at <= timeout
     }
 
-    /// The latest scan's returns, if the laser is in use and they are fresh.
-    pub(super) fn fresh_obstacles(&self) -> Option<&Obstacles> {
+    /// The base's clearance check against the latest scan and the base's trail, if the
+    /// laser is in use and its scan is fresh.
+    pub(super) fn base_clearance(&self) -> Option<BaseClearance<'_>> {
         (self.cfg.clearance.scan_timeout > 0.0 && self.scan_fresh())
             .then_some(self.obstacles.as_ref())
             .flatten()
+            .map(|o| BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail))
     }
 
     /// A new scan: the rest of a running base motion still keeps the margin, or it stops.
@@ -138,10 +140,9 @@ impl HandoverTask {
         if !m.plan.uses_base {
             return;
         }
-        let Some(o) = self.fresh_obstacles() else {
+        let Some(clear) = self.base_clearance() else {
             return;
         };
-        let clear = BaseClearance::new(o, &self.cfg.clearance).with_trail(&self.trail);
         // from the command now on (the first point behind now, so the base's position now
         // is on it)
         let elapsed = self.now - m.started;

@@ -62,6 +62,11 @@ dmp_executor:
       margin: 0.1             # m the footprint keeps from every return along a planned path
       scan_timeout: 0.5       # s: an older scan while the base moves stops it; 0 = no laser (unchecked)
       scan_beams: 721         # beams a scan must have (0 = any)
+    arm:                      # the arm kept clear of the robot itself, the known furniture and the receiver (src/motion/collision.rs)
+      margin: 0.05            # m the arm keeps from the scene and the receiver's body along a planned path
+      self_margin: 0.005      # m the arm keeps from the robot's own base, torso and head
+      receiver_exempt: 0.25   # m: within this of the hand-over point the hand and wrist may come nearer the receiver
+      scene_file: ""          # known furniture (a world file: boxes and cylinders in odom); "" = none
     gripper:                  # hand_motor_joint
       open: 1.24              # rad, the URDF's upper limit
       open_time: 1.3          # s (the URDF's 1 rad/s)

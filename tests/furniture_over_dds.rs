@@ -4,13 +4,20 @@
 //! `base_footprint`, from the odometry) and as the operator. The scenarios are
 //! `hsr_handover::robot::furniture`'s: a footstool pushed into the base's way (the base
 //! stops, its part is shortened, the hand-over completes), a chair pushed into it (blocked:
-//! the goal waits with the reason, then gives up), a wall behind the robot (the retreat).
-//! Every one: no contact, the base never inside the margin.
+//! the goal waits with the reason, then gives up), a wall behind the robot (the retreat), a
+//! bed edge between the robot and a lying receiver, a table between it and a sitting one
+//! (the arm lifts the hand over the table first). Every one: no contact of the base or the
+//! arm (the fake HSR's collision model), the base never inside the margin.
 
 use std::time::Duration;
 
 use hsr_handover::{
-    motion::base_clearance::HSR_FOOTPRINT_RADIUS, perception::posture::Posture, robot::furniture,
+    motion::{
+        base_clearance::HSR_FOOTPRINT_RADIUS,
+        kinematics::{whole_body, HsrKinematics, ARM_JOINTS},
+    },
+    perception::posture::Posture,
+    robot::furniture,
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -18,6 +25,7 @@ use hsr_handover_msgs::{
         ExecuteHandoverGoal, ExecuteHandoverResult as R, ExecutionStatus, ReceiverContext,
     },
     nav_msgs::Odometry,
+    sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
 };
 use hsr_handover_nodes::{
@@ -37,6 +45,10 @@ struct Outcome {
     statuses: Vec<String>,
     /// Least distance of the base's footprint to the furniture it could touch (m).
     min_clearance: f64,
+    /// Least gap of the arm to the furniture or the robot itself (collision model, from the
+    /// joint states and the odometry; m) and what it was near.
+    arm_gap: f64,
+    arm_near: String,
 }
 
 async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
@@ -59,7 +71,12 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         ]),
         dds.clone(),
     ));
-    let exec = tokio::spawn(dmp_executor::run(ros_args(&[]), dds.clone()));
+    // the executor knows the furniture there from the start (its scene file: the same
+    // world; what is pushed in later it must see with its laser)
+    let exec = tokio::spawn(dmp_executor::run(
+        ros_args(&[&format!("arm.scene_file:={}", world_file.display())]),
+        dds.clone(),
+    ));
     let policy = tokio::spawn(handover_policy::run(ros_args(&[]), dds.clone()));
     let (mut t, _): (RosNode, NoParams) =
         RosNode::start("furniture_test", &RosArgs::default(), &dds).unwrap();
@@ -68,6 +85,10 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         .unwrap();
     let odom = collect(
         t.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))
+            .unwrap(),
+    );
+    let joints = collect(
+        t.subscription::<JointState>("/joint_states", qos::sensor())
             .unwrap(),
     );
     let contacts = collect(
@@ -135,6 +156,36 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
             min_clearance = min_clearance.min(gap);
         }
     }
+    // the arm's gap, each joint state with the odometry received last before it
+    let kin = HsrKinematics::default_model();
+    let (mut arm_gap, mut arm_near) = (f64::INFINITY, String::new());
+    {
+        let odom = odom.lock().unwrap();
+        let mut world = s.world.clone();
+        let mut k = 0;
+        for (at, js) in joints.lock().unwrap().iter() {
+            while k + 1 < odom.len() && odom[k + 1].0 <= *at {
+                k += 1;
+            }
+            let Some((_, o)) = odom.get(k) else { continue };
+            let arm: Option<Vec<f64>> = ARM_JOINTS
+                .iter()
+                .map(|n| js.name.iter().position(|m| m == n).map(|i| js.position[i]))
+                .collect();
+            let Some(arm) = arm else { continue };
+            let p = &o.pose.pose;
+            let yaw = hsr_handover_nodes::convert::yaw_of(&p.orientation).unwrap_or(0.0);
+            let q = whole_body(
+                [p.position.x, p.position.y, yaw],
+                [arm[0], arm[1], arm[2], arm[3], arm[4]],
+            );
+            world.base_at([p.position.x, p.position.y]);
+            let (gap, part, with) = world.arm_clearance(&kin, &q);
+            if gap < arm_gap {
+                (arm_gap, arm_near) = (gap, format!("the {part} to {with}"));
+            }
+        }
+    }
     for n in [robot, exec, policy] {
         n.abort();
     }
@@ -162,6 +213,8 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         contacts,
         statuses,
         min_clearance,
+        arm_gap,
+        arm_near,
     }
 }
 
@@ -201,4 +254,27 @@ async fn a_wall_behind_the_robot_is_not_backed_into() {
     assert!(o.contacts.is_empty(), "{:?}", o.contacts);
     // it starts 0.15 m from the wall (inside the margin) and comes no closer
     assert!(o.min_clearance >= 0.15 - 0.01, "{:.3} m", o.min_clearance);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_lying_receiver_is_handed_the_object_across_the_bed_edge() {
+    let o = run("bed_edge", 62, 0.0).await;
+    assert_eq!(o.result.outcome, R::HANDED_OVER, "{}", o.result.reason);
+    assert!(o.contacts.is_empty(), "{:?}", o.contacts);
+    assert!(o.min_clearance >= MARGIN, "{:.3} m", o.min_clearance);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_sitting_receiver_behind_a_table_is_handed_the_object_over_it() {
+    let o = run("table_between", 63, 0.0).await;
+    assert_eq!(o.result.outcome, R::HANDED_OVER, "{}", o.result.reason);
+    // the fake HSR reports any contact of the arm with the table (or the robot itself)
+    assert!(o.contacts.is_empty(), "{:?}", o.contacts);
+    assert!(o.min_clearance >= MARGIN, "{:.3} m", o.min_clearance);
+    assert!(
+        o.arm_gap >= 0.05 - 0.01,
+        "the arm came {:.3} m from {}",
+        o.arm_gap,
+        o.arm_near
+    );
 }

@@ -396,6 +396,7 @@ impl Checker<'_> {
             &planned.dmp,
             ctx.fragility,
             Some(&clear),
+            None,
         ) {
             Ok((p, how)) => {
                 if how != Shortening::None {

@@ -260,7 +260,12 @@ pub async fn run_demo_at(opts: &DemoOptions, replay: Replay) -> Result<DemoRepor
     start!(fake_hsr, fake_overrides);
     start!(context_estimator, []);
     start!(handover_policy, []);
-    start!(dmp_executor, []);
+    // the executor knows the world's furniture (its scene file: the fake world is the map)
+    let mut exec_overrides = vec![];
+    if !world_file.is_empty() {
+        exec_overrides.push(("arm.scene_file", world_file.as_str()));
+    }
+    start!(dmp_executor, exec_overrides);
 
     let (mut harness, _): (RosNode, crate::ros::params::NoParams) =
         RosNode::start("handover_demo", &RosArgs::default(), &dds)?;

@@ -109,6 +109,9 @@ impl crate::ros::NodeParams for Params {
         "base.margin",
         "base.footprint_radius",
         "base.scan_timeout",
+        "arm.margin",
+        "arm.self_margin",
+        "arm.receiver_exempt",
     ];
     fn check(&self) -> Result<(), String> {
         crate::ros::session::service_mapping(&self.service_mapping)

@@ -638,6 +638,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
     // every contact between the robot and the world, as it begins (and in the log)
     let contact_pub = node.publisher::<StringMsg>("/fake_hsr/contacts", qos::reliable(10))?;
     let mut touching: Option<String> = None;
+    let mut arm_touching: Option<String> = None;
     // tf2's broadcaster QoS: reliable, volatile, keep-last 100; static: transient-local
     let tf = if p.tf_rate_hz > 0.0 {
         let tree = StatePublisher::from_urdf_str(&urdf_text)
@@ -861,6 +862,17 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     }
                     Some(_) => {}
                     None => touching = None,
+                }
+                // the arm against the world and the robot itself (the collision model)
+                match room.arm_contact(&world.kin, &world.whole_body()) {
+                    Some((what, depth)) if arm_touching.as_deref() != Some(what.as_str()) => {
+                        let text = format!("contact: {what} ({:.0} mm deep)", depth * 1e3);
+                        node.log.error(&text);
+                        let _ = contact_pub.publish(StringMsg { data: text });
+                        arm_touching = Some(what);
+                    }
+                    Some(_) => {}
+                    None => arm_touching = None,
                 }
                 ticks += 1;
                 if ticks.is_multiple_of(state_every) {

@@ -2,7 +2,10 @@
 //! `params.rs`): limits, timeouts, the command mode, the release detector.
 
 use super::release::{CusumFz, PullDetector, PullSettings, ReleaseDetector};
-use crate::motion::{base_clearance::ClearanceConfig, executor::ExecutorConfig, poses::NamedPose};
+use crate::motion::{
+    base_clearance::ClearanceConfig, collision::ArmConfig, executor::ExecutorConfig,
+    poses::NamedPose, scene::Obstacle,
+};
 
 /// How plans are sent to the arm and base controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -19,6 +22,10 @@ pub struct TaskConfig {
     pub executor: ExecutorConfig,
     /// The base kept clear of the laser's returns (`scan_timeout` 0: no laser, unchecked).
     pub clearance: ClearanceConfig,
+    /// The arm kept clear of the robot, the scene and the receiver.
+    pub arm: ArmConfig,
+    /// Known furniture the arm keeps clear of (`odom`; the `arm.scene_file`).
+    pub scene: Vec<Obstacle>,
     pub mode: CommandMode,
     /// Rolling horizon of `Stream` (s).
     pub horizon: f64,
@@ -60,6 +67,8 @@ impl Default for TaskConfig {
         TaskConfig {
             executor: ExecutorConfig::default(),
             clearance: ClearanceConfig::default(),
+            arm: ArmConfig::default(),
+            scene: Vec::new(),
             mode: CommandMode::Stream,
             horizon: 0.5,
             start_delay: 0.1,

@@ -89,6 +89,27 @@ pub struct BaseParams {
     pub scan_beams: i64,
 }
 
+/// The arm kept clear of the robot itself, the scene and the receiver
+/// (`motion::collision`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ArmParams {
+    /// The least gap from the arm to the scene and the receiver's body (m).
+    pub margin: f64,
+    /// The least gap from the arm to the robot's own base, torso and head (m).
+    pub self_margin: f64,
+    /// Within this of the hand-over point the hand may come nearer the receiver (m).
+    pub receiver_exempt: f64,
+    /// Known furniture (a world file: boxes and cylinders in `odom`); `""`: none.
+    pub scene_file: String,
+}
+
+impl Default for ArmParams {
+    fn default() -> Self {
+        ExecutorParams::default().arm
+    }
+}
+
 impl Default for BaseParams {
     fn default() -> Self {
         ExecutorParams::default().base
@@ -162,6 +183,7 @@ pub struct ExecutorParams {
     pub release: ReleaseParams,
     pub gripper: GripperParams,
     pub base: BaseParams,
+    pub arm: ArmParams,
     /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
     /// start-up; see the nodes' `ros::realtime`.
     pub thread_priority: i64,
@@ -257,6 +279,12 @@ impl Default for ExecutorParams {
                 // simulations without one use TaskConfig's 0)
                 scan_timeout: 0.5,
                 scan_beams: crate::perception::laser::HSR_LASER_BEAMS as i64,
+            },
+            arm: ArmParams {
+                margin: t.arm.margin,
+                self_margin: t.arm.self_margin,
+                receiver_exempt: t.arm.receiver_exempt,
+                scene_file: String::new(),
             },
         }
     }
@@ -484,9 +512,24 @@ impl ExecutorParams {
         if self.base.scan_beams < 0 {
             return Err(bad("base.scan_beams", "must be >= 0 (0 = any)"));
         }
+        let arm = crate::motion::collision::ArmConfig {
+            margin: self.arm.margin,
+            self_margin: self.arm.self_margin,
+            receiver_exempt: self.arm.receiver_exempt,
+        };
+        arm.validate().map_err(|e| bad("arm", e))?;
+        let scene = if self.arm.scene_file.is_empty() {
+            Vec::new()
+        } else {
+            crate::motion::scene::Scene::load(Path::new(&self.arm.scene_file))
+                .map_err(|e| bad("arm.scene_file", e))?
+                .known()
+        };
         Ok(TaskConfig {
             executor,
             clearance,
+            arm,
+            scene,
             mode,
             horizon: self.horizon,
             start_delay: TaskConfig::default().start_delay,

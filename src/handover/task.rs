@@ -53,7 +53,8 @@ use super::{
 use crate::{
     motion::{
         base_clearance::{self, Obstacles},
-        executor::{self, horizon, JointPlan, MotionStart, PlanError},
+        collision,
+        executor::{self, horizon, JointPlan, MotionStart},
         kinematics::{
             base_of, base_pose, whole_body, HsrKinematics, WholeBody, ARM_JOINTS, BASE_JOINTS,
         },
@@ -775,29 +776,65 @@ impl HandoverTask {
         let receiver = Vector3::new(r.x, r.y, r.z);
         // (a fragility outside [0, 1] plans from the start only, as before)
         let fragility = msg.context.fragility;
+        // the arm keeps clear of the robot, the known furniture and the receiver's body; a
+        // hand-over point in a table top is lifted over it
+        let base_now = base_pose(&base_of(&start.q));
+        let receiver_odom = base_now.transform_point(&receiver.into());
+        let body = collision::receiver_body(
+            posture,
+            [receiver_odom.x, receiver_odom.y],
+            [start.q[0], start.q[1]],
+        );
+        let mut target = target_nominal;
+        if let Some((lifted, over)) = collision::lift_over(
+            &self.cfg.scene,
+            &base_now.transform_point(&target.into()).coords,
+            &self.cfg.arm,
+        ) {
+            target = base_now.inverse_transform_point(&lifted.into()).coords;
+            self.log(
+                Level::Info,
+                format!(
+                    "the hand-over point is lifted {:.2} m to clear {over} by {:.2} m",
+                    target.z - target_nominal.z,
+                    self.cfg.arm.margin
+                ),
+            );
+        }
         let clear = self.base_clearance();
+        let arm = collision::ArmClearance {
+            kin: &kin,
+            cfg: &self.cfg.arm,
+            scene: &self.cfg.scene,
+            receiver: body.as_ref(),
+            handover_point: None,
+        };
         let plan = match base_clearance::plan_keeping_clear(
             &kin,
             &self.cfg.executor,
             &start,
-            &target_nominal,
+            &target,
             Some(&receiver),
             &dmp,
             fragility,
             clear.as_ref(),
+            Some(&arm),
         ) {
             Ok((p, how)) => {
-                if how != base_clearance::Shortening::None {
-                    self.log(
+                match &how {
+                    base_clearance::Shortening::None => {}
+                    base_clearance::Shortening::Cost(_) => self.log(
                         Level::Info,
                         format!("the base's part of the motion is shortened to keep {:.2} m from the laser's returns ({how}); the arm takes the rest", self.cfg.clearance.margin),
-                    );
+                    ),
+                    base_clearance::Shortening::LiftedOver(_) => self.log(
+                        Level::Info,
+                        format!("{how}: the hand was below its top, in front of it (arm.margin {:.2} m)", self.cfg.arm.margin),
+                    ),
                 }
                 p
             }
-            Err(e @ (PlanError::Blocked { .. } | PlanError::Unseen { .. }))
-                if self.motion.is_some() =>
-            {
+            Err(e) if e.is_blocked() && self.motion.is_some() => {
                 // a replan mid-motion into an obstacle: stop short of it and wait
                 return self.block(e.to_string());
             }
@@ -805,9 +842,10 @@ impl HandoverTask {
                 // Not yet moving (or stopped for an obstacle): a receiver out of reach may
                 // walk closer, an obstacle may go. Say why and keep waiting (until
                 // receiver_timeout).
-                let reason = match e {
-                    PlanError::Blocked { .. } | PlanError::Unseen { .. } => e.to_string(),
-                    _ => format!("the {posture} receiver is out of reach: {e}"),
+                let reason = if e.is_blocked() {
+                    e.to_string()
+                } else {
+                    format!("the {posture} receiver is out of reach: {e}")
                 };
                 self.status(
                     ExecutionStatus::FAILED,
@@ -1198,7 +1236,9 @@ impl HandoverTask {
                 format!("the retreat leaves the base where it is ({why}): the arm alone goes back to the carry pose"),
             );
         }
-        match executor::plan_joint_move(&kin, &self.cfg.executor, &from, &target, zone) {
+        let planned = executor::plan_joint_move(&kin, &self.cfg.executor, &from, &target, zone)
+            .and_then(|p| self.retreat_kept_clear(&kin, &from, &target, zone, p));
+        match planned {
             Ok(plan) => {
                 if plan.uses_base && self.base.is_none() {
                     let reason = "the retreat would move the base without odometry".to_string();
@@ -1228,6 +1268,46 @@ impl HandoverTask {
                 self.end(Outcome::ABORTED, reason);
             }
         }
+    }
+
+    /// The retreat's joint move kept clear of the robot itself and the known furniture: as
+    /// planned if it is; else with the arm at the height it is at (the hand over a table
+    /// stays over it while the base backs away), if that is; else the refusal.
+    fn retreat_kept_clear(
+        &mut self,
+        kin: &HsrKinematics,
+        from: &MotionStart,
+        target: &WholeBody,
+        zone: Option<SeparationZone>,
+        plan: JointPlan,
+    ) -> Result<JointPlan, executor::PlanError> {
+        let arm = collision::ArmClearance {
+            kin,
+            cfg: &self.cfg.arm,
+            scene: &self.cfg.scene,
+            receiver: None,
+            handover_point: None,
+        };
+        let e = match arm.check_points(&plan.t, &plan.q) {
+            Ok(()) => return Ok(plan),
+            Err(e) => e,
+        };
+        let mut high = *target;
+        // arm_lift_joint, the first arm joint
+        let lift = crate::motion::kinematics::ARM_OFFSET;
+        high[lift] = high[lift].max(from.q[lift]);
+        if high[lift] > target[lift] {
+            if let Ok(p) = executor::plan_joint_move(kin, &self.cfg.executor, from, &high, zone) {
+                if arm.check_points(&p.t, &p.q).is_ok() {
+                    self.log(
+                        Level::Info,
+                        format!("the retreat keeps the arm at {:.2} m of lift ({e}); it ends higher than the carry pose", high[lift]),
+                    );
+                    return Ok(p);
+                }
+            }
+        }
+        Err(e)
     }
 
     /// The detector fired: stop the arm where it is going, open the gripper.

@@ -22,8 +22,11 @@
 use nalgebra::{Vector2, Vector3};
 
 use super::{
-    executor::{plan_from_any_start, ExecutorConfig, JointPlan, MotionStart},
-    kinematics::{base_pose, HsrKinematics, WholeBody},
+    collision::{ArmClearance, HAND_RADIUS, LIFT_SLACK},
+    executor::{
+        plan_from_any_start, transition::plan_through, ExecutorConfig, JointPlan, MotionStart,
+    },
+    kinematics::{arm_of, base_pose, HsrKinematics, WholeBody, ARM_OFFSET},
     plan_error::PlanError,
 };
 use crate::{
@@ -336,13 +339,16 @@ impl<'a> BaseClearance<'a> {
 /// How much the base's IK cost is raised, in turn, to shorten a blocked base path.
 const COST_RAISES: [f64; 2] = [3.0, 10.0];
 
-/// How a plan's base part was shortened to keep clear.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How a plan was changed to keep clear.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Shortening {
     /// Not at all: the plan as planned keeps clear.
     None,
     /// The base's IK cost raised this many times.
     Cost(f64),
+    /// Not the base's: the arm lifts the hand over this first (it was below its top, in
+    /// front of it).
+    LiftedOver(String),
 }
 
 impl std::fmt::Display for Shortening {
@@ -350,13 +356,15 @@ impl std::fmt::Display for Shortening {
         match self {
             Shortening::None => write!(f, "not shortened"),
             Shortening::Cost(c) => write!(f, "the base's IK cost raised {c:.0}x"),
+            Shortening::LiftedOver(o) => write!(f, "the arm lifts the hand over {o} first"),
         }
     }
 }
 
 /// Plans a hand-over motion ([`plan_from_any_start`]) whose base keeps `clear`'s margin
-/// (none: unchecked), shortening the base part if it must (see the module). The plan that
-/// is returned passed `clear`.
+/// (none: unchecked), shortening the base part if it must (see the module), and whose arm
+/// keeps `arm`'s clearances ([`collision`](super::collision); none: unchecked). The plan
+/// that is returned passed both.
 #[allow(clippy::too_many_arguments)]
 pub fn plan_keeping_clear(
     kin: &HsrKinematics,
@@ -367,14 +375,55 @@ pub fn plan_keeping_clear(
     dmp: &PositionDmp,
     fragility: f64,
     clear: Option<&BaseClearance>,
+    arm: Option<&ArmClearance>,
 ) -> Result<(JointPlan, Shortening), PlanError> {
+    let arm_check = |p: &JointPlan| match arm {
+        Some(a) => ArmClearance {
+            handover_point: Some(p.goal_odom),
+            ..*a
+        }
+        .check_points(&p.t, &p.q),
+        None => Ok(()),
+    };
+    let base_check = |p: &JointPlan| clear.map_or(Ok(()), |c| c.check_points(&p.t, &p.q));
+    // A hand below a table's top in front of it: lift the arm over it first, then the DMP.
+    let lift_first = |blocked: &PlanError| -> Option<(JointPlan, Shortening)> {
+        let (Some(a), PlanError::ArmBlocked { with, .. }) = (arm, blocked) else {
+            return None;
+        };
+        let top = a.scene.iter().find(|o| &o.name == with)?.shape.z_span()[1];
+        let need = top + a.cfg.margin + HAND_RADIUS + LIFT_SLACK;
+        let hand = kin.hand_pose(&start.q).translation.z;
+        let mut via = arm_of(&start.q);
+        let upper = kin.limits()[ARM_OFFSET].upper;
+        if hand >= need || via[0] >= upper {
+            return None;
+        }
+        via[0] = (via[0] + need - hand).min(upper);
+        let p = plan_through(
+            kin,
+            cfg,
+            start,
+            "the arm lifted over it",
+            via,
+            goal_base,
+            receiver_base,
+            dmp,
+            fragility,
+        )
+        .ok()?;
+        (base_check(&p).is_ok() && arm_check(&p).is_ok())
+            .then(|| (p, Shortening::LiftedOver(with.clone())))
+    };
     // the configured plan's own refusal stands
     let first = plan_from_any_start(kin, cfg, start, goal_base, receiver_base, dmp, fragility)?;
-    let Some(clear) = clear else {
-        return Ok((first, Shortening::None));
-    };
-    let blocked = match clear.check_points(&first.t, &first.q) {
-        Ok(()) => return Ok((first, Shortening::None)),
+    let blocked = match base_check(&first) {
+        Ok(()) => {
+            return match arm_check(&first) {
+                Ok(()) => Ok((first, Shortening::None)),
+                Err(e) => lift_first(&e).ok_or(e),
+            };
+        }
         Err(e) => e,
     };
     for factor in COST_RAISES {
@@ -385,7 +434,7 @@ pub fn plan_keeping_clear(
         // (a shortened plan that fails is only one try less)
         if let Ok(p) = plan_from_any_start(kin, &c, start, goal_base, receiver_base, dmp, fragility)
         {
-            if clear.check_points(&p.t, &p.q).is_ok() {
+            if clear.is_some_and(|c| c.check_points(&p.t, &p.q).is_ok()) && arm_check(&p).is_ok() {
                 return Ok((p, Shortening::Cost(factor)));
             }
         }
@@ -550,7 +599,7 @@ mod tests {
         // more than it must (the IK shares the move between base and arm by their costs)
         let goal = Vector3::new(0.9, 0.0, 0.8);
         let (free, how) =
-            plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, None).unwrap();
+            plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, None, None).unwrap();
         assert_eq!(how, Shortening::None);
         assert!(free.uses_base);
         let travel = |p: &JointPlan| p.q.last().unwrap()[0];
@@ -560,9 +609,18 @@ mod tests {
         let o = wall_at_x(wall_x);
         let clear = BaseClearance::new(&o, &ClearanceConfig::default());
         assert!(clear.check_points(&free.t, &free.q).is_err());
-        let (short, how) =
-            plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, Some(&clear))
-                .expect("the arm reaches the rest");
+        let (short, how) = plan_keeping_clear(
+            &kin,
+            &cfg,
+            &start,
+            &goal,
+            None,
+            &dmp,
+            0.0,
+            Some(&clear),
+            None,
+        )
+        .expect("the arm reaches the rest");
         assert!(matches!(how, Shortening::Cost(_)), "{how}");
         clear.check_points(&short.t, &short.q).unwrap();
         assert!(travel(&short) < driven, "{} < {driven}", travel(&short));
@@ -570,8 +628,18 @@ mod tests {
         // a wall right in front: nothing passes, the refusal says blocked
         let o = wall_at_x(HSR_FOOTPRINT_RADIUS + 0.12);
         let clear = BaseClearance::new(&o, &ClearanceConfig::default());
-        let e = plan_keeping_clear(&kin, &cfg, &start, &goal, None, &dmp, 0.0, Some(&clear))
-            .unwrap_err();
+        let e = plan_keeping_clear(
+            &kin,
+            &cfg,
+            &start,
+            &goal,
+            None,
+            &dmp,
+            0.0,
+            Some(&clear),
+            None,
+        )
+        .unwrap_err();
         assert!(e.to_string().starts_with("blocked:"), "{e}");
         // the retreat's base stays where a wall is in the way
         let back = whole_body([-0.5, 0.0, 0.0], NamedPose::Carry.arm());

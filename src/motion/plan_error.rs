@@ -56,6 +56,24 @@ pub enum PlanError {
     /// sector behind, or behind a return) and the base has not occupied.
     #[error("blocked: the base would move into space its laser has not seen (its footprint's edge at ({:.2}, {:.2}) odom at t = {t:.2} s; the laser sees ±2.1 rad ahead)", at[0], at[1])]
     Unseen { at: [f64; 2], t: f64 },
+    /// A part of the arm would come closer than the margin to the scene or the receiver's
+    /// body (the `collision` module).
+    #[error("blocked: the {part} would come within {gap:.3} m of {with} (margin {margin:.2} m) at t = {t:.2} s")]
+    ArmBlocked {
+        part: &'static str,
+        with: String,
+        gap: f64,
+        margin: f64,
+        t: f64,
+    },
+    /// A part of the arm would run into the robot's own base, torso or head.
+    #[error("self-collision: the {part} would come within {gap:.3} m of the robot's {with} at t = {t:.2} s")]
+    SelfCollision {
+        part: &'static str,
+        with: &'static str,
+        gap: f64,
+        t: f64,
+    },
     #[error("DMP: {0}")]
     Dmp(#[from] DmpError),
 }
@@ -74,9 +92,17 @@ impl PlanError {
     }
 
     /// The goal keeps waiting after this refusal (rather than ending): out of reach, or
-    /// blocked by an obstacle (either may change).
+    /// blocked by an obstacle or the receiver's body (either may change). A self-collision
+    /// does not wait: the plan itself is wrong.
     pub fn keeps_waiting(&self) -> bool {
-        self.is_out_of_reach()
-            || matches!(self, PlanError::Blocked { .. } | PlanError::Unseen { .. })
+        self.is_out_of_reach() || self.is_blocked()
+    }
+
+    /// Blocked by something around the robot (the base's or the arm's way).
+    pub fn is_blocked(&self) -> bool {
+        matches!(
+            self,
+            PlanError::Blocked { .. } | PlanError::Unseen { .. } | PlanError::ArmBlocked { .. }
+        )
     }
 }

@@ -8,6 +8,7 @@
 //! | `bed_edge` | lying at 1.2 m, on a bed | the bed (0.55 m high), its edge 0.75 m ahead | handed over across the edge, the base ≥ margin from it |
 //! | `chair_pushed` | lying at 1.35 m | a chair pushed into the base's way once it has moved 5 cm, 0.6 m short of the hand-over point | the base stops short of it; the arm cannot reach across: the goal waits, blocked, and ends ABORTED after `receiver_timeout` |
 //! | `footstool_pushed` | sitting at 1.2 m | a footstool pushed in front of them once the base has moved 2 cm | the base stops, its part of the motion is shortened, the arm reaches over the stool: handed over |
+//! | `table_between` | sitting at 1.35 m, behind a dining table | the table (top 0.70–0.74 m, 0.4 m deep), its near edge 0.7 m ahead (the carry pose's hand 0.14 m short of it); the executor knows it (`arm.scene_file`) | the policy's point (0.7 m high) lies in the top: it is lifted over it, the arm reaches across: handed over, the arm ≥ its margin from the top |
 //! | `wall_behind` | lying at 1.2 m | a wall 0.15 m behind the base | the retreat brings the base back no closer to the wall than it started |
 //!
 //! The base laser sees ±2.1 rad: the 120° behind the base are blind. A thing put there after
@@ -65,6 +66,38 @@ pub fn bed(edge: f64, y: f64) -> Obstacle {
     )
 }
 
+/// A dining table (0.4 m deep toward the robot, 1.2 m wide, its top 0.70–0.74 m high) with
+/// its near edge at `edge` m: a top and four legs (what the laser sees).
+pub fn table(edge: f64, y: f64) -> Vec<Obstacle> {
+    let (depth, width, leg) = (0.4, 1.2, 0.025);
+    let mut parts = vec![obstacle(
+        "the table",
+        Shape::Box {
+            center: [edge + depth / 2.0, y],
+            size: [depth, width],
+            yaw: 0.0,
+            z: [0.70, 0.74],
+        },
+    )];
+    for (i, (dx, dy)) in [(0.0, -1.0), (0.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        parts.push(obstacle(
+            &format!("the table's leg {}", i + 1),
+            Shape::Cylinder {
+                center: [
+                    edge + leg + dx * (depth - 2.0 * leg),
+                    y + dy * (width / 2.0 - leg),
+                ],
+                radius: leg,
+                z: [0.0, 0.70],
+            },
+        ));
+    }
+    parts
+}
+
 /// The scenarios of the table in the module's documentation.
 pub fn scenarios() -> Vec<FurnitureScenario> {
     let y = 0.078;
@@ -115,6 +148,16 @@ pub fn scenarios() -> Vec<FurnitureScenario> {
                         },
                     )
                 }]),
+                ..Scenario::default()
+            },
+            must_hand_over: true,
+        },
+        FurnitureScenario {
+            name: "table_between",
+            scenario: Scenario {
+                posture: Posture::Sitting,
+                receiver: Vector2::new(1.35, y),
+                world: World::new(table(0.7, y)),
                 ..Scenario::default()
             },
             must_hand_over: true,
@@ -232,9 +275,10 @@ mod tests {
         assert_eq!(r.outcome(), Some(R::HANDED_OVER), "{:?}", r.log);
     }
 
-    /// With the laser on, an empty room changes nothing: from hsrb_interface's `go` and
-    /// `neutral` and from the carry pose, every posture at the trained receivers' distances
-    /// is handed over (the base's small backward shifts stay within `UNSEEN_SLACK`).
+    /// With the laser and the collision model on, an empty room changes almost nothing: from
+    /// hsrb_interface's `go` and `neutral` and from the carry pose, every posture at the
+    /// trained receivers' distances is handed over (the base's small backward shifts stay
+    /// within `UNSEEN_SLACK`) but one, named in the test.
     #[test]
     fn with_the_laser_on_an_empty_room_changes_nothing() {
         let (policy, dmp) = shipped();
@@ -249,35 +293,67 @@ mod tests {
                         ..Scenario::default()
                     };
                     let r = run(&s, &policy, &dmp, &cfg).unwrap();
-                    assert_eq!(
-                        r.outcome(),
-                        Some(R::HANDED_OVER),
+                    if r.outcome() == Some(R::HANDED_OVER) {
+                        continue;
+                    }
+                    // the one exception: a standing receiver's point 0.3 m ahead of the
+                    // robot needs the base to back up, more than its laser has seen; the
+                    // arm alone would sweep the hand past the head (collision model)
+                    let end = r.log.last().map(|(_, l)| l.as_str()).unwrap_or("");
+                    assert!(
+                        start == crate::motion::poses::NamedPose::Go
+                            && posture == Posture::Standing
+                            && x == 0.9
+                            && end.contains("blocked: the base would move into space"),
                         "{start} {posture:?} at {x} m: {:?}",
                         r.log
                     );
+                    assert_eq!(r.base_contact, None);
                 }
             }
         }
     }
 
     #[test]
-    fn hand_overs_among_furniture_keep_the_base_clear() {
+    fn hand_overs_among_furniture_keep_the_base_and_the_arm_clear() {
         let (policy, dmp) = shipped();
-        let cfg = with_laser();
-        let margin = cfg.clearance.margin;
+        let margin = with_laser().clearance.margin;
         for f in scenarios() {
+            // the executor knows the furniture that is there from the start (a scene file)
+            let cfg = TaskConfig {
+                scene: crate::motion::scene::Scene {
+                    obstacles: f.scenario.world.obstacles.clone(),
+                }
+                .known(),
+                ..with_laser()
+            };
             let r = run(&f.scenario, &policy, &dmp, &cfg).unwrap();
             let story: Vec<String> = r.log.iter().map(|(t, l)| format!("{t:.2} {l}")).collect();
             let story = story.join("\n");
             eprintln!(
-                "{}: {:?} min clearance {:.3}\n{story}",
+                "{}: {:?} min clearance {:.3}, arm {:.3} ({})\n{story}",
                 f.name,
                 r.result
                     .as_ref()
                     .map(|r| (R::outcome_name(r.outcome), &r.reason)),
-                r.min_base_clearance
+                r.min_base_clearance,
+                r.min_arm_clearance.0,
+                r.min_arm_clearance.1,
             );
             assert_eq!(r.base_contact, None, "{}: {story}", f.name);
+            assert_eq!(r.arm_contact, None, "{}: {story}", f.name);
+            // and the arm its margin from what it knows (1 cm for the controller's tracking)
+            let (gap, with) = &r.min_arm_clearance;
+            let least = if with.contains("the robot's") {
+                cfg.arm.self_margin
+            } else {
+                cfg.arm.margin
+            };
+            assert!(
+                *gap >= least - 0.01,
+                "{}: the arm {gap:.3} m {with}",
+                f.name
+            );
             if f.must_hand_over {
                 assert_eq!(r.outcome(), Some(R::HANDED_OVER), "{}: {story}", f.name);
                 assert_eq!(r.object, ObjectState::Taken, "{}", f.name);

@@ -219,6 +219,10 @@ pub struct Report {
     /// (m; infinite in an empty world), and the first contact (time, obstacle).
     pub min_base_clearance: f64,
     pub base_contact: Option<(f64, String)>,
+    /// The least gap between the arm and the furniture or the robot itself (m, what), and
+    /// the first contact (time, what).
+    pub min_arm_clearance: (f64, String),
+    pub arm_contact: Option<(f64, String)>,
 }
 
 impl Report {
@@ -291,6 +295,8 @@ pub fn run(
         episode: None,
         min_base_clearance: f64::INFINITY,
         base_contact: None,
+        min_arm_clearance: (f64::INFINITY, String::new()),
+        arm_contact: None,
     };
     let mut task_active: Option<(String, f64, bool)> = None;
     let mut planned_posture: Option<Posture> = None;
@@ -357,6 +363,19 @@ pub fn run(
                         depth * 1e3
                     ),
                 ));
+            }
+        }
+        let (gap, part, with) = room.arm_clearance(&world.kin, &q);
+        if gap < report.min_arm_clearance.0 {
+            report.min_arm_clearance = (gap, format!("the {part} to {with}"));
+        }
+        if report.arm_contact.is_none() {
+            if let Some((what, depth)) = room.arm_contact(&world.kin, &q) {
+                report.log.push((
+                    since_goal,
+                    format!("CONTACT: {what} ({:.0} mm deep)", depth * 1e3),
+                ));
+                report.arm_contact = Some((since_goal, what));
             }
         }
         let perceive = step.is_multiple_of(5);

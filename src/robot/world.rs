@@ -2,25 +2,18 @@
 //! legs) in `odom`, loaded from a YAML file, and the base laser's scan of it by ray casting
 //! from the laser's pose with its real angles and beam count.
 //!
-//! The file (`world_file` of the fake HSR):
-//!
-//! ```yaml
-//! obstacles:
-//!   - name: bed                          # for messages
-//!     box: {center: [1.6, 0.0], size: [2.0, 0.9], yaw: 0.0, z: [0.0, 0.55]}
-//!   - name: chair_leg
-//!     cylinder: {center: [0.9, 0.4], radius: 0.02, z: [0.0, 0.45]}
-//! ```
-//!
-//! `center` and `size` are metres in `odom` (the box's footprint, turned by `yaw` rad), `z`
-//! the heights it spans. The laser sees what spans its height. An obstacle with
-//! `after_base_moved: D` (m) is not there until the base has moved `D` from where it first
-//! stood (a chair pushed into its way mid-approach).
+//! The file (`world_file` of the fake HSR) is a [`Scene`] file (its format in
+//! [`scene`](crate::motion::scene)); the laser sees what spans its height.
 
 use hsr_handover_msgs::{builtin_interfaces::Time, sensor_msgs::LaserScan, std_msgs::Header};
 use serde::{Deserialize, Serialize};
 
-use crate::motion::kinematics::base_pose;
+use crate::motion::scene::Scene;
+pub use crate::motion::scene::{Obstacle, Shape};
+use crate::motion::{
+    collision,
+    kinematics::{base_pose, HsrKinematics, WholeBody},
+};
 
 /// The base laser's frame (Toyota's URDF).
 pub const LASER_FRAME: &str = "base_range_sensor_link";
@@ -29,35 +22,6 @@ pub const LASER_FRAME: &str = "base_range_sensor_link";
 /// radius up to the arm's lowest shoulder height (`arm_lift_joint`'s origin, 0.340 m above
 /// `base_link` in Toyota's URDF; the arm sits on the base there).
 pub const BASE_BODY_HEIGHT: f64 = 0.34;
-
-/// One obstacle's shape.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase", deny_unknown_fields)]
-pub enum Shape {
-    Box {
-        center: [f64; 2],
-        size: [f64; 2],
-        #[serde(default)]
-        yaw: f64,
-        z: [f64; 2],
-    },
-    Cylinder {
-        center: [f64; 2],
-        radius: f64,
-        z: [f64; 2],
-    },
-}
-
-/// A named obstacle.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Obstacle {
-    pub name: String,
-    #[serde(flatten)]
-    pub shape: Shape,
-    /// Appears once the base has moved this far from where it first stood (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub after_base_moved: Option<f64>,
-}
 
 /// The world: obstacles in `odom`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -98,36 +62,6 @@ impl LaserSpec {
     }
 }
 
-fn check(name: &str, shape: &Shape) -> Result<(), String> {
-    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-    let (ok, what) = match shape {
-        Shape::Box {
-            center,
-            size,
-            yaw,
-            z,
-        } => (
-            finite(center)
-                && finite(size)
-                && yaw.is_finite()
-                && finite(z)
-                && size[0] > 0.0
-                && size[1] > 0.0
-                && z[1] > z[0],
-            "a box needs finite values, a positive size and z[0] < z[1]",
-        ),
-        Shape::Cylinder { center, radius, z } => (
-            finite(center) && radius.is_finite() && *radius > 0.0 && finite(z) && z[1] > z[0],
-            "a cylinder needs finite values, a positive radius and z[0] < z[1]",
-        ),
-    };
-    if ok {
-        Ok(())
-    } else {
-        Err(format!("obstacle {name:?}: {what}"))
-    }
-}
-
 impl World {
     /// A world of these obstacles.
     pub fn new(obstacles: Vec<Obstacle>) -> World {
@@ -137,28 +71,14 @@ impl World {
         }
     }
 
-    /// Parses and checks a world file's text.
+    /// Parses and checks a world file's text ([`Scene`]'s format).
     pub fn from_yaml(text: &str) -> Result<World, String> {
-        let w: World = serde_yaml::from_str(text).map_err(|e| format!("world file: {e}"))?;
-        for o in &w.obstacles {
-            check(&o.name, &o.shape)?;
-            if o.after_base_moved
-                .is_some_and(|d| !(d.is_finite() && d >= 0.0))
-            {
-                return Err(format!(
-                    "obstacle {:?}: after_base_moved must be a distance >= 0 m",
-                    o.name
-                ));
-            }
-        }
-        Ok(w)
+        Ok(World::new(Scene::from_yaml(text)?.obstacles))
     }
 
     /// Loads a world file.
     pub fn load(path: &std::path::Path) -> Result<World, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("world file {}: {e}", path.display()))?;
-        World::from_yaml(&text).map_err(|e| format!("{}: {e}", path.display()))
+        Ok(World::new(Scene::load(path)?.obstacles))
     }
 
     /// The base is at `xy` (`odom`): obstacles waiting for it to have moved appear.
@@ -246,6 +166,32 @@ impl World {
 }
 
 impl World {
+    /// The least gap between the arm (upper arm, wrist, hand of the collision model,
+    /// `motion::collision`) and the obstacles there now or the robot's own base, torso and
+    /// head: (m; negative: they touch), the part and what it is near.
+    pub fn arm_clearance(&self, kin: &HsrKinematics, q: &WholeBody) -> (f64, &'static str, String) {
+        let b = collision::body(kin, q);
+        let (part, with, g) = collision::self_gap(kin, q);
+        let mut best = (g, part.name(), format!("the robot's {with}"));
+        for o in self.present() {
+            for (p, c) in collision::Part::ALL.iter().zip(&b.parts) {
+                let g = c.gap(&o.shape);
+                if g < best.0 {
+                    best = (g, p.name(), o.name.clone());
+                }
+            }
+        }
+        best
+    }
+
+    /// What the arm touches (itself or the world) and how deep, if anything.
+    pub fn arm_contact(&self, kin: &HsrKinematics, q: &WholeBody) -> Option<(String, f64)> {
+        let (g, part, with) = self.arm_clearance(kin, q);
+        (g < 0.0).then(|| (format!("the {part} touches {with}"), -g))
+    }
+}
+
+impl World {
     /// `/scan` as the HSR's base laser measures it with the base at `base` (x, y, yaw in
     /// `odom`): from [`LaserSpec::HSR_MOUNT`] in `base_link`, with its real angles and
     /// beam count.
@@ -294,34 +240,6 @@ impl World {
             })
             .map(|o| o.shape.distance_2d(xy))
             .min_by(f64::total_cmp)
-    }
-}
-
-impl Shape {
-    /// The heights it spans (m).
-    pub fn z_span(&self) -> [f64; 2] {
-        match self {
-            Shape::Box { z, .. } | Shape::Cylinder { z, .. } => *z,
-        }
-    }
-
-    /// Horizontal distance from `(x, y)` to its footprint (m; 0 inside).
-    pub fn distance_2d(&self, xy: [f64; 2]) -> f64 {
-        match self {
-            Shape::Box {
-                center, size, yaw, ..
-            } => {
-                let (c, s) = (yaw.cos(), yaw.sin());
-                let (rx, ry) = (xy[0] - center[0], xy[1] - center[1]);
-                let p = [c * rx + s * ry, -s * rx + c * ry];
-                let dx = (p[0].abs() - size[0] / 2.0).max(0.0);
-                let dy = (p[1].abs() - size[1] / 2.0).max(0.0);
-                dx.hypot(dy)
-            }
-            Shape::Cylinder { center, radius, .. } => {
-                ((xy[0] - center[0]).hypot(xy[1] - center[1]) - radius).max(0.0)
-            }
-        }
     }
 }
 

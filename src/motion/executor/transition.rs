@@ -260,6 +260,7 @@ pub fn plan_from_any_start(
                 receiver_base,
                 fragility,
                 &why,
+                false,
             ) {
                 Ok(p) => {
                     let reach = p.time_to_reach(super::SETTLED);
@@ -289,6 +290,54 @@ pub fn plan_from_any_start(
     }
 }
 
+/// The hand-over from `start` through one given arm pose `via` on the start's base (the
+/// arm lifted over a table first, the `collision` module): the DMP
+/// planned from rest there and blended onto from the start as above.
+#[allow(clippy::too_many_arguments)]
+pub fn plan_through(
+    kin: &HsrKinematics,
+    cfg: &ExecutorConfig,
+    start: &MotionStart,
+    name: &'static str,
+    via: [f64; 5],
+    goal_base: &Vector3<f64>,
+    receiver_base: Option<&Vector3<f64>>,
+    dmp: &crate::skill::dmp::PositionDmp,
+    fragility: f64,
+) -> Result<JointPlan, PlanError> {
+    let via = whole_body(base_of(&start.q), via);
+    if !kin.within_limits(&via, 0.0) {
+        return Err(PlanError::Invalid(format!(
+            "{name} is outside the joint limits"
+        )));
+    }
+    let d = plan_from(
+        kin,
+        cfg,
+        &MotionStart::at_rest(via),
+        goal_base,
+        receiver_base,
+        dmp,
+    )?;
+    blend(
+        kin,
+        cfg,
+        start,
+        name,
+        0.0,
+        &d,
+        receiver_base,
+        fragility,
+        "the hand must clear what is in front of it first",
+        true,
+    )
+    .map_err(|transition| PlanError::StartPose {
+        direct: "the hand must clear what is in front of it first".into(),
+        via: name.into(),
+        transition,
+    })
+}
+
 /// The plan that blends from `start` onto `d` (planned from rest at a via pose), or why no
 /// blend passes.
 #[allow(clippy::too_many_arguments)]
@@ -302,6 +351,7 @@ fn blend(
     receiver_base: Option<&Vector3<f64>>,
     fragility: f64,
     why: &str,
+    wait_all: bool,
 ) -> Result<JointPlan, String> {
     let limits = kin.limits();
     let dt = cfg.dt;
@@ -355,7 +405,8 @@ fn blend(
     let (tilt_start, tilt_via) = (tilt_at(&start.q), tilt_at(&d.q[0]));
     let allowance = cfg.tilt_allowance(fragility);
     let mut refusal: String;
-    let mut delay_steps = shortest.min(steps);
+    // (waiting all of it: the DMP starts once the arm is there)
+    let mut delay_steps = if wait_all { steps } else { shortest.min(steps) };
     'delays: loop {
         let delay = delay_steps as f64 * dt;
         // the reconfiguration: the DMP's command `delay` late plus the fading offset

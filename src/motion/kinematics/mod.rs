@@ -310,6 +310,21 @@ impl HsrKinematics {
         t * self.chain.tip
     }
 
+    /// The frames of the arm in `base_footprint`: each arm joint's frame after its motion
+    /// ([`ARM_JOINTS`] order: `arm_lift_link`, `arm_flex_link`, `arm_roll_link`,
+    /// `wrist_flex_link`, the wrist roll's frame) and `hand_palm_link` last. The collision
+    /// model places its capsules on them.
+    pub fn arm_link_frames(&self, arm: &[f64; 5]) -> [Isometry3<f64>; 6] {
+        let mut out = [Isometry3::identity(); 6];
+        let mut t = Isometry3::identity();
+        for ((j, &q), o) in self.chain.joints.iter().zip(arm).zip(out.iter_mut()) {
+            t = t * j.pre * j.motion_transform(q);
+            *o = t;
+        }
+        out[5] = t * self.chain.tip;
+        out
+    }
+
     /// `hand_palm_link` in `odom` for a whole-body configuration.
     pub fn hand_pose(&self, q: &WholeBody) -> Isometry3<f64> {
         base_pose(&base_of(q)) * self.hand_pose_in_base(&arm_of(q))

@@ -11,7 +11,8 @@
 //! active hand-over task) whose receiver never pulls and whose timeouts outlast the run.
 //! Prints median and p99 of both; criterion reports the mean of (b). The fake HSR stands in
 //! a furnished room (`ROOM`): the executor checks every base-moving plan against the laser's
-//! full scan of it.
+//! full scan of it, and every plan's arm against the robot itself, the room (its
+//! `arm.scene_file`) and the receiver's body (the collision model).
 //! Run: `cargo bench -p hsr_handover_benches --bench context_to_command`.
 
 use std::{
@@ -102,7 +103,11 @@ fn bench(c: &mut Criterion) {
     ));
     // The contexts come only on a change here, not at the estimator's rate: no staleness hold.
     let exec = rt.spawn(dmp_executor::run(
-        args(&[("context_timeout", "0.0"), ("command_mode", "trajectory")]),
+        args(&[
+            ("context_timeout", "0.0"),
+            ("command_mode", "trajectory"),
+            ("arm.scene_file", &room_arg),
+        ]),
         dds.clone(),
     ));
     let policy = rt.spawn(handover_policy::run(RosArgs::default(), dds.clone()));

@@ -38,8 +38,12 @@ use hsr_handover::{
     skill::dmp::PositionDmp,
 };
 use hsr_handover::{
-    motion::base_clearance::{
-        plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, Shortening, UNSEEN_SLACK,
+    motion::{
+        base_clearance::{
+            plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, Shortening,
+            UNSEEN_SLACK,
+        },
+        collision::{self, receiver_body, ArmClearance, ArmConfig},
     },
     perception::laser::Scan,
     robot::world::{LaserSpec, Obstacle, Shape, World},
@@ -374,6 +378,7 @@ impl Checker<'_> {
         ctx: &HandoverContext,
         world: &World,
         clearance: &ClearanceConfig,
+        arm_cfg: &ArmConfig,
     ) -> Outcome {
         let planned = match policy.plan_explored(dmp, ctx, &[]) {
             Ok(p) => p,
@@ -387,6 +392,16 @@ impl Checker<'_> {
             .unwrap_or_else(|e| self.fail(format!("the fake laser's scan: {e}")));
         let obstacles = Obstacles::from_scan(&scan, base0);
         let clear = BaseClearance::new(&obstacles, clearance);
+        // the executor knows the furniture (its scene file) and sees the receiver
+        let r_odom = base_pose(&base0).transform_point(&receiver.into());
+        let body = receiver_body(ctx.posture, [r_odom.x, r_odom.y], [base0[0], base0[1]]);
+        let arm = ArmClearance {
+            kin: self.kin,
+            cfg: arm_cfg,
+            scene: &world.obstacles,
+            receiver: body.as_ref(),
+            handover_point: None,
+        };
         let plan = match plan_keeping_clear(
             self.kin,
             self.cfg,
@@ -396,7 +411,7 @@ impl Checker<'_> {
             &planned.dmp,
             ctx.fragility,
             Some(&clear),
-            None,
+            Some(&arm),
         ) {
             Ok((p, how)) => {
                 if how != Shortening::None {
@@ -405,31 +420,29 @@ impl Checker<'_> {
                         case: format!("{}; shortened: {how}", self.case),
                         ..*self
                     };
-                    return shortened
-                        .check_among(start, ctx, world, clearance, &p, &goal, &receiver);
+                    return shortened.check_among(start, world, clearance, &arm, &p, &receiver);
                 }
                 p
             }
             Err(e) => return self.refused(e.to_string()),
         };
-        self.check_among(start, ctx, world, clearance, &plan, &goal, &receiver)
+        self.check_among(start, world, clearance, &arm, &plan, &receiver)
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn check_among(
         &self,
         start: &WholeBody,
-        _ctx: &HandoverContext,
         world: &World,
         clearance: &ClearanceConfig,
+        arm: &ArmClearance,
         plan: &JointPlan,
-        goal: &Vector3<f64>,
         receiver: &Vector3<f64>,
     ) -> Outcome {
         let base0 = [start[0], start[1], start[2]];
         let base = base_pose(&base0);
+        // (a point lifted over furniture is the plan's goal)
         let zone = SeparationZone {
-            handover_point: base.transform_point(&(*goal).into()).coords,
+            handover_point: plan.goal_odom,
             receiver: Some(base.transform_point(&(*receiver).into()).coords),
         };
         self.plan_ok(plan, &zone);
@@ -438,6 +451,33 @@ impl Checker<'_> {
         // the beams' spacing where the nearest furniture is (the laser sees points on it
         // 0.0058 rad apart): how far a corner between two beams may stand out
         let spacing = 3.0 * LaserSpec::HSR.increment();
+        // the arm: no contact with the furniture or the robot itself, the margins kept (less
+        // the check's step between two checked configurations), the receiver's body kept
+        // clear but by the hand at the hand-over point
+        // (from a start already nearer than a margin, no nearer than there)
+        let (self0, scene0, _) = arm_gap_to(arm, start, Some(plan.goal_odom));
+        for (k, q) in plan.q.iter().enumerate() {
+            if let Some((what, depth)) = world.arm_contact(self.kin, q) {
+                self.fail(format!(
+                    "the planned arm: {what} ({:.0} mm deep) at t = {:.2} s",
+                    depth * 1e3,
+                    plan.t[k]
+                ));
+            }
+            let (self_gap, scene_gap, what) = arm_gap_to(arm, q, Some(plan.goal_odom));
+            let step = hsr_handover::motion::collision::CHECK_STEP;
+            if self_gap < arm.cfg.self_margin.min(self0) - step - 1e-3
+                || scene_gap < arm.cfg.margin.min(scene0) - step - 1e-3
+            {
+                self.fail(format!(
+                    "the planned arm comes {:.0} mm from {what} at t = {:.2} s (margins {:.0}/{:.0} mm)",
+                    self_gap.min(scene_gap) * 1e3,
+                    plan.t[k],
+                    arm.cfg.self_margin * 1e3,
+                    arm.cfg.margin * 1e3
+                ));
+            }
+        }
         for (k, q) in plan.q.iter().enumerate() {
             let xy = [q[0], q[1]];
             if let Some((name, depth)) = world.base_contact(xy, clearance.footprint_radius) {
@@ -714,7 +754,48 @@ impl Tally {
 /// four boxes (a bed, a table's solid side, a cabinet: 0.1–1.2 m) or cylinders (a leg, a
 /// pole, a bin: 0.02–0.3 m radius), from the floor to 0.3–2.0 m, 0.45–2.5 m from the base,
 /// none within the margin of where the base stands.
-fn random_world(rng: &mut Rng, start: &WholeBody, margin: f64) -> World {
+/// The arm's least gap to the robot itself and to the scene and the receiver (but the
+/// hand and wrist within the exempt distance of `handover_point`), and what the nearer is.
+fn arm_gap_to(
+    arm: &ArmClearance,
+    q: &WholeBody,
+    handover_point: Option<Vector3<f64>>,
+) -> (f64, f64, String) {
+    let b = collision::body(arm.kin, q);
+    let (part, with, self_gap) = collision::self_gap(arm.kin, q);
+    let mut scene = (f64::INFINITY, format!("the robot's {with} ({})", part.name()));
+    let exempt = handover_point.is_some_and(|h| (b.palm - h).norm() < arm.cfg.receiver_exempt);
+    for (o, is_receiver) in arm
+        .scene
+        .iter()
+        .map(|o| (o, false))
+        .chain(arm.receiver.map(|o| (o, true)))
+    {
+        for (p, c) in collision::Part::ALL.iter().zip(&b.parts) {
+            if is_receiver && exempt && *p != collision::Part::UpperArm {
+                continue;
+            }
+            let g = c.gap(&o.shape);
+            if g < scene.0 {
+                scene = (g, format!("{} ({})", o.name, p.name()));
+            }
+        }
+    }
+    let what = if self_gap < scene.0 {
+        format!("the robot's {with} ({})", part.name())
+    } else {
+        scene.1
+    };
+    (self_gap, scene.0, what)
+}
+
+fn random_world(
+    rng: &mut Rng,
+    kin: &HsrKinematics,
+    start: &WholeBody,
+    margin: f64,
+    arm_margin: f64,
+) -> World {
     let base = base_pose(&[start[0], start[1], start[2]]);
     let mut obstacles = Vec::new();
     let n = 1 + (rng.next_u64() % 4) as usize;
@@ -739,7 +820,16 @@ fn random_world(rng: &mut Rng, start: &WholeBody, margin: f64) -> World {
                 z,
             }
         };
-        if shape.distance_2d([start[0], start[1]]) > 0.215 + margin {
+        // clear of the base, and of the arm where it starts
+        let arm_gap = World::new(vec![Obstacle {
+            name: String::new(),
+            shape: shape.clone(),
+            after_base_moved: None,
+        }])
+        .arm_clearance(kin, start);
+        if shape.distance_2d([start[0], start[1]]) > 0.215 + margin
+            && (arm_gap.2.starts_with("the robot's") || arm_gap.0 > arm_margin)
+        {
             obstacles.push(Obstacle {
                 name: format!("furniture {}", obstacles.len()),
                 shape,
@@ -762,15 +852,18 @@ type WorldTally = (
 
 /// Random furniture × random receivers × random start poses (10,000 cases; the seed and
 /// count as above, `HSR_PROPERTY_WORLDS` for the count): the executor plans keeping the
-/// base clear of what its laser sees, and every plan stays within every limit, keeps the
-/// margin and touches nothing; the share of hand-overs still possible is reported.
+/// base clear of what its laser sees and the arm clear of the furniture (known to it as its
+/// scene), the receiver's body and the robot itself, and every plan stays within every
+/// limit, keeps the margins and touches nothing (the fake HSR's collision model: base, arm
+/// and self); the share of hand-overs still possible is reported.
 #[test]
-fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
+fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_clear() {
     let seed = env_u64("HSR_PROPERTY_SEED", 2026);
     let cases = env_u64("HSR_PROPERTY_WORLDS", 10_000) as usize;
     let (policy, dmp, task, kin) = suite();
     let cfg = task.executor;
     let clearance = task.clearance;
+    let arm_cfg = task.arm;
     let started = std::time::Instant::now();
     let threads = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
@@ -779,19 +872,26 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
     let results: Vec<WorldTally> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
                 .map(|w| {
-                    let (policy, dmp, cfg, kin, clearance) = (&policy, &dmp, &cfg, &kin, &clearance);
+                    let (policy, dmp, cfg, kin, clearance, arm_cfg) = (&policy, &dmp, &cfg, &kin, &clearance, &arm_cfg);
                     s.spawn(move || {
                         let (mut tried, mut executed, mut with_base, mut near_ok) = (0, 0, 0, 0);
                         let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
                         for k in (w..START_POSES).step_by(threads) {
                             let mut rng = Rng::new(seed ^ 0xF0_0D ^ (k as u64).wrapping_mul(0x9E37));
-                            let start = start_pose(kin, &mut rng, k);
+                            // (a start the collision model calls touching the robot itself
+                            // is drawn again: a robot does not stand in one)
+                            let start = loop {
+                                let s = start_pose(kin, &mut rng, k);
+                                if collision::self_gap(kin, &s).2 > arm_cfg.self_margin {
+                                    break s;
+                                }
+                            };
                             for c in 0..per_pose.min(cases.saturating_sub(k * per_pose)) {
                                 // receivers where a hand-over may be possible (the other
                                 // property covers the whole box)
                                 let mut ctx = random_context(&mut rng);
                                 ctx.receiver = Vector2::new(rng.range(0.6, 1.6), rng.range(-0.5, 0.5));
-                                let world = random_world(&mut rng, &start, clearance.margin);
+                                let world = random_world(&mut rng, kin, &start, clearance.margin, arm_cfg.margin);
                                 let checker = Checker {
                                     kin,
                                     cfg,
@@ -806,7 +906,7 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
                                     ),
                                 };
                                 tried += 1;
-                                match checker.run_among(policy, dmp, &start, &ctx, &world, clearance) {
+                                match checker.run_among(policy, dmp, &start, &ctx, &world, clearance, arm_cfg) {
                                     Outcome::Executed { .. } => {
                                         executed += 1;
                                         near_ok += usize::from(ctx.receiver.norm() <= NEAR);
@@ -815,8 +915,10 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
                                         with_base += usize::from(reason.starts_with("blocked"));
                                         let kind = if reason.starts_with("blocked: the base would move into space") {
                                             "blocked (unseen space)".to_string()
-                                        } else if reason.starts_with("blocked") {
+                                        } else if reason.starts_with("blocked: an obstacle") {
                                             "blocked (within the margin)".to_string()
+                                        } else if reason.starts_with("blocked") {
+                                            "blocked (the arm: furniture or the receiver)".to_string()
                                         } else {
                                             kind_of(&reason)
                                         };
@@ -850,7 +952,7 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_clear() {
         }
     }
     println!(
-        "{tried} random worlds x receivers x start poses (seed {seed}) in {:.1} s: {executed} ({:.1} %) executed on the fake HSR with the base clear, {blocked} blocked by furniture, 0 contacts, 0 limit, speed or margin violations; {near_ok} of the executed within {NEAR} m",
+        "{tried} random worlds x receivers x start poses (seed {seed}) in {:.1} s: {executed} ({:.1} %) executed on the fake HSR with the base clear, {blocked} blocked by furniture or the receiver, 0 contacts (base, arm, self), 0 limit, speed or margin violations; {near_ok} of the executed within {NEAR} m",
         started.elapsed().as_secs_f64(),
         100.0 * executed as f64 / tried.max(1) as f64
     );

@@ -1,8 +1,8 @@
 //! Planning latency of the executor: a hand-over plan (the learned DMP of
 //! `params/models/handover_dmp.yaml`, integrated at 100 Hz, every point through IK, limits and
 //! time scaling) from rest, a replan from the running command mid-motion, and a plan from
-//! hsrb_interface's `go` pose that reconfigures the arm first. This is the executor's share
-//! of the context → command latency.
+//! hsrb_interface's `go` pose that reconfigures the arm first; and the arm's collision check
+//! of a plan. This is the executor's share of the context → command latency.
 //!
 //! `cargo bench -p hsr_handover_benches --bench executor`
 
@@ -10,6 +10,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hsr_handover::{
+    motion::collision::{receiver_body, ArmClearance, ArmConfig},
     motion::executor::{
         horizon, plan, plan_from, plan_from_any_start, ExecutorConfig, MotionStart,
     },
@@ -121,7 +122,45 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+    // the arm's collision check of a plan (motion::collision), what every plan adds: the
+    // policy's standing plan against the robot itself, the furnished room of the context →
+    // command bench and the receiver's body
+    let scene = hsr_handover::motion::scene::Scene::from_yaml(ROOM)
+        .expect("the room parses")
+        .obstacles;
+    let (_, goal, learned) = &cases[3];
+    let p = plan(&kin, &cfg, &carry, goal, r, learned).expect("plans");
+    let body = receiver_body(Posture::Standing, [receiver.x, receiver.y], [0.0, 0.0]);
+    let arm_cfg = ArmConfig::default();
+    let check = ArmClearance {
+        kin: &kin,
+        cfg: &arm_cfg,
+        scene: &scene,
+        receiver: body.as_ref(),
+        handover_point: Some(p.goal_odom),
+    };
+    eprintln!(
+        "arm clearance of the policy's standing plan: {} points, {:?}",
+        p.t.len(),
+        check.check_points(&p.t, &p.q).map_err(|e| e.to_string())
+    );
+    let mut g = c.benchmark_group("arm clearance");
+    g.bench_function("a plan against itself, 7 obstacles and the receiver", |b| {
+        b.iter(|| black_box(check.check_points(black_box(&p.t), &p.q).is_ok()))
+    });
+    g.finish();
 }
+
+/// The furnished room of `benches/context_to_command.rs`.
+const ROOM: &str = "obstacles:
+  - {name: back wall, box: {center: [-1.2, 0.0], size: [0.1, 5.0], z: [0.0, 2.5]}}
+  - {name: left wall, box: {center: [0.5, 1.6], size: [5.0, 0.1], z: [0.0, 2.5]}}
+  - {name: right wall, box: {center: [0.5, -1.6], size: [5.0, 0.1], z: [0.0, 2.5]}}
+  - {name: cabinet, box: {center: [0.4, 1.1], size: [0.6, 0.4], z: [0.0, 1.2]}}
+  - {name: bin, cylinder: {center: [-0.3, -0.9], radius: 0.15, z: [0.0, 0.5]}}
+  - {name: chair leg 1, cylinder: {center: [1.5, -0.6], radius: 0.02, z: [0.0, 0.45]}}
+  - {name: chair leg 2, cylinder: {center: [1.9, -0.6], radius: 0.02, z: [0.0, 0.45]}}
+";
 
 criterion_group! {
     name = benches;

@@ -202,6 +202,11 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         .iter()
         .map(|(_, m)| m.data.clone())
         .collect();
+    eprintln!(
+        "{name}: {} ({}), least base clearance {min_clearance:.3} m, least arm gap {arm_gap:.3} m ({arm_near}), contacts {contacts:?}",
+        R::outcome_name(result.outcome),
+        result.reason
+    );
     assert_eq!(
         Posture::from_msg(result.posture),
         Some(s.posture),

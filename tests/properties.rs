@@ -40,8 +40,7 @@ use hsr_handover::{
 use hsr_handover::{
     motion::{
         base_clearance::{
-            plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, Shortening,
-            UNSEEN_SLACK,
+            plan_keeping_clear, BaseClearance, ClearanceConfig, Obstacles, Shortening, UNSEEN_SLACK,
         },
         collision::{self, receiver_body, ArmClearance, ArmConfig},
     },
@@ -455,7 +454,7 @@ impl Checker<'_> {
         // the check's step between two checked configurations), the receiver's body kept
         // clear but by the hand at the hand-over point
         // (from a start already nearer than a margin, no nearer than there)
-        let (self0, scene0, _) = arm_gap_to(arm, start, Some(plan.goal_odom));
+        let (self0, scene0, _) = arm_gap_to(arm, start, None);
         for (k, q) in plan.q.iter().enumerate() {
             if let Some((what, depth)) = world.arm_contact(self.kin, q) {
                 self.fail(format!(
@@ -763,7 +762,10 @@ fn arm_gap_to(
 ) -> (f64, f64, String) {
     let b = collision::body(arm.kin, q);
     let (part, with, self_gap) = collision::self_gap(arm.kin, q);
-    let mut scene = (f64::INFINITY, format!("the robot's {with} ({})", part.name()));
+    let mut scene = (
+        f64::INFINITY,
+        format!("the robot's {with} ({})", part.name()),
+    );
     let exempt = handover_point.is_some_and(|h| (b.palm - h).norm() < arm.cfg.receiver_exempt);
     for (o, is_receiver) in arm
         .scene
@@ -864,6 +866,10 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_cle
     let cfg = task.executor;
     let clearance = task.clearance;
     let arm_cfg = task.arm;
+    let only: Option<(usize, usize)> = std::env::var("HSR_PROPERTY_ONLY").ok().and_then(|v| {
+        let (k, c) = v.split_once(':')?;
+        Some((k.parse().ok()?, c.parse().ok()?))
+    });
     let started = std::time::Instant::now();
     let threads = std::thread::available_parallelism()
         .map_or(2, |n| n.get())
@@ -872,7 +878,7 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_cle
     let results: Vec<WorldTally> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
                 .map(|w| {
-                    let (policy, dmp, cfg, kin, clearance, arm_cfg) = (&policy, &dmp, &cfg, &kin, &clearance, &arm_cfg);
+                    let (policy, dmp, cfg, kin, clearance, arm_cfg, only) = (&policy, &dmp, &cfg, &kin, &clearance, &arm_cfg, &only);
                     s.spawn(move || {
                         let (mut tried, mut executed, mut with_base, mut near_ok) = (0, 0, 0, 0);
                         let mut refusals: BTreeMap<String, (usize, String)> = BTreeMap::new();
@@ -889,8 +895,24 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_cle
                             for c in 0..per_pose.min(cases.saturating_sub(k * per_pose)) {
                                 // receivers where a hand-over may be possible (the other
                                 // property covers the whole box)
-                                let mut ctx = random_context(&mut rng);
-                                ctx.receiver = Vector2::new(rng.range(0.6, 1.6), rng.range(-0.5, 0.5));
+                                // (and not where the arm already is: a robot does not start
+                                // with its hand inside a person)
+                                let ctx = loop {
+                                    let mut ctx = random_context(&mut rng);
+                                    ctx.receiver = Vector2::new(rng.range(0.6, 1.6), rng.range(-0.5, 0.5));
+                                    let b = base_pose(&[start[0], start[1], start[2]]);
+                                    let r = b.transform_point(&nalgebra::Point3::new(ctx.receiver.x, ctx.receiver.y, 0.0));
+                                    let body = receiver_body(ctx.posture, [r.x, r.y], [start[0], start[1]]);
+                                    let clear = body.is_none_or(|o| {
+                                        collision::body(kin, &start)
+                                            .parts
+                                            .iter()
+                                            .all(|c| c.gap(&o.shape) > arm_cfg.margin)
+                                    });
+                                    if clear {
+                                        break ctx;
+                                    }
+                                };
                                 let world = random_world(&mut rng, kin, &start, clearance.margin, arm_cfg.margin);
                                 let checker = Checker {
                                     kin,
@@ -905,6 +927,11 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_cle
                                         world.obstacles
                                     ),
                                 };
+                                // HSR_PROPERTY_ONLY=K:C replays start pose K's case C alone
+                                if only.is_some_and(|o| o != (k, c)) {
+                                    tried += 1;
+                                    continue;
+                                }
                                 tried += 1;
                                 match checker.run_among(policy, dmp, &start, &ctx, &world, clearance, arm_cfg) {
                                     Outcome::Executed { .. } => {
@@ -961,7 +988,7 @@ fn random_furniture_random_receivers_random_starts_keep_the_base_and_the_arm_cle
     }
     assert_eq!(tried, cases, "every case was tried");
     assert!(
-        executed > 0 && blocked > 0,
+        only.is_some() || (executed > 0 && blocked > 0),
         "a test that exercises both: {executed} executed, {blocked} blocked"
     );
 }

@@ -125,6 +125,19 @@ impl Capsule {
         best - self.radius
     }
 
+    /// Whether it comes closer than `floor` to `shape`: its gap if so. A lower bound first
+    /// (the distance from the segment's middle, less half its length, is at most the least
+    /// distance from any of its points) spares most searches.
+    pub fn gap_below(&self, shape: &Shape, floor: f64) -> Option<f64> {
+        let half = 0.5 * (self.b - self.a).norm();
+        let lower = shape.distance(&(0.5 * (self.a + self.b))) - half - self.radius;
+        if lower >= floor {
+            return None;
+        }
+        let g = self.gap(shape);
+        (g < floor).then_some(g)
+    }
+
     fn moved(&self, t: &Isometry3<f64>) -> Capsule {
         Capsule {
             a: t.transform_point(&Point3::from(self.a)).coords,
@@ -212,6 +225,17 @@ fn nearest_self(b: &Body) -> (Part, &'static str, f64) {
         }
     }
     best
+}
+
+/// A self-collision pair closer than `floor`, if any.
+fn self_below(b: &Body, floor: f64) -> Option<(Part, &'static str, f64)> {
+    SELF_PAIRS.iter().find_map(|(part, with)| {
+        with.iter().find_map(|&i| {
+            b.parts[*part as usize]
+                .gap_below(&b.fixed[i].1, floor)
+                .map(|g| (*part, b.fixed[i].0, g))
+        })
+    })
 }
 
 /// The receiver's body as the arm keeps clear of it: from the context's posture and
@@ -338,12 +362,10 @@ impl ArmClearance<'_> {
         let self_floor = self.cfg.self_margin.min(nearest_self(&b0).2 - 1e-3);
         let scene_floor: Vec<[f64; 3]> = near
             .iter()
-            .map(|(o, receiver)| {
-                let mut f = [f64::INFINITY; 3];
-                for (k, part) in Part::ALL.into_iter().enumerate() {
-                    if !exempt(&b0, part, *receiver) {
-                        f[k] = self.cfg.margin.min(b0.parts[k].gap(&o.shape) - 1e-3);
-                    }
+            .map(|(o, _)| {
+                let mut f = [0.0; 3];
+                for (k, c) in b0.parts.iter().enumerate() {
+                    f[k] = self.cfg.margin.min(c.gap(&o.shape) - 1e-3);
                 }
                 f
             })
@@ -364,8 +386,7 @@ impl ArmClearance<'_> {
             }
             last = Some(b.parts);
             let at = t.get(k).copied().unwrap_or(0.0);
-            let (part, with, g) = nearest_self(&b);
-            if g < self_floor {
+            if let Some((part, with, g)) = self_below(&b, self_floor) {
                 return Err(PlanError::SelfCollision {
                     part: part.name(),
                     with,
@@ -375,11 +396,10 @@ impl ArmClearance<'_> {
             }
             for ((o, receiver), floor) in near.iter().zip(&scene_floor) {
                 for (i, part) in Part::ALL.into_iter().enumerate() {
-                    if floor[i].is_infinite() || exempt(&b, part, *receiver) {
+                    if exempt(&b, part, *receiver) {
                         continue;
                     }
-                    let g = b.parts[i].gap(&o.shape);
-                    if g < floor[i] {
+                    if let Some(g) = b.parts[i].gap_below(&o.shape, floor[i]) {
                         return Err(PlanError::ArmBlocked {
                             part: part.name(),
                             with: o.name.clone(),
@@ -504,6 +524,11 @@ mod tests {
             z: [0.0, 2.0],
         };
         assert!(c.gap(&post) < 0.0);
+        // the bound agrees with the search
+        assert_eq!(c.gap_below(&table, 0.05), None);
+        let g = c.gap_below(&table, 0.2).unwrap();
+        assert!((g - c.gap(&table)).abs() < 1e-12);
+        assert!(c.gap_below(&post, 0.0).is_some());
     }
 
     fn straight(k: &HsrKinematics, from: [f64; 5], to: [f64; 5]) -> (Vec<f64>, Vec<WholeBody>) {

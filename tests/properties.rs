@@ -755,13 +755,16 @@ impl Tally {
 /// none within the margin of where the base stands.
 /// The arm's least gap to the robot itself and to the scene and the receiver (but the
 /// hand and wrist within the exempt distance of `handover_point`), and what the nearer is.
+/// Gaps from this on are not searched for exactly (more than any margin).
+const GAP_CAP: f64 = 0.2;
+
 fn arm_gap_to(
     arm: &ArmClearance,
     q: &WholeBody,
     handover_point: Option<Vector3<f64>>,
 ) -> (f64, f64, String) {
     let b = collision::body(arm.kin, q);
-    let (part, with, self_gap) = collision::self_gap(arm.kin, q);
+    let (part, with, self_gap) = b.self_gap();
     let mut scene = (
         f64::INFINITY,
         format!("the robot's {with} ({})", part.name()),
@@ -777,8 +780,8 @@ fn arm_gap_to(
             if is_receiver && exempt && *p != collision::Part::UpperArm {
                 continue;
             }
-            let g = c.gap(&o.shape);
-            if g < scene.0 {
+            // (only gaps below the margins matter: larger ones are not searched for)
+            if let Some(g) = c.gap_below(&o.shape, scene.0.min(GAP_CAP)) {
                 scene = (g, format!("{} ({})", o.name, p.name()));
             }
         }

@@ -158,8 +158,10 @@ async fn scans_that_cannot_be_trusted_never_move_the_base() {
             },
         ),
     ];
-    // a hand-over point 0.9 m ahead: the base must move
-    let plan = straight_plan([0.9, 0.078, 0.7], 2.0, convert::stamp_now());
+    // a hand-over point 0.9 m ahead: the base must move (for a receiver 1.4 m away: the
+    // arm keeps clear of their body)
+    let mut plan = straight_plan([0.9, 0.078, 0.7], 2.0, convert::stamp_now());
+    plan.context.receiver_position.x = 1.4;
     let mut cases: Vec<(&str, Option<LaserScan>)> =
         bad.into_iter().map(|(w, s)| (w, Some(s))).collect();
     cases.push(("no scan at all", None));

@@ -22,6 +22,11 @@
 //! and `/handover/markers` (`visualization_msgs/msg/MarkerArray`: the planned hand path and
 //! hand-over point).
 //!
+//! Every plan's arm keeps `arm.self_margin` from the robot's own base, torso and head and
+//! `arm.margin` from the furniture of `arm.scene_file` (read with the parameters; a file
+//! that does not parse is refused by name) and the receiver's body
+//! (`hsr_handover::motion::collision`).
+//!
 //! Joint states and wrist wrenches are ordered by their header stamps: a repeated, late or
 //! reordered message is skipped (wrenches older than 0.1 s too); unstamped messages, or
 //! stamps more than 1 s off this node's clock (`use_sim_time` on one node only: warned

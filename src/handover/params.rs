@@ -629,11 +629,43 @@ mod tests {
                 Box::new(|p: &mut ExecutorParams| p.velocity_margin = f64::NAN),
                 "velocity_margin",
             ),
+            (
+                Box::new(|p: &mut ExecutorParams| p.arm.margin = -0.01),
+                "arm",
+            ),
+            (
+                Box::new(|p: &mut ExecutorParams| {
+                    p.arm.scene_file = "/nonexistent/scene.yaml".into()
+                }),
+                "arm.scene_file",
+            ),
         ] {
             let mut q = ExecutorParams::default();
             edit(&mut q);
             assert_eq!(q.task_config().unwrap_err().name, name);
         }
+    }
+
+    #[test]
+    fn a_scene_file_gives_the_arm_its_furniture_known_from_the_start() {
+        let dir = std::env::temp_dir().join(format!("hsr_scene_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("scene.yaml");
+        std::fs::write(
+            &file,
+            "obstacles:\n  - {name: table, box: {center: [1.0, 0.0], size: [0.4, 1.2], z: [0.7, 0.74]}}\n  - {name: chair, cylinder: {center: [0.6, 0.3], radius: 0.2, z: [0, 0.45]}, after_base_moved: 0.1}\n",
+        )
+        .unwrap();
+        let mut p = ExecutorParams::default();
+        p.arm.scene_file = file.display().to_string();
+        let cfg = p.task_config().unwrap();
+        let names: Vec<&str> = cfg.scene.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["table"]);
+        std::fs::write(&file, "obstacles: [{name: x, sphere: {}}]").unwrap();
+        let e = p.task_config().unwrap_err();
+        assert_eq!(e.name, "arm.scene_file");
+        assert!(e.reason.contains("scene.yaml"), "{}", e.reason);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -213,6 +213,13 @@ pub fn self_gap(kin: &HsrKinematics, q: &WholeBody) -> (Part, &'static str, f64)
     nearest_self(&body(kin, q))
 }
 
+impl Body {
+    /// The nearest self-collision pair: (part, body part, gap in m).
+    pub fn self_gap(&self) -> (Part, &'static str, f64) {
+        nearest_self(self)
+    }
+}
+
 fn nearest_self(b: &Body) -> (Part, &'static str, f64) {
     let mut best = (Part::Hand, "base", f64::INFINITY);
     for (part, with) in SELF_PAIRS {

@@ -170,13 +170,23 @@ impl World {
     /// `motion::collision`) and the obstacles there now or the robot's own base, torso and
     /// head: (m; negative: they touch), the part and what it is near.
     pub fn arm_clearance(&self, kin: &HsrKinematics, q: &WholeBody) -> (f64, &'static str, String) {
+        self.arm_gap_below(kin, q, f64::INFINITY)
+    }
+
+    /// As [`World::arm_clearance`], but gaps of `cap` or more are not searched for (each
+    /// reads as `cap` or more): cheaper where only the near ones matter.
+    pub fn arm_gap_below(
+        &self,
+        kin: &HsrKinematics,
+        q: &WholeBody,
+        cap: f64,
+    ) -> (f64, &'static str, String) {
         let b = collision::body(kin, q);
-        let (part, with, g) = collision::self_gap(kin, q);
+        let (part, with, g) = b.self_gap();
         let mut best = (g, part.name(), format!("the robot's {with}"));
         for o in self.present() {
             for (p, c) in collision::Part::ALL.iter().zip(&b.parts) {
-                let g = c.gap(&o.shape);
-                if g < best.0 {
+                if let Some(g) = c.gap_below(&o.shape, best.0.min(cap)) {
                     best = (g, p.name(), o.name.clone());
                 }
             }
@@ -186,7 +196,7 @@ impl World {
 
     /// What the arm touches (itself or the world) and how deep, if anything.
     pub fn arm_contact(&self, kin: &HsrKinematics, q: &WholeBody) -> Option<(String, f64)> {
-        let (g, part, with) = self.arm_clearance(kin, q);
+        let (g, part, with) = self.arm_gap_below(kin, q, 0.0);
         (g < 0.0).then(|| (format!("the {part} touches {with}"), -g))
     }
 }

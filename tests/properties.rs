@@ -369,6 +369,7 @@ impl Checker<'_> {
     /// laser's scan from the start (REP 117 ranges, the HSR's 721 beams) and plans keeping
     /// the base clear; the base's planned footprint never comes nearer than the margin (less
     /// the beams' spacing) to anything the laser sees, nor touches anything at all.
+    #[allow(clippy::too_many_arguments)]
     fn run_among(
         &self,
         policy: &LinearPolicy,

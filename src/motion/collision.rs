@@ -456,6 +456,19 @@ mod tests {
         HsrKinematics::default_model()
     }
 
+    fn table(center: [f64; 2], size: [f64; 2], z: [f64; 2]) -> Obstacle {
+        Obstacle {
+            name: "table".into(),
+            shape: Shape::Box {
+                center,
+                size,
+                yaw: 0.0,
+                z,
+            },
+            after_base_moved: None,
+        }
+    }
+
     #[test]
     fn the_torso_and_head_dimensions_match_the_urdf() {
         let robot = urdf_rs::read_from_string(crate::motion::kinematics::DEFAULT_URDF).unwrap();
@@ -555,17 +568,7 @@ mod tests {
     fn a_path_through_a_table_is_refused_with_its_name_and_a_path_over_it_passes() {
         let k = kin();
         let cfg = ArmConfig::default();
-        let table = Obstacle {
-            name: "table".into(),
-            shape: Shape::Box {
-                center: [0.75, 0.0],
-                size: [0.5, 1.2],
-                yaw: 0.0,
-                z: [0.68, 0.72],
-            },
-            after_base_moved: None,
-        };
-        let scene = [table];
+        let scene = [table([0.75, 0.0], [0.5, 1.2], [0.68, 0.72])];
         let clear = ArmClearance {
             kin: &k,
             cfg: &cfg,
@@ -644,17 +647,7 @@ mod tests {
     #[test]
     fn a_point_in_a_table_top_is_lifted_over_it_and_one_beside_it_is_not() {
         let cfg = ArmConfig::default();
-        let table = Obstacle {
-            name: "table".into(),
-            shape: Shape::Box {
-                center: [0.9, 0.0],
-                size: [0.6, 1.0],
-                yaw: 0.0,
-                z: [0.70, 0.74],
-            },
-            after_base_moved: None,
-        };
-        let scene = [table];
+        let scene = [table([0.9, 0.0], [0.6, 1.0], [0.70, 0.74])];
         let (p, name) = lift_over(&scene, &Vector3::new(0.8, 0.0, 0.7), &cfg).unwrap();
         assert_eq!(name, "table");
         assert!((p.z - (0.74 + 0.05 + HAND_RADIUS + LIFT_SLACK)).abs() < 1e-12);

@@ -434,7 +434,7 @@ pub fn plan_keeping_clear(
         // (a shortened plan that fails is only one try less)
         if let Ok(p) = plan_from_any_start(kin, &c, start, goal_base, receiver_base, dmp, fragility)
         {
-            if clear.is_some_and(|c| c.check_points(&p.t, &p.q).is_ok()) && arm_check(&p).is_ok() {
+            if base_check(&p).is_ok() && arm_check(&p).is_ok() {
                 return Ok((p, Shortening::Cost(factor)));
             }
         }

@@ -27,6 +27,7 @@ use hsr_handover_msgs::{
     nav_msgs::Odometry,
     sensor_msgs::JointState,
     std_msgs::{Header, String as StringMsg},
+    visualization_msgs::MarkerArray,
 };
 use hsr_handover_nodes::{
     convert::stamp_now,
@@ -45,6 +46,8 @@ struct Outcome {
     statuses: Vec<String>,
     /// Least distance of the base's footprint to the furniture it could touch (m).
     min_clearance: f64,
+    /// The furniture the executor drew with its last plan's markers (ns `scene`).
+    scene_markers: Vec<String>,
     /// Least gap of the arm to the furniture or the robot itself (collision model, from the
     /// joint states and the odometry; m) and what it was near.
     arm_gap: f64,
@@ -85,6 +88,10 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         .unwrap();
     let odom = collect(
         t.subscription::<Odometry>("/omni_base_controller/wheel_odom", qos::reliable(10))
+            .unwrap(),
+    );
+    let markers = collect(
+        t.subscription::<MarkerArray>("/handover/markers", qos::reliable(10))
             .unwrap(),
     );
     let joints = collect(
@@ -186,6 +193,18 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
             }
         }
     }
+    let scene_markers: Vec<String> = markers
+        .lock()
+        .unwrap()
+        .last()
+        .map(|(_, m)| {
+            m.markers
+                .iter()
+                .filter(|k| k.ns == "scene")
+                .map(|k| k.text.clone())
+                .collect()
+        })
+        .unwrap_or_default();
     for n in [robot, exec, policy] {
         n.abort();
     }
@@ -220,6 +239,7 @@ async fn run(name: &str, domain: u16, receiver_timeout: f64) -> Outcome {
         min_clearance,
         arm_gap,
         arm_near,
+        scene_markers,
     }
 }
 
@@ -282,4 +302,10 @@ async fn a_sitting_receiver_behind_a_table_is_handed_the_object_over_it() {
         o.arm_gap,
         o.arm_near
     );
+    // an operator sees the furniture the executor knows with its plan (RViz, Foxglove)
+    let known: Vec<String> = furniture::table(0.7, 0.078)
+        .into_iter()
+        .map(|o| o.name)
+        .collect();
+    assert_eq!(o.scene_markers, known);
 }

@@ -20,7 +20,7 @@
 //! their `follow_joint_trajectory` actions: a rejected or failed goal aborts the hand-over
 //! with the controller's reason), `/handover/status` (`hsr_handover_msgs/msg/ExecutionStatus`)
 //! and `/handover/markers` (`visualization_msgs/msg/MarkerArray`: the planned hand path and
-//! hand-over point).
+//! hand-over point, ns `handover`; the furniture of `arm.scene_file`, ns `scene`).
 //!
 //! Every plan's arm keeps `arm.self_margin` from the robot's own base, torso and head and
 //! `arm.margin` from the furniture of `arm.scene_file` (read with the parameters; a file
@@ -43,6 +43,7 @@ use hsr_handover::{
     motion::{
         executor::JointPlan,
         kinematics::{HsrKinematics, ARM_JOINTS},
+        scene::{Obstacle, Shape},
     },
     perception::posture::Posture,
 };
@@ -52,7 +53,7 @@ use hsr_handover_msgs::{
         FollowJointTrajectory, FollowJointTrajectoryFeedback, FollowJointTrajectoryGoal,
         FollowJointTrajectoryResult,
     },
-    geometry_msgs::{Pose, Quaternion, Vector3 as V3, WrenchStamped},
+    geometry_msgs::{Point, Pose, Quaternion, Vector3 as V3, WrenchStamped},
     hsr_handover_msgs::{
         ExecuteHandover, ExecuteHandoverFeedback, ExecuteHandoverGoal, ExecuteHandoverResult,
         ExecutionStatus, HandoverEpisode, HandoverPlan, HandoverRating, HandoverTask as TaskMsg,
@@ -343,7 +344,9 @@ struct Io {
 }
 
 impl Io {
-    fn execute(&mut self, mut commands: Vec<Command>) {
+    /// Sends the task's commands; `scene` is the furniture the arm knows (drawn with each
+    /// plan's markers).
+    fn execute(&mut self, mut commands: Vec<Command>, scene: &[Obstacle]) {
         // The controllers' commands go out first, in their order; status, markers, logs
         // and feedback after them (each publish takes its time, and the robot should not
         // wait for telemetry).
@@ -406,7 +409,7 @@ impl Io {
                         self.log.warn(format!("status publish failed: {e}"));
                     }
                 }
-                Command::Planned(plan) => self.markers(&plan),
+                Command::Planned(plan) => self.markers(&plan, scene),
                 Command::Episode(e) => {
                     if let Err(e) = self.episodes.publish(*e) {
                         self.log.error(format!("episode publish failed: {e}"));
@@ -421,7 +424,7 @@ impl Io {
         }
     }
 
-    fn markers(&self, plan: &JointPlan) {
+    fn markers(&self, plan: &JointPlan, scene: &[Obstacle]) {
         let header = Header::new("odom", self.clock.stamp());
         let unit = Quaternion {
             x: 0.0,
@@ -454,7 +457,7 @@ impl Io {
             ..Default::default()
         };
         let goal = Marker {
-            header,
+            header: header.clone(),
             ns: "handover".into(),
             id: 1,
             r#type: Marker::SPHERE,
@@ -476,8 +479,52 @@ impl Io {
             },
             ..Default::default()
         };
+        // the furniture the arm keeps clear of (arm.scene_file), translucent
+        let furniture = scene.iter().enumerate().map(|(i, o)| {
+            let [lo, hi] = o.shape.z_span();
+            let (kind, center, yaw, size) = match &o.shape {
+                Shape::Box {
+                    center, size, yaw, ..
+                } => (Marker::CUBE, center, *yaw, [size[0], size[1]]),
+                Shape::Cylinder { center, radius, .. } => {
+                    (Marker::CYLINDER, center, 0.0, [2.0 * radius, 2.0 * radius])
+                }
+            };
+            Marker {
+                header: header.clone(),
+                ns: "scene".into(),
+                id: i as i32,
+                r#type: kind,
+                action: Marker::ADD,
+                pose: Pose {
+                    position: Point {
+                        x: center[0],
+                        y: center[1],
+                        z: 0.5 * (lo + hi),
+                    },
+                    orientation: Quaternion {
+                        z: (0.5 * yaw).sin(),
+                        w: (0.5 * yaw).cos(),
+                        ..unit
+                    },
+                },
+                scale: V3 {
+                    x: size[0],
+                    y: size[1],
+                    z: hi - lo,
+                },
+                color: ColorRGBA {
+                    r: 0.6,
+                    g: 0.6,
+                    b: 0.6,
+                    a: 0.4,
+                },
+                text: o.name.clone(),
+                ..Default::default()
+            }
+        });
         let _ = self.markers.publish(MarkerArray {
-            markers: vec![path, goal],
+            markers: [path, goal.clone()].into_iter().chain(furniture).collect(),
         });
     }
 }
@@ -710,12 +757,15 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
         running: String::new(),
     };
     let mut task = HandoverTask::new(cfg, kin);
-    io.execute(vec![Command::Task {
-        active: false,
-        id: String::new(),
-        fragility: 0.0,
-        counter_present: false,
-    }]);
+    io.execute(
+        vec![Command::Task {
+            active: false,
+            id: String::new(),
+            fragility: 0.0,
+            counter_present: false,
+        }],
+        &[],
+    );
     io.log.info(format!(
         "hand-over action on {} ({} mode, {} interface): hand speed {:.2} m/s near the receiver, {:.2} m/s far{}",
         node.resolve(&p.action_name),
@@ -870,7 +920,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 vec![]
             }
         };
-        io.execute(cmds);
+        io.execute(cmds, &task.config().scene);
         if let Some(c) = pending.take() {
             match task.reconfigure(*c) {
                 Ok(()) => io.log.info("new parameters in effect"),

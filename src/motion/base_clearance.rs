@@ -609,18 +609,20 @@ mod tests {
         let o = wall_at_x(wall_x);
         let clear = BaseClearance::new(&o, &ClearanceConfig::default());
         assert!(clear.check_points(&free.t, &free.q).is_err());
-        let (short, how) = plan_keeping_clear(
-            &kin,
-            &cfg,
-            &start,
-            &goal,
-            None,
-            &dmp,
-            0.0,
-            Some(&clear),
-            None,
-        )
-        .expect("the arm reaches the rest");
+        let plan_among = |clear: &BaseClearance| {
+            plan_keeping_clear(
+                &kin,
+                &cfg,
+                &start,
+                &goal,
+                None,
+                &dmp,
+                0.0,
+                Some(clear),
+                None,
+            )
+        };
+        let (short, how) = plan_among(&clear).expect("the arm reaches the rest");
         assert!(matches!(how, Shortening::Cost(_)), "{how}");
         clear.check_points(&short.t, &short.q).unwrap();
         assert!(travel(&short) < driven, "{} < {driven}", travel(&short));
@@ -628,18 +630,7 @@ mod tests {
         // a wall right in front: nothing passes, the refusal says blocked
         let o = wall_at_x(HSR_FOOTPRINT_RADIUS + 0.12);
         let clear = BaseClearance::new(&o, &ClearanceConfig::default());
-        let e = plan_keeping_clear(
-            &kin,
-            &cfg,
-            &start,
-            &goal,
-            None,
-            &dmp,
-            0.0,
-            Some(&clear),
-            None,
-        )
-        .unwrap_err();
+        let e = plan_among(&clear).unwrap_err();
         assert!(e.to_string().starts_with("blocked:"), "{e}");
         // the retreat's base stays where a wall is in the way
         let back = whole_body([-0.5, 0.0, 0.0], NamedPose::Carry.arm());

@@ -361,6 +361,9 @@ impl std::fmt::Display for Shortening {
     }
 }
 
+/// How many times a lift over a thing is raised before the plan gives up.
+const LIFT_TRIES: usize = 3;
+
 /// Plans a hand-over motion ([`plan_from_any_start`]) whose base keeps `clear`'s margin
 /// (none: unchecked), shortening the base part if it must (see the module), and whose arm
 /// keeps `arm`'s clearances ([`collision`](super::collision); none: unchecked). The plan
@@ -400,20 +403,37 @@ pub fn plan_keeping_clear(
             return None;
         }
         via[0] = (via[0] + need - hand).min(upper);
-        let p = plan_through(
-            kin,
-            cfg,
-            start,
-            "the arm lifted over it",
-            via,
-            goal_base,
-            receiver_base,
-            dmp,
-            fragility,
-        )
-        .ok()?;
-        (base_check(&p).is_ok() && arm_check(&p).is_ok())
-            .then(|| (p, Shortening::LiftedOver(with.clone())))
+        // The DMP's shape may dip on its way from the lifted arm to the point: a plan that
+        // still comes too near the same thing lifts the arm higher by twice the shortfall
+        // (the dip is mid-way between the lifted arm and the point), a few times at most.
+        for _ in 0..LIFT_TRIES {
+            let p = plan_through(
+                kin,
+                cfg,
+                start,
+                "the arm lifted over it",
+                via,
+                goal_base,
+                receiver_base,
+                dmp,
+                fragility,
+            )
+            .ok()?;
+            base_check(&p).ok()?;
+            match arm_check(&p) {
+                Ok(()) => return Some((p, Shortening::LiftedOver(with.clone()))),
+                Err(PlanError::ArmBlocked {
+                    with: again,
+                    gap,
+                    margin,
+                    ..
+                }) if &again == with && via[0] < upper => {
+                    via[0] = (via[0] + 2.0 * (margin - gap) + 0.01).min(upper);
+                }
+                Err(_) => return None,
+            }
+        }
+        None
     };
     // the configured plan's own refusal stands
     let first = plan_from_any_start(kin, cfg, start, goal_base, receiver_base, dmp, fragility)?;

@@ -60,6 +60,7 @@ fn bench(c: &mut Criterion) {
             receiver: Vector2::new(receiver.x, receiver.y),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         let learned = policy.plan(&dmp, &ctx).expect("the policy plans").dmp;
         let name = format!("policy's plan from rest, {name} at 1 m");

@@ -46,6 +46,7 @@ fn contexts(policy: &LinearPolicy) -> Vec<HandoverContext> {
                     ),
                     fragility: 0.0,
                     counter: false,
+                    body: Default::default(),
                 });
             }
         }

@@ -25,7 +25,7 @@ use hsr_handover::{
         limiters::SeparationZone,
         poses::NamedPose,
     },
-    perception::posture::Posture,
+    perception::{anthropometry::Body, posture::Posture},
     policy::{context::HandoverContext, exploration::Exploration, upper_level::LinearPolicy},
     rng::Rng,
     robot::{
@@ -89,12 +89,32 @@ fn start_pose(kin: &HsrKinematics, rng: &mut Rng, k: usize) -> WholeBody {
     q
 }
 
-fn random_context(rng: &mut Rng) -> HandoverContext {
+/// A receiver anywhere, as the thesis' context knows them (no body).
+fn thesis_context(rng: &mut Rng) -> HandoverContext {
     HandoverContext {
         posture: Posture::KNOWN[(rng.next_u64() % Posture::KNOWN.len() as u64) as usize],
         receiver: Vector2::new(rng.range(0.4, 3.0), rng.range(-1.5, 1.5)),
         fragility: rng.uniform(),
         counter: rng.uniform() < 0.5,
+        body: Body::UNKNOWN,
+    }
+}
+
+/// A receiver anywhere, of any size: a quarter of unknown body, a quarter with only a
+/// stature (some beyond the 1.0-2.0 m trained for), half seen whole (a head on a seat or
+/// bed from a low stool to a high hospital bed).
+fn random_context(rng: &mut Rng) -> HandoverContext {
+    let c = thesis_context(rng);
+    HandoverContext {
+        body: match rng.next_u64() % 4 {
+            0 => Body::UNKNOWN,
+            1 => Body {
+                stature: Some(rng.range(0.8, 2.3)),
+                head_height: None,
+            },
+            _ => Body::of(c.posture, rng.range(0.9, 2.1), rng.range(0.3, 0.8)),
+        },
+        ..c
     }
 }
 
@@ -544,8 +564,9 @@ fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
     let (seed, k) = (2026, 40);
     let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37));
     let start = start_pose(&kin, &mut rng, k);
-    let _ = random_context(&mut rng);
-    let ctx = random_context(&mut rng);
+    // (recorded before contexts had a body)
+    let _ = thesis_context(&mut rng);
+    let ctx = thesis_context(&mut rng);
     assert_eq!(ctx.posture, Posture::Lying, "the recorded case");
     let checker = Checker {
         kin: &kin,
@@ -1018,6 +1039,7 @@ fn the_policy_never_answers_with_a_point_behind_the_robot() {
             receiver: Vector2::new(1.0, 0.078),
             fragility,
             counter: false,
+            body: Default::default(),
         };
         policy.motion(&inside).unwrap().tau.unwrap()
     };
@@ -1030,6 +1052,7 @@ fn the_policy_never_answers_with_a_point_behind_the_robot() {
                         receiver: Vector2::new(-3.0 + 0.2 * ix as f64, -3.0 + 0.2 * iy as f64),
                         fragility,
                         counter,
+                        body: Default::default(),
                     };
                     match policy.plan(&dmp, &ctx) {
                         Ok(p) => {

@@ -197,8 +197,9 @@ async fn rclpy_runs_a_handover_through_the_action_with_the_built_interface_packa
 /// `posture` topics, `body_<id>` / `head_<id>` frames on `/tf` in `odom`, with
 /// `hri_msgs` and `tf2_msgs` built by rosidl from `tests/ros_pkgs`) drives the suite to a
 /// completed hand-over: the context estimator on `input: ros4hri` follows the bodies as
-/// they appear, picks the nearest, places it through the fake HSR's TF tree, and the goal
-/// sent from rclpy ends HANDED_OVER.
+/// they appear, picks the nearest (a 1.2 m child), places it through the fake HSR's TF tree,
+/// measures their stature from the head frame, the policy plans at the child's height
+/// (0.588 of stature, not the adult's 1.0 m), and the goal sent from rclpy ends HANDED_OVER.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_rclpy_ros4hri_detector_drives_a_handover() {
     assert!(

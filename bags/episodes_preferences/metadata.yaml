@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 59000000000
   starting_time:
-    nanoseconds_since_epoch: 9700000000
+    nanoseconds_since_epoch: 9650000000
   message_count: 60
   topics_with_message_count:
   - topic_metadata:
@@ -35,7 +35,7 @@ rosbag2_bagfile_information:
   files:
   - path: episodes_preferences_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 9700000000
+      nanoseconds_since_epoch: 9650000000
     duration:
       nanoseconds: 59000000000
     message_count: 60

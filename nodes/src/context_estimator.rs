@@ -403,6 +403,10 @@ pub fn context_msg(p: &Params, e: &Estimate) -> ReceiverContext {
         receiver: nalgebra::Vector2::new(pos[0], pos[1]),
         fragility: p.fragility,
         counter: p.counter_present,
+        body: hsr_handover::policy::context::Body {
+            stature: e.stature,
+            head_height: e.head_height,
+        },
     }
     .vector()
     .map(|c| c.to_vec())

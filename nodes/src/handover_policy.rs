@@ -4,7 +4,8 @@
 //! `/handover/task` (`hsr_handover_msgs/msg/HandoverTask`, transient-local) and publishes
 //! `/handover/plan` (`hsr_handover_msgs/msg/HandoverPlan`, reliable) for the active task
 //! whenever the context calls for a new motion: a new task, the posture changed or the
-//! receiver moved more than `replan_distance`. The task gives the object's fragility and
+//! receiver moved more than `replan_distance` (or the estimate of their stature or head
+//! height did: the context's `stature` / `head_height` entries). The task gives the object's fragility and
 //! the counter; the plan carries the task's id. The plan is the policy's mean
 //! `a + A phi(c)` applied to the demonstrated DMP (`hsr_handover::policy::upper_level`).
 //! Without an active task nothing is planned (`plan_without_task: true` plans for every
@@ -22,8 +23,11 @@ use std::{path::PathBuf, pin::pin};
 
 use futures::StreamExt;
 use hsr_handover::{
-    perception::posture::Posture, policy::context::HandoverContext,
-    policy::exploration::Exploration, policy::upper_level::LinearPolicy, rng::Rng,
+    perception::posture::Posture,
+    policy::context::{body_from_labelled, HandoverContext},
+    policy::exploration::Exploration,
+    policy::upper_level::LinearPolicy,
+    rng::Rng,
     skill::dmp::PositionDmp,
 };
 use hsr_handover_msgs::{
@@ -182,9 +186,13 @@ fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<HandoverCont
         receiver: Vector2::new(msg.receiver_position.x, msg.receiver_position.y),
         fragility: msg.fragility,
         counter: msg.counter_present,
+        body: Default::default(),
     };
+    // the message's own fields first (their errors name them), then the body its context
+    // vector carries
     ctx.validate().map_err(|e| e.to_string())?;
-    Ok(ctx)
+    let body = body_from_labelled(&msg.context, &msg.context_labels).map_err(|e| e.to_string())?;
+    Ok(HandoverContext { body, ..ctx })
 }
 
 fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance: f64) -> bool {
@@ -195,6 +203,12 @@ fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance:
                 || (l.receiver - new.receiver).norm() > distance
                 || (l.fragility - new.fragility).abs() > 1e-6
                 || l.counter != new.counter
+                || {
+                    // the body as planned for: a stature or head height estimate that moved
+                    let (a, b) = (l.body.resolve(l.posture), new.body.resolve(new.posture));
+                    (a.stature - b.stature).abs() > distance
+                        || (a.head_height - b.head_height).abs() > distance
+                }
         }
     }
 }

@@ -70,8 +70,9 @@ fn improve_writes_a_new_version_that_loads_and_refuses_the_other_versions_episod
         policy.file.parent.as_deref(),
         report["parent_version"].as_str()
     );
-    // again from the new one: nothing in the bag is of its lineage's newest, but the
-    // shipped policy's episodes are its parent's: used
+    // again from the new one: the bag's second round was made by this very update
+    // (`handover simulate --learn` runs the update `handover improve` does, same defaults),
+    // so its episodes are the new policy's own and the first round's its parent's: all used
     let again = dir.join("again.yaml");
     let o = handover(&[
         "improve",
@@ -84,7 +85,7 @@ fn improve_writes_a_new_version_that_loads_and_refuses_the_other_versions_episod
     ]);
     assert!(o.status.success());
     let r2: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(r2["episodes_used"], 30);
+    assert_eq!(r2["episodes_used"], 60, "{r2:#}");
     assert_eq!(r2["parent_version"], report["version"]);
     // never over the policy it improves
     let before = std::fs::read(&out).unwrap();

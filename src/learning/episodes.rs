@@ -34,7 +34,11 @@ use hsr_handover_msgs::hsr_handover_msgs::{ExecuteHandoverResult as R, HandoverE
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::{io::bag::BagReader, perception::posture::Posture, policy::context::HandoverContext};
+use crate::{
+    io::bag::BagReader,
+    perception::posture::Posture,
+    policy::context::{body_from_labelled, HandoverContext},
+};
 
 /// The topic episodes are on.
 pub const EPISODE_TOPIC: &str = "/handover/episodes";
@@ -134,6 +138,8 @@ pub fn usable(
         receiver: Vector2::new(c.receiver_position.x, c.receiver_position.y),
         fragility: c.fragility,
         counter: c.counter_present,
+        body: body_from_labelled(&c.context, &c.context_labels)
+            .map_err(|e| format!("its context: {e}"))?,
     };
     context
         .validate()

@@ -709,6 +709,7 @@ mod tests {
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         }
     }
 

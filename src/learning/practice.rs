@@ -132,6 +132,7 @@ pub fn practice(
                 receiver: Vector2::from(member.position),
                 fragility: 0.0,
                 counter: false,
+                body: Default::default(),
             };
             if let Ok(mean) = policy.motion(&ctx) {
                 policy_distances.push((mean.goal - preference.point).norm());

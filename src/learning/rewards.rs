@@ -15,7 +15,10 @@
 //!
 //! Preferred hand-over position for a receiver at `(r_x, r_y)` (base_footprint):
 //! `p* = (r_x - reach(posture), r_y, height(posture))` — spec §2's targets for the training
-//! receiver at `(1.0, 0.078)` are reach 0.6/0.5/0.3 m and height 1.0/0.7/0.7 m.
+//! receiver at `(1.0, 0.078)` are reach 0.6/0.5/0.3 m and height 1.0/0.7/0.7 m. With
+//! `follow_body: true` the height is that of the receiver's body: the spec's for the 1.7 m
+//! adult, `0.588 S` standing, the seat plus `0.147 S` seated, the bed plus 0.1 m lying
+//! (`crate::perception::anthropometry`). The reach stays the posture's.
 //! Target duration `T* = T(posture) + fragility * fragility_extra_duration` (fragile or
 //! full object, frail receiver → slower). The counter is a box between robot and receiver,
 //! `x in [r_x - near, r_x - far]`, all `y`, top at `top`.
@@ -24,7 +27,8 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    learning::rehearsal::Rollout, perception::posture::Posture, policy::context::HandoverContext,
+    learning::rehearsal::Rollout, perception::anthropometry::height_shift,
+    perception::posture::Posture, policy::context::HandoverContext,
 };
 
 /// Preferred position and duration for one posture.
@@ -61,6 +65,11 @@ pub struct Targets {
     /// [`POSTURES`](crate::perception::posture::POSTURES) has one and nothing else is there.
     #[serde(flatten)]
     pub postures: std::collections::BTreeMap<String, PostureTarget>,
+    /// The heights above are the anchor adult's (1.7 m, a 0.45 m chair, a 0.6 m bed) and
+    /// follow each receiver's body (`crate::perception::anthropometry::height_shift`);
+    /// `false`: the same height for everyone of a posture (the thesis).
+    #[serde(default)]
+    pub follow_body: bool,
     /// Extra duration at fragility 1 (s).
     pub fragility_extra_duration: f64,
     pub counter: CounterGeometry,
@@ -107,7 +116,16 @@ impl Targets {
     /// Preferred hand-over position (base_footprint, m); `None` for an unknown posture.
     pub fn position(&self, c: &HandoverContext) -> Option<Vector3<f64>> {
         let t = self.for_posture(c.posture)?;
-        Some(Vector3::new(c.receiver.x - t.reach, c.receiver.y, t.height))
+        let dz = if self.follow_body {
+            height_shift(c.posture, t.height, c.body.resolve(c.posture))
+        } else {
+            0.0
+        };
+        Some(Vector3::new(
+            c.receiver.x - t.reach,
+            c.receiver.y,
+            t.height + dz,
+        ))
     }
 
     /// Target duration (s).
@@ -239,6 +257,7 @@ mod tests {
             .into_iter()
             .map(|(n, t)| (n.to_string(), t))
             .collect(),
+            follow_body: false,
             fragility_extra_duration: 8.0,
             counter: CounterGeometry {
                 near: 0.45,
@@ -257,6 +276,7 @@ mod tests {
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         assert!(
             (t.position(&c(Posture::Standing)).unwrap() - Vector3::new(0.4, 0.078, 1.0)).norm()
@@ -286,6 +306,7 @@ mod tests {
             receiver: Vector2::new(1.0, 0.0),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         let path = [Vector3::new(0.6, 0.0, 0.60), Vector3::new(0.9, 0.0, 0.1)];
         assert_eq!(t.counter_penetration(&c, &path), 0.0);

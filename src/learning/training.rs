@@ -22,7 +22,7 @@ use crate::{
     learning::rewards::{terms, RewardTerms, RewardWeights, Targets},
     motion::kinematics::{whole_body, HsrKinematics},
     perception::posture::Posture,
-    policy::context::{HandoverContext, CONTEXT_DIM, NUM_POSTURES},
+    policy::context::{Body, HandoverContext, CONTEXT_DIM, NUM_POSTURES},
     policy::domain::Domain,
     policy::upper_level::{FeatureMap, PolicyFile},
     rng::Rng,
@@ -151,6 +151,54 @@ pub struct ContextDistribution {
     pub counter_probability: f64,
     /// The training receiver position (evaluation contexts, final table).
     pub training_receiver: [f64; 2],
+    /// Receivers of every size (`None`: the body unknown, i.e. the thesis' 1.7 m adult).
+    #[serde(default)]
+    pub body: Option<BodyDistribution>,
+}
+
+/// The bodies the training draws (uniform): statures, and the seat or bed under them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyDistribution {
+    /// Standing height (m).
+    pub stature: [f64; 2],
+    /// Seat height of a seated receiver (m).
+    pub seat: [f64; 2],
+    /// Bed height of a lying receiver (m).
+    pub bed: [f64; 2],
+}
+
+impl BodyDistribution {
+    /// Checks that the ranges lie within the bodies a resolved context is kept to
+    /// ([`crate::perception::anthropometry`]): the policy is not trained on bodies it will
+    /// never be asked about, nor asked about bodies it was not trained on.
+    pub fn validate(&self) -> Result<(), String> {
+        use crate::perception::anthropometry::{BED_RANGE, SEAT_RANGE, STATURE_RANGE};
+        for (name, r, lim) in [
+            ("stature", self.stature, STATURE_RANGE),
+            ("seat", self.seat, SEAT_RANGE),
+            ("bed", self.bed, BED_RANGE),
+        ] {
+            if !(r[0] <= r[1] && r[0] >= lim[0] && r[1] <= lim[1]) {
+                return Err(format!(
+                    "contexts.body.{name}: [{}, {}] must be ordered and within [{}, {}] (src/perception/anthropometry.rs)",
+                    r[0], r[1], lim[0], lim[1]
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The body of a receiver of stature `s` in `posture` on a support at `u` in [0, 1] of
+    /// its range.
+    pub fn body(&self, posture: Posture, s: f64, u: f64) -> Body {
+        let support = match posture {
+            Posture::Sitting => self.seat[0] + (self.seat[1] - self.seat[0]) * u,
+            Posture::Lying => self.bed[0] + (self.bed[1] - self.bed[0]) * u,
+            _ => 0.0,
+        };
+        Body::of(posture, s, support)
+    }
 }
 
 /// Why training cannot run.
@@ -233,6 +281,9 @@ impl TrainConfig {
         let ordered = c.receiver_x[0] <= c.receiver_x[1] && c.receiver_y[0] <= c.receiver_y[1];
         if !ordered || !(0.0..=1.0).contains(&c.counter_probability) {
             return bad("contexts: ranges [min, max] and counter_probability in [0, 1]".into());
+        }
+        if let Some(b) = &c.body {
+            b.validate().map_err(TrainError::Invalid)?;
         }
         if self.iterations == 0 || self.samples_per_iteration < 2 || self.threads == 0 {
             return bad("iterations >= 1, samples_per_iteration >= 2, threads >= 1".into());
@@ -347,7 +398,8 @@ impl Trainer {
                 FeatureMap::Affine | FeatureMap::Quadratic => gain[(i, 0)] = p.initial_mean[i],
                 FeatureMap::PostureOnehot
                 | FeatureMap::PostureAffine
-                | FeatureMap::PostureInteraction => {
+                | FeatureMap::PostureInteraction
+                | FeatureMap::PostureBody => {
                     for j in 0..NUM_POSTURES {
                         gain[(i, j)] = p.initial_mean[i];
                     }
@@ -369,11 +421,17 @@ impl Trainer {
         let receiver = Vector2::new(u(rng, c.receiver_x), u(rng, c.receiver_y));
         let fragility = rng.uniform();
         let counter = rng.uniform() < c.counter_probability;
+        // drawn after the thesis' entries, so a config without bodies draws what it did
+        let body = c.body.map_or(Body::UNKNOWN, |b| {
+            let s = u(rng, b.stature);
+            b.body(posture, s, rng.uniform())
+        });
         HandoverContext {
             posture,
             receiver,
             fragility,
             counter,
+            body,
         }
     }
 
@@ -385,6 +443,7 @@ impl Trainer {
             receiver: Vector2::new(r[0], r[1]),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         })
     }
 
@@ -574,12 +633,14 @@ impl Trainer {
     /// The contexts the training draws its receivers from (the policy's domain).
     pub fn domain(&self) -> Domain {
         let c = &self.config.contexts;
+        let body = c.body.map(|b| ("stature".to_string(), b.stature));
         Domain(
             [
                 ("receiver_x".to_string(), c.receiver_x),
                 ("receiver_y".to_string(), c.receiver_y),
             ]
             .into_iter()
+            .chain(body)
             .collect(),
         )
     }
@@ -637,6 +698,37 @@ pub struct Generalisation {
     pub max_speed_limited_excess: f64,
     /// Contexts the executor refused.
     pub refused: usize,
+    /// `|z - z*|` of the hand-over point (m): how well its height follows the body.
+    pub max_height_error: f64,
+    pub mean_height_error: f64,
+}
+
+/// The mean policy for a receiver of one size (training receiver, fragility 0, no counter).
+#[derive(Debug)]
+pub struct BodyRow {
+    pub posture: Posture,
+    pub stature: f64,
+    /// Seat or bed height (m; 0 standing).
+    pub support: f64,
+    /// The receiver's shoulder height (m): the point must stay below it.
+    pub shoulder: f64,
+    pub eval: Evaluation,
+}
+
+impl BodyRow {
+    /// Height of the presented object (m).
+    pub fn height(&self) -> f64 {
+        self.eval
+            .rollout
+            .final_hand
+            .unwrap_or(self.eval.rollout.goal)
+            .z
+    }
+
+    /// `z - z*` (m).
+    pub fn height_error(&self) -> f64 {
+        self.height() - self.eval.target_position.z
+    }
 }
 
 /// Fragility 0 vs 1 at the training receiver, per posture.
@@ -695,6 +787,10 @@ impl Trainer {
             .into_iter()
             .collect::<Result<Vec<_>, _>>()?;
         let pos: Vec<f64> = evals.iter().map(|e| e.position_error()).collect();
+        let height: Vec<f64> = evals
+            .iter()
+            .map(|e| (e.rollout.final_hand.unwrap_or(e.rollout.goal).z - e.target_position.z).abs())
+            .collect();
         // the fastest the hand may move anywhere (far from the receiver)
         let allowed = self.model.executor.speed.speed_far * self.model.executor.velocity_margin;
         let mut dur = Vec::new();
@@ -727,7 +823,62 @@ impl Trainer {
                 .iter()
                 .filter(|e| e.rollout.refused.is_some() || e.out_of_domain)
                 .count(),
+            max_height_error: height.iter().copied().fold(0.0, f64::max),
+            mean_height_error: mean(&height),
         })
+    }
+
+    /// The mean policy for receivers of each of `statures` in every posture, on the
+    /// anchor's chair and bed, then on the lowest and highest seat and bed of the training
+    /// distribution at 1.7 m (the training receiver, fragility 0, no counter).
+    pub fn body_table(
+        &self,
+        policy: &GaussianPolicy,
+        statures: &[f64],
+    ) -> Result<Vec<BodyRow>, TrainError> {
+        use crate::perception::anthropometry::{
+            shoulder_height, ANCHOR_STATURE, NOMINAL_BED, NOMINAL_SEAT,
+        };
+        let dist = self.config.contexts.body.ok_or_else(|| {
+            TrainError::Invalid("contexts.body: the config trains for one body".into())
+        })?;
+        let mut cases = Vec::new();
+        for p in Posture::KNOWN {
+            let nominal = match p {
+                Posture::Sitting => NOMINAL_SEAT,
+                Posture::Lying => NOMINAL_BED,
+                _ => 0.0,
+            };
+            cases.extend(statures.iter().map(|s| (p, *s, nominal)));
+        }
+        for (p, r) in [(Posture::Sitting, dist.seat), (Posture::Lying, dist.bed)] {
+            cases.extend(r.map(|u| (p, ANCHOR_STATURE, u)));
+        }
+        let ctx = self.eval_contexts()[0];
+        let mut jobs = Vec::new();
+        for (p, s, u) in &cases {
+            let c = HandoverContext {
+                posture: *p,
+                body: Body::of(*p, *s, *u),
+                ..ctx
+            };
+            jobs.push((c, policy.mean(&self.phi(&c)?)));
+        }
+        self.evaluate_all(&jobs)
+            .into_iter()
+            .zip(cases)
+            .map(|(e, (posture, stature, support))| {
+                let e = e?;
+                let shoulder = shoulder_height(posture, e.context.body.resolve(posture));
+                Ok(BodyRow {
+                    posture,
+                    stature,
+                    support,
+                    shoulder,
+                    eval: e,
+                })
+            })
+            .collect()
     }
 
     /// Fragility 0 against 1 at the training receiver (no counter).
@@ -824,6 +975,68 @@ pub(crate) mod tests {
     }
     use super::*;
 
+    /// Issue 27's figures for the shipped policy (the README's table): the hand-over height
+    /// follows the anthropometric target within 3 cm over statures 1.0-2.0 m in every
+    /// posture and the seat and bed extremes, within 5 cm on held-out contexts (random
+    /// bodies, positions, objects), the thesis' 1.7 m adult points within 2 cm, and no
+    /// child or adult is handed anything above their shoulder.
+    #[test]
+    fn the_shipped_policy_scales_with_the_receiver() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let file = crate::policy::upper_level::LinearPolicy::load(
+            &root.join("params/models/handover_policy.yaml"),
+        )
+        .unwrap()
+        .file;
+        assert!(
+            file.a.iter().all(|v| *v == 0.0),
+            "the posture one-hot carries the offset"
+        );
+        let rows = file.a_matrix.len();
+        let gain = DMatrix::from_row_slice(
+            rows,
+            file.features.dim(),
+            &file.a_matrix.iter().flatten().copied().collect::<Vec<_>>(),
+        );
+        let policy = GaussianPolicy::new(gain, DMatrix::identity(rows, rows) * 1e-6).unwrap();
+        let trainer = Trainer::new(config(), dmp()).unwrap();
+        let statures = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0];
+        let table = trainer.body_table(&policy, &statures).unwrap();
+        assert_eq!(table.len(), 3 * statures.len() + 4);
+        for r in &table {
+            let at = format!("{:?} {:.2} m on {:.2} m", r.posture, r.stature, r.support);
+            assert!(
+                r.eval.rollout.refused.is_none() && !r.eval.out_of_domain,
+                "{at}: refused"
+            );
+            assert!(
+                r.height_error().abs() <= 0.03,
+                "{at}: {:.3} m off",
+                r.height_error()
+            );
+            if r.posture != Posture::Lying {
+                assert!(r.height() < r.shoulder, "{at}: above the shoulder");
+            }
+        }
+        for (p, z) in [
+            (Posture::Standing, 1.0),
+            (Posture::Sitting, 0.7),
+            (Posture::Lying, 0.7),
+        ] {
+            let adult = table
+                .iter()
+                .find(|r| r.posture == p && r.stature == 1.7 && r.support != 0.38)
+                .unwrap();
+            assert!(
+                (adult.height() - z).abs() <= 0.02,
+                "{p:?}: {:.3} m",
+                adult.height()
+            );
+        }
+        let held_out = trainer.generalisation(&policy, 60, 27).unwrap();
+        assert!(held_out.max_height_error <= 0.05, "{held_out:?}");
+    }
+
     pub(crate) fn config() -> TrainConfig {
         TrainConfig::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("params/training/train.yaml"))
             .unwrap()
@@ -858,17 +1071,23 @@ pub(crate) mod tests {
         assert!(bad.validate().is_err());
         let mask = c.policy.mask().unwrap().unwrap();
         let goal_x = c.policy.outputs.iter().position(|o| o == "goal_x").unwrap();
-        // goal: posture and receiver position, never fragility or counter
+        // goal: posture, receiver position and body, never fragility or counter
         let want: Vec<bool> = (0..c.policy.features.dim())
             .map(|f| {
                 let l = c.policy.features.feature_label(f).unwrap();
                 ["standing", "sitting", "lying", "receiver_x", "receiver_y"].contains(&l.as_str())
+                    || l.ends_with("*stature")
+                    || l.ends_with("*head_height")
             })
             .collect();
         assert_eq!(mask[goal_x], want);
         // per-posture counter slopes with the interaction features
         let mut pi = c.policy.clone();
         pi.features = FeatureMap::PostureInteraction;
+        // (which has no body entries)
+        for uses in pi.depends_on.values_mut() {
+            uses.retain(|u| !u.contains("stature") && !u.contains("head_height"));
+        }
         pi.depends_on.insert(
             "dw_".into(),
             vec!["posture".into(), "posture*counter".into()],

@@ -321,7 +321,12 @@ pub struct Estimate {
     /// Receiver box centre (or REP 155 body frame) in the robot frame (3-D source or
     /// ROS4HRI only).
     pub position: Option<[f64; 3]>,
-    /// The receiver's stature (m), from a REP 155 head frame seen while standing; `None`
+    /// The receiver's head frame height above the floor now (m): the median of the last
+    /// second of its REP 155 `head_<id>` frame; `None` without one (a box's top is not the
+    /// head of a seated or lying person).
+    pub head_height: Option<f64>,
+    /// The receiver's stature (m), from a REP 155 head frame or a 3-D box's top seen while
+    /// standing; `None`
     /// when not perceived.
     pub stature: Option<f64>,
     /// Stamp of the detection message the estimate came from.
@@ -638,6 +643,9 @@ pub struct ContextEstimator {
     /// median, kept while the receiver does not stand.
     stature_samples: VecDeque<(f64, f64)>,
     stature: Option<f64>,
+    /// `(t, head height)` over the last [`HEAD_WINDOW`] s.
+    head_samples: VecDeque<(f64, f64)>,
+    head: Option<f64>,
     disagree_since: Option<f64>,
     position: Option<[f64; 3]>,
     stamp: Time,
@@ -646,8 +654,28 @@ pub struct ContextEstimator {
     warnings: Vec<String>,
 }
 
-/// Window (s) of the head-frame measurements whose median is the stature.
-const STATURE_WINDOW: f64 = 2.0;
+/// Window (s) of the head-frame (or box top) measurements whose median is the stature:
+/// long, so that the sinking top of a sit-down or lie-down, still reported standing for a
+/// second or so, stays a minority of it (with 2 s, the sample bag's receiver who sits was
+/// measured 1.47 m instead of 1.75 m).
+const STATURE_WINDOW: f64 = 10.0;
+/// A 3-D box measures the stature only this slender (height over its larger horizontal
+/// extent; a standing adult's is about 3, the standing class starts at 1.65): a box already
+/// widening into a sit-down is not a standing body's.
+const STATURE_BOX_KAPPA: f64 = 2.2;
+/// Window (s) of the head-frame heights whose median is the head height.
+const HEAD_WINDOW: f64 = 1.0;
+
+/// Adds `(t, v)` to a window of `span` s and returns the window's median.
+fn windowed_median(samples: &mut VecDeque<(f64, f64)>, t: f64, v: f64, span: f64) -> f64 {
+    samples.push_back((t, v));
+    while samples.front().is_some_and(|(ts, _)| t - ts > span) {
+        samples.pop_front();
+    }
+    let mut v: Vec<f64> = samples.iter().map(|(_, s)| *s).collect();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
 
 /// Common camera resolutions (px), which a too-small configured image size is raised to.
 const RESOLUTIONS: [(f64, f64); 11] = [
@@ -700,6 +728,8 @@ impl ContextEstimator {
             sh: Source::new(),
             stature_samples: VecDeque::new(),
             stature: None,
+            head_samples: VecDeque::new(),
+            head: None,
             disagree_since: None,
             position: None,
             stamp: Time::default(),
@@ -918,6 +948,13 @@ impl ContextEstimator {
             self.position = Some(c.center);
             let size = [c.size[0].max(c.size[1]), c.size[2]];
             let occluded = self.s3.occluded(t, size, &self.p.evidence, [false, false]);
+            if self.reported == Posture::Standing
+                && !occluded
+                && size[1] >= STATURE_BOX_KAPPA * size[0]
+            {
+                // a standing person's box ends at the top of their head
+                self.add_stature(t, c.center[2] + c.size[2] / 2.0);
+            }
             let w = c.score.clamp(0.0, 1.0)
                 * if occluded {
                     self.p.evidence.occluded_weight
@@ -935,6 +972,19 @@ impl ContextEstimator {
         Ok(self.step(t, obs.map(|o| (o, span, true))))
     }
 
+    /// One measurement of the standing receiver's stature (m); implausible ones are dropped.
+    fn add_stature(&mut self, t: f64, s: f64) {
+        let [lo, hi] = crate::perception::anthropometry::PLAUSIBLE_STATURE;
+        if s.is_finite() && (lo..hi).contains(&s) {
+            self.stature = Some(windowed_median(
+                &mut self.stature_samples,
+                t,
+                s,
+                STATURE_WINDOW,
+            ));
+        }
+    }
+
     /// A different receiver (or none): nothing of the previous one's evidence applies, its
     /// posture is unknown until its own evidence says, its stature unknown.
     fn forget_receiver(&mut self) {
@@ -945,6 +995,8 @@ impl ContextEstimator {
         self.pending = None;
         self.stature = None;
         self.stature_samples.clear();
+        self.head_samples.clear();
+        self.head = None;
         self.reported = Posture::Unknown;
     }
 
@@ -1032,20 +1084,15 @@ impl ContextEstimator {
             // lying body must not count)
             let standing = self.reported == Posture::Standing
                 && b.posture.is_none_or(|p| p == Posture::Standing);
-            if let (Some(head), true) = (b.head_height, standing) {
-                let s = head / h.eye_height_fraction;
-                if s.is_finite() && (0.5..2.6).contains(&s) {
-                    self.stature_samples.push_back((t, s));
-                    while self
-                        .stature_samples
-                        .front()
-                        .is_some_and(|(ts, _)| t - ts > STATURE_WINDOW)
-                    {
-                        self.stature_samples.pop_front();
-                    }
-                    let mut v: Vec<f64> = self.stature_samples.iter().map(|(_, s)| *s).collect();
-                    v.sort_by(f64::total_cmp);
-                    self.stature = Some(v[v.len() / 2]);
+            if let Some(head) = b.head_height.filter(|h| h.is_finite()) {
+                self.head = Some(windowed_median(
+                    &mut self.head_samples,
+                    t,
+                    head,
+                    HEAD_WINDOW,
+                ));
+                if standing {
+                    self.add_stature(t, head / h.eye_height_fraction);
                 }
             }
         }
@@ -1255,6 +1302,12 @@ impl ContextEstimator {
             confidence,
             position: if self.located() { self.position } else { None },
             stature: self.stature,
+            // a head not seen for a while is not where it was
+            head_height: self
+                .head_samples
+                .back()
+                .filter(|(ts, _)| self.now - ts <= 2.0 * HEAD_WINDOW)
+                .and(self.head),
             stamp: self.stamp,
             receiver_id,
             status: self.status,
@@ -1488,6 +1541,87 @@ mod tests {
         assert_eq!(lie.iter().filter(|u| u.changed).count(), 1);
         assert_eq!(lie.last().unwrap().estimate.posture, Posture::Lying);
         assert_eq!(lie.last().unwrap().estimate.position.unwrap()[0], 1.2);
+    }
+
+    #[test]
+    fn a_standing_receivers_box_top_is_their_stature_kept_while_they_sit() {
+        let mut e = only_3d();
+        let child = [0.25, 0.4, 1.2];
+        // sitting first: a seated box's top is no stature
+        for k in 0..20 {
+            let t = k as f64 * 0.1;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, SIT)]))
+                .unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Sitting);
+        assert_eq!(e.estimate().stature, None);
+        for k in 20..60 {
+            let t = k as f64 * 0.1;
+            // 2 cm of box noise, and one wild box the median ignores
+            let noise = if k == 45 {
+                0.6
+            } else {
+                0.02 * ((k % 3) as f64 - 1.0)
+            };
+            let size = [child[0], child[1], child[2] + noise];
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, size)]))
+                .unwrap();
+        }
+        let est = e.estimate();
+        assert_eq!(est.posture, Posture::Standing);
+        let s = est.stature.expect("measured while standing");
+        assert!((s - 1.2).abs() <= 0.02, "{s}");
+        // boxes say nothing of the head
+        assert_eq!(est.head_height, None);
+        // they sit down again: the stature stays theirs
+        for k in 60..90 {
+            let t = k as f64 * 0.1;
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, SIT)]))
+                .unwrap();
+        }
+        assert_eq!(e.estimate().posture, Posture::Sitting);
+        assert_eq!(e.estimate().stature, Some(s));
+        // someone else: unknown again
+        for k in 90..100 {
+            let t = k as f64 * 0.1;
+            e.update_3d(t, &arr3(t, vec![d3("2", 1.0, 0.0, SIT)]))
+                .unwrap();
+        }
+        assert_eq!(e.estimate().stature, None);
+    }
+
+    /// Found by the demo from `go`: with a 2 s window the top of a box sinking into a
+    /// sit-down, still reported standing, made a 1.75 m receiver 1.47 m (and the seated
+    /// plan 3.4 cm low).
+    #[test]
+    fn a_sit_down_does_not_shrink_the_stature() {
+        let mut e = only_3d();
+        let (stand, sit) = ([0.35, 0.55, 1.75], SIT);
+        let mut t = 0.0;
+        let mut step = |e: &mut ContextEstimator, t: f64, size: [f64; 3]| {
+            e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, size)]))
+                .unwrap();
+        };
+        while t < 5.0 {
+            step(&mut e, t, stand);
+            t += 1.0 / 15.0;
+        }
+        // a 2 s sit-down: the box shrinks and widens
+        let t0 = t;
+        while t < t0 + 2.0 {
+            let f = (t - t0) / 2.0;
+            let size = [0, 1, 2].map(|i| stand[i] + f * (sit[i] - stand[i]));
+            step(&mut e, t, size);
+            t += 1.0 / 15.0;
+        }
+        while t < t0 + 5.0 {
+            step(&mut e, t, sit);
+            t += 1.0 / 15.0;
+        }
+        let est = e.estimate();
+        assert_eq!(est.posture, Posture::Sitting);
+        let s = est.stature.unwrap();
+        assert!((s - 1.75).abs() <= 0.02, "{s}");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! | concept | module |
 //! |---|---|
 //! | posture from bounding boxes | [`posture`] |
+//! | the receiver's body: heights as fractions of stature, the anchor adult | [`anthropometry`] |
 //! | receiver choice and id tracking | [`tracker`] |
 //! | the newest transform of each TF edge, and lookups through the tree | [`tf_buffer`] |
 //! | the base laser's scans read as REP 117 says | [`laser`] |
@@ -13,6 +14,7 @@
 //! | synthetic receivers and their detections (scenario bags) | [`scenario`] |
 //! | a family of varied cameras and timelines, tuned on part, reported on the rest | [`family`] |
 
+pub mod anthropometry;
 pub mod body_scenarios;
 pub mod estimation;
 pub mod family;

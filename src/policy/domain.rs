@@ -20,7 +20,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::context::{HandoverContext, CONTEXT_LABELS, RECEIVER_X, RECEIVER_Y};
+use super::context::{HandoverContext, CONTEXT_LABELS, RECEIVER_X, RECEIVER_Y, STATURE};
 
 /// A hand-over point must lie at least this far ahead of `base_footprint` (m): in front of
 /// the robot's chest, where the arm presents.
@@ -70,6 +70,9 @@ impl Domain {
         let clamp = |v: f64, i: usize| self.interval(i).map_or(v, |[lo, hi]| v.clamp(lo, hi));
         context.receiver.x = clamp(ctx.receiver.x, RECEIVER_X);
         context.receiver.y = clamp(ctx.receiver.y, RECEIVER_Y);
+        // a perceived stature outside the trained ones is served as the nearest trained one
+        // (the feature map keeps the head to the bodies trained for)
+        context.body.stature = ctx.body.stature.map(|s| clamp(s, STATURE));
         Inside {
             context,
             shift: ctx.receiver - context.receiver,
@@ -113,6 +116,7 @@ mod tests {
             receiver: Vector2::new(3.0, -0.5),
             fragility: 0.2,
             counter: false,
+            body: Default::default(),
         };
         let i = domain().inside(&ctx);
         assert_eq!(i.context.receiver, Vector2::new(1.2, -0.1));

@@ -134,6 +134,7 @@ mod tests {
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         let mean = p.mean_omega(&ctx).unwrap();
         let mut rng = Rng::new(7);

@@ -23,87 +23,106 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    policy::context::{ContextError, HandoverContext, CONTEXT_DIM, CONTEXT_LABELS, NUM_POSTURES},
+    perception::anthropometry::{anchor_head, ANCHOR_STATURE},
+    perception::posture::Posture,
+    policy::context::{
+        Body, ContextError, HandoverContext, CONTEXT_DIM, CONTEXT_LABELS, HEAD_HEIGHT,
+        NUM_POSTURES, STATURE, THESIS_DIM,
+    },
     policy::domain::{Domain, MIN_GOAL_X},
     skill::dmp::PositionDmp,
 };
 
-/// Feature maps `phi(c)`.
+/// Feature maps `phi(c)`. The thesis' maps use the first [`THESIS_DIM`] entries of `c`
+/// (posture, position, fragility, counter); `posture_body` adds the receiver's body.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FeatureMap {
     /// `[standing, sitting, lying]`.
     PostureOnehot,
-    /// `[standing, sitting, lying, receiver_x, receiver_y, fragility, counter]` = `c` itself
-    /// (the one-hot part already acts as a per-posture constant).
+    /// `[standing, sitting, lying, receiver_x, receiver_y, fragility, counter]`, the thesis'
+    /// context itself (the one-hot part already acts as a per-posture constant).
     PostureAffine,
-    /// `[1, c...]`.
+    /// `[1, c...]` over the thesis' context.
     Affine,
-    /// `[1, c..., upper triangle of c c^T]` over the continuous entries, plus one-hot.
+    /// `[1, c..., upper triangle of c c^T]` over the thesis' continuous entries, plus one-hot.
     Quadratic,
-    /// `c` itself followed by `onehot * receiver_x, onehot * receiver_y, onehot *
+    /// The thesis' context followed by `onehot * receiver_x, onehot * receiver_y, onehot *
     /// fragility, onehot * counter` (19): shared and per-posture slopes, so that e.g. the
     /// counter can change the lying motion without changing the standing one. Meant with a
     /// structure (`depends_on` in the training config) that picks the ones each output uses.
     PostureInteraction,
+    /// `posture_affine` followed by `onehot * (stature - 1.7)` and `onehot * (head_height -
+    /// the anchor adult's)` (13): the body, completed where not perceived
+    /// (`anthropometry::Body::resolve`), as per-posture deviations from the thesis' 1.7 m
+    /// adult, so an unknown body is planned for as that adult.
+    PostureBody,
 }
+
+/// Body entries of [`FeatureMap::PostureBody`], after the thesis' context.
+const BODY_LABELS: [&str; 2] = ["stature", "head_height"];
 
 impl FeatureMap {
     pub fn dim(self) -> usize {
+        const T: usize = THESIS_DIM;
         match self {
             FeatureMap::PostureOnehot => NUM_POSTURES,
-            FeatureMap::PostureAffine => CONTEXT_DIM,
-            FeatureMap::Affine => CONTEXT_DIM + 1,
+            FeatureMap::PostureAffine => T,
+            FeatureMap::Affine => T + 1,
             // products of the continuous entries, i <= j
             FeatureMap::Quadratic => {
-                let n = CONTEXT_DIM - NUM_POSTURES;
-                CONTEXT_DIM + 1 + n * (n + 1) / 2
+                let n = T - NUM_POSTURES;
+                T + 1 + n * (n + 1) / 2
             }
-            FeatureMap::PostureInteraction => {
-                CONTEXT_DIM + NUM_POSTURES * (CONTEXT_DIM - NUM_POSTURES)
-            }
+            FeatureMap::PostureInteraction => T + NUM_POSTURES * (T - NUM_POSTURES),
+            FeatureMap::PostureBody => T + NUM_POSTURES * BODY_LABELS.len(),
         }
     }
 
     /// Name of feature `f`: its context label (`standing`, …, `counter`), or
-    /// `<posture>*<label>` for an interaction; `None` for the maps with a constant or
+    /// `<posture>*<label>` for a per-posture copy; `None` for the maps with a constant or
     /// product features (affine, quadratic) and out of range.
     pub fn feature_label(self, f: usize) -> Option<String> {
         if f >= self.dim() {
             return None;
         }
+        let per_posture = |f: usize, labels: &[&str]| {
+            let k = (f - THESIS_DIM) / NUM_POSTURES;
+            let h = (f - THESIS_DIM) % NUM_POSTURES;
+            Some(format!("{}*{}", CONTEXT_LABELS[h], labels[k]))
+        };
         match self {
             FeatureMap::PostureOnehot | FeatureMap::PostureAffine => {
                 Some(CONTEXT_LABELS[f].to_string())
             }
-            FeatureMap::PostureInteraction if f < CONTEXT_DIM => {
+            FeatureMap::PostureInteraction | FeatureMap::PostureBody if f < THESIS_DIM => {
                 Some(CONTEXT_LABELS[f].to_string())
             }
             FeatureMap::PostureInteraction => {
-                let k = NUM_POSTURES + (f - CONTEXT_DIM) / NUM_POSTURES;
-                let h = (f - CONTEXT_DIM) % NUM_POSTURES;
-                Some(format!("{}*{}", CONTEXT_LABELS[h], CONTEXT_LABELS[k]))
+                per_posture(f, &CONTEXT_LABELS[NUM_POSTURES..THESIS_DIM])
             }
+            FeatureMap::PostureBody => per_posture(f, &BODY_LABELS),
             FeatureMap::Affine | FeatureMap::Quadratic => None,
         }
     }
 
     /// `phi(c)` for a context vector.
     pub fn phi(self, c: &[f64; CONTEXT_DIM]) -> DVector<f64> {
+        let t = &c[..THESIS_DIM];
         match self {
             FeatureMap::PostureOnehot => DVector::from_column_slice(&c[..NUM_POSTURES]),
-            FeatureMap::PostureAffine => DVector::from_column_slice(c),
+            FeatureMap::PostureAffine => DVector::from_column_slice(t),
             FeatureMap::Affine => {
-                let mut v = DVector::zeros(CONTEXT_DIM + 1);
+                let mut v = DVector::zeros(THESIS_DIM + 1);
                 v[0] = 1.0;
-                v.rows_mut(1, CONTEXT_DIM).copy_from_slice(c);
+                v.rows_mut(1, THESIS_DIM).copy_from_slice(t);
                 v
             }
             FeatureMap::Quadratic => {
                 let mut v = Vec::with_capacity(self.dim());
                 v.push(1.0);
-                v.extend_from_slice(c);
-                let cont = &c[NUM_POSTURES..];
+                v.extend_from_slice(t);
+                let cont = &t[NUM_POSTURES..];
                 for i in 0..cont.len() {
                     for j in i..cont.len() {
                         v.push(cont[i] * cont[j]);
@@ -113,9 +132,29 @@ impl FeatureMap {
             }
             FeatureMap::PostureInteraction => {
                 let mut v = Vec::with_capacity(self.dim());
-                v.extend_from_slice(c);
-                for k in NUM_POSTURES..CONTEXT_DIM {
-                    v.extend(c[..NUM_POSTURES].iter().map(|h| h * c[k]));
+                v.extend_from_slice(t);
+                for k in NUM_POSTURES..THESIS_DIM {
+                    v.extend(t[..NUM_POSTURES].iter().map(|h| h * t[k]));
+                }
+                DVector::from_vec(v)
+            }
+            FeatureMap::PostureBody => {
+                let mut v = Vec::with_capacity(self.dim());
+                v.extend_from_slice(t);
+                let posture = (0..NUM_POSTURES)
+                    .find(|i| c[*i] == 1.0)
+                    .map(|i| Posture::KNOWN[i])
+                    .unwrap_or(Posture::Unknown);
+                let known = |i: usize| Some(c[i]).filter(|v| v.is_finite());
+                let body = Body {
+                    stature: known(STATURE),
+                    head_height: known(HEAD_HEIGHT),
+                }
+                .resolve(posture);
+                let ds = body.stature - ANCHOR_STATURE;
+                let dh = body.head_height - anchor_head(posture, ANCHOR_STATURE);
+                for d in [ds, dh] {
+                    v.extend(t[..NUM_POSTURES].iter().map(|h| h * d));
                 }
                 DVector::from_vec(v)
             }
@@ -739,6 +778,7 @@ mod tests {
                     receiver: r,
                     fragility: 0.0,
                     counter: false,
+                    body: Default::default(),
                 })
                 .unwrap();
             assert!(
@@ -753,6 +793,7 @@ mod tests {
             receiver: r,
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         assert!(matches!(
             p.motion(&unknown),
@@ -768,6 +809,7 @@ mod tests {
             receiver: Vector2::new(1.0, 0.078),
             fragility: 0.0,
             counter: false,
+            body: Default::default(),
         };
         let t0 = p.motion(&ctx).unwrap().tau.unwrap();
         let t1 = p
@@ -835,20 +877,24 @@ mod tests {
 
     #[test]
     fn quadratic_features_have_the_declared_dimension() {
-        let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0];
+        // a standing receiver of unknown body
+        let c = [1.0, 0.0, 0.0, 1.0, 0.1, 0.5, 0.0, f64::NAN, f64::NAN];
         for f in [
             FeatureMap::PostureOnehot,
             FeatureMap::PostureAffine,
             FeatureMap::Affine,
             FeatureMap::Quadratic,
             FeatureMap::PostureInteraction,
+            FeatureMap::PostureBody,
         ] {
-            assert_eq!(f.phi(&c).len(), f.dim());
+            let phi = f.phi(&c);
+            assert_eq!(phi.len(), f.dim());
+            assert!(phi.iter().all(|v| v.is_finite()), "{f:?}");
         }
         let f = FeatureMap::PostureInteraction;
         let phi = f.phi(&c);
         // c itself, then standing's own copy of every continuous entry, the others zero
-        assert_eq!(phi.as_slice()[..7], c);
+        assert_eq!(phi.as_slice()[..7], c[..7]);
         assert_eq!(phi.as_slice()[7..10], [1.0, 0.0, 0.0]);
         assert_eq!(phi[7 + 3 * 2], 0.5);
         assert_eq!(
@@ -857,6 +903,27 @@ mod tests {
         );
         assert_eq!(f.feature_label(4).as_deref(), Some("receiver_y"));
         assert_eq!(f.feature_label(19), None);
+    }
+
+    #[test]
+    fn body_features_are_deviations_from_the_adult_and_zero_when_unknown() {
+        let f = FeatureMap::PostureBody;
+        let unknown = [0.0, 1.0, 0.0, 1.0, 0.1, 0.0, 1.0, f64::NAN, f64::NAN];
+        let phi = f.phi(&unknown);
+        assert_eq!(phi.as_slice()[..THESIS_DIM], unknown[..THESIS_DIM]);
+        assert!(phi.as_slice()[THESIS_DIM..].iter().all(|v| *v == 0.0));
+        // a standing child of 1.2 m: only standing's entries move, the head from the stature
+        let child = [1.0, 0.0, 0.0, 1.0, 0.1, 0.0, 0.0, 1.2, f64::NAN];
+        let phi = f.phi(&child);
+        let body = &phi.as_slice()[THESIS_DIM..];
+        assert!((body[0] + 0.5).abs() < 1e-12, "{body:?}");
+        let dh = 0.936 * 1.2 - 0.936 * 1.7;
+        assert!((body[3] - dh).abs() < 1e-3, "{body:?}");
+        assert_eq!([body[1], body[2], body[4], body[5]], [0.0; 4]);
+        assert_eq!(
+            f.feature_label(THESIS_DIM + 3 + 2).as_deref(),
+            Some("lying*head_height")
+        );
     }
 
     #[test]

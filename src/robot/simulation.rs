@@ -416,6 +416,7 @@ pub fn run(
                         receiver: Vector2::new(rel.x, rel.y),
                         fragility,
                         counter,
+                        body: Default::default(),
                     };
                     if let Ok(planned) = policy.plan_explored(dmp, &ctx, &scenario.exploration) {
                         let context = ReceiverContext {

@@ -360,7 +360,7 @@ def hsr(node, urdf):
        f"({got['points']} points), all within the URDF limits")
 
 
-def action(node):
+def action(node, may_take_early=False):
     from rclpy.action import ActionClient
     from hsr_handover_msgs.action import ExecuteHandover
     from hsr_handover_msgs.msg import HandoverPlan
@@ -395,7 +395,10 @@ def action(node):
         fail(f"outcome {r.outcome}: {r.reason}; phases {phases}")
     F = ExecuteHandover.Feedback
     want = [F.APPROACHING, F.PRESENTING, F.RELEASING, F.RETRACTING]
-    if [p for p in phases if p in want] != want:
+    seen = [p for p in phases if p in want]
+    # a receiver may take the object on its last, slow centimetres, before it is presented
+    early = may_take_early and seen == [F.APPROACHING, F.RELEASING, F.RETRACTING]
+    if seen != want and not early:
         fail(f"feedback phases {phases}, want them in the order {want}")
     ok(f"HANDED_OVER ({r.reason}): approach {r.approach_time:.2f} s, pull -> release {r.release_delay * 1000:.0f} ms, "
        f"total {r.total_time:.2f} s; feedback phases {phases}")
@@ -403,6 +406,7 @@ def action(node):
         fail(f"/handover/plan not echoed with the goal's fragility: {len(plans)} plans")
     ok(f"/handover/plan echoed: {len(plans)} plans, goal ({plans[-1].goal.x:.3f}, {plans[-1].goal.y:.3f}, "
        f"{plans[-1].goal.z:.3f}), tau {plans[-1].tau:.2f} s")
+    return plans
 
 
 def hri(node, x, y):
@@ -411,9 +415,11 @@ def hri(node, x, y):
     from hsr_handover_msgs.msg import HandoverPlan, ReceiverContext
     from tf2_msgs.msg import TFMessage
 
-    # (id, position in odom, posture, head height): the receiver, and a bystander 1.6 m
-    # farther who sits (the estimator must pick the nearest and keep its posture apart)
-    bodies = [("b7fa3", (x, y), BodyPosture.STANDING, 1.62),
+    # (id, position in odom, posture, head height): the receiver, a child of 1.2 m (head
+    # frame at eye height, 0.936 of stature), and a bystander 1.6 m farther who sits (the
+    # estimator must pick the nearest and keep its posture apart)
+    stature = 1.2
+    bodies = [("b7fa3", (x, y), BodyPosture.STANDING, 0.936 * stature),
               ("c2e01", (x + 1.6, y - 0.4), BodyPosture.SITTING, 1.15)]
     tracked = node.create_publisher(IdsList, "/humans/bodies/tracked", 10)
     postures = {b: node.create_publisher(BodyPosture, f"/humans/bodies/{b}/posture", 10) for b, *_ in bodies}
@@ -456,7 +462,20 @@ def hri(node, x, y):
     if abs(p.x - x) > 0.05 or abs(p.y - y) > 0.05:
         fail(f"receiver context at ({p.x:.3f}, {p.y:.3f}), the body is at ({x}, {y})")
     ok(f"receiver context from REP 155: standing at ({p.x:.3f}, {p.y:.3f}) in {c.header.frame_id}")
-    action(node)
+    plans = action(node, may_take_early=True)
+    # the child's context carries their stature, and the plan is at their height: the
+    # anthropometric target 0.588 of stature (src/perception/anthropometry.rs), not the
+    # adult's 1.0 m
+    labels = list(plans[-1].context.context_labels)
+    if "stature" not in labels:
+        fail(f"the plan's context has no stature entry: {labels}")
+    s = plans[-1].context.context[labels.index("stature")]
+    if not abs(s - stature) <= 0.05:
+        fail(f"the plan's context says stature {s:.3f} m, the body is {stature} m")
+    z = plans[-1].goal.z
+    if not abs(z - 0.588 * stature) <= 0.03:
+        fail(f"the plan presents at {z:.3f} m for a {stature} m child (target {0.588 * stature:.3f} m)")
+    ok(f"the plan is at the child's height: stature {s:.3f} m in the context, goal z {z:.3f} m")
 
 
 def set_param(node, target, name, value, expect):

@@ -27,7 +27,10 @@ float64 fragility
 # Whether a counter / table stands between robot and receiver (the motion is lifted over it).
 bool counter_present
 
-# The policy's context vector c, as fed to the upper-level policy pi(omega | c).
+# The policy's context vector c, as fed to the upper-level policy pi(omega | c): standing,
+# sitting, lying, receiver_x, receiver_y, fragility, counter, then the receiver's body,
+# stature and head_height (m above the floor; NaN = not perceived). Read entries by their
+# label: a context without the body entries is a receiver of unknown size.
 float64[] context
 
 # Names of the entries of context (same length as context).

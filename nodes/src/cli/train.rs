@@ -203,6 +203,12 @@ fn train(a: &ArgMatches) -> CmdResult {
     let contrast = trainer
         .speed_contrast(&trained.policy)
         .map_err(|e| e.to_string())?;
+    let bodies = match cfg.contexts.body {
+        Some(_) => trainer
+            .body_table(&trained.policy, &STATURES)
+            .map_err(|e| e.to_string())?,
+        None => vec![],
+    };
 
     let err = |label: &str| {
         table
@@ -309,6 +315,33 @@ fn train(a: &ArgMatches) -> CmdResult {
         general.speed_limited,
         general.max_speed_limited_excess * 100.0
     );
+    if !bodies.is_empty() {
+        println!(
+            "held-out contexts: hand-over height error mean {:.2} cm, max {:.2} cm",
+            general.mean_height_error * 100.0,
+            general.max_height_error * 100.0
+        );
+        println!(
+            "{:<9} {:>9} {:>10} {:>10} {:>10} {:>9} {:>11}",
+            "posture", "stature m", "support m", "target m", "height m", "error cm", "shoulder m"
+        );
+        for r in &bodies {
+            println!(
+                "{:<9} {:>9.2} {:>10.2} {:>10.3} {:>10.3} {:>9.2} {:>11.3}{}",
+                r.posture.name(),
+                r.stature,
+                r.support,
+                r.eval.target_position.z,
+                r.height(),
+                r.height_error() * 100.0,
+                r.shoulder,
+                match &r.eval.rollout.refused {
+                    Some(e) => format!("  REFUSED: {e}"),
+                    None => String::new(),
+                }
+            );
+        }
+    }
     for c in &contrast {
         println!(
             "fragility 1 vs 0, {}: duration {:.2} s vs {:.2} s = {:.2}x slower, path PWTD {:.2} cm",
@@ -327,6 +360,9 @@ fn train(a: &ArgMatches) -> CmdResult {
     );
     Ok(ExitCode::SUCCESS)
 }
+
+/// The statures of the body table `handover train` prints (m).
+const STATURES: [f64; 6] = [1.0, 1.2, 1.4, 1.6, 1.8, 2.0];
 
 fn train_synthetic(a: &ArgMatches) -> CmdResult {
     let dim = *a.get_one::<usize>("dim").unwrap_or(&10);
@@ -382,6 +418,7 @@ fn plan(a: &ArgMatches) -> CmdResult {
             .get_one::<String>("counter")
             .map(|s| s == "1")
             .unwrap_or(false),
+        body: Default::default(),
     };
     let (policy, dmp) = crate::handover_policy::load_policy(path).map_err(|e| e.to_string())?;
     let plan = policy.plan(&dmp, &ctx).map_err(|e| e.to_string())?;

@@ -1598,7 +1598,7 @@ mod tests {
         let mut e = only_3d();
         let (stand, sit) = ([0.35, 0.55, 1.75], SIT);
         let mut t = 0.0;
-        let mut step = |e: &mut ContextEstimator, t: f64, size: [f64; 3]| {
+        let step = |e: &mut ContextEstimator, t: f64, size: [f64; 3]| {
             e.update_3d(t, &arr3(t, vec![d3("1", 1.0, 0.0, size)]))
                 .unwrap();
         };

@@ -17,6 +17,8 @@ context_estimator:
       posture_weight: 0.5     # one second of BodyPosture against one of boxes
       max_frame_age: 0.5      # s: an older body_<id> / head_<id> frame is not used
       eye_height_fraction: 0.936  # standing eye height / stature: stature = head_<id> height / this
+      reach_out: 0.25         # m: a wrist (l_wrist_<id>, r_wrist_<id>) this far ahead of body_<id> toward the robot is held out...
+      reach_out_dwell: 0.3    # s: ...when held this long
     robot_frame: base_footprint   # frame of the 3-D detections and the receiver position
     thresholds:               # kappa = height / width (spec §2): each posture from its value
       standing: 1.65          # up to the next higher one

@@ -9,3 +9,5 @@ handover_policy:
     exploration: 0.0          # 0 = the policy's mean; up to 1 = draws from its full Sigma (each goal one draw, in its plan and episode)
     exploration_box: 0.05     # m: a draw keeps the hand-over point within this of the mean's
     exploration_seed: 1       # seed of the draws
+    meet_hand: true           # a receiver holding out their hand (context reaching_out) is met there, not at the policy's point
+    meet_hand_max_shift: 0.4  # m: ...at most this far from the policy's point

@@ -26,6 +26,7 @@ use hsr_handover::{
         poses::NamedPose,
     },
     perception::{anthropometry::Body, posture::Posture},
+    policy::meet_hand::{meet, Hand, MeetHand},
     policy::{context::HandoverContext, exploration::Exploration, upper_level::LinearPolicy},
     rng::Rng,
     robot::{
@@ -115,6 +116,20 @@ fn random_context(rng: &mut Rng) -> HandoverContext {
             _ => Body::of(c.posture, rng.range(0.9, 2.1), rng.range(0.3, 0.8)),
         },
         ..c
+    }
+}
+
+/// A hand held out 0.1-0.8 m in front of the receiver toward the robot, up to 0.3 m to
+/// either side, at 0.2-1.7 m (some beyond what the point may follow), in `base_footprint`.
+fn random_hand(rng: &mut Rng, ctx: &HandoverContext) -> Hand {
+    let r = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.0);
+    let toward = -Vector2::new(r.x, r.y).normalize();
+    let side = Vector2::new(-toward.y, toward.x);
+    let (ahead, aside) = (rng.range(0.1, 0.8), rng.range(-0.3, 0.3));
+    let xy = Vector2::new(r.x, r.y) + toward * ahead + side * aside;
+    Hand {
+        position: Vector3::new(xy.x, xy.y, rng.range(0.2, 1.7)),
+        reaching_out: true,
     }
 }
 
@@ -291,10 +306,17 @@ impl Checker<'_> {
         start: &WholeBody,
         ctx: &HandoverContext,
         draw: &[f64],
+        hand: Option<&Hand>,
     ) -> Outcome {
         let planned = match policy.plan_explored(dmp, ctx, draw) {
             Ok(p) => p,
             Err(e) => return self.refused(format!("policy: {e}")),
+        };
+        // a receiver holding out their hand is met there, as the policy node does
+        let planned = match meet(&planned, dmp, hand, &MeetHand::default()) {
+            Ok(Some(met)) => met.plan,
+            Ok(None) => planned,
+            Err(e) => return self.refused(format!("meet_hand: {e}")),
         };
         let goal = planned.dmp.goal();
         let receiver = Vector3::new(ctx.receiver.x, ctx.receiver.y, 0.9);
@@ -574,7 +596,7 @@ fn an_ik_branch_jump_on_the_path_is_refused_not_swept() {
         seed,
         case: format!("start pose {k}, context 1: {ctx:?}"),
     };
-    match checker.run(&policy, &dmp, &start, &ctx, &[]) {
+    match checker.run(&policy, &dmp, &start, &ctx, &[], None) {
         Outcome::Refused(reason) => assert!(
             reason.starts_with("discontinuous: "),
             "refused for another reason: {reason}"
@@ -635,7 +657,11 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
                                     .map(|m| full_exploration().draw(policy, &m, &mut r))
                                     .unwrap_or_default()
                             };
-                            tally.add(&checker, policy, dmp, &start, &ctx, &draw);
+                            // one in three holds out a hand anywhere in front of them (from
+                            // its own generator): the plan meets it
+                            let mut r = Rng::new(seed ^ 0x4A_4D ^ ((k * 100_000 + c) as u64));
+                            let hand = (c % 3 == 1).then(|| random_hand(&mut r, &ctx));
+                            tally.add(&checker, policy, dmp, &start, &ctx, &draw, hand.as_ref());
                         }
                     }
                     tally
@@ -653,8 +679,9 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
     }
     let refused: usize = t.refusals.values().map(|r| r.0).sum();
     println!(
-        "{contexts} contexts ({} with an exploration draw) from {START_POSES} start poses (seed {seed}) in {:.1} s: {} executed on the fake HSR ({} after a reconfiguration; {} commanded points, {} controller steps checked), {refused} refused, 0 limit, speed or separation violations",
+        "{contexts} contexts ({} with an exploration draw, {} met at a hand held out) from {START_POSES} start poses (seed {seed}) in {:.1} s: {} executed on the fake HSR ({} after a reconfiguration; {} commanded points, {} controller steps checked), {refused} refused, 0 limit, speed or separation violations",
         t.explored,
+        t.hands,
         started.elapsed().as_secs_f64(),
         t.executed,
         t.reconfigured,
@@ -698,8 +725,9 @@ fn random_receivers_from_random_poses_stay_within_every_limit() {
 #[derive(Default)]
 struct Tally {
     executed: usize,
-    /// Contexts planned with an exploration draw.
+    /// Contexts planned with an exploration draw, and with a hand held out.
     explored: usize,
+    hands: usize,
     reconfigured: usize,
     points: usize,
     steps: usize,
@@ -714,6 +742,7 @@ struct Tally {
 }
 
 impl Tally {
+    #[allow(clippy::too_many_arguments)]
     fn add(
         &mut self,
         checker: &Checker,
@@ -722,13 +751,17 @@ impl Tally {
         start: &WholeBody,
         ctx: &HandoverContext,
         draw: &[f64],
+        hand: Option<&Hand>,
     ) {
         let is_near = ctx.receiver.norm() <= NEAR;
         self.near[0] += usize::from(is_near);
         self.explored += usize::from(!draw.is_empty());
-        let from_carry = checker.reachable_from_carry(policy, dmp, start, ctx, draw);
+        // (the policy's point: a hand held out elsewhere may be beyond the arm)
+        let from_carry =
+            hand.is_none() && checker.reachable_from_carry(policy, dmp, start, ctx, draw);
         self.from_carry[0] += usize::from(from_carry);
-        match checker.run(policy, dmp, start, ctx, draw) {
+        self.hands += usize::from(hand.is_some());
+        match checker.run(policy, dmp, start, ctx, draw, hand) {
             Outcome::Executed {
                 points,
                 steps,
@@ -756,6 +789,7 @@ impl Tally {
     fn merge(&mut self, o: Tally) {
         self.executed += o.executed;
         self.explored += o.explored;
+        self.hands += o.hands;
         self.reconfigured += o.reconfigured;
         self.points += o.points;
         self.steps += o.steps;

@@ -224,3 +224,25 @@ async fn an_rclpy_ros4hri_detector_drives_a_handover() {
     assert!(out.contains("receiver context from REP 155"), "{out}");
     assert!(out.contains("HANDED_OVER"), "{out}");
 }
+
+/// The same child holds out their right hand 0.35 m toward the robot (`r_wrist_<id>` on
+/// `/tf`): the estimator sees the reach, the context carries the hand, the policy node
+/// meets it instead of its own point, and the object is presented within 5 cm of the
+/// wrist frame and taken.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rclpy_ros4hri_receiver_reaching_out_is_met_at_their_hand() {
+    let dds = private_domain(58);
+    start(&["dmp_executor", "handover_policy"], &dds);
+    start_with(&["context_estimator"], &dds, &["input:=ros4hri"]);
+    start_with(
+        &["fake_hsr"],
+        &dds,
+        &[
+            "receiver.position:=[1.0, 0.078]",
+            "receiver.behaviour:=takes",
+        ],
+    );
+    let out = peer(&dds, &["hri", "1.0", "0.078", "0.35"]).await;
+    assert!(out.contains("met at the hand held out"), "{out}");
+    assert!(out.contains("HANDED_OVER"), "{out}");
+}

@@ -28,6 +28,7 @@ use hsr_handover::{
     perception::ros4hri::{Bodies, Ros4HriParams},
     perception::tracker::TrackingParams,
     policy::context::{HandoverContext, CONTEXT_LABELS},
+    policy::meet_hand::{hand_entries, Hand, HAND_LABELS},
 };
 use hsr_handover_msgs::{
     geometry_msgs::Point,
@@ -411,6 +412,20 @@ pub fn context_msg(p: &Params, e: &Estimate) -> ReceiverContext {
     .vector()
     .map(|c| c.to_vec())
     .unwrap_or_default();
+    // the receiver's hand after the policy's entries (hsr_handover::policy::meet_hand)
+    let hand = e.hand.map(|(w, reaching_out)| Hand {
+        position: nalgebra::Vector3::new(w[0], w[1], w[2]),
+        reaching_out,
+    });
+    let (mut context, mut context_labels) = (context, Vec::new());
+    if !context.is_empty() {
+        context.extend(hand_entries(hand.as_ref()));
+        context_labels = CONTEXT_LABELS
+            .iter()
+            .chain(&HAND_LABELS)
+            .map(|s| s.to_string())
+            .collect();
+    }
     let confidence = if e.posture == Posture::Unknown {
         0.0
     } else {
@@ -428,6 +443,6 @@ pub fn context_msg(p: &Params, e: &Estimate) -> ReceiverContext {
         fragility: p.fragility,
         counter_present: p.counter_present,
         context,
-        context_labels: CONTEXT_LABELS.iter().map(|s| s.to_string()).collect(),
+        context_labels,
     }
 }

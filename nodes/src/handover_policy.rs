@@ -26,6 +26,7 @@ use hsr_handover::{
     perception::posture::Posture,
     policy::context::{body_from_labelled, HandoverContext},
     policy::exploration::Exploration,
+    policy::meet_hand::{self, Hand, MeetHand},
     policy::upper_level::LinearPolicy,
     rng::Rng,
     skill::dmp::PositionDmp,
@@ -64,6 +65,11 @@ pub struct Params {
     pub exploration_box: f64,
     /// Seed of the draws (a run is reproducible).
     pub exploration_seed: i64,
+    /// A receiver holding out their hand (the context's `reaching_out`) is met there
+    /// (`hsr_handover::policy::meet_hand`).
+    pub meet_hand: bool,
+    /// ...at most this far from the policy's point (m).
+    pub meet_hand_max_shift: f64,
     /// `SCHED_FIFO` priority of the node's process (1..=99; 0 = the normal scheduler), read at
     /// start-up; see the nodes' `ros::realtime`.
     pub thread_priority: i64,
@@ -80,6 +86,8 @@ impl Default for Params {
             exploration: 0.0,
             exploration_box: 0.05,
             exploration_seed: 1,
+            meet_hand: true,
+            meet_hand_max_shift: MeetHand::default().max_shift,
         }
     }
 }
@@ -93,6 +101,15 @@ impl Params {
             ..Exploration::default()
         };
         e.validate().map(|_| e)
+    }
+
+    /// How far the point follows a hand held out, validated.
+    pub fn meet_hand(&self) -> Result<MeetHand, String> {
+        let m = MeetHand {
+            max_shift: self.meet_hand_max_shift,
+            ..MeetHand::default()
+        };
+        m.validate().map(|_| m)
     }
 
     /// The policy file to use.
@@ -117,9 +134,12 @@ impl crate::ros::NodeParams for Params {
         "exploration",
         "exploration_box",
         "policy_file",
+        "meet_hand",
+        "meet_hand_max_shift",
     ];
     fn check(&self) -> Result<(), String> {
         self.exploration()?;
+        self.meet_hand()?;
         // the policy as the node loads it: a set of a bad file is refused, the old one stays
         let path = self.policy_path().map_err(|e| e.to_string())?;
         load_policy(&path).map_err(|e| format!("policy_file {}: {e}", path.display()))?;
@@ -143,6 +163,7 @@ impl crate::ros::NodeParams for Params {
             "min_confidence" => Some((0.0, 1.0)),
             "exploration" => Some((0.0, 1.0)),
             "exploration_box" => Some((0.0, 0.2)),
+            "meet_hand_max_shift" => Some((0.0, 1.0)),
             _ => None,
         }
     }
@@ -168,8 +189,12 @@ pub fn load_policy(path: &std::path::Path) -> Result<(LinearPolicy, PositionDmp)
     Ok((policy, dmp))
 }
 
-/// Why a context message cannot be planned for.
-fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<HandoverContext, String> {
+/// The context to plan for and the receiver's hand, or why the message cannot be planned
+/// for.
+fn to_context(
+    msg: &ReceiverContext,
+    min_confidence: f64,
+) -> Result<(HandoverContext, Option<Hand>), String> {
     let posture = Posture::from_msg(msg.posture)
         .ok_or_else(|| format!("posture value {} is not a known constant", msg.posture))?;
     if posture == Posture::Unknown {
@@ -192,7 +217,18 @@ fn to_context(msg: &ReceiverContext, min_confidence: f64) -> Result<HandoverCont
     // vector carries
     ctx.validate().map_err(|e| e.to_string())?;
     let body = body_from_labelled(&msg.context, &msg.context_labels).map_err(|e| e.to_string())?;
-    Ok(HandoverContext { body, ..ctx })
+    let hand = meet_hand::hand_from_labelled(&msg.context, &msg.context_labels)?;
+    Ok((HandoverContext { body, ..ctx }, hand))
+}
+
+/// A hand held out that appeared, went, or moved more than `distance` since the last plan.
+fn hand_moved(last: &Option<Hand>, new: &Option<Hand>, distance: f64) -> bool {
+    let held = |h: &Option<Hand>| h.filter(|h| h.reaching_out).map(|h| h.position);
+    match (held(last), held(new)) {
+        (None, None) => false,
+        (Some(a), Some(b)) => (a - b).norm() > distance,
+        _ => true,
+    }
 }
 
 fn needs_replan(last: &Option<HandoverContext>, new: &HandoverContext, distance: f64) -> bool {
@@ -255,6 +291,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
 
     let task_sub = node.subscription::<HandoverTask>("/handover/task", qos::latched())?;
     let mut last_planned: Option<HandoverContext> = None;
+    let mut last_hand: Option<Hand> = None;
     let mut last_refusal = String::new();
     let mut task: Option<HandoverTask> = None;
     let mut last_context: Option<ReceiverContext> = None;
@@ -336,7 +373,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 continue;
             }
         }
-        let ctx = match to_context(&msg, p.min_confidence) {
+        let (ctx, hand) = match to_context(&msg, p.min_confidence) {
             Ok(c) => c,
             Err(reason) => {
                 if reason != last_refusal {
@@ -349,7 +386,10 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
             }
         };
         last_refusal.clear();
-        if !needs_replan(&last_planned, &ctx, p.replan_distance) {
+        let hand = hand.filter(|_| p.meet_hand);
+        if !needs_replan(&last_planned, &ctx, p.replan_distance)
+            && !hand_moved(&last_hand, &hand, p.replan_distance)
+        {
             continue;
         }
         // The same plan code as `handover plan`, plus the task's exploration draw.
@@ -366,7 +406,22 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                 d
             }
         };
-        match policy.plan_explored(&dmp, &ctx, &draw) {
+        let planned = policy.plan_explored(&dmp, &ctx, &draw).and_then(|planned| {
+            let meet = p.meet_hand().unwrap_or_default();
+            Ok(match meet_hand::meet(&planned, &dmp, hand.as_ref(), &meet)? {
+                Some(met) => {
+                    let g = met.plan.motion.goal;
+                    node.log.info(format!(
+                        "the receiver holds out their hand: meeting it at ({:.3}, {:.3}, {:.3}) m instead of the policy's ({:.3}, {:.3}, {:.3}){}",
+                        g.x, g.y, g.z, met.policy_goal.x, met.policy_goal.y, met.policy_goal.z,
+                        if met.limited { format!(" (as far toward it as meet_hand_max_shift {:.2} m and the heights allow)", meet.max_shift) } else { String::new() }
+                    ));
+                    met.plan
+                }
+                None => planned,
+            })
+        });
+        match planned {
             Ok(planned) => {
                 let mut plan = planned.to_msg(
                     &policy,
@@ -383,6 +438,7 @@ pub async fn run(args: RosArgs, dds: DdsOptions) -> Result<(), NodeError> {
                     continue;
                 }
                 last_planned = Some(ctx);
+                last_hand = hand;
             }
             Err(e) => node.log.error(format!("no plan for this context: {e}")),
         }

@@ -144,6 +144,12 @@ pub fn usable(
     context
         .validate()
         .map_err(|e| format!("its context: {e}"))?;
+    if crate::policy::meet_hand::hand_from_labelled(&c.context, &c.context_labels)
+        .map_err(|e| format!("its context: {e}"))?
+        .is_some_and(|h| h.reaching_out)
+    {
+        return Err("the receiver held out their hand and was met there, not at the policy's point: it says nothing about where the policy should present".into());
+    }
     let taken = match e.outcome {
         R::HANDED_OVER => true,
         R::NOT_TAKEN => false,
@@ -373,6 +379,19 @@ mod tests {
         let mut e = record("v1", R::HANDED_OVER, 0.5);
         e.context.posture = 0;
         assert!(why(e).contains("context"));
+        // met at a hand held out: not the policy's point; a hand seen but not held out is
+        let hand = |reaching: f64| {
+            let mut e = record("v1", R::HANDED_OVER, 0.5);
+            let labels = crate::policy::context::CONTEXT_LABELS
+                .iter()
+                .chain(&crate::policy::meet_hand::HAND_LABELS);
+            e.context.context_labels = labels.map(|l| l.to_string()).collect();
+            e.context.context = vec![1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.7, f64::NAN];
+            e.context.context.extend([0.6, 0.0, 1.0, reaching]);
+            e
+        };
+        assert!(why(hand(1.0)).contains("held out their hand"));
+        assert!(usable(&hand(0.0), &lineage, &labels).is_ok());
         // a rating counts: the best adds nothing, the worst its whole weight
         let mut e = record("v1", R::HANDED_OVER, 0.5);
         (e.rated, e.rating) = (true, 1);

@@ -329,6 +329,10 @@ pub struct Estimate {
     /// standing; `None`
     /// when not perceived.
     pub stature: Option<f64>,
+    /// The receiver's foremost REP 155 wrist frame in the robot frame (m), and whether it
+    /// has been held out toward the robot for `ros4hri.reach_out_dwell`; `None` without a
+    /// fresh wrist frame.
+    pub hand: Option<([f64; 3], bool)>,
     /// Stamp of the detection message the estimate came from.
     pub stamp: Time,
     pub receiver_id: Option<String>,
@@ -646,6 +650,9 @@ pub struct ContextEstimator {
     /// `(t, head height)` over the last [`HEAD_WINDOW`] s.
     head_samples: VecDeque<(f64, f64)>,
     head: Option<f64>,
+    /// The foremost wrist, when it was seen, and since when it has been held out.
+    hand: Option<([f64; 3], f64)>,
+    reaching_since: Option<f64>,
     disagree_since: Option<f64>,
     position: Option<[f64; 3]>,
     stamp: Time,
@@ -730,6 +737,8 @@ impl ContextEstimator {
             stature: None,
             head_samples: VecDeque::new(),
             head: None,
+            hand: None,
+            reaching_since: None,
             disagree_since: None,
             position: None,
             stamp: Time::default(),
@@ -997,6 +1006,8 @@ impl ContextEstimator {
         self.stature_samples.clear();
         self.head_samples.clear();
         self.head = None;
+        self.hand = None;
+        self.reaching_since = None;
         self.reported = Posture::Unknown;
     }
 
@@ -1095,8 +1106,41 @@ impl ContextEstimator {
                     self.add_stature(t, head / h.eye_height_fraction);
                 }
             }
+            self.observe_wrists(t, b, &h);
         }
         Ok(self.step(t, None))
+    }
+
+    /// The receiver's foremost wrist: how far ahead of their body toward the robot (the
+    /// robot frame's origin) it is, and whether it has been held out long enough.
+    fn observe_wrists(&mut self, t: f64, b: &Body, h: &Ros4HriParams) {
+        let Some(p) = b.position.filter(|p| p.iter().all(|v| v.is_finite())) else {
+            return;
+        };
+        let toward = nalgebra::Vector2::new(-p[0], -p[1]);
+        if toward.norm() < 1e-6 {
+            return;
+        }
+        let toward = toward.normalize();
+        let ahead = |w: &[f64; 3]| (w[0] - p[0]) * toward.x + (w[1] - p[1]) * toward.y;
+        let Some(w) = b
+            .wrists
+            .iter()
+            .filter(|w| w.iter().all(|v| v.is_finite()))
+            .max_by(|a, c| ahead(a).total_cmp(&ahead(c)))
+        else {
+            return;
+        };
+        if self.hand.is_some_and(|(_, ts)| t - ts > h.max_frame_age) {
+            // seen again after a gap: a reach starts now, not when it was last seen
+            self.reaching_since = None;
+        }
+        self.hand = Some((*w, t));
+        if ahead(w) >= h.reach_out {
+            self.reaching_since.get_or_insert(t);
+        } else {
+            self.reaching_since = None;
+        }
     }
 
     fn observe_2d(&mut self, t: f64, c: &Person2d) -> Observation {
@@ -1308,6 +1352,16 @@ impl ContextEstimator {
                 .back()
                 .filter(|(ts, _)| self.now - ts <= 2.0 * HEAD_WINDOW)
                 .and(self.head),
+            // a wrist frame as old as a body frame may be is not used
+            hand: self
+                .hand
+                .filter(|(_, ts)| self.now - ts <= self.p.ros4hri.max_frame_age)
+                .map(|(w, _)| {
+                    let held = self
+                        .reaching_since
+                        .is_some_and(|t0| self.now - t0 >= self.p.ros4hri.reach_out_dwell);
+                    (w, held)
+                }),
             stamp: self.stamp,
             receiver_id,
             status: self.status,
@@ -1828,11 +1882,58 @@ mod tests {
             position: Some([x, 0.0, 0.9]),
             posture,
             head_height: head,
+            wrists: vec![],
         }
     }
 
     /// REP 155 bodies alone: the nearest is the receiver, its stated posture is reported
     /// once it has the evidence, its head frame gives its stature, and it is lost when gone.
+    /// A wrist held out toward the robot is a reach once held for the dwell; a hand by the
+    /// side, a swing shorter than the dwell, or a wrist frame gone stale is not.
+    #[test]
+    fn a_wrist_held_out_toward_the_robot_is_a_reach() {
+        let mut e = ContextEstimator::new(EstimatorParams {
+            use_2d: false,
+            use_3d: false,
+            use_ros4hri: true,
+            ..EstimatorParams::default()
+        })
+        .unwrap();
+        let dt = 1.0 / 15.0;
+        let mut t = 0.0;
+        let run = |e: &mut ContextEstimator, t: &mut f64, secs: f64, wrists: Vec<[f64; 3]>| {
+            let end = *t + secs;
+            while *t < end {
+                let b = Body {
+                    wrists: wrists.clone(),
+                    ..body("r", 1.2, Some(Posture::Standing), Some(1.6))
+                };
+                e.update_bodies(*t, &[b]).unwrap();
+                *t += dt;
+            }
+            e.estimate().hand
+        };
+        // hands by the side (0.05 m ahead): seen, not reaching
+        let side = vec![[1.15, 0.2, 0.85], [1.15, -0.2, 0.85]];
+        let (w, reaching) = run(&mut e, &mut t, 1.0, side.clone()).unwrap();
+        assert!(!reaching);
+        assert_eq!(w[0], 1.15);
+        // the right arm held out 0.4 m: a reach after 0.3 s, the foremost wrist
+        let out = vec![[1.15, 0.2, 0.85], [0.8, -0.1, 1.0]];
+        assert!(!run(&mut e, &mut t, 0.15, out.clone()).unwrap().1);
+        let (w, reaching) = run(&mut e, &mut t, 0.5, out.clone()).unwrap();
+        assert!(reaching);
+        assert_eq!(w, [0.8, -0.1, 1.0]);
+        // a swing: out for 0.2 s between hanging hands is no reach
+        run(&mut e, &mut t, 0.5, side.clone());
+        assert!(!run(&mut e, &mut t, 0.2, out.clone()).unwrap().1);
+        assert!(!run(&mut e, &mut t, 0.5, side.clone()).unwrap().1);
+        // no wrist frames any more: no hand once they are older than max_frame_age
+        assert_eq!(run(&mut e, &mut t, 1.0, vec![]), None);
+        // non-finite frames say nothing
+        assert_eq!(run(&mut e, &mut t, 0.2, vec![[f64::NAN, 0.0, 1.0]]), None);
+    }
+
     #[test]
     fn ros4hri_bodies_alone_give_receiver_posture_and_stature() {
         let mut e = ContextEstimator::new(EstimatorParams {

@@ -8,7 +8,8 @@
 //!   of a seated receiver suits it); OTHER says nothing.
 //! - `/tf`, `/tf_static`: the body's frames. `body_<id>` gives its position in the robot
 //!   frame, `head_<id>` its height (stature: the head frame, at the eyes, over
-//!   [`Ros4HriParams::eye_height_fraction`]; only while standing).
+//!   [`Ros4HriParams::eye_height_fraction`]; only while standing), `l_wrist_<id>` /
+//!   `r_wrist_<id>` its hands (held out toward the robot: [`Ros4HriParams::reach_out`]).
 //!
 //! This module keeps that state and turns it into [`Body`] observations; which body is the
 //! receiver and how its posture is fused with the boxes' evidence is
@@ -40,6 +41,12 @@ pub struct Ros4HriParams {
     /// eyes) over it is the stature. 0.936 (Drillis and Contini, 1966, as tabulated in
     /// Winter, *Biomechanics and Motor Control of Human Movement*).
     pub eye_height_fraction: f64,
+    /// A wrist this far ahead of the body frame toward the robot (m, horizontally) is held
+    /// out: the receiver reaches for the object (a hand hanging by the side is about 0.1 m
+    /// ahead at most, an arm held out 0.3-0.6 m).
+    pub reach_out: f64,
+    /// ...for this long (s), so a swinging arm is not a reach.
+    pub reach_out_dwell: f64,
 }
 
 impl Default for Ros4HriParams {
@@ -49,6 +56,8 @@ impl Default for Ros4HriParams {
             posture_weight: 0.5,
             max_frame_age: 0.5,
             eye_height_fraction: 0.936,
+            reach_out: 0.25,
+            reach_out_dwell: 0.3,
         }
     }
 }
@@ -71,6 +80,18 @@ impl Ros4HriParams {
         if !(f.is_finite() && (0.8..1.0).contains(&f)) {
             return Err(format!(
                 "ros4hri.eye_height_fraction must be in [0.8, 1), got {f}"
+            ));
+        }
+        if !(self.reach_out.is_finite() && self.reach_out > 0.0) {
+            return Err(format!(
+                "ros4hri.reach_out must be > 0, got {}",
+                self.reach_out
+            ));
+        }
+        if !(self.reach_out_dwell.is_finite() && self.reach_out_dwell >= 0.0) {
+            return Err(format!(
+                "ros4hri.reach_out_dwell must be ≥ 0, got {}",
+                self.reach_out_dwell
             ));
         }
         Ok(())
@@ -98,6 +119,8 @@ pub struct Body {
     pub posture: Option<Posture>,
     /// Height of `head_<id>` above the robot frame's ground (m), if fresh.
     pub head_height: Option<f64>,
+    /// `l_wrist_<id>`, `r_wrist_<id>` in the robot frame (m), those that are fresh.
+    pub wrists: Vec<[f64; 3]>,
 }
 
 /// The REP 155 bodies: tracked ids, their stated postures, the TF tree.
@@ -176,6 +199,11 @@ impl Bodies {
                 position: fresh(format!("body_{id}")).map(|v| [v.x, v.y, v.z]),
                 posture: self.postures.get(id).copied(),
                 head_height: fresh(format!("head_{id}")).map(|v| v.z),
+                wrists: ["l", "r"]
+                    .iter()
+                    .filter_map(|s| fresh(format!("{s}_wrist_{id}")))
+                    .map(|v| [v.x, v.y, v.z])
+                    .collect(),
             })
             .collect()
     }

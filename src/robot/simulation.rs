@@ -25,7 +25,11 @@ use crate::{
     motion::kinematics::{base_pose, ARM_JOINTS, DEFAULT_URDF},
     motion::poses::NamedPose,
     perception::posture::Posture,
-    policy::{context::HandoverContext, upper_level::LinearPolicy},
+    policy::{
+        context::HandoverContext,
+        meet_hand::{meet, Hand, MeetHand},
+        upper_level::LinearPolicy,
+    },
     rng::Rng,
     skill::dmp::PositionDmp,
 };
@@ -81,6 +85,9 @@ pub struct Scenario {
     pub world: super::world::World,
     /// The base laser goes silent at this time (s after the goal).
     pub laser_stops_at: Option<f64>,
+    /// The receiver holds out their hand here (`odom`) from the start, perceived as
+    /// reaching out: the policy's plan meets it (`policy::meet_hand`).
+    pub hand: Option<Vector3<f64>>,
 }
 
 /// What a lossy, duplicating, reordering network does to the messages the task receives
@@ -190,6 +197,7 @@ impl Default for Scenario {
             clock_jump: None,
             world: Default::default(),
             laser_stops_at: None,
+            hand: None,
         }
     }
 }
@@ -223,6 +231,8 @@ pub struct Report {
     /// the first contact (time, what).
     pub min_arm_clearance: (f64, String),
     pub arm_contact: Option<(f64, String)>,
+    /// Where the object was (`odom`) when the receiver began to pull.
+    pub object_at_pull: Option<Vector3<f64>>,
 }
 
 impl Report {
@@ -286,6 +296,7 @@ pub fn run(
         result: None,
         object: world.object.state(),
         pull_onset: None,
+        object_at_pull: None,
         gripper_command: None,
         false_release: false,
         peak_hand_speed: 0.0,
@@ -418,7 +429,17 @@ pub fn run(
                         counter,
                         body: Default::default(),
                     };
-                    if let Ok(planned) = policy.plan_explored(dmp, &ctx, &scenario.exploration) {
+                    let hand = scenario.hand.map(|h| Hand {
+                        position: base.inverse_transform_point(&h.into()).coords,
+                        reaching_out: true,
+                    });
+                    let planned = policy
+                        .plan_explored(dmp, &ctx, &scenario.exploration)
+                        .and_then(|p| {
+                            Ok(meet(&p, dmp, hand.as_ref(), &MeetHand::default())?
+                                .map_or(p, |m| m.plan))
+                        });
+                    if let Ok(planned) = planned {
                         let context = ReceiverContext {
                             header: Header::new("base_footprint", Time::default()),
                             posture: posture.to_msg(),
@@ -534,6 +555,7 @@ pub fn run(
         if report.pull_onset.is_none() {
             report.pull_onset = world.receiver.pull_onset();
             if let Some(t) = report.pull_onset {
+                report.object_at_pull = Some(world.hand());
                 report.log.push((t, "(the receiver starts to pull)".into()));
             }
         }
@@ -678,6 +700,73 @@ mod tests {
         let delay = r.detection_delay().unwrap();
         assert!((0.0..0.2).contains(&delay), "{delay}");
         assert!(r.peak_joint_speed_ratio <= 1.0 + 1e-9, "{r:?}");
+    }
+
+    /// Issue 27: a receiver already holding out their hand gets the object there (at most
+    /// 5 cm from the hand when they take it). A hand nearer the robot than the policy's
+    /// point is met no later than the point would have been; one farther away later, by at
+    /// most the extra way at the speed allowed near the person (0.1 m/s within 0.5 m of
+    /// them, `ExecutorConfig`'s separation zones). Hands at arm's length in front of
+    /// standing and seated receivers, at chest and elbow height, to either side.
+    #[test]
+    fn a_receiver_reaching_out_gets_the_object_at_their_hand() {
+        let (p, d, c) = setup();
+        let cases = [
+            // held out far (0.58-0.65 m): nearer the robot than the policy's point
+            (Posture::Standing, [1.2, 0.078], [0.55, 0.078, 1.05]),
+            (Posture::Standing, [1.2, -0.05], [0.62, -0.12, 0.95]),
+            (Posture::Sitting, [1.2, 0.078], [0.6, 0.0, 0.75]),
+            // held out less far than the policy presents
+            (Posture::Standing, [1.0, 0.078], [0.65, 0.078, 1.05]),
+            (Posture::Standing, [1.0, 0.078], [0.6, 0.2, 0.9]),
+            (Posture::Sitting, [1.1, 0.15], [0.75, 0.2, 0.85]),
+        ];
+        for (posture, receiver, hand) in cases {
+            let base = Scenario {
+                posture,
+                receiver: Vector2::from(receiver),
+                ..Scenario::default()
+            };
+            let policy_point = run(&base, &p, &d, &c).unwrap();
+            let hand = Vector3::from(hand);
+            let met = run(
+                &Scenario {
+                    hand: Some(hand),
+                    ..base.clone()
+                },
+                &p,
+                &d,
+                &c,
+            )
+            .unwrap();
+            let what = format!("{posture} at {receiver:?}, hand at {hand:?}");
+            assert_eq!(met.outcome(), Some(R::HANDED_OVER), "{what}: {met:?}");
+            let gap = (met.object_at_pull.unwrap() - hand).norm();
+            assert!(gap <= 0.05, "{what}: the object {gap:.3} m from the hand");
+            let (r_met, r_policy) = (
+                met.result.as_ref().unwrap(),
+                policy_point.result.as_ref().unwrap(),
+            );
+            let (t_met, t_policy) = (r_met.approach_time, r_policy.approach_time);
+            // how much farther from the robot's start the hand is than the policy's point
+            let point = |r: &ExecuteHandoverResult| {
+                Vector2::new(r.handover_point.x, r.handover_point.y).norm()
+            };
+            let farther = (point(r_met) - point(r_policy)).max(0.0);
+            println!(
+                "{what}: object {:.1} cm from the hand; approach {t_met:.2} s (policy's point {t_policy:.2} s, the hand {:+.2} m farther)",
+                gap * 100.0, point(r_met) - point(r_policy)
+            );
+            assert!(
+                t_met <= t_policy + farther / 0.1,
+                "{what}: {t_met:.2} s > {t_policy:.2} s + {farther:.2} m at 0.1 m/s"
+            );
+            if farther == 0.0 {
+                assert!(t_met <= t_policy, "{what}: {t_met:.2} s > {t_policy:.2} s");
+            }
+            assert!(met.peak_joint_speed_ratio <= 1.0 + 1e-9, "{what}");
+            assert!(met.peak_hand_speed <= 0.35 + 1e-3, "{what}");
+        }
     }
 
     /// From hsrb_interface's `go` and `neutral` as from the carry pose: every posture is

@@ -406,10 +406,10 @@ def action(node, may_take_early=False):
         fail(f"/handover/plan not echoed with the goal's fragility: {len(plans)} plans")
     ok(f"/handover/plan echoed: {len(plans)} plans, goal ({plans[-1].goal.x:.3f}, {plans[-1].goal.y:.3f}, "
        f"{plans[-1].goal.z:.3f}), tau {plans[-1].tau:.2f} s")
-    return plans
+    return plans, r
 
 
-def hri(node, x, y):
+def hri(node, x, y, reach=0.0):
     from geometry_msgs.msg import TransformStamped
     from hri_msgs.msg import BodyPosture, IdsList
     from hsr_handover_msgs.msg import HandoverPlan, ReceiverContext
@@ -421,6 +421,9 @@ def hri(node, x, y):
     stature = 1.2
     bodies = [("b7fa3", (x, y), BodyPosture.STANDING, 0.936 * stature),
               ("c2e01", (x + 1.6, y - 0.4), BodyPosture.SITTING, 1.15)]
+    # with reach > 0 the child holds out their right hand that far toward the robot (at the
+    # odom origin, where it starts), the left one hangs by their side
+    wrist = (x - reach, y - 0.05, 0.8)
     tracked = node.create_publisher(IdsList, "/humans/bodies/tracked", 10)
     postures = {b: node.create_publisher(BodyPosture, f"/humans/bodies/{b}/posture", 10) for b, *_ in bodies}
     tf = node.create_publisher(TFMessage, "/tf", 100)
@@ -448,6 +451,9 @@ def hri(node, x, y):
             postures[b].publish(m)
             msg.transforms.append(frame(f"body_{b}", px, py, 0.9, now))
             msg.transforms.append(frame(f"head_{b}", px, py, head, now))
+            if b == bodies[0][0] and reach > 0:
+                msg.transforms.append(frame(f"r_wrist_{b}", *wrist, now))
+                msg.transforms.append(frame(f"l_wrist_{b}", px, py + 0.15, 0.55, now))
         tf.publish(msg)
 
     node.create_timer(1.0 / 15.0, publish)
@@ -462,7 +468,17 @@ def hri(node, x, y):
     if abs(p.x - x) > 0.05 or abs(p.y - y) > 0.05:
         fail(f"receiver context at ({p.x:.3f}, {p.y:.3f}), the body is at ({x}, {y})")
     ok(f"receiver context from REP 155: standing at ({p.x:.3f}, {p.y:.3f}) in {c.header.frame_id}")
-    plans = action(node, may_take_early=True)
+    plans, result = action(node, may_take_early=True)
+    if reach > 0:
+        # met at the hand: the presented point (odom) is the wrist, within the executor's
+        # goal tolerance of where the robot held the object
+        p = result.handover_point
+        gap = ((p.x - wrist[0]) ** 2 + (p.y - wrist[1]) ** 2 + (p.z - wrist[2]) ** 2) ** 0.5
+        if gap > 0.05:
+            fail(f"presented at ({p.x:.3f}, {p.y:.3f}, {p.z:.3f}) odom, {gap:.3f} m from the hand held out at {wrist}")
+        ok(f"met at the hand held out: presented at ({p.x:.3f}, {p.y:.3f}, {p.z:.3f}) odom, {gap * 100:.1f} cm "
+           f"from the wrist frame, approach {result.approach_time:.2f} s")
+        return
     # the child's context carries their stature, and the plan is at their height: the
     # anthropometric target 0.588 of stature (src/perception/anthropometry.rs), not the
     # adult's 1.0 m
@@ -508,7 +524,7 @@ def main():
         elif what == "set":
             set_param(node, *sys.argv[2:6])
         elif what == "hri":
-            hri(node, float(sys.argv[2]), float(sys.argv[3]))
+            hri(node, *map(float, sys.argv[2:5]))
         elif what == "hsr":
             hsr(node, sys.argv[2])
         else:

@@ -29,8 +29,10 @@ bool counter_present
 
 # The policy's context vector c, as fed to the upper-level policy pi(omega | c): standing,
 # sitting, lying, receiver_x, receiver_y, fragility, counter, then the receiver's body,
-# stature and head_height (m above the floor; NaN = not perceived). Read entries by their
-# label: a context without the body entries is a receiver of unknown size.
+# stature and head_height (m above the floor; NaN = not perceived); then the receiver's
+# foremost wrist, hand_x, hand_y, hand_z (m, in header.frame_id) and reaching_out (1 if held
+# out toward the robot, 0 if not; all NaN without a wrist). Read entries by their label: a
+# context without the body or hand entries is a receiver of unknown size, hands unseen.
 float64[] context
 
 # Names of the entries of context (same length as context).

@@ -23,7 +23,7 @@
 //! `anthropometry::Body::resolve`; the thesis' feature maps do not use it.
 //!
 //! A context message may carry more entries after these, read by their labels: the
-//! receiver's hand ([`meet_hand`](super::meet_hand)), which the policy does not condition
+//! receiver's hand (`policy::meet_hand`), which the policy does not condition
 //! on.
 //!
 //! An `Unknown` posture has no context vector: it is never planned for.

@@ -331,3 +331,171 @@ fn is_retreat(topic: &str, m: &JointTrajectory) -> bool {
             .all(|(a, b)| (a - b).abs() < 1e-6)
         && last.velocities.iter().all(|v| *v == 0.0)
 }
+
+/// A ROS4HRI scenario bag (`bags/ros4hri_*`, `handover bag synth --scenario ros4hri_*`)
+/// played on simulated time at 4x into context_estimator (`input:=ros4hri`) and
+/// handover_policy (`plan_without_task`), as an operator replays a detector's recording:
+/// the receiver's posture sequence (a lost body unknown, found again), their stature in the
+/// published context within 5 cm (unknown if never seen standing), the plans at the height
+/// anthropometry gives their body (standing: 0.588 of stature, within 3 cm), and a hand
+/// held out met within 5 cm. The bags' robot rests at the `odom` origin (`/tf_static`).
+async fn replay_ros4hri(name: &str, offset: u16) {
+    use hsr_handover::perception::body_scenarios::{self, BodyExpectation};
+    use hsr_handover_nodes::{
+        bag_tools::{play, PlayOptions},
+        context_estimator, handover_policy,
+        ros::{params::NoParams, qos, RosArgs, RosNode},
+    };
+    use hsr_handover_tests::{collect, ros_args};
+    let input = repo(&format!("bags/{name}"));
+    let text = std::fs::read_to_string(input.join("scenario.yaml"))
+        .unwrap_or_else(|e| panic!("bags/{name}/scenario.yaml: {e}"));
+    let want: BodyExpectation = serde_yaml::from_str(&text).expect("scenario.yaml parses");
+    assert_eq!(
+        Some(&want),
+        body_scenarios::by_name(name)
+            .map(|s| s.expectation())
+            .as_ref(),
+        "bags/{name} is what `handover bag synth --scenario {name}` writes (regenerate it)"
+    );
+    let dds = private_domain(offset);
+    let sim = ["use_sim_time:=true"];
+    tokio::spawn(context_estimator::run(
+        ros_args(&[sim[0], "input:=ros4hri"]),
+        dds.clone(),
+    ));
+    tokio::spawn(handover_policy::run(
+        ros_args(&[sim[0], "plan_without_task:=true"]),
+        dds.clone(),
+    ));
+    let (mut node, _): (RosNode, NoParams) =
+        RosNode::start("ros4hri_replay", &RosArgs::default(), &dds).unwrap();
+    let contexts = collect(
+        node.subscription::<ReceiverContext>("/handover/receiver_context", qos::reliable(100))
+            .unwrap(),
+    );
+    let plans = collect(
+        node.subscription::<HandoverPlan>("/handover/plan", qos::reliable(100))
+            .unwrap(),
+    );
+    tokio::time::sleep(std::time::Duration::from_millis(1500)).await;
+    let opts = PlayOptions {
+        rate: 4.0,
+        clock_hz: Some(100.0),
+        ..PlayOptions::default()
+    };
+    play(&mut node, &input, &opts).await.expect("the bag plays");
+    tokio::time::sleep(std::time::Duration::from_millis(500)).await;
+    let contexts: Vec<ReceiverContext> = contexts
+        .lock()
+        .unwrap()
+        .iter()
+        .map(|c| c.1.clone())
+        .collect();
+    let plans: Vec<HandoverPlan> = plans.lock().unwrap().iter().map(|p| p.1.clone()).collect();
+    let label = |c: &ReceiverContext, l: &str| {
+        c.context_labels
+            .iter()
+            .position(|x| x == l)
+            .map_or(f64::NAN, |i| c.context[i])
+    };
+    // the posture sequence, without the unknown before the first report and after the end
+    let mut seq = merged(contexts.iter().map(|c| posture(c.posture)));
+    while seq.first() == Some(&Posture::Unknown) {
+        seq.remove(0);
+    }
+    while seq.last() == Some(&Posture::Unknown) {
+        seq.pop();
+    }
+    let last_known = contexts
+        .iter()
+        .rev()
+        .find(|c| c.posture != ReceiverContext::POSTURE_UNKNOWN)
+        .expect("a receiver was reported");
+    let stature = label(last_known, "stature");
+    println!(
+        "{name}: postures {seq:?}, stature {stature:.3} m (true {:?}), {} contexts, {} plans",
+        want.stature,
+        contexts.len(),
+        plans.len()
+    );
+    assert_eq!(seq, want.postures, "{name}: posture sequence");
+    match want.stature {
+        Some(s) => assert!(
+            (stature - s).abs() <= 0.05,
+            "{name}: stature {stature} for {s}"
+        ),
+        None => assert!(
+            stature.is_nan(),
+            "{name}: stature {stature}, never seen standing"
+        ),
+    }
+    assert!(!plans.is_empty(), "{name}: planned for");
+    for p in &plans {
+        let s = label(&p.context, "stature");
+        if p.context.posture == ReceiverContext::POSTURE_STANDING
+            && s.is_finite()
+            && label(&p.context, "reaching_out") != 1.0
+        {
+            let target = 0.588 * s.clamp(1.0, 2.0);
+            assert!(
+                (p.goal.z - target).abs() <= 0.03,
+                "{name}: a standing receiver of {s:.2} m planned for at {:.3} m (target {target:.3} m)",
+                p.goal.z
+            );
+        }
+    }
+    if let Some(h) = want.hand {
+        let met = plans.iter().any(|p| {
+            ((p.goal.x - h[0]).powi(2) + (p.goal.y - h[1]).powi(2) + (p.goal.z - h[2]).powi(2))
+                .sqrt()
+                <= 0.05
+        });
+        assert!(met, "{name}: no plan at the hand held out at {h:?}");
+    } else {
+        assert!(
+            contexts.iter().all(|c| label(c, "reaching_out") != 1.0),
+            "{name}: a reach reported where there is none"
+        );
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_child() {
+    replay_ros4hri("ros4hri_child", 80).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_tall_adult() {
+    replay_ros4hri("ros4hri_tall_adult", 81).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_wheelchair() {
+    replay_ros4hri("ros4hri_wheelchair", 82).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_reaching_out() {
+    replay_ros4hri("ros4hri_reaching_out", 83).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_two_bodies() {
+    replay_ros4hri("ros4hri_two_bodies", 84).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn ros4hri_lost_and_found() {
+    replay_ros4hri("ros4hri_lost_and_found", 85).await;
+}
+
+/// Every ROS4HRI scenario has its bag in `bags/`.
+#[test]
+fn every_ros4hri_scenario_has_its_bag() {
+    for s in hsr_handover::perception::body_scenarios::all() {
+        let dir = repo(&format!("bags/{}", s.name));
+        assert!(dir.join("metadata.yaml").exists(), "{}", s.name);
+        assert!(dir.join("scenario.yaml").exists(), "{}", s.name);
+    }
+}

@@ -1,7 +1,8 @@
 //! Synthetic ROS4HRI (REP 155) streams for receivers of every size: what a body detector
 //! such as `hri_fullbody` publishes for scripted people — the tracked ids, each body's
-//! `BodyPosture` and its `body_<id>` / `head_<id>` frames on `/tf` — with seeded label
-//! errors and frame noise, and the truth to score the estimator against.
+//! `BodyPosture` and its `body_<id>`, `head_<id>`, `l_wrist_<id>`, `r_wrist_<id>` frames on
+//! `/tf` — with seeded label errors and frame noise, the truth to score the estimator
+//! against, and as bags ([`BodyScenario::write_bag`], `handover bag synth`).
 //!
 //! Heights come from anthropometry as fractions of stature S (Drillis and Contini, 1966, the
 //! figures Winter's *Biomechanics and Motor Control of Human Movement* tabulates): standing
@@ -22,6 +23,8 @@ use hsr_handover_msgs::{
     tf2_msgs::TFMessage,
 };
 
+use serde::{Deserialize, Serialize};
+
 use crate::{perception::posture::Posture, perception::scenario::Span, rng::Rng};
 
 /// One scripted person.
@@ -37,6 +40,10 @@ pub struct Person {
     pub position: [f64; 2],
     /// Posture timeline (`standing`, `sitting`, `lying`, `transition`, `absent`).
     pub spans: Vec<Span>,
+    /// From this time (s) the right hand is held out this far (m) toward the robot (the
+    /// `odom` origin, where it starts); before it, and without, both hands hang by the
+    /// sides.
+    pub reach: Option<(f64, f64)>,
 }
 
 /// A ROS4HRI scenario.
@@ -107,6 +114,22 @@ impl Person {
         self.spans.get(k)?.label.parse().ok()
     }
 
+    /// Where the right hand is held out to at `t`, if it is (`odom`, m).
+    pub fn held_out(&self, t: f64) -> Option<[f64; 3]> {
+        let (from, far) = self.reach?;
+        let p = self.posture(t)?;
+        (t >= from).then(|| {
+            let [x, y] = self.position;
+            let d = x.hypot(y).max(1e-9);
+            let z = match p {
+                Posture::Sitting => self.seat + 0.3 * self.stature,
+                Posture::Lying => self.bed + 0.3,
+                _ => 0.6 * self.stature,
+            };
+            [x - far * x / d, y - far * y / d, z]
+        })
+    }
+
     /// Heights of the body and head frames (m) in a posture.
     fn heights(&self, p: Posture) -> (f64, f64) {
         let s = self.stature;
@@ -138,6 +161,8 @@ impl BodyScenario {
     /// Every frame, stamped from `t = 0` (s).
     pub fn frames(&self) -> Vec<BodyFrame> {
         let mut rng = Rng::new(self.seed);
+        // (the wrists' noise from their own generator: the rest is as before they were added)
+        let mut wrist_rng = Rng::new(self.seed ^ 0x5752_4953);
         let n = (self.duration() * self.rate_hz).floor() as usize;
         let mut out = Vec::with_capacity(n);
         for k in 0..n {
@@ -184,6 +209,21 @@ impl BodyScenario {
                     format!("head_{}", p.id),
                     [noisy(x), noisy(y), noisy(head_z)],
                 ));
+                // hands by the sides (wrists at 0.485 S standing, Drillis and Contini), the
+                // right one held out where the script says
+                let hang = if posture == Posture::Lying {
+                    body_z
+                } else {
+                    body_z - 0.05 * p.stature
+                };
+                let right = p.held_out(t).unwrap_or([x, y - 0.2, hang]);
+                let mut noisy = |v: f64| v + self.frame_noise * wrist_rng.normal();
+                for (name, w) in [("l", [x, y + 0.2, hang]), ("r", right)] {
+                    transforms.push(frame(
+                        format!("{name}_wrist_{}", p.id),
+                        [noisy(w[0]), noisy(w[1]), noisy(w[2])],
+                    ));
+                }
             }
             out.push(BodyFrame {
                 t,
@@ -207,11 +247,12 @@ fn person(id: &str, stature: f64, seat: f64, x: f64, spans: Vec<Span>) -> Person
         bed: 0.5,
         position: [x, 0.05],
         spans,
+        reach: None,
     }
 }
 
-/// The ROS4HRI scenarios: a child, a tall adult, a wheelchair user, two bodies, a body lost
-/// and found; at 15 Hz, 3 % wrong labels, 2 cm frame noise.
+/// The ROS4HRI scenarios: a child, a tall adult, a wheelchair user, a receiver reaching out
+/// early, two bodies, a body lost and found; at 15 Hz, 3 % wrong labels, 2 cm frame noise.
 pub fn all() -> Vec<BodyScenario> {
     let base = |name, description, people: Vec<Person>, seed| BodyScenario {
         name,
@@ -271,6 +312,15 @@ pub fn all() -> Vec<BodyScenario> {
             273,
         ),
         base(
+            "ros4hri_reaching_out",
+            "an adult of 1.70 m stands and holds out their right hand 0.4 m toward the robot from 6 s",
+            vec![Person {
+                reach: Some((6.0, 0.4)),
+                ..person("h1", 1.7, 0.45, 1.2, vec![span(0.0, 30.0, "standing")])
+            }],
+            276,
+        ),
+        base(
             "ros4hri_two_bodies",
             "a standing receiver at 1.2 m and a seated bystander at 2.3 m",
             vec![
@@ -296,6 +346,119 @@ pub fn all() -> Vec<BodyScenario> {
             275,
         ),
     ]
+}
+
+/// What a scenario's bag should make the suite do (`scenario.yaml` next to the bag).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BodyExpectation {
+    pub name: String,
+    pub description: String,
+    /// The receiver's REP 155 id.
+    pub receiver: String,
+    /// The receiver's postures in order, each once (transitions left out; an absence is
+    /// `unknown`).
+    pub postures: Vec<Posture>,
+    /// The stature it should be given (m), if it is ever seen standing.
+    pub stature: Option<f64>,
+    /// Where the receiver holds out a hand (`odom`, m), if they do.
+    pub hand: Option<[f64; 3]>,
+    pub duration: f64,
+}
+
+/// The bags' clock starts here (s): a simulated time of 0 reads as "no clock yet".
+pub const BAG_START: f64 = 100.0;
+
+impl BodyScenario {
+    pub fn expectation(&self) -> BodyExpectation {
+        let r = self.people.iter().find(|p| p.id == self.receiver);
+        let mut postures: Vec<Posture> = vec![];
+        for sp in self.receiver_spans() {
+            let p = match sp.label.as_str() {
+                "absent" => Ok(Posture::Unknown),
+                l => l.parse::<Posture>(),
+            };
+            if let Ok(p) = p {
+                if postures.last() != Some(&p) {
+                    postures.push(p);
+                }
+            }
+        }
+        BodyExpectation {
+            name: self.name.into(),
+            description: self.description.into(),
+            receiver: self.receiver.clone(),
+            postures,
+            stature: expected_stature(self),
+            hand: r.and_then(|p| p.reach.and_then(|(from, _)| p.held_out(from))),
+            duration: self.duration(),
+        }
+    }
+
+    /// The scenario as a rosbag2 (MCAP) bag, as a REP 155 detector and the robot at rest
+    /// at the `odom` origin would have it recorded: `/humans/bodies/tracked`, each body's
+    /// `/humans/bodies/<id>/posture`, its frames on `/tf`, and `odom` → `base_footprint` on
+    /// `/tf_static`; stamped from [`BAG_START`]. `scenario.yaml` beside it says what the
+    /// suite should make of it.
+    pub fn write_bag(&self, dir: &std::path::Path) -> Result<(), crate::io::bag::BagError> {
+        use crate::io::bag::{BagError, BagWriter, QosProfileDesc};
+        let mut w = BagWriter::create(dir)?;
+        let qos = |reliable, transient_local, depth| QosProfileDesc {
+            reliable,
+            transient_local,
+            depth,
+        };
+        let tracked = w.add_topic::<IdsList>("/humans/bodies/tracked", &qos(false, false, 5))?;
+        let tf = w.add_topic::<TFMessage>("/tf", &qos(true, false, 100))?;
+        let tf_static = w.add_topic::<TFMessage>("/tf_static", &qos(true, true, 1))?;
+        let mut postures = std::collections::HashMap::new();
+        for p in &self.people {
+            let t = w.add_topic::<BodyPosture>(
+                &format!("/humans/bodies/{}/posture", p.id),
+                &qos(false, false, 5),
+            )?;
+            postures.insert(p.id.clone(), t);
+        }
+        let ns = |t: f64| ((BAG_START + t) * 1e9).round() as u64;
+        let restamp = |h: &mut Header, t: f64| h.stamp = Time::from_secs_f64(BAG_START + t);
+        let mut rest = Transform::default();
+        rest.rotation.w = 1.0;
+        let base = TFMessage {
+            transforms: vec![TransformStamped {
+                header: Header::new("odom", Time::from_secs_f64(BAG_START)),
+                child_frame_id: "base_footprint".into(),
+                transform: rest,
+            }],
+        };
+        w.write(tf_static, ns(0.0), &base)?;
+        for mut f in self.frames() {
+            restamp(&mut f.tracked.header, f.t);
+            w.write(tracked, ns(f.t), &f.tracked)?;
+            for (id, mut m) in f.postures {
+                restamp(&mut m.header, f.t);
+                w.write(postures[&id], ns(f.t), &m)?;
+            }
+            for tr in &mut f.tf.transforms {
+                restamp(&mut tr.header, f.t);
+            }
+            w.write(tf, ns(f.t), &f.tf)?;
+        }
+        w.finish()?;
+        let path = dir.join("scenario.yaml");
+        let yaml = serde_yaml::to_string(&self.expectation()).map_err(|e| BagError::Io {
+            path: path.clone(),
+            source: std::io::Error::other(e.to_string()),
+        })?;
+        let text = format!(
+            "# ROS4HRI scenario {}: what the suite should make of this bag (src/perception/body_scenarios.rs)\n{yaml}",
+            self.name
+        );
+        std::fs::write(&path, text).map_err(|source| BagError::Io { path, source })
+    }
+}
+
+/// The scenario of this name.
+pub fn by_name(name: &str) -> Option<BodyScenario> {
+    all().into_iter().find(|s| s.name == name)
 }
 
 /// The stature each scenario's receiver should be given: known for those seen standing.
@@ -354,6 +517,10 @@ mod tests {
             let mut samples = vec![];
             let mut ids = std::collections::BTreeSet::new();
             let mut last = None;
+            // frames with a reach reported, and how far from the hand held out
+            let (mut reach_reported, mut reach_gap, mut reach_frames) = (0, 0.0_f64, 0);
+            let mut gap_sum = 0.0;
+            let receiver = s.people.iter().find(|p| p.id == s.receiver).unwrap();
             let frames = s.frames();
             for f in &frames {
                 bodies.set_tracked(&f.tracked);
@@ -365,6 +532,16 @@ mod tests {
                     .update_bodies(f.t, &bodies.bodies(f.t, "odom", &p))
                     .unwrap();
                 samples.push((f.t, u.estimate.posture));
+                let held = receiver.held_out(f.t);
+                reach_frames += usize::from(held.is_some());
+                if let Some((w, true)) = u.estimate.hand {
+                    reach_reported += 1;
+                    let h = held.expect("a reach reported only when there is one");
+                    let d = ((w[0] - h[0]).powi(2) + (w[1] - h[1]).powi(2) + (w[2] - h[2]).powi(2))
+                        .sqrt();
+                    reach_gap = reach_gap.max(d);
+                    gap_sum += d;
+                }
                 if let Some(id) = &u.estimate.receiver_id {
                     ids.insert(id.clone());
                 }
@@ -383,6 +560,22 @@ mod tests {
                 label_counts(&frames)
             );
             assert!(sc.accuracy() >= 0.985, "{}: {:.4}", s.name, sc.accuracy());
+            // a hand held out is reported after the dwell (0.3 s) and at the hand; none else
+            if reach_frames > 0 {
+                println!(
+                    "  reach reported on {reach_reported} of {reach_frames} frames held out, {:.1} cm from the hand on average, at most {:.1} cm (2 cm frame noise per axis)",
+                    100.0 * gap_sum / reach_reported.max(1) as f64,
+                    reach_gap * 100.0
+                );
+                assert!(
+                    reach_reported as f64 >= reach_frames as f64 - 0.35 * s.rate_hz,
+                    "{}",
+                    s.name
+                );
+                assert!(gap_sum / (reach_reported as f64) <= 0.05, "{}", s.name);
+            } else {
+                assert_eq!(reach_reported, 0, "{}", s.name);
+            }
             (scored, correct) = (scored + sc.scored, correct + sc.correct);
             let spurious: usize = sc.spurious_initial
                 + sc.changes

@@ -213,12 +213,20 @@ async fn record(a: &ArgMatches) -> CmdResult {
 }
 
 fn synth(a: &ArgMatches) -> CmdResult {
-    use hsr_handover::perception::scenario;
+    use hsr_handover::perception::{body_scenarios, scenario};
     use hsr_handover::robot::furniture;
     if a.get_flag("list") {
         for n in scenario::NAMES {
             let s = scenario::by_name(n).ok_or("scenario table")?;
             println!("{n:32} {:5.1} s  {}", s.duration(), s.description);
+        }
+        for b in body_scenarios::all() {
+            println!(
+                "{:32} {:5.1} s  {} (REP 155)",
+                b.name,
+                b.duration(),
+                b.description
+            );
         }
         for f in furniture::scenarios() {
             println!(
@@ -256,10 +264,25 @@ fn synth(a: &ArgMatches) -> CmdResult {
         .get_one::<String>("scenario")
         .map(String::as_str)
         .unwrap_or("receiver_stand_sit_lie");
+    if let Some(b) = body_scenarios::by_name(name) {
+        b.write_bag(out).map_err(|e| e.to_string())?;
+        println!(
+            "wrote {} ({:.1} s of REP 155 bodies and TF, scenario {}; play it into context_estimator with input:=ros4hri)",
+            out.display(),
+            b.duration(),
+            b.name
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
     let s = scenario::by_name(name).ok_or_else(|| {
         usage(format!(
-            "unknown scenario {name:?}; known: {}",
-            scenario::NAMES.join(", ")
+            "unknown scenario {name:?}; known: {}, {}",
+            scenario::NAMES.join(", "),
+            body_scenarios::all()
+                .iter()
+                .map(|b| b.name)
+                .collect::<Vec<_>>()
+                .join(", ")
         ))
     })?;
     scenario::write_bag(&s, out).map_err(|e| e.to_string())?;

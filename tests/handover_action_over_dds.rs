@@ -275,7 +275,14 @@ async fn a_canceled_goal_stops_keeps_the_object_and_retreats() {
     r.operator.client.cancel_all().unwrap();
     let result = result_of(h, 30.0).await;
     assert_eq!(result.outcome, R::CANCELED, "{}", result.reason);
-    assert_eq!(r.arm.lock().unwrap()[n].1.points.len(), 1, "a stop first");
+    // a stop first (a streamed window of the approach may have been in flight when the
+    // log was read: at most one before the stop)
+    let after: Vec<usize> = r.arm.lock().unwrap()[n..]
+        .iter()
+        .map(|c| c.1.points.len())
+        .collect();
+    let stop = after.iter().position(|&k| k == 1);
+    assert!(stop.is_some_and(|i| i <= 1), "a stop first: {after:?}");
     assert!(!r.gripper_opened());
     assert!(r
         .object_states()

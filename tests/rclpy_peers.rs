@@ -41,6 +41,21 @@ fn start_with(nodes: &[&str], dds: &DdsOptions, params: &[&str]) {
     }
 }
 
+/// The four nodes for a REP 155 detector: the estimator on `input:=ros4hri`, the fake
+/// HSR's receiver (who takes the object) where the stand-in's body is.
+fn start_ros4hri_suite(dds: &DdsOptions) {
+    start(&["dmp_executor", "handover_policy"], dds);
+    start_with(&["context_estimator"], dds, &["input:=ros4hri"]);
+    start_with(
+        &["fake_hsr"],
+        dds,
+        &[
+            "receiver.position:=[1.0, 0.078]",
+            "receiver.behaviour:=takes",
+        ],
+    );
+}
+
 /// `ros2_peer.py CHECK ARGS` on the domain.
 fn peer_command(dds: &DdsOptions, check: &[&str]) -> std::process::Command {
     rclpy(dds, "tests/python/ros2_peer.py", check)
@@ -210,16 +225,7 @@ async fn an_rclpy_ros4hri_detector_drives_a_handover() {
         ros_msgs_prefix().display()
     );
     let dds = private_domain(55);
-    start(&["dmp_executor", "handover_policy"], &dds);
-    start_with(&["context_estimator"], &dds, &["input:=ros4hri"]);
-    start_with(
-        &["fake_hsr"],
-        &dds,
-        &[
-            "receiver.position:=[1.0, 0.078]",
-            "receiver.behaviour:=takes",
-        ],
-    );
+    start_ros4hri_suite(&dds);
     let out = peer(&dds, &["hri", "1.0", "0.078"]).await;
     assert!(out.contains("receiver context from REP 155"), "{out}");
     assert!(out.contains("HANDED_OVER"), "{out}");
@@ -232,16 +238,7 @@ async fn an_rclpy_ros4hri_detector_drives_a_handover() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_rclpy_ros4hri_receiver_reaching_out_is_met_at_their_hand() {
     let dds = private_domain(58);
-    start(&["dmp_executor", "handover_policy"], &dds);
-    start_with(&["context_estimator"], &dds, &["input:=ros4hri"]);
-    start_with(
-        &["fake_hsr"],
-        &dds,
-        &[
-            "receiver.position:=[1.0, 0.078]",
-            "receiver.behaviour:=takes",
-        ],
-    );
+    start_ros4hri_suite(&dds);
     let out = peer(&dds, &["hri", "1.0", "0.078", "0.35"]).await;
     assert!(out.contains("met at the hand held out"), "{out}");
     assert!(out.contains("HANDED_OVER"), "{out}");

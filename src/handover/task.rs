@@ -1048,6 +1048,23 @@ impl HandoverTask {
         }));
     }
 
+    /// `plan` becomes the running motion from `start_at` (any stop or hold is over).
+    fn run_motion(
+        &mut self,
+        plan: JointPlan,
+        start_at: f64,
+        plan_stamp: hsr_handover_msgs::builtin_interfaces::Time,
+    ) {
+        self.stop = None;
+        self.holding = None;
+        self.motion = Some(Motion {
+            plan,
+            started: start_at,
+            sent_all: false,
+            plan_stamp,
+        });
+    }
+
     fn status(
         &mut self,
         state: u8,

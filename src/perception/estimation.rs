@@ -1886,19 +1886,22 @@ mod tests {
         }
     }
 
-    /// REP 155 bodies alone: the nearest is the receiver, its stated posture is reported
-    /// once it has the evidence, its head frame gives its stature, and it is lost when gone.
-    /// A wrist held out toward the robot is a reach once held for the dwell; a hand by the
-    /// side, a swing shorter than the dwell, or a wrist frame gone stale is not.
-    #[test]
-    fn a_wrist_held_out_toward_the_robot_is_a_reach() {
-        let mut e = ContextEstimator::new(EstimatorParams {
+    /// An estimator on REP 155 bodies alone (`input: ros4hri`).
+    fn ros4hri_only() -> ContextEstimator {
+        ContextEstimator::new(EstimatorParams {
             use_2d: false,
             use_3d: false,
             use_ros4hri: true,
             ..EstimatorParams::default()
         })
-        .unwrap();
+        .unwrap()
+    }
+
+    /// A wrist held out toward the robot is a reach once held for the dwell; a hand by the
+    /// side, a swing shorter than the dwell, or a wrist frame gone stale is not.
+    #[test]
+    fn a_wrist_held_out_toward_the_robot_is_a_reach() {
+        let mut e = ros4hri_only();
         let dt = 1.0 / 15.0;
         let mut t = 0.0;
         let run = |e: &mut ContextEstimator, t: &mut f64, secs: f64, wrists: Vec<[f64; 3]>| {
@@ -1934,15 +1937,11 @@ mod tests {
         assert_eq!(run(&mut e, &mut t, 0.2, vec![[f64::NAN, 0.0, 1.0]]), None);
     }
 
+    /// REP 155 bodies alone: the nearest is the receiver, its stated posture is reported
+    /// once it has the evidence, its head frame gives its stature, and it is lost when gone.
     #[test]
     fn ros4hri_bodies_alone_give_receiver_posture_and_stature() {
-        let mut e = ContextEstimator::new(EstimatorParams {
-            use_2d: false,
-            use_3d: false,
-            use_ros4hri: true,
-            ..EstimatorParams::default()
-        })
-        .unwrap();
+        let mut e = ros4hri_only();
         let dt = 1.0 / 30.0;
         let mut t = 0.0;
         for _ in 0..30 {

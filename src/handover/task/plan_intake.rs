@@ -235,14 +235,7 @@ impl HandoverTask {
         };
         let goal_odom = plan.goal_odom;
         self.out.push(Command::Planned(plan.clone()));
-        self.stop = None;
-        self.holding = None;
-        self.motion = Some(Motion {
-            plan,
-            started: start_at,
-            sent_all: false,
-            plan_stamp: stamp,
-        });
+        self.run_motion(plan, start_at, stamp);
         if let Some(a) = self.active.as_mut() {
             a.phase = Phase::Approaching;
             a.posture = posture;

@@ -87,14 +87,7 @@ impl HandoverTask {
                     Level::Info,
                     format!("retreating to the carry pose: {:.2} s", plan.duration()),
                 );
-                self.stop = None;
-                self.holding = None;
-                self.motion = Some(Motion {
-                    plan,
-                    started: start_at,
-                    sent_all: false,
-                    plan_stamp: Default::default(),
-                });
+                self.run_motion(plan, start_at, Default::default());
                 if let Some(a) = self.active.as_mut() {
                     a.phase = Phase::Retracting;
                     a.notes.retract_started.get_or_insert(start_at);

@@ -291,13 +291,17 @@ async fn detections_with_clutter() {
     replay("detections_with_clutter", 36).await;
 }
 
-/// Every scenario the generator knows has its bag in `bags/`.
+/// Every scenario the generators know (boxes and REP 155 bodies) has its bag in `bags/`.
 #[test]
 fn every_scenario_has_its_bag() {
-    for name in scenario::NAMES {
+    let bodies = hsr_handover::perception::body_scenarios::all();
+    let boxes = scenario::NAMES
+        .iter()
+        .map(|n| (*n, "/person_detections_3d"));
+    for (name, topic) in boxes.chain(bodies.iter().map(|b| (b.name, "/humans/bodies/tracked"))) {
         let dir = repo(&format!("bags/{name}"));
         let bag = BagReader::open(&dir).unwrap_or_else(|e| panic!("bags/{name}: {e}"));
-        assert!(bag.topic("/person_detections_3d").is_ok(), "{name}");
+        assert!(bag.topic(topic).is_ok(), "{name}");
         assert!(dir.join("scenario.yaml").exists(), "{name}");
     }
 }
@@ -488,14 +492,4 @@ async fn ros4hri_two_bodies() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn ros4hri_lost_and_found() {
     replay_ros4hri("ros4hri_lost_and_found", 85).await;
-}
-
-/// Every ROS4HRI scenario has its bag in `bags/`.
-#[test]
-fn every_ros4hri_scenario_has_its_bag() {
-    for s in hsr_handover::perception::body_scenarios::all() {
-        let dir = repo(&format!("bags/{}", s.name));
-        assert!(dir.join("metadata.yaml").exists(), "{}", s.name);
-        assert!(dir.join("scenario.yaml").exists(), "{}", s.name);
-    }
 }

@@ -365,17 +365,7 @@ pub fn improve(
     }
     let n = labels.len();
     let a = DVector::from_column_slice(&policy.file.a);
-    let gain_old = DMatrix::from_row_slice(
-        n,
-        policy.file.features.dim(),
-        &policy
-            .file
-            .a_matrix
-            .iter()
-            .flatten()
-            .copied()
-            .collect::<Vec<_>>(),
-    );
+    let gain_old = policy.gain().clone();
     let goal = policy.goal_outputs();
     let tau = (0..n).find(|&i| policy.is_tau(i));
     let features = policy.file.features;

@@ -72,6 +72,14 @@ pub struct Rollout {
     pub refused: Option<PlanError>,
 }
 
+impl Rollout {
+    /// Where the object is presented: the executed plan's end, or the DMP's goal when the
+    /// plan was refused.
+    pub fn presented(&self) -> Vector3<f64> {
+        self.final_hand.unwrap_or(self.goal)
+    }
+}
+
 /// Errors that make a roll-out meaningless (not "the robot cannot do it", which is a
 /// [`Rollout::refused`]).
 #[derive(Debug, thiserror::Error)]

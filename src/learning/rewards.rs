@@ -208,7 +208,7 @@ impl RewardWeights {
 pub fn terms(targets: &Targets, c: &HandoverContext, r: &Rollout) -> Option<RewardTerms> {
     let p_star = targets.position(c)?;
     let t_star = targets.duration(c)?;
-    let hand = r.final_hand.unwrap_or(r.goal);
+    let hand = r.presented();
     let cm = 0.01;
     let mut t = RewardTerms {
         position: ((hand - p_star).norm() / cm).powi(2),

@@ -22,7 +22,7 @@ use crate::{
     learning::rewards::{terms, RewardTerms, RewardWeights, Targets},
     motion::kinematics::{whole_body, HsrKinematics},
     perception::posture::Posture,
-    policy::context::{Body, HandoverContext, CONTEXT_DIM, NUM_POSTURES},
+    policy::context::{Body, HandoverContext, CONTEXT_DIM, NUM_POSTURES, STATURE},
     policy::domain::Domain,
     policy::upper_level::{FeatureMap, PolicyFile},
     rng::Rng,
@@ -349,7 +349,7 @@ pub struct Evaluation {
 
 impl Evaluation {
     pub fn position_error(&self) -> f64 {
-        (self.rollout.final_hand.unwrap_or(self.rollout.goal) - self.target_position).norm()
+        (self.rollout.presented() - self.target_position).norm()
     }
 }
 
@@ -633,7 +633,12 @@ impl Trainer {
     /// The contexts the training draws its receivers from (the policy's domain).
     pub fn domain(&self) -> Domain {
         let c = &self.config.contexts;
-        let body = c.body.map(|b| ("stature".to_string(), b.stature));
+        let body = c.body.map(|b| {
+            (
+                crate::policy::context::CONTEXT_LABELS[STATURE].to_string(),
+                b.stature,
+            )
+        });
         Domain(
             [
                 ("receiver_x".to_string(), c.receiver_x),
@@ -710,19 +715,15 @@ pub struct BodyRow {
     pub stature: f64,
     /// Seat or bed height (m; 0 standing).
     pub support: f64,
-    /// The receiver's shoulder height (m): the point must stay below it.
-    pub shoulder: f64,
+    /// The receiver's shoulder height (m): the point must stay below it (`None` lying).
+    pub shoulder: Option<f64>,
     pub eval: Evaluation,
 }
 
 impl BodyRow {
     /// Height of the presented object (m).
     pub fn height(&self) -> f64 {
-        self.eval
-            .rollout
-            .final_hand
-            .unwrap_or(self.eval.rollout.goal)
-            .z
+        self.eval.rollout.presented().z
     }
 
     /// `z - z*` (m).
@@ -789,7 +790,7 @@ impl Trainer {
         let pos: Vec<f64> = evals.iter().map(|e| e.position_error()).collect();
         let height: Vec<f64> = evals
             .iter()
-            .map(|e| (e.rollout.final_hand.unwrap_or(e.rollout.goal).z - e.target_position.z).abs())
+            .map(|e| (e.rollout.presented().z - e.target_position.z).abs())
             .collect();
         // the fastest the hand may move anywhere (far from the receiver)
         let allowed = self.model.executor.speed.speed_far * self.model.executor.velocity_margin;
@@ -836,20 +837,13 @@ impl Trainer {
         policy: &GaussianPolicy,
         statures: &[f64],
     ) -> Result<Vec<BodyRow>, TrainError> {
-        use crate::perception::anthropometry::{
-            shoulder_height, ANCHOR_STATURE, NOMINAL_BED, NOMINAL_SEAT,
-        };
+        use crate::perception::anthropometry::{nominal_support, shoulder_height, ANCHOR_STATURE};
         let dist = self.config.contexts.body.ok_or_else(|| {
             TrainError::Invalid("contexts.body: the config trains for one body".into())
         })?;
         let mut cases = Vec::new();
         for p in Posture::KNOWN {
-            let nominal = match p {
-                Posture::Sitting => NOMINAL_SEAT,
-                Posture::Lying => NOMINAL_BED,
-                _ => 0.0,
-            };
-            cases.extend(statures.iter().map(|s| (p, *s, nominal)));
+            cases.extend(statures.iter().map(|s| (p, *s, nominal_support(p))));
         }
         for (p, r) in [(Posture::Sitting, dist.seat), (Posture::Lying, dist.bed)] {
             cases.extend(r.map(|u| (p, ANCHOR_STATURE, u)));
@@ -983,22 +977,18 @@ pub(crate) mod tests {
     #[test]
     fn the_shipped_policy_scales_with_the_receiver() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let file = crate::policy::upper_level::LinearPolicy::load(
+        let shipped = crate::policy::upper_level::LinearPolicy::load(
             &root.join("params/models/handover_policy.yaml"),
         )
-        .unwrap()
-        .file;
+        .unwrap();
         assert!(
-            file.a.iter().all(|v| *v == 0.0),
+            shipped.file.a.iter().all(|v| *v == 0.0),
             "the posture one-hot carries the offset"
         );
-        let rows = file.a_matrix.len();
-        let gain = DMatrix::from_row_slice(
-            rows,
-            file.features.dim(),
-            &file.a_matrix.iter().flatten().copied().collect::<Vec<_>>(),
-        );
-        let policy = GaussianPolicy::new(gain, DMatrix::identity(rows, rows) * 1e-6).unwrap();
+        let rows = shipped.gain().nrows();
+        let policy =
+            GaussianPolicy::new(shipped.gain().clone(), DMatrix::identity(rows, rows) * 1e-6)
+                .unwrap();
         let trainer = Trainer::new(config(), dmp()).unwrap();
         let statures = [1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0];
         let table = trainer.body_table(&policy, &statures).unwrap();
@@ -1014,8 +1004,8 @@ pub(crate) mod tests {
                 "{at}: {:.3} m off",
                 r.height_error()
             );
-            if r.posture != Posture::Lying {
-                assert!(r.height() < r.shoulder, "{at}: above the shoulder");
+            if let Some(shoulder) = r.shoulder {
+                assert!(r.height() < shoulder, "{at}: above the shoulder");
             }
         }
         for (p, z) in [

@@ -83,14 +83,9 @@ impl Body {
     /// A body seen whole: stature `s` and the head where `posture` puts it on a `support`
     /// (seat or bed height, m; ignored standing).
     pub fn of(posture: Posture, s: f64, support: f64) -> Body {
-        let head = match posture {
-            Posture::Sitting => support + SITTING_EYE * s,
-            Posture::Lying => support + LYING_HEAD_ABOVE_BED,
-            Posture::Standing | Posture::Unknown => STANDING_EYE * s,
-        };
         Body {
             stature: Some(s),
-            head_height: Some(head),
+            head_height: Some(head_on(posture, s, support)),
         }
     }
 
@@ -133,26 +128,41 @@ impl Body {
 /// is kept within them, so that a head misplaced by perception cannot take the hand-over
 /// point beyond what was trained.
 pub fn head_range(posture: Posture) -> [f64; 2] {
-    let [s0, s1] = STATURE_RANGE;
-    match posture {
-        Posture::Sitting => [
-            SEAT_RANGE[0] + SITTING_EYE * s0,
-            SEAT_RANGE[1] + SITTING_EYE * s1,
-        ],
-        Posture::Lying => [
-            BED_RANGE[0] + LYING_HEAD_ABOVE_BED,
-            BED_RANGE[1] + LYING_HEAD_ABOVE_BED,
-        ],
-        Posture::Standing | Posture::Unknown => [STANDING_EYE * s0, STANDING_EYE * s1],
-    }
+    let ([s0, s1], [u0, u1]) = (STATURE_RANGE, support_range(posture));
+    [head_on(posture, s0, u0), head_on(posture, s1, u1)]
 }
 
 /// The head height of a receiver of stature `s` in `posture` on the nominal chair or bed.
 pub fn anchor_head(posture: Posture, s: f64) -> f64 {
+    head_on(posture, s, nominal_support(posture))
+}
+
+/// The head frame's height (m) of a receiver of stature `s` in `posture` on a seat or bed
+/// `support` high (ignored standing).
+fn head_on(posture: Posture, s: f64, support: f64) -> f64 {
     match posture {
-        Posture::Sitting => NOMINAL_SEAT + SITTING_EYE * s,
-        Posture::Lying => NOMINAL_BED + LYING_HEAD_ABOVE_BED,
+        Posture::Sitting => support + SITTING_EYE * s,
+        Posture::Lying => support + LYING_HEAD_ABOVE_BED,
         Posture::Standing | Posture::Unknown => STANDING_EYE * s,
+    }
+}
+
+/// The seat or bed a receiver in `posture` is assumed on when it is not perceived (m; 0
+/// standing).
+pub fn nominal_support(posture: Posture) -> f64 {
+    match posture {
+        Posture::Sitting => NOMINAL_SEAT,
+        Posture::Lying => NOMINAL_BED,
+        Posture::Standing | Posture::Unknown => 0.0,
+    }
+}
+
+/// The seats or beds the policy was trained for in `posture` (m; 0 standing).
+fn support_range(posture: Posture) -> [f64; 2] {
+    match posture {
+        Posture::Sitting => SEAT_RANGE,
+        Posture::Lying => BED_RANGE,
+        Posture::Standing | Posture::Unknown => [0.0, 0.0],
     }
 }
 
@@ -171,12 +181,13 @@ pub fn height_shift(posture: Posture, anchor_height: f64, b: Resolved) -> f64 {
     }
 }
 
-/// The receiver's shoulder height (m above the floor): no hand-over point above it.
-pub fn shoulder_height(posture: Posture, b: Resolved) -> f64 {
+/// The receiver's shoulder height (m above the floor): no hand-over point above it; `None`
+/// lying (the point is beside them, not below their shoulder).
+pub fn shoulder_height(posture: Posture, b: Resolved) -> Option<f64> {
     match posture {
-        Posture::Sitting => b.head_height - (SITTING_EYE - SITTING_SHOULDER) * b.stature,
-        Posture::Lying => b.head_height,
-        Posture::Standing | Posture::Unknown => STANDING_SHOULDER * b.stature,
+        Posture::Sitting => Some(b.head_height - (SITTING_EYE - SITTING_SHOULDER) * b.stature),
+        Posture::Lying => None,
+        Posture::Standing | Posture::Unknown => Some(STANDING_SHOULDER * b.stature),
     }
 }
 
@@ -204,7 +215,7 @@ mod tests {
         let child = Body::of(Posture::Standing, 1.2, 0.0).resolve(Posture::Standing);
         let z = 1.0 + height_shift(Posture::Standing, 1.0, child);
         assert!((z - 1.2 / 1.7).abs() < 1e-12, "{z}");
-        assert!(z < shoulder_height(Posture::Standing, child));
+        assert!(z < shoulder_height(Posture::Standing, child).unwrap());
         // a wheelchair user (seat 0.5, 1.65 m): seat + 0.147 S
         let p = Posture::Sitting;
         let wheel = Body::of(p, 1.65, 0.5).resolve(p);

@@ -165,25 +165,29 @@ impl HandoverContext {
 /// `context` and `context_labels`): its `stature` and `head_height` entries where present
 /// and not NaN. A context from before the body was perceived has neither: unknown.
 pub fn body_from_labelled(values: &[f64], labels: &[String]) -> Result<Body, ContextError> {
-    if values.len() != labels.len() {
-        return Err(ContextError::Labels {
-            values: values.len(),
-            labels: labels.len(),
-        });
-    }
-    let get = |name: &str| {
-        labels
-            .iter()
-            .position(|l| l == name)
-            .map(|i| values[i])
-            .filter(|v| !v.is_nan())
-    };
+    let entry = labelled(values, labels)?;
+    let get = |name: &str| entry(name).filter(|v| !v.is_nan());
     let body = Body {
         stature: get(CONTEXT_LABELS[STATURE]),
         head_height: get(CONTEXT_LABELS[HEAD_HEIGHT]),
     };
     body.validate().map_err(ContextError::Body)?;
     Ok(body)
+}
+
+/// The entries of a labelled context vector by name (`None`: no entry of that label);
+/// refused if the values and labels are not as many.
+pub fn labelled<'a>(
+    values: &'a [f64],
+    labels: &'a [String],
+) -> Result<impl Fn(&str) -> Option<f64> + 'a, ContextError> {
+    if values.len() != labels.len() {
+        return Err(ContextError::Labels {
+            values: values.len(),
+            labels: labels.len(),
+        });
+    }
+    Ok(move |name: &str| labels.iter().position(|l| l == name).map(|i| values[i]))
 }
 
 #[cfg(test)]

@@ -57,14 +57,7 @@ pub fn hand_entries(hand: Option<&Hand>) -> [f64; 4] {
 /// the position NaN. A non-finite (inf) or partial position, or a `reaching_out` other than
 /// 0, 1 or NaN, is an error.
 pub fn hand_from_labelled(values: &[f64], labels: &[String]) -> Result<Option<Hand>, String> {
-    if values.len() != labels.len() {
-        return Err(format!(
-            "context has {} values for {} context_labels",
-            values.len(),
-            labels.len()
-        ));
-    }
-    let get = |name: &str| labels.iter().position(|l| l == name).map(|i| values[i]);
+    let get = super::context::labelled(values, labels).map_err(|e| e.to_string())?;
     let entries: Vec<Option<f64>> = HAND_LABELS.iter().map(|l| get(l)).collect();
     let xyz: Vec<f64> = entries[..3].iter().map(|v| v.unwrap_or(f64::NAN)).collect();
     if xyz.iter().all(|v| v.is_nan()) {

@@ -60,7 +60,7 @@ pub enum FeatureMap {
 }
 
 /// Body entries of [`FeatureMap::PostureBody`], after the thesis' context.
-const BODY_LABELS: [&str; 2] = ["stature", "head_height"];
+const BODY_LABELS: &[&str] = CONTEXT_LABELS.split_at(STATURE).1;
 
 impl FeatureMap {
     pub fn dim(self) -> usize {
@@ -101,7 +101,7 @@ impl FeatureMap {
             FeatureMap::PostureInteraction => {
                 per_posture(f, &CONTEXT_LABELS[NUM_POSTURES..THESIS_DIM])
             }
-            FeatureMap::PostureBody => per_posture(f, &BODY_LABELS),
+            FeatureMap::PostureBody => per_posture(f, BODY_LABELS),
             FeatureMap::Affine | FeatureMap::Quadratic => None,
         }
     }
@@ -467,6 +467,11 @@ impl LinearPolicy {
             });
         }
         Ok(m)
+    }
+
+    /// `A` (outputs x features).
+    pub fn gain(&self) -> &DMatrix<f64> {
+        &self.a_matrix
     }
 
     /// The version: the file's, or the content hash of its parameters.

@@ -268,7 +268,7 @@ fn train(a: &ArgMatches) -> CmdResult {
     );
     for r in &table {
         let e = &r.eval;
-        let p = e.rollout.final_hand.unwrap_or(e.rollout.goal);
+        let p = e.rollout.presented();
         let clearance = if e.context.counter {
             let pen = trainer
                 .config
@@ -327,14 +327,14 @@ fn train(a: &ArgMatches) -> CmdResult {
         );
         for r in &bodies {
             println!(
-                "{:<9} {:>9.2} {:>10.2} {:>10.3} {:>10.3} {:>9.2} {:>11.3}{}",
+                "{:<9} {:>9.2} {:>10.2} {:>10.3} {:>10.3} {:>9.2} {:>11}{}",
                 r.posture.name(),
                 r.stature,
                 r.support,
                 r.eval.target_position.z,
                 r.height(),
                 r.height_error() * 100.0,
-                r.shoulder,
+                r.shoulder.map_or("-".into(), |v| format!("{v:.3}")),
                 match &r.eval.rollout.refused {
                     Some(e) => format!("  REFUSED: {e}"),
                     None => String::new(),

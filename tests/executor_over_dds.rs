@@ -282,12 +282,12 @@ async fn a_cancel_on_the_topic_stops_keeps_the_object_and_retreats() {
     );
     {
         let arm = r.arm.lock().unwrap();
-        assert_eq!(
-            arm[n_cmds].1.points.len(),
-            1,
-            "first a stop (one point at rest)"
-        );
-        assert!(arm.len() > n_cmds + 1, "then the retreat");
+        // first a stop (one point at rest); a streamed window of the approach may have been
+        // in flight when the log was read: at most one before the stop
+        let after: Vec<usize> = arm[n_cmds..].iter().map(|c| c.1.points.len()).collect();
+        let stop = after.iter().position(|&k| k == 1);
+        assert!(stop.is_some_and(|i| i <= 1), "first a stop: {after:?}");
+        assert!(after.len() > stop.unwrap() + 1, "then the retreat");
     }
     tokio::time::sleep(Duration::from_millis(300)).await;
     at_carry(&r.states);
